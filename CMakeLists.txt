@@ -1,0 +1,99 @@
+cmake_minimum_required(VERSION 3.22)
+project(radfmm VERSION 0.1.0 LANGUAGES CXX)
+
+# radfmm: radiosity accelerated by the kernel-independent FMM.
+# Dependencies are Debian packages found with find_package (`make deps`).
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RADFMM_PORTABLE "Build without -march=native (portable binaries)" OFF)
+option(RADFMM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(RADFMM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(RADFMM_BUILD_BENCH "Build the Google Benchmark binary" ON)
+
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+if(NOT RADFMM_PORTABLE)
+  # znver3/znver4 tuning in GCC 12 prefers 256-bit vectors; the pair loops
+  # are measured faster with full 512-bit registers where the CPU has them.
+  add_compile_options(-march=native)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-mprefer-vector-width=512 RADFMM_HAS_PREFER512)
+  if(RADFMM_HAS_PREFER512)
+    add_compile_options(-mprefer-vector-width=512)
+  endif()
+endif()
+add_compile_options(-Wall -Wextra)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12's own avx512fintrin.h trips -Wmaybe-uninitialized when Eigen's
+  # AVX-512 packets inline it (GCC bug 105593, fixed in GCC 13).
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
+if(RADFMM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMesh REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenMP REQUIRED)
+
+# Provenance baked into the binary: compiler and flags at configure time, the
+# git commit and dirty flag re-read at every build (git_info.cmake rewrites
+# the generated file only when they change), so provenance never goes stale.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _bt)
+get_directory_property(_opts COMPILE_OPTIONS)
+string(REPLACE ";" " " _opts "${_opts}")
+set(RADFMM_CXX_FLAGS "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_bt}} ${_opts}")
+string(STRIP "${RADFMM_CXX_FLAGS}" RADFMM_CXX_FLAGS)
+configure_file(src/core/build_info.cpp.in ${CMAKE_BINARY_DIR}/generated/build_info.cpp @ONLY)
+add_custom_target(radfmm_git_info
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}
+          -DOUT=${CMAKE_BINARY_DIR}/generated/git_info.cpp
+          -P ${CMAKE_SOURCE_DIR}/src/core/git_info.cmake
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/git_info.cpp
+  COMMENT "Reading git commit")
+
+file(GLOB_RECURSE RADFMM_LIB_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_SOURCE_DIR}/src/*.cpp)
+list(FILTER RADFMM_LIB_SOURCES EXCLUDE REGEX ".*/src/cli/.*")
+add_library(radfmm_lib STATIC ${RADFMM_LIB_SOURCES}
+  ${CMAKE_BINARY_DIR}/generated/build_info.cpp
+  ${CMAKE_BINARY_DIR}/generated/git_info.cpp)
+add_dependencies(radfmm_lib radfmm_git_info)
+target_include_directories(radfmm_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(radfmm_lib PUBLIC Eigen3::Eigen OpenMeshCore fmt::fmt
+  nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+
+file(GLOB RADFMM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
+add_executable(radfmm ${RADFMM_CLI_SOURCES})
+target_link_libraries(radfmm PRIVATE radfmm_lib CLI11::CLI11)
+
+if(RADFMM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  file(GLOB RADFMM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
+  add_executable(radfmm_tests ${RADFMM_TEST_SOURCES})
+  target_link_libraries(radfmm_tests PRIVATE radfmm_lib GTest::gtest_main)
+  target_compile_definitions(radfmm_tests PRIVATE
+    RADFMM_BINARY="$<TARGET_FILE:radfmm>"
+    RADFMM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(radfmm_tests radfmm)
+  include(GoogleTest)
+  gtest_discover_tests(radfmm_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+if(RADFMM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB RADFMM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+  add_executable(radfmm_bench ${RADFMM_BENCH_SOURCES})
+  target_link_libraries(radfmm_bench PRIVATE radfmm_lib benchmark::benchmark)
+endif()

@@ -1,0 +1,36 @@
+#pragma once
+// Error of a result against a reference (the seed's two figures, max abs and
+// mean abs error, plus relative L2), per colour channel and over all three.
+
+#include <array>
+
+#include <nlohmann/json.hpp>
+
+#include "io/result_csv.hpp"
+
+namespace radfmm {
+
+struct ErrorStats {
+  double maxAbs = 0.0;   // max_i |R_i - R*_i|
+  double meanAbs = 0.0;  // mean_i |R_i - R*_i|
+  double relL2 = 0.0;    // |R - R*|_2 / |R*|_2 (0 when both are zero)
+};
+
+struct ErrorReport {
+  std::array<ErrorStats, 3> channel;  // r, g, b
+  ErrorStats all;                     // over every patch and channel
+  Index patches = 0;
+};
+
+// Errors of `result` against `reference` (both #N by 3).
+ErrorReport compareRadiosity(const RgbField& result, const RgbField& reference);
+
+// The same for two result files, after checking that they hold the same
+// patches: same count, same ids, centres equal to a relative 1e-9 of the
+// scene's extent. A mismatch is an InputError naming the first bad row.
+ErrorReport compareResults(const ResultTable& result, const ResultTable& reference,
+                           const std::string& resultName, const std::string& referenceName);
+
+nlohmann::json toJson(const ErrorReport& report);
+
+}  // namespace radfmm

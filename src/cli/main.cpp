@@ -1,0 +1,45 @@
+// radfmm: radiosity of diffuse triangle scenes, by the direct sum and (in
+// later versions) the kernel-independent fast multipole method.
+
+#include <fmt/core.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "cli/commands.hpp"
+#include "core/build_info.hpp"
+#include "core/error.hpp"
+
+// Exit codes: 0 success, 1 usage error (CLI11), 2 bad input, 3 numerical
+// failure of the solve, 4 anything else.
+constexpr int kExitInput = 2;
+constexpr int kExitSolve = 3;
+constexpr int kExitInternal = 4;
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "radfmm: radiosity of diffuse triangle scenes (method.md, Eq. 1-6).\n"
+      "Generate a scene's mesh, solve for every patch's radiosity by Jacobi iteration over\n"
+      "a gather operator (y = F x), and compare results. Run `radfmm SUBCOMMAND --help`."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", radfmm::versionLine());
+  radfmm::cli::addSceneCommand(app);
+  radfmm::cli::addSolveCommand(app);
+  radfmm::cli::addCompareCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const radfmm::InputError& e) {
+    fmt::print(stderr, "radfmm: error: {}\n", e.what());
+    return kExitInput;
+  } catch (const radfmm::SolveError& e) {
+    fmt::print(stderr, "radfmm: solve failed: {}\n", e.what());
+    return kExitSolve;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "radfmm: internal error: {}\n", e.what());
+    return kExitInternal;
+  }
+  return 0;
+}

@@ -1,0 +1,187 @@
+// `radfmm solve`: generate the scene, build the chosen gather operator
+// (setup), run Jacobi (Eq. 6), and write the per-patch result, the metrics
+// and optionally the solved mesh.
+
+#include <fmt/core.h>
+#include <fmt/ranges.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "cli/commands.hpp"
+#include "cli/scene_loading.hpp"
+#include "core/error.hpp"
+#include "core/timer.hpp"
+#include "io/atomic_file.hpp"
+#include "io/provenance_json.hpp"
+#include "io/result_csv.hpp"
+#include "methods/make_operator.hpp"
+#include "solver/jacobi.hpp"
+
+namespace radfmm::cli {
+
+namespace {
+
+// Default stopping rule when neither --iterations nor --tol is given.
+constexpr double kDefaultTolerance = 1e-6;
+
+struct SolveArgs {
+  std::string scene;
+  long n = 0;
+  std::string method = "direct";
+  std::string precision = "float";
+  int iterations = 0;
+  double tolerance = 0.0;
+  int maxIterations = 10000;
+  int threads = 0;
+  std::string out, metrics, ply;
+  bool quiet = false;
+};
+
+// Fails before any work when an output could not be written at the end.
+void checkWritable(const std::string& path, const char* option) {
+  if (path.empty()) return;
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : ".";
+  if (!fs::is_directory(dir)) {
+    throw InputError(fmt::format("{} {}: folder '{}' does not exist", option, path, dir.string()));
+  }
+  if (::access(dir.c_str(), W_OK) != 0) {
+    throw InputError(fmt::format("{} {}: folder '{}' is not writable", option, path, dir.string()));
+  }
+}
+
+nlohmann::json metricsJson(const SolveArgs& args, const GeneratedScene& scene,
+                           const GatherOperator& op, double setupSeconds,
+                           const JacobiResult& result) {
+  nlohmann::json iterations = nlohmann::json::array();
+  std::vector<double> updates, applies;
+  for (const auto& it : result.iterations) {
+    nlohmann::json stages = nlohmann::json::object();
+    for (const auto& s : it.stages) stages[s.name] = s.seconds;
+    iterations.push_back(
+        {{"update_size", it.updateSize}, {"apply_seconds", it.applySeconds}, {"stages", stages}});
+    updates.push_back(it.updateSize);
+    applies.push_back(it.applySeconds);
+  }
+  return {
+      {"scene", {{"file", args.scene}, {"name", scene.sceneName}}},
+      {"n_requested", scene.requested},
+      {"n", scene.reached},
+      {"method", op.name()},
+      {"parameters", op.parameters()},
+      {"mode", args.iterations > 0 ? "fixed" : "tolerance"},
+      {"tolerance", args.iterations > 0 ? 0.0 : args.tolerance},
+      {"converged", result.converged},
+      {"iterations", result.iterations.size()},
+      {"update_sizes", updates},
+      {"setup_seconds", setupSeconds},
+      {"apply_seconds", applies},
+      {"per_iteration", iterations},
+      {"setup_bytes", op.setupBytes()},
+      {"peak_memory_bytes", peakMemoryBytes()},
+      {"threads", omp_get_max_threads()},
+      {"provenance", provenanceJson()},
+  };
+}
+
+void runSolve(const SolveArgs& args) {
+  // Validate everything before the work starts
+  checkWritable(args.out, "--out");
+  checkWritable(args.metrics, "--metrics");
+  checkWritable(args.ply, "--ply");
+  if (args.threads < 0) throw InputError("--threads must be >= 1 (0 means all cores)");
+  if (args.threads > 0) omp_set_num_threads(args.threads);
+  MethodOptions methodOptions;
+  methodOptions.method = args.method;
+  methodOptions.precision = parsePrecision(args.precision);
+  JacobiOptions jacobi;
+  jacobi.iterations = args.iterations;
+  jacobi.tolerance = args.iterations > 0 ? 0.0 : (args.tolerance > 0 ? args.tolerance
+                                                                      : kDefaultTolerance);
+  jacobi.maxIterations = args.maxIterations;
+  if (args.iterations < 0) throw InputError("--iterations must be positive");
+  if (args.tolerance < 0 || !std::isfinite(args.tolerance)) {
+    throw InputError("--tol must be a positive number");
+  }
+  if (args.maxIterations <= 0) throw InputError("--max-iterations must be positive");
+
+  const GeneratedScene scene = loadAndGenerate(args.scene, args.n, args.quiet);
+
+  // Setup: everything before the first apply
+  Timer setupTimer;
+  auto op = makeOperator(methodOptions, scene.patches);
+  const double setupSeconds = setupTimer.seconds();
+  if (!args.quiet) {
+    fmt::print(stderr, "setup {}: {:.3f} s, {:.1f} MB, {} threads\n", op->name(), setupSeconds,
+               static_cast<double>(op->setupBytes()) / 1e6, omp_get_max_threads());
+  }
+
+  // Jacobi iteration, with a progress line per apply
+  const int total = args.iterations > 0 ? args.iterations : args.maxIterations;
+  const auto progress = [&](int k, const IterationRecord& r) {
+    if (args.quiet) return;
+    fmt::print(stderr, "iteration {}{}: update {:.3e}, apply {:.3f} s\n", k,
+               args.iterations > 0 ? fmt::format("/{}", total) : "", r.updateSize,
+               r.applySeconds);
+  };
+  const JacobiResult result = solveJacobi(*op, scene.patches, jacobi, progress);
+  if (!args.quiet && result.converged) {
+    fmt::print(stderr, "converged to --tol {:.1e} in {} iterations\n", jacobi.tolerance,
+               result.iterations.size());
+  }
+
+  // Outputs
+  writeResultCsv(args.out, scene.patches, result.radiosity);
+  if (!args.metrics.empty()) {
+    const auto metrics = metricsJson(args, scene, *op, setupSeconds, result);
+    writeFileAtomically(args.metrics, [&](std::ostream& os) { os << metrics.dump(2) << "\n"; });
+  }
+  if (!args.ply.empty()) writeColouredMesh(scene, result.radiosity, args.ply);
+}
+
+}  // namespace
+
+void addSolveCommand(CLI::App& app) {
+  auto args = std::make_shared<SolveArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "solve",
+      "Solve (I - D F) R = E for every patch's radiosity by Jacobi iteration (method.md, Eq. 6)");
+  cmd->add_option("--scene", args->scene, "Scene file (JSON, see scenes/README.md)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--n", args->n, "About how many triangles in all, emitters included")
+      ->required();
+  cmd->add_option("--method", args->method,
+                  fmt::format("How y = F x is computed: {}", fmt::join(methodNames(), ", ")))
+      ->capture_default_str();
+  cmd->add_option("--precision", args->precision,
+                  "Arithmetic of the pair loops: float (default, 2.4x faster, about 1e-6 "
+                  "relative error) or double")
+      ->capture_default_str();
+  auto* iterations = cmd->add_option(
+      "--iterations", args->iterations,
+      "Exactly this many Jacobi steps (the seed's timings used 3); excludes --tol");
+  auto* tol = cmd->add_option(
+      "--tol", args->tolerance,
+      fmt::format("Stop when |R(k+1) - R(k)| / |R(k+1)| <= T (default {:g} when --iterations is "
+                  "not given)",
+                  kDefaultTolerance));
+  iterations->excludes(tol);
+  cmd->add_option("--max-iterations", args->maxIterations,
+                  "Cap on iterations with --tol; reaching it is an error")
+      ->capture_default_str();
+  cmd->add_option("--threads", args->threads, "OpenMP threads (default: all cores)");
+  cmd->add_option("--out", args->out, "Per-patch result CSV (id, geometry, rho, E, R)")
+      ->required();
+  cmd->add_option("--metrics", args->metrics,
+                  "Metrics JSON: parameters, update sizes, setup and per-apply times, memory, "
+                  "provenance");
+  cmd->add_option("--ply", args->ply, "Solved mesh (PLY) with radiosity as face colours");
+  cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
+  cmd->callback([args] { runSolve(*args); });
+}
+
+}  // namespace radfmm::cli

@@ -1,0 +1,20 @@
+#pragma once
+// Wall-clock stopwatch for setup and per-apply times.
+
+#include <chrono>
+
+namespace radfmm {
+
+class Timer {
+ public:
+  Timer() : start_(std::chrono::steady_clock::now()) {}
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  void restart() { start_ = std::chrono::steady_clock::now(); }
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace radfmm

@@ -1,0 +1,96 @@
+#include "methods/direct.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+
+#include "core/error.hpp"
+#include "core/timer.hpp"
+#include "kernel/p2p.hpp"
+
+namespace radfmm {
+
+// Sources are swept in blocks that stay in L1/L2 while a tile of receivers
+// reads them; each block's partial sum (in Real) is added in double, which
+// bounds float accumulation error by the block length, not by N.
+constexpr Index kSourceBlock = 1024;
+constexpr Index kReceiverTile = 64;
+
+namespace {
+
+template <typename Real>
+class DirectOperator final : public GatherOperator {
+ public:
+  explicit DirectOperator(const Patches& patches)
+      : cloud_(makePointCloud<Real>(patches, kernelFrame(patches))) {}
+
+  std::string name() const override { return "direct"; }
+
+  void apply(const RgbField& x, RgbField& y) override {
+    Timer timer;
+    const Index n = cloud_.size();
+    // Fold A_j / pi into the source values once per apply.
+    weights_.r.resize(n);
+    weights_.g.resize(n);
+    weights_.b.resize(n);
+    for (Index j = 0; j < n; ++j) {
+      const Real a = cloud_.areaOverPi[j];
+      weights_.r[j] = static_cast<Real>(a * x(j, 0));
+      weights_.g[j] = static_cast<Real>(a * x(j, 1));
+      weights_.b[j] = static_cast<Real>(a * x(j, 2));
+    }
+    y.setZero(n, 3);
+    const Index tiles = (n + kReceiverTile - 1) / kReceiverTile;
+#pragma omp parallel for schedule(dynamic, 4)
+    for (Index t = 0; t < tiles; ++t) {
+      const Index i0 = t * kReceiverTile;
+      const Index i1 = std::min(n, i0 + kReceiverTile);
+      for (Index j0 = 0; j0 < n; j0 += kSourceBlock) {
+        const Index j1 = std::min(n, j0 + kSourceBlock);
+        for (Index i = i0; i < i1; ++i) {
+          Real part[3];
+          p2pGather(cloud_.x[i], cloud_.y[i], cloud_.z[i], cloud_.nx[i], cloud_.ny[i],
+                    cloud_.nz[i], cloud_, weights_, j0, j1, part);
+          y(i, 0) += part[0];
+          y(i, 1) += part[1];
+          y(i, 2) += part[2];
+        }
+      }
+    }
+    stages_ = {{"P2P", timer.seconds()}};
+  }
+
+  std::vector<StageTime> lastApplyStages() const override { return stages_; }
+
+  std::size_t setupBytes() const override {
+    return cloud_.bytes() + 3 * static_cast<std::size_t>(cloud_.size()) * sizeof(Real);
+  }
+
+  nlohmann::json parameters() const override {
+    return {{"precision", precisionName(sizeof(Real) == 4 ? Precision::Float : Precision::Double)},
+            {"source_block", kSourceBlock},
+            {"receiver_tile", kReceiverTile}};
+  }
+
+ private:
+  PointCloud<Real> cloud_;
+  SourceWeights<Real> weights_;
+  std::vector<StageTime> stages_;
+};
+
+}  // namespace
+
+Precision parsePrecision(const std::string& name) {
+  if (name == "float") return Precision::Float;
+  if (name == "double") return Precision::Double;
+  throw InputError("--precision: '" + name + "' is not one of float, double");
+}
+
+const char* precisionName(Precision p) { return p == Precision::Float ? "float" : "double"; }
+
+std::unique_ptr<GatherOperator> makeDirectOperator(const Patches& patches, Precision precision) {
+  if (precision == Precision::Float) return std::make_unique<DirectOperator<float>>(patches);
+  return std::make_unique<DirectOperator<double>>(patches);
+}
+
+}  // namespace radfmm

@@ -1,0 +1,21 @@
+#include "methods/make_operator.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "core/error.hpp"
+
+namespace radfmm {
+
+const std::vector<std::string>& methodNames() {
+  static const std::vector<std::string> names = {"direct"};
+  return names;
+}
+
+std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const Patches& patches) {
+  if (options.method == "direct") return makeDirectOperator(patches, options.precision);
+  throw InputError(fmt::format("--method: '{}' is not one of {}", options.method,
+                               fmt::join(methodNames(), ", ")));
+}
+
+}  // namespace radfmm
