@@ -13,7 +13,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
+struct RunResult {
   int exitCode;
   std::string out, err;
 };
@@ -28,7 +28,7 @@ class Cli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  Run run(const std::string& args) {
+  RunResult run(const std::string& args) {
     const std::string cmd = std::string(RADFMM_BINARY) + " " + args + " > " +
                             (dir_ / "stdout").string() + " 2> " + (dir_ / "stderr").string();
     const int status = std::system(cmd.c_str());
@@ -61,7 +61,7 @@ std::string scene(const std::string& shapes) {
 
 TEST_F(Cli, SolveWritesResultMetricsAndMesh) {
   const auto file = write("s.json", scene(kPlate + "," + kOpposite));
-  const Run r = run("solve --scene " + file.string() + " --n 200 --iterations 2 --out " +
+  const RunResult r = run("solve --scene " + file.string() + " --n 200 --iterations 2 --out " +
                     (dir_ / "r.csv").string() + " --metrics " + (dir_ / "m.json").string() +
                     " --ply " + (dir_ / "s.ply").string());
   ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -77,7 +77,7 @@ TEST_F(Cli, SolveWritesResultMetricsAndMesh) {
     EXPECT_NE(metrics.find(key), std::string::npos) << key;
   }
   // The same result compared with itself has zero error.
-  const Run c = run("compare " + (dir_ / "r.csv").string() + " " + (dir_ / "r.csv").string());
+  const RunResult c = run("compare " + (dir_ / "r.csv").string() + " " + (dir_ / "r.csv").string());
   ASSERT_EQ(c.exitCode, 0) << c.err;
   EXPECT_NE(c.out.find("0.0000e+00"), std::string::npos) << c.out;
 }
@@ -88,13 +88,13 @@ TEST_F(Cli, CompareRefusesDifferentScenes) {
                 (dir_ / "a.csv").string()).exitCode, 0);
   ASSERT_EQ(run("solve -q --scene " + file.string() + " --n 800 --iterations 1 --out " +
                 (dir_ / "b.csv").string()).exitCode, 0);
-  const Run c = run("compare " + (dir_ / "a.csv").string() + " " + (dir_ / "b.csv").string());
+  const RunResult c = run("compare " + (dir_ / "a.csv").string() + " " + (dir_ / "b.csv").string());
   EXPECT_NE(c.exitCode, 0);
   EXPECT_NE(c.err.find("patches"), std::string::npos) << c.err;
 }
 
 TEST_F(Cli, VersionNamesTheCommit) {
-  const Run r = run("--version");
+  const RunResult r = run("--version");
   EXPECT_EQ(r.exitCode, 0);
   EXPECT_NE(r.out.find("commit"), std::string::npos) << r.out;
 }
@@ -113,7 +113,7 @@ TEST_P(CliBadInput, ClearErrorNonZeroExitNoOutput) {
   const auto file = write("bad.json", b.sceneText.empty() ? scene(kPlate + "," + kOpposite)
                                                           : b.sceneText);
   const auto out = dir_ / "out.csv";
-  const Run r = run("solve --scene " + file.string() + " --out " + out.string() + " " +
+  const RunResult r = run("solve --scene " + file.string() + " --out " + out.string() + " " +
                     (b.extraArgs.empty() ? "--n 100 --iterations 1" : b.extraArgs));
   EXPECT_NE(r.exitCode, 0);
   EXPECT_NE(r.err.find(b.expected), std::string::npos) << "stderr: " << r.err;

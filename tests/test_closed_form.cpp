@@ -70,29 +70,36 @@ class ClosedForm : public ::testing::TestWithParam<ConvergenceCase> {};
 
 TEST_P(ClosedForm, PointRuleConvergesToTheCatalogueValue) {
   const ConvergenceCase& c = GetParam();
-  double previous = INFINITY;
+  // The midpoint rule's error falls as h^2 ~ 1/N, so a 16x refinement should
+  // cut it about 16x; asserted: at least 4x. (Not step by step: for disks the
+  // polygon's area deficit and the point rule's excess have opposite signs,
+  // and the error of disks 1-1-1 crosses zero between N = 2,000 and 8,000.)
+  std::vector<double> errors;
   for (Index n : {500, 2000, 8000}) {
     const double f = measuredFormFactor(sceneFrom(c.shapes, n));
-    const double error = std::abs(f - c.exact) / c.exact;
-    // The midpoint rule's error falls as h^2 ~ 1/N: each 4x refinement must
-    // at least halve it (a generous margin on the expected factor 4).
-    EXPECT_LT(error, 0.5 * previous) << c.name << " N=" << n << " F=" << f;
-    previous = error;
+    errors.push_back(std::abs(f - c.exact) / c.exact);
+    RecordProperty(fmt::format("rel_error_N{}", n), fmt::format("{:.3e}", errors.back()));
   }
-  EXPECT_LT(previous, c.finestBound) << c.name;
+  EXPECT_LT(errors.back(), 0.25 * errors.front()) << c.name;
+  EXPECT_LT(errors.back(), c.finestBound) << c.name;
 }
 
-// Bounds: the measured relative error at N = 8,000 with a 1.5x margin (the
-// figures are in the note of issue 2 and the test log).
+// Bounds: the relative error measured at N = 8,000 (double, this build),
+// times 1.5 for other compilers' rounding. Measured at N = 500 / 2,000 /
+// 8,000: plates 1x1 c1 1.7e-3 / 4.2e-4 / 9.9e-5; 2x2 c1 3.0e-3 / 7.4e-4 /
+// 1.8e-4; 1x1.5 c0.5 3.4e-3 / 8.7e-4 / 2.1e-4; 1x1 c2 6.9e-4 / 1.7e-4 /
+// 3.5e-5; disks 1-1-1 1.2e-4 / 1.1e-4 / 2.6e-5; 0.1-0.2-0.5 1.4e-3 / 3.4e-4 /
+// 7.7e-5; 1-2-1 1.5e-3 / 3.3e-4 / 8.0e-5. The catalogue values carry six
+// digits (up to 2.5e-6 relative), far below these.
 INSTANTIATE_TEST_SUITE_P(
     Catalogue, ClosedForm,
-    ::testing::Values(ConvergenceCase{"plates_1x1_c1", plates(1, 1, 1), 0.199825, 1.0},
-                      ConvergenceCase{"plates_2x2_c1", plates(2, 2, 1), 0.415253, 1.0},
-                      ConvergenceCase{"plates_1x1.5_c0.5", plates(1, 1.5, 0.5), 0.475576, 1.0},
-                      ConvergenceCase{"plates_1x1_c2", plates(1, 1, 2), 0.068590, 1.0},
-                      ConvergenceCase{"disks_1_1_1", disks(1, 1, 1), 0.381966, 1.0},
-                      ConvergenceCase{"disks_0.1_0.2_0.5", disks(0.1, 0.2, 0.5), 0.133931, 1.0},
-                      ConvergenceCase{"disks_1_2_1", disks(1, 2, 1), 0.763932, 1.0}),
+    ::testing::Values(ConvergenceCase{"plates_1x1_c1", plates(1, 1, 1), 0.199825, 1.5e-4},
+                      ConvergenceCase{"plates_2x2_c1", plates(2, 2, 1), 0.415253, 2.7e-4},
+                      ConvergenceCase{"plates_1x1.5_c0.5", plates(1, 1.5, 0.5), 0.475576, 3.2e-4},
+                      ConvergenceCase{"plates_1x1_c2", plates(1, 1, 2), 0.068590, 5.4e-5},
+                      ConvergenceCase{"disks_1_1_1", disks(1, 1, 1), 0.381966, 4e-5},
+                      ConvergenceCase{"disks_0.1_0.2_0.5", disks(0.1, 0.2, 0.5), 0.133931, 1.2e-4},
+                      ConvergenceCase{"disks_1_2_1", disks(1, 2, 1), 0.763932, 1.2e-4}),
     [](const auto& info) {
       std::string s = info.param.name;
       for (char& ch : s) if (ch == '.') ch = 'p';
@@ -114,10 +121,13 @@ TEST(Furnace, InsideASphereGivesTheGeometricSeries) {
     auto op = makeDirectOperator(scene.patches, Precision::Double);
     const JacobiResult r = solveJacobi(*op, scene.patches, {.iterations = k});
     const double error = (r.radiosity.array() - series).abs().maxCoeff() / series;
+    // Each 4x refinement cuts the error about 4x (measured 4.8e-3, 1.2e-3,
+    // 3.0e-4 at N = 500, 2,000, 8,000); asserted: at least 2x.
     EXPECT_LT(error, 0.5 * previous) << "N=" << n;
     previous = error;
   }
-  EXPECT_LT(previous, 1.0);
+  // Measured 3.0e-4 at N = 8,000; 1.5x margin.
+  EXPECT_LT(previous, 4.5e-4);
 }
 
 }  // namespace
