@@ -19,14 +19,10 @@ option(RADFMM_BUILD_BENCH "Build the Google Benchmark binary" ON)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(NOT RADFMM_PORTABLE)
-  # znver3/znver4 tuning in GCC 12 prefers 256-bit vectors; the pair loops
-  # are measured faster with full 512-bit registers where the CPU has them.
+  # The pair loops vectorise with AVX-512 here; 512- and 256-bit vectors
+  # measured the same (AMD Zen splits 512-bit operations), so GCC's default
+  # preferred width is kept.
   add_compile_options(-march=native)
-  include(CheckCXXCompilerFlag)
-  check_cxx_compiler_flag(-mprefer-vector-width=512 RADFMM_HAS_PREFER512)
-  if(RADFMM_HAS_PREFER512)
-    add_compile_options(-mprefer-vector-width=512)
-  endif()
 endif()
 add_compile_options(-Wall -Wextra)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)

@@ -7,7 +7,7 @@
 
 #include "analysis/errors.hpp"
 #include "cli/commands.hpp"
-#include "io/atomic_file.hpp"
+#include "core/atomic_file.hpp"
 
 namespace radfmm::cli {
 

@@ -14,7 +14,7 @@
 #include "cli/scene_loading.hpp"
 #include "core/error.hpp"
 #include "core/timer.hpp"
-#include "io/atomic_file.hpp"
+#include "core/atomic_file.hpp"
 #include "io/provenance_json.hpp"
 #include "io/result_csv.hpp"
 #include "methods/make_operator.hpp"

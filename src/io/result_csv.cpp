@@ -10,7 +10,7 @@
 #include <string>
 
 #include "core/error.hpp"
-#include "io/atomic_file.hpp"
+#include "core/atomic_file.hpp"
 
 namespace radfmm {
 

@@ -1,4 +1,4 @@
-#include "io/atomic_file.hpp"
+#include "core/atomic_file.hpp"
 
 #include <unistd.h>
 
@@ -16,8 +16,11 @@ void writeFileAtomically(const std::filesystem::path& target,
     throw InputError(target.string() + ": folder '" + dir.string() + "' does not exist");
   }
   // Same folder, so that the rename is atomic; the pid keeps parallel runs apart.
-  const fs::path temp =
-      dir / ("." + target.filename().string() + ".tmp." + std::to_string(::getpid()));
+  std::string tempName = ".";
+  tempName += target.filename().string();
+  tempName += ".tmp.";
+  tempName += std::to_string(::getpid());
+  const fs::path temp = dir / tempName;
   try {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     if (!out) throw InputError(target.string() + ": cannot open for writing");

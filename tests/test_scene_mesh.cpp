@@ -1,0 +1,189 @@
+// Mesh shapes read from files (scene/mesh_file.hpp) and coloured meshes
+// written for viewers (writeColouredMesh), through small files in a
+// temporary folder that each test removes.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "core/error.hpp"
+#include "scene/generate.hpp"
+#include "scene/mesh_file.hpp"
+#include "scene/resolution.hpp"
+#include "scene/scene_file.hpp"
+#include "scene/scene_mesh.hpp"
+
+namespace radfmm {
+namespace {
+
+// A unit square (one quad face) and a triangle sharing its right edge: two
+// faces in the file, three triangles once the quad is split; area 1.5, all
+// facing +z.
+constexpr const char* kQuadObj =
+    "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\n"
+    "f 1 2 3 4\nf 2 5 3\n";
+constexpr double kQuadObjArea = 1.5;
+
+class SceneMeshFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    // One folder per test, so tests run in parallel do not share files
+    dir_ = std::filesystem::temp_directory_path() /
+           (std::string("radfmm-test-scene-mesh-") +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::filesystem::path write(const std::string& name, const std::string& text) const {
+    const std::filesystem::path path = dir_ / name;
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+
+  // A scene file beside the mesh, naming it relative to its own folder.
+  std::filesystem::path meshScene(const std::string& meshName,
+                                  const std::string& extra = "") const {
+    return write("scene.json", R"({"format": "radfmm-scene", "version": 1, "shapes": [
+        {"type": "mesh", "name": "part", "file": ")" +
+                                   meshName + R"(", "reflectance": [0.5, 0.5, 0.5])" + extra +
+                                   "}]}");
+  }
+
+  std::filesystem::path dir_;
+};
+
+std::string inputErrorOf(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected InputError";
+  return {};
+}
+
+TEST_F(SceneMeshFiles, LoadsTriangulatesAndRefines) {
+  write("quad.obj", kQuadObj);
+  const SceneDescription scene = loadScene(meshScene("quad.obj"));
+  const auto& mesh = std::get<MeshSpec>(scene.shapes[0].geometry);
+  EXPECT_EQ(mesh.fileFaces, 2);
+  EXPECT_EQ(mesh.polygonsTriangulated, 1);
+  ASSERT_EQ(mesh.faces.rows(), 3);
+
+  for (int s = 0; s <= 3; ++s) {
+    // 1-to-4 splits: 4^s F0 triangles on the same flat facets (area exact)
+    EXPECT_EQ(triangleCount(scene.shapes[0], s), 3 << (2 * s));
+    const SceneMesh refined = refineMesh(mesh, s);
+    ASSERT_EQ(static_cast<Index>(refined.n_faces()), 3 << (2 * s));
+    double area = 0.0;
+    for (const auto face : refined.faces()) {
+      std::vector<Vec3> v;
+      for (const auto fv : face.vertices()) v.push_back(toVec3(refined.point(fv)));
+      const Vec3 cross = (v[1] - v[0]).cross(v[2] - v[0]);
+      EXPECT_GT(cross.z(), 0.0) << "s = " << s;  // winding kept
+      area += 0.5 * cross.norm();
+    }
+    EXPECT_NEAR(area, kQuadObjArea, 1e-14) << "s = " << s;
+  }
+
+  // n = 48 is exactly s = 2; the notes say the file was triangulated
+  const GeneratedScene g = generateScene(scene, 48);
+  EXPECT_EQ(g.reached, 48);
+  EXPECT_EQ(g.shapes[0].detail, "mesh 'quad.obj' s=2 (F0=3)");
+  bool noted = false;
+  for (const std::string& m : g.messages)
+    noted = noted || m.find("triangulated 1 of the 2 faces") != std::string::npos;
+  EXPECT_TRUE(noted);
+}
+
+TEST_F(SceneMeshFiles, TransformKeepsTheFront) {
+  // Scale by 2 and mirror x: area x4, and the front must stay +z
+  write("quad.off", "OFF\n5 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n2 0 0\n4 0 1 2 3\n3 1 4 2\n");
+  const SceneDescription scene = loadScene(
+      meshScene("quad.off", R"(, "transform": [[-2, 0, 0, 5], [0, 2, 0, 0], [0, 0, 2, 1]])"));
+  const GeneratedScene g = generateScene(scene, 12);
+  EXPECT_EQ(g.reached, 12);
+  EXPECT_NEAR(g.patches.area.sum(), 4 * kQuadObjArea, 1e-12);
+  for (Index i = 0; i < g.patches.size(); ++i) {
+    EXPECT_NEAR(g.patches.normal(i, 2), 1.0, 1e-12) << "patch " << i;
+    EXPECT_NEAR(g.patches.centre(i, 2), 1.0, 1e-12);
+  }
+}
+
+TEST_F(SceneMeshFiles, UnreadableMeshIsAnInputError) {
+  write("broken.off", "this is not an OFF file\n");
+  const std::string message = inputErrorOf([&] { loadScene(meshScene("broken.off")); });
+  EXPECT_NE(message.find("shapes[0].file: mesh file"), std::string::npos) << message;
+  EXPECT_NE(message.find("could not be read as off"), std::string::npos) << message;
+
+  const std::string missing = inputErrorOf([&] { loadScene(meshScene("absent.stl")); });
+  EXPECT_NE(missing.find("absent.stl' does not exist"), std::string::npos) << missing;
+}
+
+TEST_F(SceneMeshFiles, ColouredMeshReadsBack) {
+  const GeneratedScene g =
+      generateScene(loadScene(std::string(RADFMM_SOURCE_DIR) + "/scenes/b.json"), 1000);
+  const RgbField colour = displayColour(g.patches);
+  const std::filesystem::path out = dir_ / "b.ply";
+  writeColouredMesh(g, colour, out);
+  // Only the target is left in the folder: no temporary of the atomic write.
+  for (const auto& entry : std::filesystem::directory_iterator(dir_)) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+  }
+
+  SceneMesh back;
+  back.request_face_colors();
+  OpenMesh::IO::Options options = OpenMesh::IO::Options::FaceColor;
+  ASSERT_TRUE(OpenMesh::IO::read_mesh(back, out.string(), options));
+  EXPECT_TRUE(options.face_has_color());
+  ASSERT_EQ(static_cast<Index>(back.n_faces()), g.reached);
+  for (Index i = 0; i < g.reached; ++i) {
+    const auto c = back.color(OpenMesh::FaceHandle(static_cast<int>(i)));
+    for (int k = 0; k < 3; ++k) {
+      // 8-bit channels: the nearest of 256 levels
+      EXPECT_EQ(static_cast<int>(c[k]), static_cast<int>(std::lround(colour(i, k) * 255.0)))
+          << "face " << i;
+    }
+  }
+}
+
+TEST_F(SceneMeshFiles, ColouredMeshClampsAndRefusesBadTargets) {
+  const GeneratedScene g = generateScene(
+      parseScene(R"({"format": "radfmm-scene", "version": 1, "shapes": [{"type": "quad",
+          "corners": [[0,0,0],[1,0,0],[1,1,0],[0,1,0]], "reflectance": [0.5,0.5,0.5]}]})",
+                 "test.json", "."),
+      2);
+  ASSERT_EQ(g.reached, 2);
+  RgbField colour(2, 3);
+  colour << 2.0, -1.0, std::nan(""), 0.0, 0.5, 1.0;
+  const std::filesystem::path out = dir_ / "q.ply";
+  writeColouredMesh(g, colour, out);
+  SceneMesh back;
+  back.request_face_colors();
+  OpenMesh::IO::Options options = OpenMesh::IO::Options::FaceColor;
+  ASSERT_TRUE(OpenMesh::IO::read_mesh(back, out.string(), options));
+  EXPECT_EQ(back.color(OpenMesh::FaceHandle(0)),
+            SceneMesh::Color(255, 0, 0));  // clamped; NaN black
+  EXPECT_EQ(back.color(OpenMesh::FaceHandle(1)), SceneMesh::Color(0, 128, 255));
+
+  // Refused before anything is written
+  const std::filesystem::path nowhere = dir_ / "no-such-folder" / "q.ply";
+  EXPECT_NE(inputErrorOf([&] { writeColouredMesh(g, colour, nowhere); }).find("does not exist"),
+            std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(nowhere.parent_path()));
+  EXPECT_NE(inputErrorOf([&] { writeColouredMesh(g, colour, dir_ / "q.obj"); }).find(".ply"),
+            std::string::npos);
+  EXPECT_NE(inputErrorOf([&] {
+              writeColouredMesh(g, colour.topRows(1), dir_ / "r.ply");
+            }).find("1 face colours given for 2 patches"),
+            std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "r.ply"));
+}
+
+}  // namespace
+}  // namespace radfmm
