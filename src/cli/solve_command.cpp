@@ -7,9 +7,13 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
+#include <random>
 
+#include "analysis/errors.hpp"
 #include "cli/commands.hpp"
 #include "cli/scene_loading.hpp"
 #include "core/error.hpp"
@@ -38,7 +42,42 @@ struct SolveArgs {
   int threads = 0;
   std::string out, metrics, ply;
   bool quiet = false;
+  // Box methods (pre-fmm-s, pre-fmm-r, slfmm)
+  int boxes = 0;
+  long proxies = SurfaceOptions{}.proxies;
+  long checks = SurfaceOptions{}.checks;
+  std::string sProxy = strategyName(SurfaceOptions{}.sProxy);
+  std::string sCheck = strategyName(SurfaceOptions{}.sCheck);
+  std::string rProxy = strategyName(SurfaceOptions{}.rProxy);
+  std::string rCheck = strategyName(SurfaceOptions{}.rCheck);
+  double radius = SurfaceOptions{}.radius;
+  double fitCutoff = kDefaultFitCutoff;
+  long sampleError = 0;
 };
+
+// Fixed seed of the sampled receivers, so that runs of different methods
+// and commits sample the same patches.
+constexpr std::uint64_t kSampleSeed = 20261212;
+
+// Error of one apply F R (R the solution) on `count` receivers drawn with a
+// fixed seed, against the exact direct sum there.
+nlohmann::json sampledApplyError(GatherOperator& op, const Patches& patches, const RgbField& r,
+                                 long count) {
+  std::vector<Index> all(static_cast<size_t>(patches.size()));
+  std::iota(all.begin(), all.end(), Index{0});
+  std::vector<Index> rows;
+  std::sample(all.begin(), all.end(), std::back_inserter(rows), count,
+              std::mt19937_64(kSampleSeed));
+  RgbField y;
+  op.apply(r, y);
+  RgbField sampled(static_cast<Index>(rows.size()), 3);
+  for (size_t k = 0; k < rows.size(); ++k) sampled.row(static_cast<Index>(k)) = y.row(rows[k]);
+  const ErrorReport report = compareRadiosity(sampled, directGatherRows(patches, rows, r));
+  nlohmann::json j = toJson(report);
+  j["seed"] = kSampleSeed;
+  j["what"] = "one apply y = F R at the solution R, on sampled receivers, against the direct sum";
+  return j;
+}
 
 // Fails before any work when an output could not be written at the end.
 void checkWritable(const std::string& path, const char* option) {
@@ -97,6 +136,21 @@ void runSolve(const SolveArgs& args) {
   MethodOptions methodOptions;
   methodOptions.method = args.method;
   methodOptions.precision = parsePrecision(args.precision);
+  BoxMethodOptions& box = methodOptions.box;
+  box.boxes = args.boxes;
+  box.surfaces.proxies = args.proxies;
+  box.surfaces.checks = args.checks;
+  box.surfaces.sProxy = parseSProxy(args.sProxy);
+  box.surfaces.sCheck = parseSCheck(args.sCheck);
+  box.surfaces.rProxy = parseRProxy(args.rProxy);
+  box.surfaces.rCheck = parseRCheck(args.rCheck);
+  box.surfaces.radius = args.radius;
+  box.fitCutoff = args.fitCutoff;
+  validate(box.surfaces);
+  if (args.boxes < 0) throw InputError("--boxes must be >= 1 (or 0: chosen from N)");
+  if (!(args.fitCutoff >= 0.0 && args.fitCutoff < 1.0)) {
+    throw InputError("--fit-cutoff must be in [0, 1)");
+  }
   JacobiOptions jacobi;
   jacobi.iterations = args.iterations;
   jacobi.tolerance = args.iterations > 0 ? 0.0 : (args.tolerance > 0 ? args.tolerance
@@ -107,6 +161,7 @@ void runSolve(const SolveArgs& args) {
     throw InputError("--tol must be a positive number");
   }
   if (args.maxIterations <= 0) throw InputError("--max-iterations must be positive");
+  if (args.sampleError < 0) throw InputError("--sample-error must be >= 0");
 
   const GeneratedScene scene = loadAndGenerate(args.scene, args.n, args.quiet);
 
@@ -128,6 +183,15 @@ void runSolve(const SolveArgs& args) {
                r.applySeconds);
   };
   const JacobiResult result = solveJacobi(*op, scene.patches, jacobi, progress);
+  nlohmann::json sampled;
+  if (args.sampleError > 0) {
+    sampled = sampledApplyError(*op, scene.patches, result.radiosity, args.sampleError);
+    if (!args.quiet) {
+      fmt::print(stderr, "apply error on {} sampled receivers: max abs {:.3e}, rel L2 {:.3e}\n",
+                 sampled["patches"].get<long>(), sampled["all"]["max_abs"].get<double>(),
+                 sampled["all"]["rel_l2"].get<double>());
+    }
+  }
   if (!args.quiet && result.converged) {
     fmt::print(stderr, "converged to --tol {:.1e} in {} iterations\n", jacobi.tolerance,
                result.iterations.size());
@@ -136,7 +200,8 @@ void runSolve(const SolveArgs& args) {
   // Outputs
   writeResultCsv(args.out, scene.patches, result.radiosity);
   if (!args.metrics.empty()) {
-    const auto metrics = metricsJson(args, scene, *op, setupSeconds, result);
+    auto metrics = metricsJson(args, scene, *op, setupSeconds, result);
+    if (!sampled.is_null()) metrics["sampled_apply_error"] = sampled;
     writeFileAtomically(args.metrics, [&](std::ostream& os) { os << metrics.dump(2) << "\n"; });
   }
   if (!args.ply.empty()) writeColouredMesh(scene, result.radiosity, args.ply);
@@ -174,12 +239,56 @@ void addSolveCommand(CLI::App& app) {
                   "Cap on iterations with --tol; reaching it is an error")
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "OpenMP threads (default: all cores)");
+  const char* boxGroup = "Box methods (pre-fmm-s, pre-fmm-r, slfmm; method.md sections 2-4)";
+  cmd->add_option("--boxes", args->boxes,
+                  "K: the bounding cube is cut into K^3 boxes (default 0: the K minimising the "
+                  "modelled kernel evaluations per apply for this scene and method)")
+      ->group(boxGroup);
+  cmd->add_option("--proxies", args->proxies, "P: proxy triangles per expansion")
+      ->capture_default_str()
+      ->group(boxGroup);
+  cmd->add_option("--checks", args->checks, "M: check triangles per expansion (about 4P)")
+      ->capture_default_str()
+      ->group(boxGroup);
+  cmd->add_option("--s-proxy", args->sProxy,
+                  "S-expansion proxy surface: subset (P of the box's patches covering its "
+                  "normals) | icosa (tight icosahedron, facing out)")
+      ->capture_default_str()
+      ->group(boxGroup);
+  cmd->add_option("--s-check", args->sCheck,
+                  "S-expansion check surface: icosa-xyz (three axis-facing triangles per "
+                  "location) | icosa (facing the box)")
+      ->capture_default_str()
+      ->group(boxGroup);
+  cmd->add_option("--r-proxy", args->rProxy, "R-expansion proxy surface: icosa (facing the box)")
+      ->capture_default_str()
+      ->group(boxGroup);
+  cmd->add_option("--r-check", args->rCheck,
+                  "R-expansion check surface: subset (M of the box's patches) | icosa (tight "
+                  "icosahedron, facing out)")
+      ->capture_default_str()
+      ->group(boxGroup);
+  cmd->add_option("--radius", args->radius,
+                  fmt::format("Radius of the surfaces around a box (S-check, R-proxy) in box "
+                              "half-widths: the seed's 3x outer radius = {:.3f}; FMM codes use "
+                              "{:.2f}",
+                              kSeedSurfaceRadius, kFmmSurfaceRadius))
+      ->capture_default_str()
+      ->group(boxGroup);
+  cmd->add_option("--fit-cutoff", args->fitCutoff,
+                  "Fits, Eq. (9): singular values below this times the largest are dropped")
+      ->capture_default_str()
+      ->group(boxGroup);
   cmd->add_option("--out", args->out, "Per-patch result CSV (id, geometry, rho, E, R)")
       ->required();
   cmd->add_option("--metrics", args->metrics,
                   "Metrics JSON: parameters, update sizes, setup and per-apply times, memory, "
                   "provenance");
   cmd->add_option("--ply", args->ply, "Solved mesh (PLY) with radiosity as face colours");
+  cmd->add_option("--sample-error", args->sampleError,
+                  "After solving, the error of one apply F R on this many receivers (fixed "
+                  "seed) against the exact direct sum there, into the metrics: for N too large "
+                  "for a direct solve");
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->callback([args] { runSolve(*args); });
 }

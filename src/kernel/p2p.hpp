@@ -15,6 +15,22 @@ struct SourceWeights {
   std::vector<Real> r, g, b;
 };
 
+// Fills w from source values x (#sources by 3, rows in the cloud's order).
+template <typename Real, typename Values>
+void setWeights(const PointCloud<Real>& cloud, const Values& x, SourceWeights<Real>& w) {
+  const Index n = cloud.size();
+  w.r.resize(static_cast<size_t>(n));
+  w.g.resize(static_cast<size_t>(n));
+  w.b.resize(static_cast<size_t>(n));
+  for (Index j = 0; j < n; ++j) {
+    const auto k = static_cast<size_t>(j);
+    const double a = cloud.areaOverPi[k];
+    w.r[k] = static_cast<Real>(a * x(j, 0));
+    w.g[k] = static_cast<Real>(a * x(j, 1));
+    w.b[k] = static_cast<Real>(a * x(j, 2));
+  }
+}
+
 // Returns sum_{j in [j0, j1)} g_ij w_c[j] for c = r, g, b into out[3], where
 // g_ij is pointKernel for receiver (x, n). The receiver itself may lie in the
 // range: its zero distance contributes 0 (kCoincidentSquaredDistance).

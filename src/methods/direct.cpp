@@ -30,15 +30,7 @@ class DirectOperator final : public GatherOperator {
     Timer timer;
     const Index n = cloud_.size();
     // Fold A_j / pi into the source values once per apply.
-    weights_.r.resize(n);
-    weights_.g.resize(n);
-    weights_.b.resize(n);
-    for (Index j = 0; j < n; ++j) {
-      const Real a = cloud_.areaOverPi[j];
-      weights_.r[j] = static_cast<Real>(a * x(j, 0));
-      weights_.g[j] = static_cast<Real>(a * x(j, 1));
-      weights_.b[j] = static_cast<Real>(a * x(j, 2));
-    }
+    setWeights(cloud_, x, weights_);
     y.setZero(n, 3);
     const Index tiles = (n + kReceiverTile - 1) / kReceiverTile;
 #pragma omp parallel for schedule(dynamic, 4)
@@ -87,6 +79,24 @@ Precision parsePrecision(const std::string& name) {
 }
 
 const char* precisionName(Precision p) { return p == Precision::Float ? "float" : "double"; }
+
+RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows,
+                          const RgbField& x) {
+  const PointCloud<double> cloud = makePointCloud<double>(patches, kernelFrame(patches));
+  SourceWeights<double> w;
+  setWeights(cloud, x, w);
+  RgbField y(static_cast<Index>(rows.size()), 3);
+  const auto count = static_cast<Index>(rows.size());
+#pragma omp parallel for schedule(dynamic, 16)
+  for (Index k = 0; k < count; ++k) {
+    const auto i = static_cast<size_t>(rows[static_cast<size_t>(k)]);
+    double part[3];
+    p2pGather(cloud.x[i], cloud.y[i], cloud.z[i], cloud.nx[i], cloud.ny[i], cloud.nz[i], cloud, w,
+              0, cloud.size(), part);
+    y.row(k) << part[0], part[1], part[2];
+  }
+  return y;
+}
 
 std::unique_ptr<GatherOperator> makeDirectOperator(const Patches& patches, Precision precision) {
   if (precision == Precision::Float) return std::make_unique<DirectOperator<float>>(patches);

@@ -17,4 +17,10 @@ const char* precisionName(Precision p);
 
 std::unique_ptr<GatherOperator> makeDirectOperator(const Patches& patches, Precision precision);
 
+// (F x) at the patches `rows` only, by the direct sum in double: the exact
+// reference for one apply of a fast method on sampled receivers (as FMM
+// libraries validate at N too large for a full direct solve). #rows by 3.
+RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows,
+                          const RgbField& x);
+
 }  // namespace radfmm

@@ -8,12 +8,17 @@
 namespace radfmm {
 
 const std::vector<std::string>& methodNames() {
-  static const std::vector<std::string> names = {"direct"};
+  static const std::vector<std::string> names = {"direct", "pre-fmm-s", "pre-fmm-r", "slfmm"};
   return names;
 }
 
 std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const Patches& patches) {
   if (options.method == "direct") return makeDirectOperator(patches, options.precision);
+  for (BoxMethod m : {BoxMethod::PreFmmS, BoxMethod::PreFmmR, BoxMethod::Slfmm}) {
+    if (options.method == boxMethodName(m)) {
+      return makeBoxMethod(m, patches, options.box, options.precision);
+    }
+  }
   throw InputError(fmt::format("--method: '{}' is not one of {}", options.method,
                                fmt::join(methodNames(), ", ")));
 }

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "methods/box_methods.hpp"
 #include "methods/direct.hpp"
 
 namespace radfmm {
@@ -13,6 +14,7 @@ namespace radfmm {
 struct MethodOptions {
   std::string method = "direct";
   Precision precision = Precision::Float;
+  BoxMethodOptions box;  // pre-fmm-s, pre-fmm-r, slfmm
 };
 
 // The method names the CLI accepts.
