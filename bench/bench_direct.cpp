@@ -43,4 +43,3 @@ void sizes(benchmark::internal::Benchmark* b) {
 BENCHMARK(directFloat)->Apply(sizes);
 BENCHMARK(directDouble)->Apply(sizes);
 
-BENCHMARK_MAIN();

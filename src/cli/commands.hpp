@@ -9,5 +9,7 @@ namespace radfmm::cli {
 void addSceneCommand(CLI::App& app);
 void addSolveCommand(CLI::App& app);
 void addCompareCommand(CLI::App& app);
+void addRunCommand(CLI::App& app);
+void addFitCommand(CLI::App& app);
 
 }  // namespace radfmm::cli

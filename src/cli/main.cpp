@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
   radfmm::cli::addSceneCommand(app);
   radfmm::cli::addSolveCommand(app);
   radfmm::cli::addCompareCommand(app);
+  radfmm::cli::addRunCommand(app);
+  radfmm::cli::addFitCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "io/csv_table.hpp"
 #include "core/atomic_file.hpp"
 
 namespace radfmm {
@@ -18,15 +19,6 @@ namespace {
 
 constexpr std::array<const char*, 7> kRequiredColumns = {"id",  "cx",  "cy", "cz",
                                                          "r_r", "r_g", "r_b"};
-
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> fields;
-  std::stringstream ss(line);
-  std::string field;
-  while (std::getline(ss, field, ',')) fields.push_back(field);
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  return fields;
-}
 
 }  // namespace
 
@@ -57,7 +49,7 @@ ResultTable readResultCsv(const std::filesystem::path& file) {
   if (!in) throw InputError(file.string() + ": cannot open");
   std::string line;
   if (!std::getline(in, line)) throw InputError(file.string() + ": empty file, expected a header");
-  const auto header = splitCsv(line);
+  const auto header = splitCsvLine(line);
   std::array<size_t, kRequiredColumns.size()> column{};
   for (size_t c = 0; c < kRequiredColumns.size(); ++c) {
     size_t k = 0;
@@ -75,7 +67,7 @@ ResultTable readResultCsv(const std::filesystem::path& file) {
   while (std::getline(in, line)) {
     ++lineNo;
     if (line.empty()) continue;
-    const auto fields = splitCsv(line);
+    const auto fields = splitCsvLine(line);
     if (fields.size() != header.size()) {
       throw InputError(fmt::format("{}:{}: {} fields, header has {}", file.string(), lineNo,
                                    fields.size(), header.size()));

@@ -1,0 +1,50 @@
+#pragma once
+// An experiment file (experiments/NAME.json): which scenes, sizes, methods,
+// parameter grids, iterations and repetitions; the runner expands it into
+// configurations (the cartesian product, without duplicates: a parameter a
+// method does not use does not multiply its runs).
+//
+//   {
+//     "format": "radfmm-experiment", "version": 1,
+//     "name": "scaling",                       the results folder, results/NAME/
+//     "description": "...",
+//     "scenes": ["a", "b"],                    scene files scenes/<name>.json
+//     "n": [1000, 2000],                       about N triangles
+//     "quick_n": [1000],                       N for QUICK=1 (default: the two smallest of n)
+//     "methods": ["direct", "slfmm"],
+//     "iterations": 3,                         fixed Jacobi steps, or a list of them
+//     "repetitions": 1,                        solves per configuration (apply times pooled)
+//     "threads": [0],                          0 = all cores
+//     "direct_max_n": 100000,                  above: direct not run, its time extrapolated
+//                                              from the measured throughput, and errors
+//                                              measured on sampled receivers
+//     "sample_error": 1000,                    receivers sampled above direct_max_n
+//     "parameters": {                          grids; every key optional, defaults of `solve`
+//       "precision": ["float"], "boxes": [0], "proxies": [80], "checks": [320],
+//       "checks_per_proxy": [4],               instead of "checks": M = this * P
+//       "radius": [5.196], "fit_cutoff": [1e-10],
+//       "s_proxy": ["subset"], "s_check": ["icosa-xyz"], "r_proxy": ["icosa"], "r_check": ["subset"]
+//     }
+//   }
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "experiments/run_config.hpp"
+
+namespace radfmm {
+
+struct ExperimentSpec {
+  std::string name, description;
+  std::vector<RunConfig> configs;       // full run
+  std::vector<RunConfig> quickConfigs;  // QUICK=1
+  int repetitions = 1;
+  long directMaxN = 100000;
+  long sampleError = 1000;
+};
+
+ExperimentSpec loadExperiment(const std::filesystem::path& file);
+ExperimentSpec parseExperiment(const std::string& text, const std::string& sourceName);
+
+}  // namespace radfmm

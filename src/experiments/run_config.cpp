@@ -1,0 +1,56 @@
+#include "experiments/run_config.hpp"
+
+#include <fmt/format.h>
+
+#include <cstdint>
+
+namespace radfmm {
+
+nlohmann::json toJson(const RunConfig& c) {
+  const std::string& m = c.method.method;
+  nlohmann::json j = {{"scene", c.scene},
+                      {"n", c.n},
+                      {"method", m},
+                      {"precision", precisionName(c.method.precision)},
+                      {"iterations", c.iterations},
+                      {"threads", c.threads}};
+  if (m == "direct") return j;
+  const BoxMethodOptions& b = c.method.box;
+  j["boxes"] = b.boxes;
+  j["proxies"] = b.surfaces.proxies;
+  j["checks"] = b.surfaces.checks;
+  j["radius"] = b.surfaces.radius;
+  j["fit_cutoff"] = b.fitCutoff;
+  if (m != "pre-fmm-r") {
+    j["s_proxy"] = strategyName(b.surfaces.sProxy);
+    j["s_check"] = strategyName(b.surfaces.sCheck);
+  }
+  if (m != "pre-fmm-s") {
+    j["r_proxy"] = strategyName(b.surfaces.rProxy);
+    j["r_check"] = strategyName(b.surfaces.rCheck);
+  }
+  return j;
+}
+
+std::string configKey(const RunConfig& config) {
+  // FNV-1a, 64 bit: stable across builds and machines, unlike std::hash.
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char ch : toJson(config).dump()) {
+    h ^= ch;
+    h *= 1099511628211ull;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+std::string configLabel(const RunConfig& c) {
+  std::string label = fmt::format("{} N={} {}", c.scene, c.n, c.method.method);
+  if (c.method.method != "direct") {
+    const BoxMethodOptions& b = c.method.box;
+    label += fmt::format(" P={} M={} K={}", b.surfaces.proxies, b.surfaces.checks,
+                         b.boxes == 0 ? std::string("auto") : std::to_string(b.boxes));
+  }
+  if (c.threads > 0) label += fmt::format(" threads={}", c.threads);
+  return label;
+}
+
+}  // namespace radfmm
