@@ -82,6 +82,22 @@ TEST_F(Cli, SolveWritesResultMetricsAndMesh) {
   EXPECT_NE(c.out.find("0.0000e+00"), std::string::npos) << c.out;
 }
 
+TEST_F(Cli, BoxMethodWithSampledApplyError) {
+  const auto file = write("s.json", scene(kPlate + "," + kOpposite));
+  const RunResult r = run(
+      "solve --scene " + file.string() +
+      " --n 2000 --method slfmm --boxes 4 --proxies 20 --checks 80 --s-proxy subset"
+      " --s-check icosa-xyz --r-proxy icosa --r-check subset --iterations 2 --sample-error 50"
+      " --out " + (dir_ / "r.csv").string() + " --metrics " + (dir_ / "m.json").string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::string metrics = slurp(dir_ / "m.json");
+  for (const char* key : {"\"sampled_apply_error\"", "\"s_fits\"", "\"r_fits\"",
+                          "\"condition_number\"", "\"M2L\"", "\"P2P\"", "\"L2P\""}) {
+    EXPECT_NE(metrics.find(key), std::string::npos) << key;
+  }
+  EXPECT_NE(r.err.find("sampled receivers"), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, CompareRefusesDifferentScenes) {
   const auto file = write("s.json", scene(kPlate + "," + kOpposite));
   ASSERT_EQ(run("solve -q --scene " + file.string() + " --n 200 --iterations 1 --out " +
@@ -158,7 +174,17 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"UnknownMethod", "", "--n 100 --iterations 1 --method fastest", "--method"},
         BadInput{"IterationsAndTol", "", "--n 100 --iterations 1 --tol 1e-3", "excludes"},
         BadInput{"UnknownPrecision", "", "--n 100 --iterations 1 --precision half",
-                 "--precision"}),
+                 "--precision"},
+        BadInput{"UnknownStrategy", "", "--n 100 --iterations 1 --method slfmm --s-proxy cube",
+                 "--s-proxy"},
+        BadInput{"ZeroProxies", "", "--n 100 --iterations 1 --method slfmm --proxies 0",
+                 "--proxies"},
+        BadInput{"NegativeRadius", "", "--n 100 --iterations 1 --method slfmm --radius -1",
+                 "--radius"},
+        BadInput{"NegativeBoxes", "", "--n 100 --iterations 1 --method slfmm --boxes -2",
+                 "--boxes"},
+        BadInput{"CutoffOne", "", "--n 100 --iterations 1 --method slfmm --fit-cutoff 1",
+                 "--fit-cutoff"}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
