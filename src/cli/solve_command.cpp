@@ -7,13 +7,10 @@
 #include <omp.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <filesystem>
 #include <fstream>
-#include <numeric>
-#include <random>
 
-#include "analysis/errors.hpp"
+#include "analysis/sampled_error.hpp"
 #include "cli/commands.hpp"
 #include "cli/scene_loading.hpp"
 #include "core/error.hpp"
@@ -55,25 +52,10 @@ struct SolveArgs {
   long sampleError = 0;
 };
 
-// Fixed seed of the sampled receivers, so that runs of different methods
-// and commits sample the same patches.
-constexpr std::uint64_t kSampleSeed = 20261212;
-
-// Error of one apply F R (R the solution) on `count` receivers drawn with a
-// fixed seed, against the exact direct sum there.
-nlohmann::json sampledApplyError(GatherOperator& op, const Patches& patches, const RgbField& r,
-                                 long count) {
-  std::vector<Index> all(static_cast<size_t>(patches.size()));
-  std::iota(all.begin(), all.end(), Index{0});
-  std::vector<Index> rows;
-  std::sample(all.begin(), all.end(), std::back_inserter(rows), count,
-              std::mt19937_64(kSampleSeed));
-  RgbField y;
-  op.apply(r, y);
-  RgbField sampled(static_cast<Index>(rows.size()), 3);
-  for (size_t k = 0; k < rows.size(); ++k) sampled.row(static_cast<Index>(k)) = y.row(rows[k]);
-  const ErrorReport report = compareRadiosity(sampled, directGatherRows(patches, rows, r));
-  nlohmann::json j = toJson(report);
+// The error of one apply F R at the solution, on sampled receivers.
+nlohmann::json sampledApplyErrorJson(GatherOperator& op, const Patches& patches,
+                                     const RgbField& r, long count) {
+  nlohmann::json j = toJson(sampledApplyError(op, patches, r, count));
   j["seed"] = kSampleSeed;
   j["what"] = "one apply y = F R at the solution R, on sampled receivers, against the direct sum";
   return j;
@@ -185,7 +167,7 @@ void runSolve(const SolveArgs& args) {
   const JacobiResult result = solveJacobi(*op, scene.patches, jacobi, progress);
   nlohmann::json sampled;
   if (args.sampleError > 0) {
-    sampled = sampledApplyError(*op, scene.patches, result.radiosity, args.sampleError);
+    sampled = sampledApplyErrorJson(*op, scene.patches, result.radiosity, args.sampleError);
     if (!args.quiet) {
       fmt::print(stderr, "apply error on {} sampled receivers: max abs {:.3e}, rel L2 {:.3e}\n",
                  sampled["patches"].get<long>(), sampled["all"]["max_abs"].get<double>(),

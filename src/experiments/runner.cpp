@@ -6,10 +6,8 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
-#include <numeric>
-#include <random>
 
-#include "analysis/errors.hpp"
+#include "analysis/sampled_error.hpp"
 #include "core/atomic_file.hpp"
 #include "core/build_info.hpp"
 #include "core/timer.hpp"
@@ -22,9 +20,6 @@
 namespace radfmm {
 
 namespace {
-
-// Fixed seed of the sampled receivers (the same patches for every method).
-constexpr std::uint64_t kSampleSeed = 20261212;
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -74,19 +69,6 @@ class Cache {
   std::map<int, RgbField> reference_;
 };
 
-nlohmann::json sampledError(GatherOperator& op, const Patches& p, const RgbField& r, long count) {
-  std::vector<Index> all(static_cast<size_t>(p.size()));
-  std::iota(all.begin(), all.end(), Index{0});
-  std::vector<Index> rows;
-  std::sample(all.begin(), all.end(), std::back_inserter(rows), count,
-              std::mt19937_64(kSampleSeed));
-  RgbField y;
-  op.apply(r, y);
-  RgbField sampled(static_cast<Index>(rows.size()), 3);
-  for (size_t k = 0; k < rows.size(); ++k) sampled.row(static_cast<Index>(k)) = y.row(rows[k]);
-  return toJson(compareRadiosity(sampled, directGatherRows(p, rows, r)));
-}
-
 nlohmann::json runOne(const RunConfig& c, const ExperimentSpec& spec, Cache& cache) {
   omp_set_num_threads(c.threads > 0 ? c.threads : omp_get_num_procs());
   const GeneratedScene& scene = cache.scene(c.scene, c.n);
@@ -115,7 +97,7 @@ nlohmann::json runOne(const RunConfig& c, const ExperimentSpec& spec, Cache& cac
     error = toJson(compareRadiosity(result.radiosity, cache.reference(c.scene, c.n, c.iterations)));
     error["reference"] = "direct";
   } else {
-    error = sampledError(*op, p, result.radiosity, spec.sampleError);
+    error = toJson(sampledApplyError(*op, p, result.radiosity, spec.sampleError));
     error["reference"] = "sampled-apply";
   }
   return {{"n_reached", p.size()},

@@ -1,0 +1,25 @@
+#include "analysis/sampled_error.hpp"
+
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "methods/direct.hpp"
+
+namespace radfmm {
+
+ErrorReport sampledApplyError(GatherOperator& op, const Patches& patches, const RgbField& x,
+                              long count) {
+  std::vector<Index> all(static_cast<size_t>(patches.size()));
+  std::iota(all.begin(), all.end(), Index{0});
+  std::vector<Index> rows;
+  std::sample(all.begin(), all.end(), std::back_inserter(rows), count,
+              std::mt19937_64(kSampleSeed));
+  RgbField y;
+  op.apply(x, y);
+  RgbField sampled(static_cast<Index>(rows.size()), 3);
+  for (size_t k = 0; k < rows.size(); ++k) sampled.row(static_cast<Index>(k)) = y.row(rows[k]);
+  return compareRadiosity(sampled, directGatherRows(patches, rows, x));
+}
+
+}  // namespace radfmm

@@ -1,0 +1,22 @@
+#pragma once
+// The error of one apply y = F x of a fast method on a fixed random sample
+// of receivers, against the exact direct sum at those receivers: how FMM
+// libraries validate at N too large for a full direct solve (method.md,
+// section 6).
+
+#include <cstdint>
+
+#include "analysis/errors.hpp"
+#include "methods/gather_operator.hpp"
+#include "scene/patches.hpp"
+
+namespace radfmm {
+
+// Fixed seed, so that every method and commit samples the same patches.
+inline constexpr std::uint64_t kSampleSeed = 20261212;
+
+// `count` distinct receivers drawn with kSampleSeed (all when count >= N).
+ErrorReport sampledApplyError(GatherOperator& op, const Patches& patches, const RgbField& x,
+                              long count);
+
+}  // namespace radfmm
