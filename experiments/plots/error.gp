@@ -1,0 +1,22 @@
+# Error against N per method, log-log (the seed's Figures 9-11): col=2 the
+# largest absolute radiosity error of any patch and channel, col=3 the mean.
+# Filled: end to end after the solve, against the direct method in double;
+# open: one apply on sampled receivers (N above direct_max_n). Direct in
+# float against the same double reference is the floor. Dashed grey: 1/255.
+load "experiments/plots/common.gp"
+if (!exists("col")) col = 2
+
+set xlabel "N (patches)"
+set ylabel (col == 2 ? "max abs error" : "mean abs error")
+set title sprintf("%s: %s error against direct", sceneName, (col == 2 ? "largest" : "mean")) offset 0,-0.6
+
+# The threshold as a function, so that the y range always includes it
+cmd = "visible with lines lc rgb '#777777' dt 2 lw 1 title '1/255 (visible)', "
+do for [i = 1:4] {
+  f = data("err", i)
+  t = (i == 1) ? "direct (float vs double)" : mlabel[i]
+  if (nonempty(f)) { cmd = cmd . sprintf("'%s' using 1:%d with linespoints ls %d title '%s', ", f, col, i, t) }
+  g = data("errs", i)
+  if (nonempty(g)) { cmd = cmd . sprintf("'%s' using 1:%d with linespoints ls %d title '%s (sampled apply)', ", g, col, 10 + i, mlabel[i]) }
+}
+eval "plot " . cmd[1:strlen(cmd) - 2]

@@ -1,0 +1,45 @@
+# Speed against accuracy (the tradeoff experiment): every setting of P, K,
+# radius and fit cutoff as a point, time per iteration against the largest
+# absolute error, per method; each method's Pareto front (the fastest
+# setting at each error level, pareto.awk) as a step line. Dashed: 1/255.
+load "experiments/plots/common.gp"
+
+set xlabel "max abs error against direct"
+set ylabel "time per iteration (s)"
+set title sprintf("%s: speed against accuracy", sceneName) offset 0,-0.6
+set format x "10^{%L}"
+set xtics auto
+set mxtics 10
+set autoscale x
+set offsets 0, 0, 0, 0
+set key maxcols 3
+
+# The x range: every point, and 1/255 inside it (stats cannot read log axes)
+unset logscale
+xmin = visible; xmax = visible
+do for [i = 2:4] {
+  f = data("trade", i)
+  if (nonempty(f)) {
+    stats f using 1 nooutput
+    xmin = (STATS_min < xmin) ? STATS_min : xmin
+    xmax = (STATS_max > xmax) ? STATS_max : xmax
+  }
+}
+set logscale xy
+set xrange [xmin / 2 : xmax * 2]
+set arrow 1 from first visible, graph 0 to first visible, graph 1 nohead lc rgb "#777777" dt 2 lw 1 front
+set label 1 "1/255" at first visible, graph 0.97 offset 0.4, 0 font ",7" tc rgb "#555555" front
+
+cmd = ""
+do for [i = 2:4] {
+  f = data("trade", i)
+  g = data("front", i)
+  if (nonempty(f)) {
+    cmd = cmd . sprintf("'%s' using 1:2 with points lc rgb '%s' pt %d ps 0.45 title '%s', ", f, mcolor[i], mopen[i], mlabel[i])
+    # The front in the same colour; the caption says what the steps are
+  }
+  if (nonempty(g)) {
+    cmd = cmd . sprintf("'%s' using 1:2 with steps lc rgb '%s' lw 1.4 notitle, ", g, mcolor[i])
+  }
+}
+eval "plot " . cmd[1:strlen(cmd) - 2]
