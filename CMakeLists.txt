@@ -92,4 +92,17 @@ if(RADFMM_BUILD_BENCH)
   file(GLOB RADFMM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
   add_executable(radfmm_bench ${RADFMM_BENCH_SOURCES})
   target_link_libraries(radfmm_bench PRIVATE radfmm_lib benchmark::benchmark)
+  target_compile_definitions(radfmm_bench PRIVATE RADFMM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+endif()
+
+# The pass/fail gate of `make bench-compare` over compare.py's report; not
+# part of radfmm_bench (bench/*.cpp are globbed into it). Its self-check runs
+# it on the hand-written reports in tools/fixtures/.
+add_executable(radfmm_bench_gate tools/bench_gate.cpp)
+target_link_libraries(radfmm_bench_gate PRIVATE nlohmann_json::nlohmann_json fmt::fmt
+  CLI11::CLI11)
+if(RADFMM_BUILD_TESTS)
+  add_test(NAME bench_gate_selfcheck
+    COMMAND sh ${CMAKE_SOURCE_DIR}/tools/bench_gate_selfcheck.sh
+            $<TARGET_FILE:radfmm_bench_gate> ${CMAKE_SOURCE_DIR}/tools/fixtures)
 endif()

@@ -11,16 +11,20 @@ endif
 
 # The Debian 12 packages the build and tests need (OpenMP comes with g++).
 DEB_PACKAGES := cmake make g++ git libeigen3-dev libopenmesh-dev libfmt-dev libcli11-dev \
-                nlohmann-json3-dev libbenchmark-dev libgtest-dev
+                nlohmann-json3-dev libbenchmark-dev libgtest-dev \
+                libbenchmark-tools python3-scipy
 
-.PHONY: help deps build test bench experiments clean
+.PHONY: help deps build test bench bench-compare experiments deps-report clean
 
 help:
 	@echo "make deps         install missing Debian packages (apt-get; root or sudo)"
 	@echo "make build        configure and build (Release) into $(BUILD)/"
 	@echo "make test         build and run every test (CTest + GoogleTest)"
 	@echo "make bench        run the Google Benchmark binary, JSON into results/bench/"
-	@echo "make experiments  regenerate every figure and table (not there yet: issue 5)"
+	@echo "make bench-compare BASE=REV  speed and accuracy of the working tree against REV; fails on a regression"
+	@echo "make experiments  run every experiment, make the figures and tables, build paper/report.pdf"
+	@echo "                   (QUICK=1: small sizes into results/quick/, minutes; FORCE=1: rerun everything)"
+	@echo "make deps-report  install missing Debian packages of the report (gnuplot, TeX Live)"
 	@echo "make clean        remove $(BUILD)/"
 
 # Idempotent and quiet when everything is present.
@@ -52,10 +56,64 @@ bench: build
 	  --benchmark_out=results/bench/$$rev.json --benchmark_out_format=json; \
 	echo "saved results/bench/$$rev.json"
 
-experiments:
-	@echo "make experiments: the experiment runner, figures and report arrive with issue 5;"
-	@echo "until then use build/radfmm solve (see README.md)."
-	@exit 2
+# Regression gate: REV (built in a git worktree) against the working tree's
+# build, run interleaved; compare.py reports, radfmm_bench_gate decides
+# (tools/bench_compare.sh, README "Regression tracking"). Fails when a median
+# real time is more than THRESHOLD slower with U-test p < ALPHA, or an
+# *error* counter grows beyond base * (1 + ERR_RTOL) + ERR_ATOL
+# (tools/bench_gate.cpp says why 5% and 1e-6).
+BASE        ?=
+FILTER      ?= ^directFloat/8000/1/|/5000/
+ROUNDS      ?= 5
+REPETITIONS ?= 3
+MIN_TIME    ?= 0.25
+THRESHOLD   ?= 0.10
+ALPHA       ?= 0.05
+ERR_RTOL    ?= 0.05
+ERR_ATOL    ?= 1e-6
+
+bench-compare: deps
+	@BASE='$(BASE)' BUILD='$(BUILD)' JOBS='$(JOBS)' CMAKE_ARGS='$(CMAKE_ARGS)' FILTER='$(FILTER)' \
+	  ROUNDS='$(ROUNDS)' REPETITIONS='$(REPETITIONS)' MIN_TIME='$(MIN_TIME)' THRESHOLD='$(THRESHOLD)' \
+	  ALPHA='$(ALPHA)' ERR_RTOL='$(ERR_RTOL)' ERR_ATOL='$(ERR_ATOL)' sh tools/bench_compare.sh
+
+# make experiments: the five experiment files, scaling first (the error
+# figures come from it too), the timing fits, every figure and table and
+# paper/report.pdf (experiments/report/build.sh). QUICK=1 runs each file's
+# quick sizes into results/quick/; FORCE=1 reruns configurations whose
+# results exist for this commit. Failed configurations still get a report
+# (marked there), then the target fails.
+EXPERIMENTS     := scaling ablation tradeoff threads converged
+# gnuplot with the cairo PDF terminal, and the smallest TeX Live set that
+# builds paper/report.tex (every file its build reads comes from these).
+REPORT_PACKAGES := gnuplot-nox latexmk texlive-latex-base texlive-latex-recommended lmodern
+EXP_MODE        := $(if $(filter 1,$(QUICK)),quick,full)
+EXP_RESULTS     := results$(if $(filter 1,$(QUICK)),/quick)
+EXP_FLAGS       := $(if $(filter 1,$(QUICK)),--quick) $(if $(filter 1,$(FORCE)),--force)
+
+# Idempotent and quiet when everything is present, like deps.
+deps-report:
+	@missing=""; for p in $(REPORT_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'ok installed' || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "make deps-report: installing$$missing"; \
+	  if [ "$$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi; \
+	  $$sudo apt-get update -qq && \
+	  DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+experiments: deps-report build
+	@echo "make experiments: $(EXP_MODE) mode$(if $(filter 1,$(FORCE)), with FORCE=1), results in $(EXP_RESULTS)/"
+	@start=$$(date +%s); failed=""; mkdir -p $(EXP_RESULTS); \
+	echo "start $$(cat /proc/loadavg)" > $(EXP_RESULTS)/load.txt; \
+	for e in $(EXPERIMENTS); do \
+	  $(BUILD)/radfmm run experiments/$$e.json $(EXP_FLAGS) || failed="$$failed $$e"; \
+	done; \
+	echo "end $$(cat /proc/loadavg)" >> $(EXP_RESULTS)/load.txt; \
+	bash experiments/report/build.sh $(EXP_RESULTS) $(EXP_MODE) $(BUILD) || exit 1; \
+	echo "make experiments: $(EXP_MODE) mode done in $$(($$(date +%s) - start)) s (runs and report): paper/report.pdf"; \
+	if [ -n "$$failed" ]; then echo "make experiments: configurations failed in:$$failed (FAILED lines above)" >&2; exit 1; fi
 
 clean:
 	rm -rf $(BUILD) $(BUILD).configure.log

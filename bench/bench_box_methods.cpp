@@ -4,6 +4,7 @@
 // but less accurate shows both.
 
 #include <benchmark/benchmark.h>
+#include <omp.h>
 
 #include <map>
 
@@ -36,6 +37,8 @@ const Case& sceneCase(const std::string& scene, radfmm::Index n) {
 }
 
 void boxMethodApply(benchmark::State& state, std::string scene, std::string method) {
+  // All cores: bench_direct.cpp sets the thread count per benchmark.
+  omp_set_num_threads(omp_get_num_procs());
   const Case& c = sceneCase(scene, state.range(0));
   radfmm::MethodOptions options;
   options.method = method;
