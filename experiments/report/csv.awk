@@ -6,6 +6,9 @@ BEGIN {
   FS = ","
   # The seed's threshold of visible error: one step of an 8-bit channel.
   VISIBLE = 1 / 255
+  # Accuracy rankings use sizes from here up: below, most boxes hold no more
+  # patches than P or M and are exact, which would rank methods by exactness.
+  RANK_MIN_N = 10000
 }
 
 # Each file's header names its columns; no script sees a header line.

@@ -175,7 +175,7 @@ END {
         if (mn[k] + 0 > 0) { rsum[i] += log(mx[k] / mn[k]); rcnt[i]++ }
         if (rf[k] != "direct" || mx[k] + 0 <= 0) all = 0
       }
-      if (!all) continue
+      if (!all || q + 0 < RANK_MIN_N) continue
       sizes++
       for (i = 2; i <= 4; i++) { gs[i] += log(mx[s SUBSEP q SUBSEP order[i]]); gc[i]++ }
       common[s SUBSEP q] = 1
@@ -196,7 +196,7 @@ END {
               agreeLeast ? "which agrees with the seed on the least accurate method only" : \
               "which differs from the seed on both"
       if (hi - lo <= log(1.01)) agree = "so the data do not rank them"
-      mac("AccuracySentence" S, sprintf("On scene %s, by the geometric mean of the largest error over the %d sizes measured end to end, the most accurate is %s and the least accurate %s, %s.", S, sizes, most, least, agree))
+      mac("AccuracySentence" S, sprintf("On scene %s, by the geometric mean of the largest error over the %d sizes from %d up measured end to end, the most accurate is %s and the least accurate %s, %s.", S, sizes, RANK_MIN_N, most, least, agree))
     } else {
       mac("AccuracySentence" S, sprintf("On scene %s no size has all three fast methods measured end to end, so they are not ranked.", S))
     }
