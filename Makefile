@@ -27,17 +27,22 @@ help:
 	@echo "make deps-report  install missing Debian packages of the report (gnuplot, TeX Live)"
 	@echo "make clean        remove $(BUILD)/"
 
-# Idempotent and quiet when everything is present.
-deps:
-	@missing=""; for p in $(DEB_PACKAGES); do \
+# Installs those of the Debian packages $(2) that are missing, as target $(1):
+# idempotent and quiet when everything is present.
+define install_missing
+	@missing=""; for p in $(2); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'ok installed' || missing="$$missing $$p"; \
 	done; \
 	if [ -n "$$missing" ]; then \
-	  echo "make deps: installing$$missing"; \
+	  echo "make $(1): installing$$missing"; \
 	  if [ "$$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi; \
 	  $$sudo apt-get update -qq && \
 	  DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -qq --no-install-recommends $$missing; \
 	fi
+endef
+
+deps:
+	$(call install_missing,deps,$(DEB_PACKAGES))
 
 build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release $(CMAKE_ARGS) > $(BUILD).configure.log 2>&1 \
@@ -91,17 +96,8 @@ EXP_MODE        := $(if $(filter 1,$(QUICK)),quick,full)
 EXP_RESULTS     := results$(if $(filter 1,$(QUICK)),/quick)
 EXP_FLAGS       := $(if $(filter 1,$(QUICK)),--quick) $(if $(filter 1,$(FORCE)),--force)
 
-# Idempotent and quiet when everything is present, like deps.
 deps-report:
-	@missing=""; for p in $(REPORT_PACKAGES); do \
-	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'ok installed' || missing="$$missing $$p"; \
-	done; \
-	if [ -n "$$missing" ]; then \
-	  echo "make deps-report: installing$$missing"; \
-	  if [ "$$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi; \
-	  $$sudo apt-get update -qq && \
-	  DEBIAN_FRONTEND=noninteractive $$sudo apt-get install -y -qq --no-install-recommends $$missing; \
-	fi
+	$(call install_missing,deps-report,$(REPORT_PACKAGES))
 
 experiments: deps-report build
 	@echo "make experiments: $(EXP_MODE) mode$(if $(filter 1,$(FORCE)), with FORCE=1), results in $(EXP_RESULTS)/"

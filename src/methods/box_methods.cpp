@@ -116,6 +116,13 @@ class BoxMethodOperator final : public GatherOperator {
     }
     if (usesS()) buildS();
     if (usesR()) buildR();
+    // Far sources of each box: far patches (pre-FMM R) or far S-proxies (M2P, M2L)
+    const std::vector<Index>& farOffsets =
+        method_ == BoxMethod::PreFmmR ? layout_.grid.begin : sStack_.offsets;
+    farRanges_.resize(static_cast<size_t>(boxes));
+    for (int b = 0; b < boxes; ++b) {
+      farRanges_[static_cast<size_t>(b)] = rangesExcept(farOffsets, near(b));
+    }
   }
 
   std::string name() const override { return boxMethodName(method_); }
@@ -163,7 +170,7 @@ class BoxMethodOperator final : public GatherOperator {
 #pragma omp parallel for schedule(dynamic, 1)
       for (int b = 0; b < boxes; ++b) {
         gatherInto(layout_.sorted, layout_.begin(b), layout_.end(b), sCloud_, sWeights_,
-                   rangesExcept(sStack_.offsets, near(b)), ys);
+                   farRanges_[static_cast<size_t>(b)], ys);
       }
       lap("M2P", timer);
     }
@@ -175,10 +182,9 @@ class BoxMethodOperator final : public GatherOperator {
 #pragma omp parallel for schedule(dynamic, 1)
       for (int b = 0; b < boxes; ++b) {
         const auto k = static_cast<size_t>(b);
-        const Ranges far = rangesExcept(fromPatches ? layout_.grid.begin : sStack_.offsets, near(b));
         gatherInto(rCheckCloud_, rCheckStack_.offsets[k], rCheckStack_.offsets[k + 1],
                    fromPatches ? layout_.sorted : sCloud_,
-                   fromPatches ? patchWeights_ : sWeights_, far, checkValues);
+                   fromPatches ? patchWeights_ : sWeights_, farRanges_[k], checkValues);
       }
       lap(fromPatches ? "P2L" : "M2L", timer);
 
@@ -307,7 +313,7 @@ class BoxMethodOperator final : public GatherOperator {
   BoxMethodOptions options_;
   BoxLayout<Real> layout_;
   double modelledCost_ = 0.0;
-  std::vector<Ranges> nearRanges_;
+  std::vector<Ranges> nearRanges_, farRanges_;
   std::vector<SExpansion> sExpansions_;
   std::vector<RExpansion> rExpansions_;
   std::vector<FitStats> sFits_, rFits_;
