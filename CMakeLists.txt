@@ -84,7 +84,11 @@ if(RADFMM_BUILD_TESTS)
     RADFMM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(radfmm_tests radfmm)
   include(GoogleTest)
-  gtest_discover_tests(radfmm_tests DISCOVERY_TIMEOUT 60)
+  # Passive OpenMP waiting: with the default spinning, a test's threads stall
+  # for whole time slices when the machine is shared (measured on 2 cores at
+  # load 6: 6.9 s active against 0.84 s passive for the same test).
+  gtest_discover_tests(radfmm_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endif()
 
 if(RADFMM_BUILD_BENCH)

@@ -25,7 +25,7 @@ for scene in a b; do
         echo "[$scene N=$n $method] K=$k" >&2
         m=$out/raw/$scene-$n-$method-$k.json
         boxes=$([ "$k" = auto ] && echo 0 || echo "$k")
-        "$bin" solve -q --scene scenes/$scene.json --n "$n" --method "$method" --boxes "$boxes" \
+        "$bin" solve -q --scene scenes/$scene.json --n "$n" --method "$method" --form-factor point --boxes "$boxes" \
           --iterations 3 --out "$out/raw/last.csv" --metrics "$m"
         echo "$scene,$n,$method,$(field boxes "$m"),$([ "$k" = auto ] && echo yes || echo no),$(field modelled_kernel_evaluations "$m"),$(apply_median "$m"),$(provenance "$m")" >> "$summary"
       done

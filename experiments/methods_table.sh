@@ -28,7 +28,7 @@ for scene in a b; do
     for method in direct pre-fmm-s pre-fmm-r slfmm; do
       tag=$scene-$n-$method
       echo "[$scene N=$n] $method" >&2
-      "$bin" solve -q --scene scenes/$scene.json --n "$n" --method "$method" --iterations 3 \
+      "$bin" solve -q --scene scenes/$scene.json --n "$n" --method "$method" --form-factor point --iterations 3 \
         --out "$raw/$tag.csv" --metrics "$raw/$tag.json"
       m=$raw/$tag.json
       apply=$(apply_median "$m")

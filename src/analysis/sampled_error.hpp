@@ -7,6 +7,7 @@
 #include <cstdint>
 
 #include "analysis/errors.hpp"
+#include "methods/form_factor_rule.hpp"
 #include "methods/gather_operator.hpp"
 #include "scene/patches.hpp"
 
@@ -15,8 +16,9 @@ namespace radfmm {
 // Fixed seed, so that every method and commit samples the same patches.
 inline constexpr std::uint64_t kSampleSeed = 20261212;
 
-// `count` distinct receivers drawn with kSampleSeed (all when count >= N).
+// `count` distinct receivers drawn with kSampleSeed (all when count >= N);
+// the direct sum uses `formFactor`, the form factor `op` was built with.
 ErrorReport sampledApplyError(GatherOperator& op, const Patches& patches, const RgbField& x,
-                              long count);
+                              long count, const FormFactorOptions& formFactor);
 
 }  // namespace radfmm

@@ -33,6 +33,8 @@ struct SolveArgs {
   long n = 0;
   std::string method = "direct";
   std::string precision = "float";
+  std::string formFactor = formFactorRuleName(FormFactorOptions{}.rule);
+  double polygonThreshold = FormFactorOptions{}.threshold;
   int iterations = 0;
   double tolerance = 0.0;
   int maxIterations = 10000;
@@ -54,8 +56,9 @@ struct SolveArgs {
 
 // The error of one apply F R at the solution, on sampled receivers.
 nlohmann::json sampledApplyErrorJson(GatherOperator& op, const Patches& patches,
-                                     const RgbField& r, long count) {
-  nlohmann::json j = toJson(sampledApplyError(op, patches, r, count));
+                                     const RgbField& r, long count,
+                                     const FormFactorOptions& formFactor) {
+  nlohmann::json j = toJson(sampledApplyError(op, patches, r, count, formFactor));
   j["seed"] = kSampleSeed;
   j["what"] = "one apply y = F R at the solution R, on sampled receivers, against the direct sum";
   return j;
@@ -93,6 +96,9 @@ nlohmann::json metricsJson(const SolveArgs& args, const GeneratedScene& scene,
       {"n", scene.reached},
       {"method", op.name()},
       {"parameters", op.parameters()},
+      {"form_factor",
+       {{"rule", args.formFactor},
+        {"polygon_threshold", args.formFactor == "polygon" ? args.polygonThreshold : 0.0}}},
       {"mode", args.iterations > 0 ? "fixed" : "tolerance"},
       {"tolerance", args.iterations > 0 ? 0.0 : args.tolerance},
       {"converged", result.converged},
@@ -118,6 +124,11 @@ void runSolve(const SolveArgs& args) {
   MethodOptions methodOptions;
   methodOptions.method = args.method;
   methodOptions.precision = parsePrecision(args.precision);
+  methodOptions.formFactor.rule = parseFormFactorRule(args.formFactor);
+  methodOptions.formFactor.threshold = args.polygonThreshold;
+  if (!(args.polygonThreshold > 0.0)) {
+    throw InputError("--polygon-threshold must be > 0 (inf: every pair exact)");
+  }
   BoxMethodOptions& box = methodOptions.box;
   box.boxes = args.boxes;
   box.surfaces.proxies = args.proxies;
@@ -167,7 +178,8 @@ void runSolve(const SolveArgs& args) {
   const JacobiResult result = solveJacobi(*op, scene.patches, jacobi, progress);
   nlohmann::json sampled;
   if (args.sampleError > 0) {
-    sampled = sampledApplyErrorJson(*op, scene.patches, result.radiosity, args.sampleError);
+    sampled = sampledApplyErrorJson(*op, scene.patches, result.radiosity, args.sampleError,
+                                    methodOptions.formFactor);
     if (!args.quiet) {
       fmt::print(stderr, "apply error on {} sampled receivers: max abs {:.3e}, rel L2 {:.3e}\n",
                  sampled["patches"].get<long>(), sampled["all"]["max_abs"].get<double>(),
@@ -207,6 +219,16 @@ void addSolveCommand(CLI::App& app) {
   cmd->add_option("--precision", args->precision,
                   "Arithmetic of the pair loops: float (default, 2.4x faster, about 1e-6 "
                   "relative error) or double")
+      ->capture_default_str();
+  cmd->add_option("--form-factor", args->formFactor,
+                  "polygon (default): the exact point-to-triangle factor for pairs closer than "
+                  "--polygon-threshold source sizes, Eq. (2) beyond; row sums stay <= 1 and "
+                  "Jacobi converges for every rho < 1. point: Eq. (2) for every pair, the seed's "
+                  "rule (overestimates across concave edges: row sums up to 1.35 in a cube)")
+      ->capture_default_str();
+  cmd->add_option("--polygon-threshold", args->polygonThreshold,
+                  "With --form-factor polygon: pairs with |c_i - c_j| < T * (longest edge of "
+                  "the source) are exact; inf makes every pair exact (O(N^2) memory)")
       ->capture_default_str();
   auto* iterations = cmd->add_option(
       "--iterations", args->iterations,

@@ -142,7 +142,7 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
                           [](RunConfig& c, long v) { c.iterations = static_cast<int>(v); }));
   }
   if (auto p = root.find("parameters")) {
-    p->requireObject({"precision", "boxes", "proxies", "checks", "checks_per_proxy", "radius",
+    p->requireObject({"precision", "form_factor", "polygon_threshold", "boxes", "proxies", "checks", "checks_per_proxy", "radius",
                       "fit_cutoff", "s_proxy", "s_check", "r_proxy", "r_check"});
     if (p->has("checks") && p->has("checks_per_proxy")) {
       p->at("checks").fail("give \"checks\" or \"checks_per_proxy\", not both");
@@ -151,6 +151,14 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
     if (auto f = p->find("precision")) {
       axes.push_back(axisOf(*f, strings(*f), parsePrecision,
                             [](RunConfig& c, Precision v) { c.method.precision = v; }));
+    }
+    if (auto f = p->find("form_factor")) {
+      axes.push_back(axisOf(*f, strings(*f), parseFormFactorRule,
+                            [](RunConfig& c, FormFactorRule v) { c.method.formFactor.rule = v; }));
+    }
+    if (auto f = p->find("polygon_threshold")) {
+      axes.push_back(axisOf(*f, numbers(*f), same,
+                            [](RunConfig& c, double v) { c.method.formFactor.threshold = v; }));
     }
     if (auto f = p->find("boxes")) {
       axes.push_back(axisOf(*f, integers(*f, 0), same,

@@ -20,7 +20,8 @@
 //                                              measured on sampled receivers
 //     "sample_error": 1000,                    receivers sampled above direct_max_n
 //     "parameters": {                          grids; every key optional, defaults of `solve`
-//       "precision": ["float"], "boxes": [0], "proxies": [80], "checks": [320],
+//       "precision": ["float"], "form_factor": ["point"], "polygon_threshold": [4],
+//       "boxes": [0], "proxies": [80], "checks": [320],
 //       "checks_per_proxy": [4],               instead of "checks": M = this * P
 //       "radius": [5.196], "fit_cutoff": [1e-10],
 //       "s_proxy": ["subset"], "s_check": ["icosa-xyz"], "r_proxy": ["icosa"], "r_check": ["subset"]

@@ -13,7 +13,11 @@ nlohmann::json toJson(const RunConfig& c) {
                       {"method", m},
                       {"precision", precisionName(c.method.precision)},
                       {"iterations", c.iterations},
-                      {"threads", c.threads}};
+                      {"threads", c.threads},
+                      {"form_factor", formFactorRuleName(c.method.formFactor.rule)}};
+  if (c.method.formFactor.rule == FormFactorRule::Polygon) {
+    j["polygon_threshold"] = c.method.formFactor.threshold;
+  }
   if (m == "direct") return j;
   const BoxMethodOptions& b = c.method.box;
   j["boxes"] = b.boxes;
@@ -48,6 +52,9 @@ std::string configLabel(const RunConfig& c) {
     const BoxMethodOptions& b = c.method.box;
     label += fmt::format(" P={} M={} K={}", b.surfaces.proxies, b.surfaces.checks,
                          b.boxes == 0 ? std::string("auto") : std::to_string(b.boxes));
+  }
+  if (c.method.formFactor.rule == FormFactorRule::Polygon) {
+    label += fmt::format(" polygon<{}", c.method.formFactor.threshold);
   }
   if (c.threads > 0) label += fmt::format(" threads={}", c.threads);
   return label;

@@ -48,15 +48,20 @@ class Cache {
     return scene_;
   }
 
-  // The direct method in double with the same iterations: the reference.
-  const RgbField& reference(const std::string& name, long n, int iterations) {
-    auto it = reference_.find(iterations);
+  // The direct method in double with the same iterations and form factor: the reference.
+  const RgbField& reference(const std::string& name, long n, int iterations,
+                            const FormFactorOptions& formFactor) {
+    const auto key = fmt::format("{}/{}/{}", iterations, formFactorRuleName(formFactor.rule),
+                                 formFactor.threshold);
+    auto it = reference_.find(key);
     if (it == reference_.end()) {
       const GeneratedScene& s = scene(name, n);
-      auto op = makeDirectOperator(s.patches, Precision::Double);
+      MethodOptions direct;
+      direct.precision = Precision::Double;
+      direct.formFactor = formFactor;
+      auto op = makeOperator(direct, s.patches);
       it = reference_
-               .emplace(iterations,
-                        solveJacobi(*op, s.patches, {.iterations = iterations}).radiosity)
+               .emplace(key, solveJacobi(*op, s.patches, {.iterations = iterations}).radiosity)
                .first;
     }
     return it->second;
@@ -66,7 +71,7 @@ class Cache {
   std::filesystem::path scenes_;
   std::string sceneKey_;
   GeneratedScene scene_;
-  std::map<int, RgbField> reference_;
+  std::map<std::string, RgbField> reference_;  // by iterations and form factor
 };
 
 nlohmann::json runOne(const RunConfig& c, const ExperimentSpec& spec, Cache& cache) {
@@ -94,10 +99,11 @@ nlohmann::json runOne(const RunConfig& c, const ExperimentSpec& spec, Cache& cac
   // Errors: end to end against direct where affordable, else one apply on samples
   nlohmann::json error;
   if (c.n <= spec.directMaxN) {
-    error = toJson(compareRadiosity(result.radiosity, cache.reference(c.scene, c.n, c.iterations)));
+    error = toJson(compareRadiosity(result.radiosity, cache.reference(c.scene, c.n, c.iterations, c.method.formFactor)));
     error["reference"] = "direct";
   } else {
-    error = toJson(sampledApplyError(*op, p, result.radiosity, spec.sampleError));
+    error = toJson(sampledApplyError(*op, p, result.radiosity, spec.sampleError,
+                                     c.method.formFactor));
     error["reference"] = "sampled-apply";
   }
   return {{"n_reached", p.size()},

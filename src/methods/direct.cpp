@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "core/timer.hpp"
 #include "kernel/p2p.hpp"
+#include "methods/near_field_correction.hpp"
 
 namespace radfmm {
 
@@ -81,7 +82,7 @@ Precision parsePrecision(const std::string& name) {
 const char* precisionName(Precision p) { return p == Precision::Float ? "float" : "double"; }
 
 RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows,
-                          const RgbField& x) {
+                          const RgbField& x, const FormFactorOptions& formFactor) {
   const PointCloud<double> cloud = makePointCloud<double>(patches, kernelFrame(patches));
   SourceWeights<double> w;
   setWeights(cloud, x, w);
@@ -94,6 +95,9 @@ RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows
     p2pGather(cloud.x[i], cloud.y[i], cloud.z[i], cloud.nx[i], cloud.ny[i], cloud.nz[i], cloud, w,
               0, cloud.size(), part);
     y.row(k) << part[0], part[1], part[2];
+  }
+  if (formFactor.rule == FormFactorRule::Polygon && !rows.empty()) {
+    y += makeNearFieldCorrection(patches, formFactor.threshold, rows).c * x;
   }
   return y;
 }

@@ -5,6 +5,7 @@
 
 #include <memory>
 
+#include "methods/form_factor_rule.hpp"
 #include "methods/gather_operator.hpp"
 #include "scene/patches.hpp"
 
@@ -19,8 +20,9 @@ std::unique_ptr<GatherOperator> makeDirectOperator(const Patches& patches, Preci
 
 // (F x) at the patches `rows` only, by the direct sum in double: the exact
 // reference for one apply of a fast method on sampled receivers (as FMM
-// libraries validate at N too large for a full direct solve). #rows by 3.
+// libraries validate at N too large for a full direct solve), with the
+// given form factor. #rows by 3.
 RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows,
-                          const RgbField& x);
+                          const RgbField& x, const FormFactorOptions& formFactor);
 
 }  // namespace radfmm

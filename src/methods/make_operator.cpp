@@ -4,6 +4,7 @@
 #include <fmt/ranges.h>
 
 #include "core/error.hpp"
+#include "methods/near_field_correction.hpp"
 
 namespace radfmm {
 
@@ -12,7 +13,10 @@ const std::vector<std::string>& methodNames() {
   return names;
 }
 
-std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const Patches& patches) {
+namespace {
+
+std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& options,
+                                                      const Patches& patches) {
   if (options.method == "direct") return makeDirectOperator(patches, options.precision);
   for (BoxMethod m : {BoxMethod::PreFmmS, BoxMethod::PreFmmR, BoxMethod::Slfmm}) {
     if (options.method == boxMethodName(m)) {
@@ -21,6 +25,15 @@ std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const
   }
   throw InputError(fmt::format("--method: '{}' is not one of {}", options.method,
                                fmt::join(methodNames(), ", ")));
+}
+
+}  // namespace
+
+std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const Patches& patches) {
+  auto op = makePointRuleOperator(options, patches);
+  if (options.formFactor.rule == FormFactorRule::Point) return op;
+  return withExactNearField(std::move(op),
+                            makeNearFieldCorrection(patches, options.formFactor.threshold));
 }
 
 }  // namespace radfmm

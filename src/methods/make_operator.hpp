@@ -8,6 +8,7 @@
 
 #include "methods/box_methods.hpp"
 #include "methods/direct.hpp"
+#include "methods/form_factor_rule.hpp"
 
 namespace radfmm {
 
@@ -15,12 +16,15 @@ struct MethodOptions {
   std::string method = "direct";
   Precision precision = Precision::Float;
   BoxMethodOptions box;  // pre-fmm-s, pre-fmm-r, slfmm
+  FormFactorOptions formFactor;  // point rule everywhere, or exact near pairs (every method)
 };
 
 // The method names the CLI accepts.
 const std::vector<std::string>& methodNames();
 
-// Throws InputError for an unknown method (listing the known ones).
+// Throws InputError for an unknown method (listing the known ones). With the
+// polygon form factor the method (a point-rule operator) is wrapped with the
+// exact near field (methods/near_field_correction.hpp).
 std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const Patches& patches);
 
 }  // namespace radfmm

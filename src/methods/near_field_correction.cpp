@@ -1,0 +1,228 @@
+#include "methods/near_field_correction.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "boxes/box_grid.hpp"
+#include "core/error.hpp"
+#include "core/physical_memory.hpp"
+#include "core/timer.hpp"
+#include "kernel/form_factor.hpp"
+#include "kernel/polygon_form_factor.hpp"
+
+namespace radfmm {
+
+namespace {
+
+// Search grid cells per axis at most: 128^3 cells of 4 bytes.
+constexpr int kMaxSearchCells = 128;
+// Bytes per candidate pair while C is built: an int index and a double.
+constexpr double kBytesPerPair = 16;
+// |C_ij| at or below this is not stored. Form factors are dimensionless, so
+// the bound is absolute: a row of N <= 1e8 dropped entries moves a row sum by
+// at most 1e-7, and in practice the dropped entries are exact zeros or
+// rounding (1e-30) of coplanar pairs.
+constexpr double kNegligibleCorrection = 1e-15;
+
+// The pairs (i, j) with |c_i - c_j| < threshold * size_j, j != i, found in
+// the neighbourhoods of a grid whose boxes are at least threshold * max size
+// wide (so that every near pair is in neighbouring boxes).
+class NearPairSearch {
+ public:
+  NearPairSearch(const Patches& patches, double threshold)
+      : patches_(patches), sizes_(triangleSizes(patches)), threshold_(threshold) {
+    const Index n = patches.size();
+    const double reach = threshold * (n > 0 ? sizes_.maxCoeff() : 0.0);
+    const double side =
+        n > 0 ? (patches.centre.colwise().maxCoeff() - patches.centre.colwise().minCoeff())
+                    .maxCoeff()
+              : 0.0;
+    int k = 1;
+    if (std::isfinite(reach) && reach > 0.0 && side > reach) {
+      k = static_cast<int>(std::min<double>(kMaxSearchCells, std::floor(side / reach)));
+    }
+    grid_ = makeBoxGrid(patches.centre, std::max(k, 1));
+  }
+
+  // Calls visit(j) for each near source j of receiver i.
+  template <typename Visit>
+  void forEachNear(Index i, Visit&& visit) const {
+    const Vec3 ci = patches_.centre.row(i).transpose();
+    const int box = grid_.boxOfPatch[static_cast<size_t>(i)];
+    for (int nb : grid_.near[static_cast<size_t>(box)]) {
+      for (Index s = grid_.begin[static_cast<size_t>(nb)]; s < grid_.begin[static_cast<size_t>(nb) + 1];
+           ++s) {
+        const Index j = grid_.order[static_cast<size_t>(s)];
+        if (j == i) continue;
+        const double reach = threshold_ * sizes_(j);
+        if ((patches_.centre.row(j).transpose() - ci).squaredNorm() < reach * reach) visit(j);
+      }
+    }
+  }
+
+ private:
+  const Patches& patches_;
+  Eigen::VectorXd sizes_;
+  double threshold_;
+  BoxGrid grid_;
+};
+
+// Patch i's centre, normal and triangle in the kernel frame (the frame the
+// point-rule loops use, so that C cancels their near pairs to rounding).
+struct FramePatch {
+  double c[3], n[3], v[9], area;
+};
+
+FramePatch framePatch(const Patches& p, const KernelFrame& frame, Index i) {
+  FramePatch f{};
+  const double inv = 1.0 / frame.scale;
+  for (int d = 0; d < 3; ++d) {
+    f.c[d] = (p.centre(i, d) - frame.origin[d]) * inv;
+    f.n[d] = p.normal(i, d);
+    for (int k = 0; k < 3; ++k) f.v[3 * k + d] = (p.vertices(i, 3 * k + d) - frame.origin[d]) * inv;
+  }
+  f.area = p.area(i) * inv * inv;
+  return f;
+}
+
+class ExactNearFieldOperator final : public GatherOperator {
+ public:
+  ExactNearFieldOperator(std::unique_ptr<GatherOperator> inner, NearFieldCorrection correction)
+      : inner_(std::move(inner)), correction_(std::move(correction)) {}
+
+  std::string name() const override { return inner_->name(); }
+
+  void apply(const RgbField& x, RgbField& y) override {
+    inner_->apply(x, y);
+    Timer timer;
+    y.noalias() += correction_.c * x;
+    stages_ = inner_->lastApplyStages();
+    stages_.push_back({"near-exact", timer.seconds()});
+  }
+
+  std::vector<StageTime> lastApplyStages() const override { return stages_; }
+
+  std::size_t setupBytes() const override { return inner_->setupBytes() + correction_.bytes(); }
+
+  nlohmann::json parameters() const override {
+    nlohmann::json p = inner_->parameters();
+    p["form_factor"] = formFactorRuleName(FormFactorRule::Polygon);
+    p["polygon_threshold"] = correction_.threshold;
+    p["near_pairs"] = correction_.candidatePairs;
+    p["near_exact_pairs"] = correction_.pairs();
+    p["near_exact_bytes"] = correction_.bytes();
+    p["near_exact_setup_seconds"] = correction_.setupSeconds;
+    return p;
+  }
+
+ private:
+  std::unique_ptr<GatherOperator> inner_;
+  NearFieldCorrection correction_;
+  std::vector<StageTime> stages_;
+};
+
+}  // namespace
+
+std::size_t NearFieldCorrection::bytes() const {
+  return static_cast<std::size_t>(c.nonZeros()) * (sizeof(double) + sizeof(int)) +
+         static_cast<std::size_t>(c.outerSize() + 1) * sizeof(int);
+}
+
+Eigen::VectorXd triangleSizes(const Patches& patches) {
+  Eigen::VectorXd size(patches.size());
+  for (Index i = 0; i < patches.size(); ++i) {
+    const auto v = patches.vertices.row(i);
+    const double e0 = (v.segment<3>(3) - v.segment<3>(0)).squaredNorm();
+    const double e1 = (v.segment<3>(6) - v.segment<3>(3)).squaredNorm();
+    const double e2 = (v.segment<3>(0) - v.segment<3>(6)).squaredNorm();
+    size(i) = std::sqrt(std::max({e0, e1, e2}));
+  }
+  return size;
+}
+
+NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double threshold,
+                                            const std::vector<Index>& rows) {
+  if (!(threshold > 0.0)) {
+    throw InputError(fmt::format("--polygon-threshold must be > 0 (got {})", threshold));
+  }
+  Timer timer;
+  std::vector<Index> receivers = rows;
+  if (receivers.empty()) {
+    receivers.resize(static_cast<size_t>(patches.size()));
+    std::iota(receivers.begin(), receivers.end(), Index{0});
+  }
+  const auto count = static_cast<Index>(receivers.size());
+  const NearPairSearch search(patches, threshold);
+
+  // Count the pairs first: refuse before allocating what cannot fit
+  std::vector<Index> rowPairs(static_cast<size_t>(count) + 1, 0);
+#pragma omp parallel for schedule(dynamic, 64)
+  for (Index r = 0; r < count; ++r) {
+    Index m = 0;
+    search.forEachNear(receivers[static_cast<size_t>(r)], [&](Index) { ++m; });
+    rowPairs[static_cast<size_t>(r) + 1] = m;
+  }
+  std::partial_sum(rowPairs.begin(), rowPairs.end(), rowPairs.begin());
+  const double needed = static_cast<double>(rowPairs.back()) * kBytesPerPair;
+  if (needed > 0.5 * physicalMemoryBytes() ||
+      rowPairs.back() > std::numeric_limits<int>::max()) {
+    throw InputError(fmt::format(
+        "--polygon-threshold {}: {} near pairs would need {:.1f} GiB, more than half the memory "
+        "({:.1f} GiB); lower the threshold",
+        threshold, rowPairs.back(), needed / (1 << 30), physicalMemoryBytes() / (1 << 30)));
+  }
+
+  // C_ij = exact - point rule, row by row (rows are independent). Pairs
+  // where both rules agree to kNegligibleCorrection are not stored: the
+  // coplanar pairs of a flat wall and the back-to-back pairs of a convex
+  // surface, where both are 0, are most near pairs of scenes A and B.
+  const KernelFrame frame = kernelFrame(patches);
+  std::vector<std::vector<std::pair<int, double>>> entries(static_cast<size_t>(count));
+#pragma omp parallel for schedule(dynamic, 64)
+  for (Index r = 0; r < count; ++r) {
+    const Index i = receivers[static_cast<size_t>(r)];
+    const FramePatch pi = framePatch(patches, frame, i);
+    auto& row = entries[static_cast<size_t>(r)];
+    search.forEachNear(i, [&](Index j) {
+      const FramePatch pj = framePatch(patches, frame, j);
+      const double exact = polygonFormFactor(pi.c, pi.n, pj.v);
+      const double point = pointFormFactor(pi.c, pi.n, pj.c, pj.n, pj.area);
+      if (std::abs(exact - point) > kNegligibleCorrection) {
+        row.emplace_back(static_cast<int>(j), exact - point);
+      }
+    });
+    std::sort(row.begin(), row.end());
+  }
+
+  // Assemble the compressed row-major matrix
+  NearFieldCorrection out;
+  out.threshold = threshold;
+  out.candidatePairs = rowPairs.back();
+  out.c.resize(count, patches.size());
+  Index stored = 0;
+  for (const auto& row : entries) stored += static_cast<Index>(row.size());
+  out.c.resizeNonZeros(stored);
+  Index at = 0;
+  for (Index r = 0; r < count; ++r) {
+    out.c.outerIndexPtr()[r] = static_cast<int>(at);
+    for (const auto& [j, value] : entries[static_cast<size_t>(r)]) {
+      out.c.innerIndexPtr()[at] = j;
+      out.c.valuePtr()[at] = value;
+      ++at;
+    }
+  }
+  out.c.outerIndexPtr()[count] = static_cast<int>(at);
+  out.setupSeconds = timer.seconds();
+  return out;
+}
+
+std::unique_ptr<GatherOperator> withExactNearField(std::unique_ptr<GatherOperator> inner,
+                                                   NearFieldCorrection correction) {
+  return std::make_unique<ExactNearFieldOperator>(std::move(inner), std::move(correction));
+}
+
+}  // namespace radfmm
