@@ -1,6 +1,12 @@
 # radfmm: the commands a user runs. `make help` lists them.
 # Everything installs its own Debian packages first (`make deps`).
 
+# OpenMP threads sleep rather than spin while they wait: on a shared machine
+# spinning threads take the cores the working ones need, and an apply
+# stalls for whole time slices (measured on 2 cores at load 6: a test
+# took 6.9 s spinning, 0.84 s passive). Override with OMP_WAIT_POLICY=active.
+export OMP_WAIT_POLICY ?= passive
+
 BUILD      ?= build
 JOBS       ?= $(shell nproc)
 CMAKE_ARGS ?=
@@ -82,16 +88,18 @@ bench-compare: deps
 	  ROUNDS='$(ROUNDS)' REPETITIONS='$(REPETITIONS)' MIN_TIME='$(MIN_TIME)' THRESHOLD='$(THRESHOLD)' \
 	  ALPHA='$(ALPHA)' ERR_RTOL='$(ERR_RTOL)' ERR_ATOL='$(ERR_ATOL)' sh tools/bench_compare.sh
 
-# make experiments: the five experiment files, scaling first (the error
+# make experiments: the experiment files, scaling first (the error
 # figures come from it too), the timing fits, every figure and table and
 # paper/report.pdf (experiments/report/build.sh). QUICK=1 runs each file's
 # quick sizes into results/quick/; FORCE=1 reruns configurations whose
 # results exist for this commit. Failed configurations still get a report
 # (marked there), then the target fails.
-EXPERIMENTS     := scaling ablation tradeoff threads converged
+EXPERIMENTS     := scaling ablation tradeoff threads converged form_factor
+# Scripts run after them, each as `experiments/NAME.sh RESULTS MODE BUILD`.
+EXPERIMENT_SCRIPTS := energy
 # gnuplot with the cairo PDF terminal, and the smallest TeX Live set that
 # builds paper/report.tex (every file its build reads comes from these).
-REPORT_PACKAGES := gnuplot-nox latexmk texlive-latex-base texlive-latex-recommended lmodern
+REPORT_PACKAGES := gnuplot-nox jq latexmk texlive-latex-base texlive-latex-recommended lmodern
 EXP_MODE        := $(if $(filter 1,$(QUICK)),quick,full)
 EXP_RESULTS     := results$(if $(filter 1,$(QUICK)),/quick)
 EXP_FLAGS       := $(if $(filter 1,$(QUICK)),--quick) $(if $(filter 1,$(FORCE)),--force)
@@ -105,6 +113,9 @@ experiments: deps-report build
 	echo "start $$(cat /proc/loadavg)" > $(EXP_RESULTS)/load.txt; \
 	for e in $(EXPERIMENTS); do \
 	  $(BUILD)/radfmm run experiments/$$e.json $(EXP_FLAGS) || failed="$$failed $$e"; \
+	done; \
+	for s in $(EXPERIMENT_SCRIPTS); do \
+	  bash experiments/$$s.sh $(EXP_RESULTS) $(EXP_MODE) $(BUILD) || failed="$$failed $$s"; \
 	done; \
 	echo "end $$(cat /proc/loadavg)" >> $(EXP_RESULTS)/load.txt; \
 	bash experiments/report/build.sh $(EXP_RESULTS) $(EXP_MODE) $(BUILD) || exit 1; \

@@ -19,7 +19,7 @@ plots=experiments/plots
 gen=paper/generated
 fig=paper/figures
 [ -x "$bin" ] || { echo "build.sh: no $bin (make build)" >&2; exit 1; }
-for e in scaling ablation tradeoff threads converged; do
+for e in scaling ablation tradeoff threads converged form_factor energy; do
   [ -s "$results/$e/summary.csv" ] || { echo "build.sh: no $results/$e/summary.csv (run the experiments first)" >&2; exit 1; }
 done
 rm -rf "$gen" "$fig"
@@ -55,6 +55,16 @@ for s in a b; do
 done
 printf '\\newcommand{\\SceneN}{%s}\n' "$scene_n" >> "$gen/numbers.tex"
 
+# Row sums of scene B's operator per form factor, sorted (energy.sh's raw CSVs)
+step "row sums"
+for ff in point polygon; do
+  raw=$results/energy/raw/furnace-b-$ff.csv
+  [ -s "$raw" ] || { echo "build.sh: no $raw (experiments/energy.sh)" >&2; exit 1; }
+  echo '{ print v("row_sum") }' | awk -f "$here/csv.awk" -f /dev/stdin "$raw" | sort -g -r |
+    awk '{ v[NR] = $1 } END { for (i = 1; i <= NR; i++) print (i - 0.5) / NR, v[i] }' \
+    > "$gen/data/rowsums-b-$ff.dat"
+done
+
 step "figures"
 plot() { gnuplot -e "gen='$gen'; out='$fig/$1.pdf'; scene='$2'; ${3:-}" "$plots/$4.gp"; }
 for s in a b; do
@@ -65,6 +75,7 @@ for s in a b; do
   plot "tradeoff-$s" "$s" "" tradeoff
   plot "scene-$s" "$s" "" scene
 done
+plot "rowsums-b" "b" "" rowsums
 
 step "LaTeX (paper/report.tex)"
 if ! latexmk -pdf -interaction=nonstopmode -halt-on-error -cd paper/report.tex > "$gen/latexmk.log" 2>&1; then

@@ -66,5 +66,21 @@ fi
   printf '\\newcommand{\\SampleCount}{%s}\n' "${samples:-n/a}"
   awk -f "$here/csv.awk" -f "$here/numbers_data.awk" \
     "${summaries[@]}" "$results/scaling/exponents.csv"
+  # The form factors on scene B (energy.sh)
+  awk -f "$here/csv.awk" -f /dev/stdin "$results/energy/summary.csv" <<'AWK'
+v("check") == "solution_point_minus_polygon" {
+  printf "\\newcommand{\\EnergyN}{%s}\n", v("n")
+  printf "\\newcommand{\\BPointMisMax}{%s}\n", sci(v("max"))
+  printf "\\newcommand{\\BPointMisMean}{%s}\n", sci(v("mean"))
+}
+v("check") == "row_sums" && v("form_factor") == "point" && v("scene") == "b" {
+  printf "\\newcommand{\\BPointRowSumMax}{%.3f}\n", v("max")
+  printf "\\newcommand{\\BPointRowSumsAbove}{%s}\n", v("above_1")
+}
+v("check") == "row_sums" && v("form_factor") == "polygon" && v("scene") == "b" {
+  printf "\\newcommand{\\BPolygonRowSumMax}{%.4f}\n", v("max")
+  printf "\\newcommand{\\PolygonThreshold}{%s}\n", v("polygon_threshold")
+}
+AWK
 } > "$out.tmp"
 mv "$out.tmp" "$out"

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   radfmm::cli::addCompareCommand(app);
   radfmm::cli::addRunCommand(app);
   radfmm::cli::addFitCommand(app);
+  radfmm::cli::addFurnaceCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

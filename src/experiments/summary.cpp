@@ -10,7 +10,8 @@
 namespace radfmm {
 
 const char* summaryHeader() {
-  return "experiment,scene,n_requested,n,method,precision,iterations,threads,boxes,k,proxies,"
+  return "experiment,scene,n_requested,n,method,precision,form_factor,polygon_threshold,"
+         "iterations,threads,boxes,k,proxies,"
          "checks,radius,fit_cutoff,s_proxy,s_check,r_proxy,r_check,status,setup_s,"
          "apply_median_s,extrapolated,error_reference,max_abs,mean_abs,rel_l2,setup_bytes,"
          "commit,dirty,date";
@@ -37,8 +38,9 @@ std::string value(const nlohmann::json& j, const char* key) {
 }
 
 std::string configColumns(const nlohmann::json& c) {
-  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{}", value(c, "scene"),
+  return fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}", value(c, "scene"),
                      value(c, "n"), "{N}", value(c, "method"), value(c, "precision"),
+                     value(c, "form_factor"), value(c, "polygon_threshold"),
                      value(c, "iterations"), value(c, "threads"), value(c, "boxes"), "{K}",
                      value(c, "proxies"), value(c, "checks"), value(c, "radius"),
                      value(c, "fit_cutoff"),
@@ -72,7 +74,9 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     for (size_t k = 0; k < configs.size(); ++k) {
       const RunConfig& d = configs[k];
       if (d.method.method != "direct" || d.scene != c.scene || d.threads != c.threads ||
-          d.method.precision != c.method.precision || d.n > spec.directMaxN ||
+          d.method.precision != c.method.precision ||
+          d.method.formFactor.rule != c.method.formFactor.rule ||
+          d.method.formFactor.threshold != c.method.formFactor.threshold || d.n > spec.directMaxN ||
           rows[k].is_null() || rows[k].value("status", "") != "ok" || d.n <= bestN) {
         continue;
       }

@@ -1,0 +1,135 @@
+// `radfmm furnace`: the energy checks of method.md, section 1, on a scene's
+// geometry with a chosen form factor: the row sums sum_j F_ij (at most 1),
+// and the furnace (E = 1 and one rho everywhere, k Jacobi steps, against
+// 1 + rho + ... + rho^k, which holds in a closed scene).
+
+#include <fmt/core.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+
+#include "analysis/energy_checks.hpp"
+#include "cli/commands.hpp"
+#include "cli/scene_loading.hpp"
+#include "core/atomic_file.hpp"
+#include "core/error.hpp"
+#include "io/provenance_json.hpp"
+#include "methods/make_operator.hpp"
+
+namespace radfmm::cli {
+
+namespace {
+
+struct FurnaceArgs {
+  std::string scene;
+  long n = 0;
+  std::string method = "direct";
+  std::string formFactor = formFactorRuleName(FormFactorOptions{}.rule);
+  double polygonThreshold = FormFactorOptions{}.threshold;
+  double rho = 0.5;
+  int iterations = 6;
+  std::string out, json;
+  bool quiet = false;
+};
+
+double quantile(Eigen::VectorXd v, double q) {
+  std::sort(v.data(), v.data() + v.size());
+  return v.size() == 0 ? 0.0 : v(static_cast<Index>(q * static_cast<double>(v.size() - 1)));
+}
+
+nlohmann::json statsJson(const Eigen::VectorXd& v) {
+  return {{"min", v.minCoeff()},          {"mean", v.mean()},
+          {"median", quantile(v, 0.5)},   {"p99", quantile(v, 0.99)},
+          {"max", v.maxCoeff()}};
+}
+
+void runFurnace(const FurnaceArgs& args) {
+  MethodOptions options;
+  options.method = args.method;
+  options.precision = Precision::Double;
+  options.formFactor = {parseFormFactorRule(args.formFactor), args.polygonThreshold};
+  if (!(args.polygonThreshold > 0.0)) throw InputError("--polygon-threshold must be > 0");
+  if (!(args.rho > 0.0 && args.rho < 1.0)) throw InputError("--rho must be in (0, 1)");
+  if (args.iterations < 1) throw InputError("--iterations must be >= 1");
+
+  const GeneratedScene scene = loadAndGenerate(args.scene, args.n, args.quiet);
+  const Patches& p = scene.patches;
+  auto op = makeOperator(options, p);
+  const Eigen::VectorXd sums = rowSums(*op, p.size());
+  const FurnaceResult f = furnace(*op, p, args.rho, args.iterations);
+
+  const Index above = (sums.array() > 1.0).count();
+  const nlohmann::json summary = {
+      {"scene", {{"file", args.scene}, {"name", scene.sceneName}}},
+      {"n", p.size()},
+      {"method", op->name()},
+      {"parameters", op->parameters()},
+      {"form_factor", args.formFactor},
+      {"polygon_threshold", options.formFactor.rule == FormFactorRule::Polygon
+                                ? args.polygonThreshold
+                                : 0.0},
+      {"row_sums", statsJson(sums)},
+      {"row_sums_above_1", above},
+      {"furnace",
+       {{"rho", f.rho},
+        {"iterations", f.iterations},
+        {"expected", f.expected},
+        {"reflected_error", statsJson(f.reflectedError)}}},
+      {"provenance", provenanceJson()}};
+  if (!args.quiet) {
+    fmt::print("row sums: min {:.6f}, mean {:.6f}, p99 {:.6f}, max {:.6f}; {} of {} above 1\n",
+               sums.minCoeff(), sums.mean(), quantile(sums, 0.99), sums.maxCoeff(), above,
+               p.size());
+    fmt::print("furnace (rho {}, {} steps, expected {:.6f}): error / reflected term: "
+               "mean {:.3e}, max {:.3e}\n",
+               f.rho, f.iterations, f.expected, f.reflectedError.mean(),
+               f.reflectedError.maxCoeff());
+  }
+  if (!args.out.empty()) {
+    writeFileAtomically(args.out, [&](std::ostream& os) {
+      os << "id,shape,cx,cy,cz,row_sum,furnace_r,furnace_reflected_error\n";
+      for (Index i = 0; i < p.size(); ++i) {
+        os << fmt::format("{},{},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.6e}\n", i,
+                          scene.shapeNames[static_cast<size_t>(p.shape[static_cast<size_t>(i)])],
+                          p.centre(i, 0), p.centre(i, 1), p.centre(i, 2), sums(i),
+                          f.radiosity(i), f.reflectedError(i));
+      }
+    });
+  }
+  if (!args.json.empty()) {
+    writeFileAtomically(args.json, [&](std::ostream& os) { os << summary.dump(2) << "\n"; });
+  }
+}
+
+}  // namespace
+
+void addFurnaceCommand(CLI::App& app) {
+  auto args = std::make_shared<FurnaceArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "furnace",
+      "Energy checks of the operator on a scene's geometry (method.md, section 1): row sums "
+      "sum_j F_ij (<= 1) and the furnace test (E = 1, one rho everywhere: after k steps "
+      "R = 1 + rho + ... + rho^k in a closed scene)");
+  cmd->add_option("--scene", args->scene, "Scene file (JSON); its rho and E are ignored")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--n", args->n, "About how many triangles")->required();
+  cmd->add_option("--method", args->method,
+                  fmt::format("Operator (double precision): {}", fmt::join(methodNames(), ", ")))
+      ->capture_default_str();
+  cmd->add_option("--form-factor", args->formFactor, "point | polygon (see `solve --help`)")
+      ->capture_default_str();
+  cmd->add_option("--polygon-threshold", args->polygonThreshold,
+                  "Exact pairs closer than this many source sizes (inf: all)")
+      ->capture_default_str();
+  cmd->add_option("--rho", args->rho, "Furnace reflectance, in (0, 1)")->capture_default_str();
+  cmd->add_option("--iterations", args->iterations, "Furnace Jacobi steps")
+      ->capture_default_str();
+  cmd->add_option("--out", args->out,
+                  "Per-patch CSV: id, shape, centre, row_sum, furnace_r, furnace_reflected_error");
+  cmd->add_option("--json", args->json, "Summary JSON (quantiles, provenance)");
+  cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
+  cmd->callback([args] { runFurnace(*args); });
+}
+
+}  // namespace radfmm::cli
