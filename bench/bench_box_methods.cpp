@@ -42,6 +42,9 @@ void boxMethodApply(benchmark::State& state, std::string scene, std::string meth
   const Case& c = sceneCase(scene, state.range(0));
   radfmm::MethodOptions options;
   options.method = method;
+  // The point rule, as the direct reference: these track the methods' own
+  // approximations (bench_form_factor.cpp measures the exact near field).
+  options.formFactor.rule = radfmm::FormFactorRule::Point;
   auto op = radfmm::makeOperator(options, c.patches);
   radfmm::RgbField y;
   for (auto _ : state) {
