@@ -27,17 +27,30 @@ double pointToCornerRectangle(double a, double b, double c) {
   return (A / sa * std::atan(B / sa) + B / sb * std::atan(A / sb)) / (2 * std::numbers::pi);
 }
 
+// A triangle's unit normal m (front: counter-clockwise) and its area.
+struct Frame {
+  std::array<double, 3> m;
+  double area;
+};
+Frame frameOf(const Triangle& t) {
+  const double e1[3] = {t[3] - t[0], t[4] - t[1], t[5] - t[2]};
+  const double e2[3] = {t[6] - t[0], t[7] - t[1], t[8] - t[2]};
+  std::array<double, 3> m = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                             e1[0] * e2[1] - e1[1] * e2[0]};
+  const double twiceArea = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+  for (double& c : m) c /= twiceArea;
+  return {m, 0.5 * twiceArea};
+}
+
 // Midpoint quadrature of the cosine kernel max(0, n.d) max(0, -m.d) / (pi r^4)
 // over the triangle, split into 4^levels similar sub-triangles.
 double quadrature(const double x[3], const double n[3], const Triangle& t, int levels) {
   const double e1[3] = {t[3] - t[0], t[4] - t[1], t[5] - t[2]};
   const double e2[3] = {t[6] - t[0], t[7] - t[1], t[8] - t[2]};
-  double m[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                 e1[0] * e2[1] - e1[1] * e2[0]};
-  const double twiceArea = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
-  for (double& c : m) c /= twiceArea;
+  const Frame f = frameOf(t);
+  const double* m = f.m.data();
   const int s = 1 << levels;  // sub-triangles per edge: s^2 in all
-  const double subArea = 0.5 * twiceArea / (static_cast<double>(s) * s);
+  const double subArea = f.area / (static_cast<double>(s) * s);
   double sum = 0.0;
   for (int i = 0; i < s; ++i) {
     for (int j = 0; j < s - i; ++j) {
@@ -116,15 +129,10 @@ TEST(PolygonFormFactor, ApproachesThePointRuleAsSizeOverDistanceSquared) {
   for (double d : {4.0, 8.0, 16.0, 32.0, 64.0}) {
     const Triangle t = {0.3, -0.5, d, -0.4, 0.1, d - 0.1, 0.6, 0.4, d + 0.2};
     double c[3] = {(t[0] + t[3] + t[6]) / 3, (t[1] + t[4] + t[7]) / 3, (t[2] + t[5] + t[8]) / 3};
-    const double e1[3] = {t[3] - t[0], t[4] - t[1], t[5] - t[2]};
-    const double e2[3] = {t[6] - t[0], t[7] - t[1], t[8] - t[2]};
-    double m[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                   e1[0] * e2[1] - e1[1] * e2[0]};
-    const double twiceArea = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
-    for (double& v : m) v /= twiceArea;
+    const Frame f = frameOf(t);
     // This triangle faces -z (towards the receiver) for the order given
-    ASSERT_LT(m[2], 0.0);
-    const double point = pointFormFactor(kOrigin, n, c, m, 0.5 * twiceArea);
+    ASSERT_LT(f.m[2], 0.0);
+    const double point = pointFormFactor(kOrigin, n, c, f.m.data(), f.area);
     const double exact = polygonFormFactor(kOrigin, n, t.data());
     const double rel = std::abs(exact - point) / point;
     EXPECT_LT(rel * d * d, 0.2) << "d = " << d;
