@@ -71,9 +71,10 @@ void gatherInto(const PointCloud<Real>& receivers, Index r0, Index r1,
 }
 
 nlohmann::json fitSummary(const std::vector<FitStats>& fits, Index exact) {
-  std::vector<double> cond, rank;
+  std::vector<double> cond, kept, rank;
   for (const auto& f : fits) {
     cond.push_back(f.conditionNumber);
+    kept.push_back(f.keptConditionNumber);
     rank.push_back(static_cast<double>(f.rank));
   }
   const auto quantiles = [](std::vector<double> v) -> nlohmann::json {
@@ -85,6 +86,7 @@ nlohmann::json fitSummary(const std::vector<FitStats>& fits, Index exact) {
   return {{"fitted_boxes", fits.size()},
           {"exact_boxes", exact},
           {"condition_number", quantiles(cond)},
+          {"kept_condition_number", quantiles(kept)},
           {"rank", quantiles(rank)}};
 }
 

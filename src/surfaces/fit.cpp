@@ -54,6 +54,7 @@ Eigen::MatrixXd regularisedPseudoInverse(const Eigen::MatrixXd& a, double cutoff
   while (rank < sigma.size() && sigma(rank) > 0.0 && sigma(rank) >= threshold) ++rank;
   stats.rank = rank;
   if (rank == 0) return pinv;
+  stats.keptConditionNumber = stats.sigmaMax / sigma(rank - 1);
   pinv.noalias() = svd.matrixV().leftCols(rank) * sigma.head(rank).cwiseInverse().asDiagonal() *
                    svd.matrixU().leftCols(rank).transpose();
   return pinv;

@@ -20,6 +20,9 @@ struct FitStats {
   // sigma_max / sigma_min over all singular values (inf if sigma_min = 0)
   double conditionNumber = 0.0;
   Index rank = 0;  // singular values kept
+  // sigma_max / (smallest kept sigma): the pseudo-inverse's amplification,
+  // at most 1 / cutoff (0 when nothing is kept)
+  double keptConditionNumber = 0.0;
   Index rows = 0;  // of the fitted matrix (checks)
   Index cols = 0;  // (proxies)
   double sigmaMax = 0.0;

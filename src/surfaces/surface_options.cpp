@@ -72,6 +72,14 @@ void validate(const SurfaceOptions& options) {
     throw InputError(fmt::format(
         "--radius: {} is not a positive finite multiple of the box half-width", options.radius));
   }
+  // Below the outer radius sqrt(3) h the surfaces cut through the box, among
+  // its own patches: no expansion holds there (issue 7 measures the ratio 1).
+  if (options.radius < kOuterRadiusOverHalfWidth) {
+    throw InputError(fmt::format(
+        "--radius: {} half-widths is inside the box (its corners are at sqrt(3) = {:.4f}); "
+        "the surfaces around a box must enclose it",
+        options.radius, kOuterRadiusOverHalfWidth));
+  }
 }
 
 }  // namespace radfmm

@@ -14,7 +14,8 @@ namespace radfmm {
 // The seed's S-check and R-proxy radius, "an inner radius equal to three
 // times the outer radius of the box", with the outer radius sqrt(3) h
 // (method.md, section 3, Conventions); in units of the half-width h.
-inline constexpr double kSeedSurfaceRadius = 3.0 * 1.7320508075688772;
+inline constexpr double kOuterRadiusOverHalfWidth = 1.7320508075688772;  // sqrt(3)
+inline constexpr double kSeedSurfaceRadius = 3.0 * kOuterRadiusOverHalfWidth;
 // exafmm-t and PVFMM put their outer surfaces (upward check, downward
 // equivalent) at 2.95 h, inside the nearest far box, which starts at 3 h
 // (method.md, section 6).
