@@ -7,32 +7,10 @@
 #include "core/error.hpp"
 #include "scene/random_patches.hpp"
 #include "solver/jacobi.hpp"
+#include "test_dense_operator.hpp"
 
 namespace radfmm {
 namespace {
-
-// y = F x with an explicit matrix.
-class DenseOperator final : public GatherOperator {
- public:
-  explicit DenseOperator(Eigen::MatrixXd f) : f_(std::move(f)) {}
-  std::string name() const override { return "dense"; }
-  void apply(const RgbField& x, RgbField& y) override { y = f_ * x; }
-  std::vector<StageTime> lastApplyStages() const override { return {{"dense", 0.0}}; }
-  std::size_t setupBytes() const override { return 0; }
-  nlohmann::json parameters() const override { return nlohmann::json::object(); }
-
- private:
-  Eigen::MatrixXd f_;
-};
-
-// A row-stochastic F (every row sums to 1, zero diagonal): a closed scene.
-Eigen::MatrixXd stochastic(Index n, double rowSum) {
-  std::srand(7);
-  Eigen::MatrixXd f = (Eigen::MatrixXd::Random(n, n).array() + 1.0).matrix();
-  f.diagonal().setZero();
-  for (Index i = 0; i < n; ++i) f.row(i) *= rowSum / f.row(i).sum();
-  return f;
-}
 
 Patches uniformPatches(Index n, double rho, double e) {
   Patches p = randomPatches(n, 11);

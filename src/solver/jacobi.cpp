@@ -59,7 +59,8 @@ JacobiResult solveJacobi(GatherOperator& gather, const Patches& patches,
       throw SolveError(fmt::format(
           "Jacobi diverges: the update |R(k+1) - R(k)| grew for {} consecutive iterations (to "
           "{:.3e} at iteration {}); the spectral radius of D F is about {:.4f} > 1. The point "
-          "form factor overestimates close pairs across concave edges (method.md, section 1).",
+          "form factor overestimates close pairs across concave edges (method.md, section 1); "
+          "inside a closed faceted sphere its row sums are about 1 + 2.65 / N.",
           growing, change, k + 1, growth));
     }
     if (!fixed && record.updateSize <= options.tolerance) {
