@@ -283,5 +283,78 @@ TEST(Bicgstab, NeedsAPositiveToleranceAndCap) {
   EXPECT_THROW(parseChannelCoupling("both"), InputError);
 }
 
+// `radfmm solve ARGS` in a fresh folder: the exit code and stderr.
+struct CliRun {
+  int exitCode;
+  std::string err;
+};
+
+class SolveCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("radfmm_krylov_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  CliRun solve(const std::string& args) const {
+    const std::string cmd = fmt::format("{} solve -q --scene {}/scenes/b.json --n 300 {} 2> {}",
+                                        RADFMM_BINARY, RADFMM_SOURCE_DIR, args, path("err"));
+    const int status = std::system(cmd.c_str());
+    std::ifstream in(path("err"));
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+            std::string(std::istreambuf_iterator<char>(in), {})};
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  nlohmann::json metrics(const std::string& name) const {
+    std::ifstream in(path(name));
+    return nlohmann::json::parse(in);
+  }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(SolveCli, MetricsSayWhichSolverRan) {
+  for (const char* solver : {"jacobi", "bicgstab"}) {
+    const std::string m = std::string(solver) + ".json";
+    const CliRun r = solve(fmt::format("--solver {} --tol 1e-8 --out {} --metrics {}", solver,
+                                       path("r.csv"), path(m)));
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const nlohmann::json j = metrics(m);
+    EXPECT_EQ(j["solver"], solver);
+    EXPECT_TRUE(j["converged"].get<bool>());
+    EXPECT_DOUBLE_EQ(j["tolerance"].get<double>(), 1e-8);
+    EXPECT_EQ(j["applies"].get<std::size_t>(), j["apply_seconds"].size());
+    EXPECT_GT(j["solve_seconds"].get<double>(), 0.0);
+  }
+  const nlohmann::json jacobi = metrics("jacobi.json"), bicgstab = metrics("bicgstab.json");
+  EXPECT_EQ(jacobi["applies"], jacobi["iterations"]);
+  EXPECT_EQ(bicgstab["channels"], "stacked");
+  EXPECT_LE(bicgstab["residual"].get<double>(), 1e-8);
+}
+
+TEST_F(SolveCli, ContradictingSolverOptionsAreRefused) {
+  const std::string out = " --out " + path("r.csv");
+  for (const char* args :
+       {"--solver gmres", "--solver bicgstab --iterations 3", "--bicgstab-channels separate",
+        "--solver bicgstab --tol 0 --max-iterations 0",
+        "--solver bicgstab --bicgstab-channels both"}) {
+    const CliRun r = solve(args + out);
+    EXPECT_EQ(r.exitCode, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find("--"), std::string::npos) << args << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(path("r.csv"))) << args;
+  }
+}
+
+TEST_F(SolveCli, CapIsAFailedSolveWithNoOutput) {
+  const CliRun r = solve("--solver bicgstab --tol 1e-12 --max-iterations 1 --out " + path("r.csv"));
+  EXPECT_EQ(r.exitCode, 3) << r.err;
+  EXPECT_NE(r.err.find("cap of 1 iterations"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(path("r.csv")));
+}
+
 }  // namespace
 }  // namespace radfmm

@@ -1,6 +1,6 @@
 // `radfmm solve`: generate the scene, build the chosen gather operator
-// (setup), run Jacobi (Eq. 6), and write the per-patch result, the metrics
-// and optionally the solved mesh.
+// (setup), solve (I - D F) R = E by Jacobi (Eq. 6) or BiCGSTAB, and write
+// the per-patch result, the metrics and optionally the solved mesh.
 
 #include <fmt/core.h>
 #include <fmt/ranges.h>
@@ -19,6 +19,7 @@
 #include "io/provenance_json.hpp"
 #include "io/result_csv.hpp"
 #include "methods/make_operator.hpp"
+#include "solver/bicgstab.hpp"
 #include "solver/jacobi.hpp"
 
 namespace radfmm::cli {
@@ -33,6 +34,8 @@ struct SolveArgs {
   long n = 0;
   std::string method = "direct";
   std::string precision = "float";
+  std::string solver = "jacobi";
+  std::string bicgstabChannels;  // empty: not given (stacked)
   int iterations = 0;
   double tolerance = 0.0;
   int maxIterations = 10000;
@@ -74,38 +77,85 @@ void checkWritable(const std::string& path, const char* option) {
   }
 }
 
+// What either solver returns, as the outputs need it.
+struct SolveOutcome {
+  RgbField radiosity;
+  bool converged = false;
+  std::size_t iterations = 0;
+  std::vector<double> applySeconds;  // every apply of F, in order
+  double seconds = 0.0;              // wall time of the whole solve
+  nlohmann::json details;            // the solver's own measures
+};
+
+nlohmann::json stagesJson(const std::vector<StageTime>& stages) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& s : stages) j[s.name] = s.seconds;
+  return j;
+}
+
+SolveOutcome fromJacobi(JacobiResult result) {
+  SolveOutcome o;
+  o.radiosity = std::move(result.radiosity);
+  o.converged = result.converged;
+  o.iterations = result.iterations.size();
+  nlohmann::json iterations = nlohmann::json::array();
+  std::vector<double> updates;
+  for (const auto& it : result.iterations) {
+    iterations.push_back({{"update_size", it.updateSize},
+                          {"apply_seconds", it.applySeconds},
+                          {"stages", stagesJson(it.stages)}});
+    updates.push_back(it.updateSize);
+    o.applySeconds.push_back(it.applySeconds);
+  }
+  o.details = {{"stopping_measure", "|R(k+1) - R(k)| / |R(k+1)|"},
+               {"update_sizes", updates},
+               {"per_iteration", iterations}};
+  return o;
+}
+
+SolveOutcome fromBicgstab(BicgstabResult result, ChannelCoupling channels) {
+  SolveOutcome o;
+  o.radiosity = std::move(result.radiosity);
+  o.converged = result.converged;
+  o.iterations = static_cast<std::size_t>(result.iterations);
+  nlohmann::json applies = nlohmann::json::array();
+  for (const auto& a : result.applies) {
+    applies.push_back({{"apply_seconds", a.seconds}, {"stages", stagesJson(a.stages)}});
+    o.applySeconds.push_back(a.seconds);
+  }
+  o.details = {{"stopping_measure", "|E - (I - D F) R| / |E| (Eigen's recursive residual)"},
+               {"residual", result.residual},
+               {"channels", channelCouplingName(channels)},
+               {"per_apply", applies}};
+  return o;
+}
+
 nlohmann::json metricsJson(const SolveArgs& args, const GeneratedScene& scene,
                            const GatherOperator& op, double setupSeconds,
-                           const JacobiResult& result) {
-  nlohmann::json iterations = nlohmann::json::array();
-  std::vector<double> updates, applies;
-  for (const auto& it : result.iterations) {
-    nlohmann::json stages = nlohmann::json::object();
-    for (const auto& s : it.stages) stages[s.name] = s.seconds;
-    iterations.push_back(
-        {{"update_size", it.updateSize}, {"apply_seconds", it.applySeconds}, {"stages", stages}});
-    updates.push_back(it.updateSize);
-    applies.push_back(it.applySeconds);
-  }
-  return {
+                           const SolveOutcome& result) {
+  nlohmann::json j = {
       {"scene", {{"file", args.scene}, {"name", scene.sceneName}}},
       {"n_requested", scene.requested},
       {"n", scene.reached},
       {"method", op.name()},
       {"parameters", op.parameters()},
+      {"solver", args.solver},
       {"mode", args.iterations > 0 ? "fixed" : "tolerance"},
-      {"tolerance", args.iterations > 0 ? 0.0 : args.tolerance},
+      {"tolerance",
+       args.iterations > 0 ? 0.0 : (args.tolerance > 0 ? args.tolerance : kDefaultTolerance)},
       {"converged", result.converged},
-      {"iterations", result.iterations.size()},
-      {"update_sizes", updates},
+      {"iterations", result.iterations},
+      {"applies", result.applySeconds.size()},
+      {"solve_seconds", result.seconds},
       {"setup_seconds", setupSeconds},
-      {"apply_seconds", applies},
-      {"per_iteration", iterations},
+      {"apply_seconds", result.applySeconds},
       {"setup_bytes", op.setupBytes()},
       {"peak_memory_bytes", peakMemoryBytes()},
       {"threads", omp_get_max_threads()},
       {"provenance", provenanceJson()},
   };
+  j.update(result.details);
+  return j;
 }
 
 void runSolve(const SolveArgs& args) {
@@ -143,6 +193,21 @@ void runSolve(const SolveArgs& args) {
     throw InputError("--tol must be a positive number");
   }
   if (args.maxIterations <= 0) throw InputError("--max-iterations must be positive");
+  const bool bicgstab = args.solver == "bicgstab";
+  if (!bicgstab && args.solver != "jacobi") {
+    throw InputError(fmt::format("--solver: unknown '{}' (jacobi or bicgstab)", args.solver));
+  }
+  if (bicgstab && args.iterations > 0) {
+    throw InputError("--iterations is Jacobi's fixed-step mode; --solver bicgstab stops on --tol");
+  }
+  if (!bicgstab && !args.bicgstabChannels.empty()) {
+    throw InputError("--bicgstab-channels goes with --solver bicgstab");
+  }
+  const BicgstabOptions bicgstabOptions{
+      .tolerance = jacobi.tolerance,
+      .maxIterations = args.maxIterations,
+      .channels = args.bicgstabChannels.empty() ? ChannelCoupling::Stacked
+                                                : parseChannelCoupling(args.bicgstabChannels)};
   if (args.sampleError < 0) throw InputError("--sample-error must be >= 0");
 
   const GeneratedScene scene = loadAndGenerate(args.scene, args.n, args.quiet);
@@ -156,15 +221,23 @@ void runSolve(const SolveArgs& args) {
                static_cast<double>(op->setupBytes()) / 1e6, omp_get_max_threads());
   }
 
-  // Jacobi iteration, with a progress line per apply
+  // The solve, with a progress line per apply
   const int total = args.iterations > 0 ? args.iterations : args.maxIterations;
-  const auto progress = [&](int k, const IterationRecord& r) {
+  const auto jacobiProgress = [&](int k, const IterationRecord& r) {
     if (args.quiet) return;
     fmt::print(stderr, "iteration {}{}: update {:.3e}, apply {:.3f} s\n", k,
                args.iterations > 0 ? fmt::format("/{}", total) : "", r.updateSize,
                r.applySeconds);
   };
-  const JacobiResult result = solveJacobi(*op, scene.patches, jacobi, progress);
+  const auto bicgstabProgress = [&](int k, const ApplyRecord& r) {
+    if (!args.quiet) fmt::print(stderr, "BiCGSTAB apply {}: {:.3f} s\n", k, r.seconds);
+  };
+  Timer solveTimer;
+  SolveOutcome result =
+      bicgstab ? fromBicgstab(solveBicgstab(*op, scene.patches, bicgstabOptions, bicgstabProgress),
+                              bicgstabOptions.channels)
+               : fromJacobi(solveJacobi(*op, scene.patches, jacobi, jacobiProgress));
+  result.seconds = solveTimer.seconds();
   nlohmann::json sampled;
   if (args.sampleError > 0) {
     sampled = sampledApplyErrorJson(*op, scene.patches, result.radiosity, args.sampleError);
@@ -175,8 +248,9 @@ void runSolve(const SolveArgs& args) {
     }
   }
   if (!args.quiet && result.converged) {
-    fmt::print(stderr, "converged to --tol {:.1e} in {} iterations\n", jacobi.tolerance,
-               result.iterations.size());
+    fmt::print(stderr, "{} converged to --tol {:.1e} in {} iterations, {} applies, {:.3f} s\n",
+               args.solver, jacobi.tolerance, result.iterations, result.applySeconds.size(),
+               result.seconds);
   }
 
   // Outputs
@@ -195,7 +269,8 @@ void addSolveCommand(CLI::App& app) {
   auto args = std::make_shared<SolveArgs>();
   CLI::App* cmd = app.add_subcommand(
       "solve",
-      "Solve (I - D F) R = E for every patch's radiosity by Jacobi iteration (method.md, Eq. 6)");
+      "Solve (I - D F) R = E for every patch's radiosity by Jacobi iteration (method.md, Eq. 6) "
+      "or BiCGSTAB");
   cmd->add_option("--scene", args->scene, "Scene file (JSON, see scenes/README.md)")
       ->required()
       ->check(CLI::ExistingFile);
@@ -208,17 +283,27 @@ void addSolveCommand(CLI::App& app) {
                   "Arithmetic of the pair loops: float (default, 2.4x faster, about 1e-6 "
                   "relative error) or double")
       ->capture_default_str();
+  cmd->add_option("--solver", args->solver,
+                  "jacobi (Eq. 6, one apply of F per iteration) | bicgstab (Eigen's BiCGSTAB on "
+                  "the same operator, two applies per iteration: far fewer iterations as rho "
+                  "nears 1)")
+      ->capture_default_str();
+  cmd->add_option("--bicgstab-channels", args->bicgstabChannels,
+                  "stacked (default: the three channels as one 3N system, one apply per "
+                  "product) | separate (one solve per channel, three times the applies)");
   auto* iterations = cmd->add_option(
       "--iterations", args->iterations,
       "Exactly this many Jacobi steps (the seed's timings used 3); excludes --tol");
   auto* tol = cmd->add_option(
       "--tol", args->tolerance,
-      fmt::format("Stop when |R(k+1) - R(k)| / |R(k+1)| <= T (default {:g} when --iterations is "
-                  "not given)",
+      fmt::format("Stop when T >= |R(k+1) - R(k)| / |R(k+1)| (Jacobi) or |E - (I - D F) R| / |E| "
+                  "(BiCGSTAB; |R| >= |E|, so the stricter at the same T) (default {:g} when "
+                  "--iterations is not given)",
                   kDefaultTolerance));
   iterations->excludes(tol);
   cmd->add_option("--max-iterations", args->maxIterations,
-                  "Cap on iterations with --tol; reaching it is an error")
+                  "Cap on iterations with --tol (BiCGSTAB: a budget of twice the cap plus one "
+                  "applies); reaching it is an error")
       ->capture_default_str();
   cmd->add_option("--threads", args->threads, "OpenMP threads (default: all cores)");
   const char* boxGroup = "Box methods (pre-fmm-s, pre-fmm-r, slfmm; method.md sections 2-4)";
