@@ -83,7 +83,7 @@ bench-compare: deps
 	  ALPHA='$(ALPHA)' ERR_RTOL='$(ERR_RTOL)' ERR_ATOL='$(ERR_ATOL)' sh tools/bench_compare.sh
 
 # make experiments: the five experiment files, scaling first (the error
-# figures come from it too), the timing fits, every figure and table and
+# figures come from it too), experiments/slow_convergence.sh, the timing fits, every figure and table and
 # paper/report.pdf (experiments/report/build.sh). QUICK=1 runs each file's
 # quick sizes into results/quick/; FORCE=1 reruns configurations whose
 # results exist for this commit. Failed configurations still get a report
@@ -106,6 +106,8 @@ experiments: deps-report build
 	for e in $(EXPERIMENTS); do \
 	  $(BUILD)/radfmm run experiments/$$e.json $(EXP_FLAGS) || failed="$$failed $$e"; \
 	done; \
+	FORCE='$(FORCE)' bash experiments/slow_convergence.sh $(EXP_RESULTS) $(EXP_MODE) $(BUILD) \
+	  || failed="$$failed slow_convergence"; \
 	echo "end $$(cat /proc/loadavg)" >> $(EXP_RESULTS)/load.txt; \
 	bash experiments/report/build.sh $(EXP_RESULTS) $(EXP_MODE) $(BUILD) || exit 1; \
 	echo "make experiments: $(EXP_MODE) mode done in $$(($$(date +%s) - start)) s (runs and report): paper/report.pdf"; \

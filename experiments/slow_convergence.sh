@@ -57,7 +57,7 @@ s=$(awk -F, 'NR == 1 {for (i = 1; i <= NF; i++) if ($i == "r_r") c = i; next}
 echo "slow_convergence: N = $n, mean row sum of F in the sphere $s" >&2
 
 summary=$out/summary.csv.tmp
-echo "scene,q_target,reflectance,row_sum,n,solver,status,iterations,applies,solve_s,apply_median_s,rel_l2_error,q_measured,predicted_iterations,predicted_stop_iterations,commit,dirty,date" > "$summary"
+echo "scene,q_target,reflectance,row_sum,n,solver,tol,status,iterations,applies,solve_s,apply_median_s,rel_l2_error,q_measured,predicted_iterations,predicted_stop_iterations,commit,dirty,date" > "$summary"
 failed=0
 
 # One solver on one scene: a row of the summary. Args: label scene q refl solver
@@ -93,7 +93,7 @@ row() {
   fi
   local prov=",,"
   [ -s "$m" ] && prov=$(provenance "$m")
-  echo "$label,$q,$refl,$s_row,$n,$solver,$status,$its,$applies,$secs,$apply,$err,$qm,$pred,$stop,$prov" >> "$summary"
+  echo "$label,$q,$refl,$s_row,$n,$solver,$tol,$status,$its,$applies,$secs,$apply,$err,$qm,$pred,$stop,$prov" >> "$summary"
 }
 
 # The reference for a scene: BiCGSTAB at ref_tol

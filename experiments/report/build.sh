@@ -19,7 +19,7 @@ plots=experiments/plots
 gen=paper/generated
 fig=paper/figures
 [ -x "$bin" ] || { echo "build.sh: no $bin (make build)" >&2; exit 1; }
-for e in scaling ablation tradeoff threads converged; do
+for e in scaling ablation tradeoff threads converged slow_convergence; do
   [ -s "$results/$e/summary.csv" ] || { echo "build.sh: no $results/$e/summary.csv (run the experiments first)" >&2; exit 1; }
 done
 rm -rf "$gen" "$fig"

@@ -7,7 +7,8 @@
 #   experiments/report/tables.sh RESULTS GENERATED
 #
 # Writes GENERATED/scaling-table.tex, ablation-table.tex, tradeoff-table.tex,
-# threads-table.tex, converged-table.tex.
+# threads-table.tex, converged-table.tex, slow-convergence-table.tex and
+# slow-convergence-numbers.tex.
 set -euo pipefail
 here=$(dirname "$0")
 results=$1
@@ -227,3 +228,11 @@ END {
   print "\\end{tabular}"
 }
 AWK
+
+# Slow convergence (issue 7, part 4): Jacobi against BiCGSTAB per scene and
+# target spectral radius, and the macros the text quotes.
+awk -v numbers="$gen/slow-convergence-numbers.tex.tmp" -f "$here/csv.awk" \
+  -f "$here/slow_convergence.awk" "$results/slow_convergence/summary.csv" \
+  > "$gen/slow-convergence-table.tex.tmp"
+mv "$gen/slow-convergence-numbers.tex.tmp" "$gen/slow-convergence-numbers.tex"
+mv "$gen/slow-convergence-table.tex.tmp" "$gen/slow-convergence-table.tex"
