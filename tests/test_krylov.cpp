@@ -5,10 +5,12 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <omp.h>
 #include <sys/wait.h>
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
 
@@ -45,9 +47,45 @@ RgbField exactSolve(const Eigen::MatrixXd& f, const Patches& p) {
   return r;
 }
 
+// A coloured scene on a closed-scene F, with its exact answer.
+struct DenseProblem {
+  DenseProblem(Index n, double rhoMax)
+      : patches(colouredPatches(n, rhoMax)),
+        f(stochastic(n, 1.0)),
+        op(f),
+        exact(exactSolve(f, patches)) {}
+  Patches patches;
+  Eigen::MatrixXd f;
+  DenseOperator op;
+  RgbField exact;
+};
+
 double relativeError(const RgbField& r, const RgbField& exact) {
   return (r - exact).norm() / exact.norm();
 }
+
+// The message of the SolveError that `solve` throws; "(no SolveError)" if
+// it returns.
+std::string solveError(const std::function<void()>& solve) {
+  try {
+    solve();
+  } catch (const SolveError& e) {
+    return e.what();
+  }
+  return "(no SolveError)";
+}
+
+// OpenMP limited to one thread while in scope.
+class OneThread {
+ public:
+  OneThread() : saved_(omp_get_max_threads()) { omp_set_num_threads(1); }
+  ~OneThread() { omp_set_num_threads(saved_); }
+  OneThread(const OneThread&) = delete;
+  OneThread& operator=(const OneThread&) = delete;
+
+ private:
+  int saved_;
+};
 
 // The furnace: a closed sphere facing in, uniform rho and E = 1, about n
 // triangles. The point rule inside a sphere gives F_ij = A_j / (4 pi r^2)
@@ -68,15 +106,12 @@ TEST(Bicgstab, ConvergesToTheLinearSolve) {
   // (1 + 0.9) / (1 - 0.9) = 19 and a relative residual of tol leaves a
   // relative error below 19 tol; asserted in the Frobenius norm the solver
   // uses (measured: 7e-12 for tol 1e-10, in 6 iterations).
-  const Index n = 60;
-  const Patches p = colouredPatches(n, 0.9);
-  const Eigen::MatrixXd f = stochastic(n, 1.0);
-  DenseOperator op(f);
+  DenseProblem d(60, 0.9);
   const double tol = 1e-10;
-  const BicgstabResult r = solveBicgstab(op, p, {.tolerance = tol});
+  const BicgstabResult r = solveBicgstab(d.op, d.patches, {.tolerance = tol});
   ASSERT_TRUE(r.converged);
   EXPECT_LE(r.residual, tol);
-  EXPECT_LT(relativeError(r.radiosity, exactSolve(f, p)), 19 * tol);
+  EXPECT_LT(relativeError(r.radiosity, d.exact), 19 * tol);
   // Two applies per iteration, one for the initial residual, restarts aside.
   EXPECT_GE(r.applies.size(), static_cast<size_t>(2 * r.iterations + 1));
 }
@@ -88,6 +123,7 @@ TEST(Bicgstab, AgreesWithJacobisConvergedResult) {
   // BiCGSTAB's after a relative residual of tol at most
   // cond(I - D F) tol <= (1 + q) / (1 - q) tol = 20 tol. So they agree to
   // 3e-9; asserted 1e-8.
+  const OneThread oneThread;  // about 200 products of 500 patches
   const GeneratedScene scene = closedSphere(500, 0.9);
   auto op = makeDirectOperator(scene.patches, Precision::Double);
   const JacobiResult jacobi = solveJacobi(*op, scene.patches, {.tolerance = 1e-10});
@@ -154,18 +190,14 @@ TEST(Bicgstab, StackedChannelsTakeAThirdOfTheApplies) {
   // whose spectrum is the union of theirs, which can cost iterations.
   // Measured: 6 iterations (13 applies) stacked against 13 over the three
   // channels alone (29 applies).
-  const Index n = 80;
-  const Patches p = colouredPatches(n, 0.95);
-  const Eigen::MatrixXd f = stochastic(n, 1.0);
-  DenseOperator op(f);
+  DenseProblem d(80, 0.95);
   const double tol = 1e-10;
-  const BicgstabResult stacked = solveBicgstab(op, p, {.tolerance = tol});
+  const BicgstabResult stacked = solveBicgstab(d.op, d.patches, {.tolerance = tol});
   const BicgstabResult separate =
-      solveBicgstab(op, p, {.tolerance = tol, .channels = ChannelCoupling::Separate});
-  const RgbField exact = exactSolve(f, p);
-  // cond(I - D F) <= (1 + 0.95) / (1 - 0.95) = 39.
-  EXPECT_LT(relativeError(stacked.radiosity, exact), 39 * tol);
-  EXPECT_LT(relativeError(separate.radiosity, exact), 39 * tol);
+      solveBicgstab(d.op, d.patches, {.tolerance = tol, .channels = ChannelCoupling::Separate});
+  // cond(I - D F) <= (1 + 0.95) / (1 - 0.95) = 39 in the max norm.
+  EXPECT_LT(relativeError(stacked.radiosity, d.exact), 39 * tol);
+  EXPECT_LT(relativeError(separate.radiosity, d.exact), 39 * tol);
   EXPECT_LT(2 * stacked.applies.size(), separate.applies.size())
       << "stacked " << stacked.applies.size() << " applies, separate " << separate.applies.size();
 }
@@ -186,6 +218,9 @@ TEST(SlowConvergence, ClosedSphereAtSpectralRadius0999) {
   // over |R| with |R| = |E| / (1 - q), is met ln(1 / (1 - q)) / (1 - q)
   // = 7,400 steps earlier. BiCGSTAB: F is nearly rank one inside a sphere
   // (F_ij = A_j / (4 pi r^2) for every pair), so a handful of iterations.
+  // One thread: 16,000 products of 320 patches are too small to share
+  // (measured 0.7 s on one thread, 29 s on two on a loaded machine).
+  const OneThread oneThread;
   GeneratedScene scene = closedSphere(320, 0.5);
   Patches& p = scene.patches;
   auto op = makeDirectOperator(p, Precision::Double);
@@ -194,12 +229,9 @@ TEST(SlowConvergence, ClosedSphereAtSpectralRadius0999) {
   p.rho.setConstant(rho);
 
   // Within a cap it cannot meet, Jacobi stops with a message naming the cap
-  try {
-    solveJacobi(*op, p, {.tolerance = 1e-6, .maxIterations = 1000});
-    FAIL() << "no SolveError at the cap";
-  } catch (const SolveError& e) {
-    EXPECT_NE(std::string(e.what()).find("cap of 1000 iterations"), std::string::npos) << e.what();
-  }
+  const std::string cap =
+      solveError([&] { solveJacobi(*op, p, {.tolerance = 1e-6, .maxIterations = 1000}); });
+  EXPECT_NE(cap.find("cap of 1000 iterations"), std::string::npos) << cap;
   // Within the default cap it converges (measured: 7,263 steps)
   const JacobiResult jacobi = solveJacobi(*op, p, {.tolerance = 1e-6});
   ASSERT_TRUE(jacobi.converged);
@@ -225,31 +257,22 @@ TEST(SlowConvergence, ClosedSphereAboveSpectralRadiusOneIsRefusedByBoth) {
   // Reflectance 0.999 at N = 320: row sums 1.0083, spectral radius 1.0073.
   const GeneratedScene scene = closedSphere(320, 0.999);
   auto op = makeDirectOperator(scene.patches, Precision::Double);
-  try {
-    solveJacobi(*op, scene.patches, {.tolerance = 1e-6});
-    FAIL() << "Jacobi: no SolveError";
-  } catch (const SolveError& e) {
-    EXPECT_NE(std::string(e.what()).find("diverges"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("1.007"), std::string::npos) << e.what();
-  }
+  const std::string jacobi =
+      solveError([&] { solveJacobi(*op, scene.patches, {.tolerance = 1e-6}); });
+  EXPECT_NE(jacobi.find("diverges"), std::string::npos) << jacobi;
+  EXPECT_NE(jacobi.find("1.007"), std::string::npos) << jacobi;
   // BiCGSTAB finds the linear system's solution, R = 1 / (1 - 1.0073) < 0
-  try {
-    solveBicgstab(*op, scene.patches, {.tolerance = 1e-6});
-    FAIL() << "BiCGSTAB: no SolveError";
-  } catch (const SolveError& e) {
-    EXPECT_NE(std::string(e.what()).find("negative"), std::string::npos) << e.what();
-  }
+  const std::string bicgstab =
+      solveError([&] { solveBicgstab(*op, scene.patches, {.tolerance = 1e-6}); });
+  EXPECT_NE(bicgstab.find("negative"), std::string::npos) << bicgstab;
 }
 
 TEST(Bicgstab, CapIsAClearError) {
   const Patches p = colouredPatches(60, 0.99);
   DenseOperator op(stochastic(60, 1.0));
-  try {
-    solveBicgstab(op, p, {.tolerance = 1e-14, .maxIterations = 2});
-    FAIL() << "no SolveError";
-  } catch (const SolveError& e) {
-    EXPECT_NE(std::string(e.what()).find("cap of 2 iterations"), std::string::npos) << e.what();
-  }
+  const std::string e =
+      solveError([&] { solveBicgstab(op, p, {.tolerance = 1e-14, .maxIterations = 2}); });
+  EXPECT_NE(e.find("cap of 2 iterations"), std::string::npos) << e;
 }
 
 // F x = NaN: the next product's input is not finite.
@@ -267,12 +290,8 @@ class NanOperator final : public GatherOperator {
 TEST(Bicgstab, BreakdownIsAClearError) {
   const Patches p = colouredPatches(10, 0.5);
   NanOperator op;
-  try {
-    solveBicgstab(op, p, {.tolerance = 1e-6});
-    FAIL() << "no SolveError";
-  } catch (const SolveError& e) {
-    EXPECT_NE(std::string(e.what()).find("broke down"), std::string::npos) << e.what();
-  }
+  const std::string e = solveError([&] { solveBicgstab(op, p, {.tolerance = 1e-6}); });
+  EXPECT_NE(e.find("broke down"), std::string::npos) << e;
 }
 
 TEST(Bicgstab, NeedsAPositiveToleranceAndCap) {

@@ -61,8 +61,9 @@ using ApplyCallback = std::function<void(int apply, const ApplyRecord&)>;
 
 // Throws InputError for a tolerance that is not positive or a cap below 1;
 // SolveError on breakdown (a non-finite iterate: a zero denominator in the
-// recurrence, or a non-finite product) and when the cap is reached above the
-// tolerance, naming the residual reached.
+// recurrence, or a non-finite product), when the cap is reached above the
+// tolerance (naming the residual reached), and when the solution has
+// negative radiosities, i.e. the spectral radius of D F exceeds 1.
 BicgstabResult solveBicgstab(GatherOperator& gather, const Patches& patches,
                              const BicgstabOptions& options, const ApplyCallback& onApply = {});
 
