@@ -96,7 +96,7 @@ bench-compare: deps
 # (marked there), then the target fails.
 EXPERIMENTS     := scaling ablation tradeoff threads converged form_factor
 # Scripts run after them, each as `experiments/NAME.sh RESULTS MODE BUILD`.
-EXPERIMENT_SCRIPTS := energy
+EXPERIMENT_SCRIPTS := energy slow_convergence
 # gnuplot with the cairo PDF terminal, and the smallest TeX Live set that
 # builds paper/report.tex (every file its build reads comes from these).
 REPORT_PACKAGES := gnuplot-nox jq latexmk texlive-latex-base texlive-latex-recommended lmodern
@@ -115,7 +115,7 @@ experiments: deps-report build
 	  $(BUILD)/radfmm run experiments/$$e.json $(EXP_FLAGS) || failed="$$failed $$e"; \
 	done; \
 	for s in $(EXPERIMENT_SCRIPTS); do \
-	  bash experiments/$$s.sh $(EXP_RESULTS) $(EXP_MODE) $(BUILD) || failed="$$failed $$s"; \
+	  FORCE='$(FORCE)' bash experiments/$$s.sh $(EXP_RESULTS) $(EXP_MODE) $(BUILD) || failed="$$failed $$s"; \
 	done; \
 	echo "end $$(cat /proc/loadavg)" >> $(EXP_RESULTS)/load.txt; \
 	bash experiments/report/build.sh $(EXP_RESULTS) $(EXP_MODE) $(BUILD) || exit 1; \
