@@ -30,7 +30,7 @@ n=$([ "$mode" = quick ] && echo 320 || echo 2000)
 tol=1e-6
 ref_tol=1e-12
 targets="0.5 0.9 0.99 0.999"
-common=(--n "$n" --method direct --precision double --threads 1 -q)
+common=(--n "$n" --method direct --form-factor point --precision double --threads 1 -q)
 
 # The binary's commit; "-dirty" when built from a changed tree
 build_commit=$("$bin" --version | sed -n 's/.*(commit \([^,]*\),.*/\1/p')
