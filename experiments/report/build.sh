@@ -19,7 +19,7 @@ plots=experiments/plots
 gen=paper/generated
 fig=paper/figures
 [ -x "$bin" ] || { echo "build.sh: no $bin (make build)" >&2; exit 1; }
-for e in scaling ablation tradeoff threads converged form_factor energy slow_convergence; do
+for e in scaling ablation tradeoff threads converged form_factor energy slow_convergence stability; do
   [ -s "$results/$e/summary.csv" ] || { echo "build.sh: no $results/$e/summary.csv (run the experiments first)" >&2; exit 1; }
 done
 rm -rf "$gen" "$fig"
@@ -65,6 +65,13 @@ for ff in point polygon; do
     > "$gen/data/rowsums-b-$ff.dat"
 done
 
+# The fit-cutoff sweep (stability.sh); a zero cutoff sits at 1e-16 on the log axis
+step "cutoff sweep"
+for m in pre-fmm-s pre-fmm-r slfmm; do
+  echo 'v("group") == "cutoff" && v("method") == M && v("outcome") == "ok" { c = v("value") + 0; print (c > 0 ? c : 1e-16), v("max_abs") }' |
+    awk -v M="$m" -f "$here/csv.awk" -f /dev/stdin "$results/stability/summary.csv" > "$gen/data/cutoff-$m.dat"
+done
+
 step "figures"
 plot() { gnuplot -e "gen='$gen'; out='$fig/$1.pdf'; scene='$2'; ${3:-}" "$plots/$4.gp"; }
 for s in a b; do
@@ -76,6 +83,8 @@ for s in a b; do
   plot "scene-$s" "$s" "" scene
 done
 plot "rowsums-b" "b" "" rowsums
+default_cutoff=$("$bin" solve --help | sed -n 's/.*--fit-cutoff FLOAT=\([^ ]*\).*/\1/p')
+plot "cutoff" "a" "default_cutoff=${default_cutoff:-1e-6}" cutoff
 
 step "LaTeX (paper/report.tex)"
 if ! latexmk -pdf -interaction=nonstopmode -halt-on-error -cd paper/report.tex > "$gen/latexmk.log" 2>&1; then
