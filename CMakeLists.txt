@@ -41,6 +41,10 @@ find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED)
+# Rendering: Embree 3 for rays (libembree-dev), stb_image_write for PNG
+# (libstb-dev, header only: render/png_file.cpp holds its implementation).
+find_package(embree 3 REQUIRED)
+find_path(STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
 
 # Provenance baked into the binary: compiler and flags at configure time, the
 # git commit and dirty flag re-read at every build (git_info.cmake rewrites
@@ -66,8 +70,9 @@ add_library(radfmm_lib STATIC ${RADFMM_LIB_SOURCES}
   ${CMAKE_BINARY_DIR}/generated/git_info.cpp)
 add_dependencies(radfmm_lib radfmm_git_info)
 target_include_directories(radfmm_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(radfmm_lib PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(radfmm_lib PUBLIC Eigen3::Eigen OpenMeshCore fmt::fmt
-  nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+  nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX embree)
 
 file(GLOB RADFMM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(radfmm ${RADFMM_CLI_SOURCES})

@@ -12,7 +12,7 @@ endif
 # The Debian 12 packages the build and tests need (OpenMP comes with g++).
 DEB_PACKAGES := cmake make g++ git libeigen3-dev libopenmesh-dev libfmt-dev libcli11-dev \
                 nlohmann-json3-dev libbenchmark-dev libgtest-dev \
-                libbenchmark-tools python3-scipy
+                libbenchmark-tools python3-scipy libembree-dev libstb-dev
 
 .PHONY: help deps build test bench bench-compare experiments deps-report clean
 

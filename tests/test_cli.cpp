@@ -187,4 +187,81 @@ INSTANTIATE_TEST_SUITE_P(
                  "--fit-cutoff"}),
     [](const auto& info) { return std::string(info.param.name); });
 
+// `radfmm render`: a solved scene becomes a PNG of the size asked; bad input
+// exits 2 (InputError) naming the problem and leaves no image.
+class CliRender : public Cli {
+ protected:
+  void SetUp() override {
+    Cli::SetUp();
+    scene_ = write("s.json", scene(kPlate + "," + kOpposite));
+    ASSERT_EQ(run("solve -q --scene " + scene_.string() + " --n 200 --iterations 2 --out " +
+                  (dir_ / "r.csv").string()).exitCode, 0);
+  }
+  RunResult render(const std::string& args) {
+    return run("render -q --scene " + scene_.string() + " --out " + (dir_ / "r.png").string() +
+               " " + args);
+  }
+  fs::path scene_;
+};
+
+TEST_F(CliRender, WritesAPngOfTheAskedSize) {
+  const RunResult r = render("--n 200 --radiosity " + (dir_ / "r.csv").string() +
+                             " --width 64 --height 48 --samples 2 --smooth --gamma --boxes 2");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::string png = slurp(dir_ / "r.png");
+  ASSERT_GT(png.size(), 24u);
+  // IHDR: width and height big-endian at bytes 16 and 20.
+  const auto be32 = [&](size_t at) {
+    return (static_cast<unsigned char>(png[at]) << 24) |
+           (static_cast<unsigned char>(png[at + 1]) << 16) |
+           (static_cast<unsigned char>(png[at + 2]) << 8) | static_cast<unsigned char>(png[at + 3]);
+  };
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  EXPECT_EQ(be32(16), 64);
+  EXPECT_EQ(be32(20), 48);
+}
+
+TEST_F(CliRender, ErrorMapAndSurfaceViewsRun) {
+  const std::string csv = (dir_ / "r.csv").string();
+  EXPECT_EQ(render("--n 200 --radiosity " + csv + " --error-against " + csv + " --width 64")
+                .exitCode, 0);
+  const RunResult r = render("--n 200 --width 64 --boxes 2 --surface s-check --s-check icosa");
+  EXPECT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir_ / "r.png"));
+}
+
+struct BadRender {
+  const char* name;
+  std::string args;
+  std::string expected;  // a piece of the message that names the problem
+};
+
+class CliRenderBad : public CliRender, public ::testing::WithParamInterface<BadRender> {};
+
+TEST_P(CliRenderBad, ExitsTwoNamingTheProblemAndWritesNothing) {
+  const BadRender& b = GetParam();
+  std::string args = b.args;
+  const std::string csv = (dir_ / "r.csv").string();
+  for (size_t at; (at = args.find("RESULT")) != std::string::npos;) args.replace(at, 6, csv);
+  const RunResult r = render(args);
+  EXPECT_EQ(r.exitCode, 2) << r.err;  // InputError
+  EXPECT_NE(r.err.find(b.expected), std::string::npos) << "stderr: " << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "r.png"));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, CliRenderBad,
+    ::testing::Values(
+        BadRender{"MissingRadiosity", "--n 200 --radiosity /nonexistent/r.csv",
+                  "/nonexistent/r.csv"},
+        BadRender{"RadiosityOfAnotherN", "--n 800 --radiosity RESULT", "r.csv"},
+        BadRender{"ErrorWithoutRadiosity", "--n 200 --error-against RESULT", "--radiosity"},
+        BadRender{"SurfaceWithoutBoxes", "--n 200 --surface s-proxy", "--boxes"},
+        BadRender{"UnknownSurface", "--n 200 --boxes 2 --surface q-proxy", "--surface"},
+        BadRender{"UnknownStrategy", "--n 200 --boxes 2 --surface s-proxy --s-proxy cube",
+                  "--s-proxy"},
+        BadRender{"ZeroWidth", "--n 200 --width 0", "--width"},
+        BadRender{"CameraAlongUp", "--n 200 --camera 0,0,5,0,0,0 --up 0,0,1", "camera"}),
+    [](const auto& info) { return std::string(info.param.name); });
+
 }  // namespace

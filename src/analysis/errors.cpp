@@ -45,8 +45,8 @@ ErrorReport compareRadiosity(const RgbField& result, const RgbField& reference) 
   return report;
 }
 
-ErrorReport compareResults(const ResultTable& result, const ResultTable& reference,
-                           const std::string& resultName, const std::string& referenceName) {
+void checkSamePatches(const ResultTable& result, const ResultTable& reference,
+                      const std::string& resultName, const std::string& referenceName) {
   const Index n = static_cast<Index>(result.id.size());
   if (n != static_cast<Index>(reference.id.size())) {
     throw InputError(fmt::format("{} has {} patches but {} has {}: not the same scene and N",
@@ -68,6 +68,11 @@ ErrorReport compareResults(const ResultTable& result, const ResultTable& referen
                                    result.id[k], resultName, referenceName));
     }
   }
+}
+
+ErrorReport compareResults(const ResultTable& result, const ResultTable& reference,
+                           const std::string& resultName, const std::string& referenceName) {
+  checkSamePatches(result, reference, resultName, referenceName);
   return compareRadiosity(result.radiosity, reference.radiosity);
 }
 

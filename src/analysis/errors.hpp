@@ -25,9 +25,13 @@ struct ErrorReport {
 // Errors of `result` against `reference` (both #N by 3).
 ErrorReport compareRadiosity(const RgbField& result, const RgbField& reference);
 
-// The same for two result files, after checking that they hold the same
-// patches: same count, same ids, centres equal to a relative 1e-9 of the
-// scene's extent. A mismatch is an InputError naming the first bad row.
+// Checks that two result tables hold the same patches: same count, same
+// ids, centres equal to a relative 1e-9 of the reference's extent. A
+// mismatch is an InputError naming both and the first bad row.
+void checkSamePatches(const ResultTable& result, const ResultTable& reference,
+                      const std::string& resultName, const std::string& referenceName);
+
+// The same for two result files, after checkSamePatches.
 ErrorReport compareResults(const ResultTable& result, const ResultTable& reference,
                            const std::string& resultName, const std::string& referenceName);
 

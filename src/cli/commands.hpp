@@ -11,5 +11,6 @@ void addSolveCommand(CLI::App& app);
 void addCompareCommand(CLI::App& app);
 void addRunCommand(CLI::App& app);
 void addFitCommand(CLI::App& app);
+void addRenderCommand(CLI::App& app);
 
 }  // namespace radfmm::cli

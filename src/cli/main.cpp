@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "radfmm: radiosity of diffuse triangle scenes (method.md, Eq. 1-6).\n"
       "Generate a scene's mesh, solve for every patch's radiosity by Jacobi iteration over\n"
-      "a gather operator (y = F x), and compare results. Run `radfmm SUBCOMMAND --help`."};
+      "a gather operator (y = F x), compare results, and render them.\n"
+      "Run `radfmm SUBCOMMAND --help`."};
   app.require_subcommand(1);
   app.set_version_flag("--version", radfmm::versionLine());
   radfmm::cli::addSceneCommand(app);
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
   radfmm::cli::addCompareCommand(app);
   radfmm::cli::addRunCommand(app);
   radfmm::cli::addFitCommand(app);
+  radfmm::cli::addRenderCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

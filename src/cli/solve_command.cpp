@@ -5,14 +5,14 @@
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 #include <omp.h>
-#include <unistd.h>
 
-#include <filesystem>
 #include <fstream>
 
 #include "analysis/sampled_error.hpp"
 #include "cli/commands.hpp"
+#include "cli/output_paths.hpp"
 #include "cli/scene_loading.hpp"
+#include "cli/surface_args.hpp"
 #include "core/error.hpp"
 #include "core/timer.hpp"
 #include "core/atomic_file.hpp"
@@ -41,13 +41,7 @@ struct SolveArgs {
   bool quiet = false;
   // Box methods (pre-fmm-s, pre-fmm-r, slfmm)
   int boxes = 0;
-  long proxies = SurfaceOptions{}.proxies;
-  long checks = SurfaceOptions{}.checks;
-  std::string sProxy = strategyName(SurfaceOptions{}.sProxy);
-  std::string sCheck = strategyName(SurfaceOptions{}.sCheck);
-  std::string rProxy = strategyName(SurfaceOptions{}.rProxy);
-  std::string rCheck = strategyName(SurfaceOptions{}.rCheck);
-  double radius = SurfaceOptions{}.radius;
+  SurfaceArgs surfaces;
   double fitCutoff = kDefaultFitCutoff;
   long sampleError = 0;
 };
@@ -59,19 +53,6 @@ nlohmann::json sampledApplyErrorJson(GatherOperator& op, const Patches& patches,
   j["seed"] = kSampleSeed;
   j["what"] = "one apply y = F R at the solution R, on sampled receivers, against the direct sum";
   return j;
-}
-
-// Fails before any work when an output could not be written at the end.
-void checkWritable(const std::string& path, const char* option) {
-  if (path.empty()) return;
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : ".";
-  if (!fs::is_directory(dir)) {
-    throw InputError(fmt::format("{} {}: folder '{}' does not exist", option, path, dir.string()));
-  }
-  if (::access(dir.c_str(), W_OK) != 0) {
-    throw InputError(fmt::format("{} {}: folder '{}' is not writable", option, path, dir.string()));
-  }
 }
 
 nlohmann::json metricsJson(const SolveArgs& args, const GeneratedScene& scene,
@@ -120,15 +101,8 @@ void runSolve(const SolveArgs& args) {
   methodOptions.precision = parsePrecision(args.precision);
   BoxMethodOptions& box = methodOptions.box;
   box.boxes = args.boxes;
-  box.surfaces.proxies = args.proxies;
-  box.surfaces.checks = args.checks;
-  box.surfaces.sProxy = parseSProxy(args.sProxy);
-  box.surfaces.sCheck = parseSCheck(args.sCheck);
-  box.surfaces.rProxy = parseRProxy(args.rProxy);
-  box.surfaces.rCheck = parseRCheck(args.rCheck);
-  box.surfaces.radius = args.radius;
+  box.surfaces = toSurfaceOptions(args.surfaces);
   box.fitCutoff = args.fitCutoff;
-  validate(box.surfaces);
   if (args.boxes < 0) throw InputError("--boxes must be >= 1 (or 0: chosen from N)");
   if (!(args.fitCutoff >= 0.0 && args.fitCutoff < 1.0)) {
     throw InputError("--fit-cutoff must be in [0, 1)");
@@ -226,37 +200,7 @@ void addSolveCommand(CLI::App& app) {
                   "K: the bounding cube is cut into K^3 boxes (default 0: the K minimising the "
                   "modelled kernel evaluations per apply for this scene and method)")
       ->group(boxGroup);
-  cmd->add_option("--proxies", args->proxies, "P: proxy triangles per expansion")
-      ->capture_default_str()
-      ->group(boxGroup);
-  cmd->add_option("--checks", args->checks, "M: check triangles per expansion (about 4P)")
-      ->capture_default_str()
-      ->group(boxGroup);
-  cmd->add_option("--s-proxy", args->sProxy,
-                  "S-expansion proxy surface: subset (P of the box's patches covering its "
-                  "normals) | icosa (tight icosahedron, facing out)")
-      ->capture_default_str()
-      ->group(boxGroup);
-  cmd->add_option("--s-check", args->sCheck,
-                  "S-expansion check surface: icosa-xyz (three axis-facing triangles per "
-                  "location) | icosa (facing the box)")
-      ->capture_default_str()
-      ->group(boxGroup);
-  cmd->add_option("--r-proxy", args->rProxy, "R-expansion proxy surface: icosa (facing the box)")
-      ->capture_default_str()
-      ->group(boxGroup);
-  cmd->add_option("--r-check", args->rCheck,
-                  "R-expansion check surface: subset (M of the box's patches) | icosa (tight "
-                  "icosahedron, facing out)")
-      ->capture_default_str()
-      ->group(boxGroup);
-  cmd->add_option("--radius", args->radius,
-                  fmt::format("Radius of the surfaces around a box (S-check, R-proxy) in box "
-                              "half-widths: the seed's 3x outer radius = {:.3f}; FMM codes use "
-                              "{:.2f}",
-                              kSeedSurfaceRadius, kFmmSurfaceRadius))
-      ->capture_default_str()
-      ->group(boxGroup);
+  addSurfaceOptions(cmd, args->surfaces, boxGroup);
   cmd->add_option("--fit-cutoff", args->fitCutoff,
                   "Fits, Eq. (9): singular values below this times the largest are dropped")
       ->capture_default_str()

@@ -56,6 +56,19 @@ std::vector<Triangle> subdivide(const std::vector<Triangle>& coarse) {
   return fine;
 }
 
+// The unit sphere's triangles at `level`, after checking the arguments.
+std::vector<Triangle> unitTriangles(double radius, int level) {
+  if (level < 0 || level > kMaxLevel) {
+    throw std::invalid_argument("icosahedralSurface: level outside [0, 12]");
+  }
+  if (!(radius > 0.0) || !std::isfinite(radius)) {
+    throw std::invalid_argument("icosahedralSurface: radius not positive and finite");
+  }
+  std::vector<Triangle> unit = icosahedron();
+  for (int k = 0; k < level; ++k) unit = subdivide(unit);
+  return unit;
+}
+
 }  // namespace
 
 int icosahedralLevelFor(Index count) {
@@ -69,16 +82,8 @@ int icosahedralLevelFor(Index count) {
 }
 
 Surface icosahedralSurface(const Vec3& centre, double radius, int level, bool facingCentre) {
-  if (level < 0 || level > kMaxLevel) {
-    throw std::invalid_argument("icosahedralSurface: level outside [0, 12]");
-  }
-  if (!(radius > 0.0) || !std::isfinite(radius)) {
-    throw std::invalid_argument("icosahedralSurface: radius not positive and finite");
-  }
-
-  // Subdivide the unit icosahedron
-  std::vector<Triangle> unit = icosahedron();
-  for (int k = 0; k < level; ++k) unit = subdivide(unit);
+  // The subdivided unit icosahedron
+  const std::vector<Triangle> unit = unitTriangles(radius, level);
 
   // Place each triangle's sample on the sphere (centre, radius)
   const Index n = static_cast<Index>(unit.size());
@@ -95,6 +100,20 @@ Surface icosahedralSurface(const Vec3& centre, double radius, int level, bool fa
     s.area(i) = 0.5 * radius * radius * (t[1] - t[0]).cross(t[2] - t[0]).norm();
   }
   return s;
+}
+
+Eigen::Matrix<double, Eigen::Dynamic, 9> icosahedralTriangles(const Vec3& centre, double radius,
+                                                              int level) {
+  const std::vector<Triangle> unit = unitTriangles(radius, level);
+  Eigen::Matrix<double, Eigen::Dynamic, 9> triangles(static_cast<Index>(unit.size()), 9);
+  for (Index i = 0; i < triangles.rows(); ++i) {
+    for (int v = 0; v < 3; ++v) {
+      triangles.row(i).segment<3>(3 * v) =
+          (centre + radius * unit[static_cast<std::size_t>(i)][static_cast<std::size_t>(v)])
+              .transpose();
+    }
+  }
+  return triangles;
 }
 
 }  // namespace radfmm

@@ -26,4 +26,10 @@ int icosahedralLevelFor(Index count);
 // `patch` is left empty. level in [0, 12]; radius > 0.
 Surface icosahedralSurface(const Vec3& centre, double radius, int level, bool facingCentre);
 
+// The flat triangles behind icosahedralSurface(centre, radius, level, ...),
+// row i the triangle of sample i: #T by 9, vertices v0, v1, v2 (on the
+// sphere), counter-clockwise seen from outside. For drawing the surfaces.
+Eigen::Matrix<double, Eigen::Dynamic, 9> icosahedralTriangles(const Vec3& centre, double radius,
+                                                              int level);
+
 }  // namespace radfmm
