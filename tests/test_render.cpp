@@ -326,8 +326,14 @@ TEST(Render, BoxSurfaceViewsDrawTheSurfaceTheMethodsBuild) {
                                             BoxSurfaceKind::SCheck, o);
   EXPECT_EQ(xyz.strategy, "icosa-xyz");
   EXPECT_EQ(static_cast<Index>(xyz.overlay.triangles.size()), xyz.triangles);
-  // Other patches dimmed, the box's at full brightness
-  EXPECT_EQ((proxy.overlay.patchBrightness.array() == 1.0).count(), proxy.boxPatches);
+  // The box's patches alone, or in context: other patches dimmed, the box's at full brightness
+  EXPECT_EQ(static_cast<Index>(proxy.overlay.onlyPatches.size()), proxy.boxPatches);
+  const BoxSurfaceView inContext = boxSurfaceView(scene.patches, 2, std::nullopt,
+                                                  BoxSurfaceKind::SProxy, o, true);
+  EXPECT_TRUE(inContext.overlay.onlyPatches.empty());
+  EXPECT_EQ((inContext.overlay.patchBrightness.array() == 1.0).count(), proxy.boxPatches);
+  EXPECT_EQ((inContext.overlay.patchBrightness.array() == kContextBrightness).count(),
+            scene.patches.size() - proxy.boxPatches);
 }
 
 class RadiosityFile : public ::testing::Test {

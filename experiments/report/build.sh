@@ -7,8 +7,8 @@
 #
 # RESULTS: results (full) or results/quick (QUICK=1); MODE: full or quick;
 # BUILD: the build folder holding radfmm. Writes paper/generated/ (tables,
-# numbers.tex, the plots' data), paper/figures/ (PDF figures) and
-# paper/report.pdf. Run from the repository root.
+# numbers.tex, the plots' data), paper/figures/ (PDF plots, PNG renderings)
+# and paper/report.pdf. Run from the repository root.
 set -euo pipefail
 results=$1
 mode=$2
@@ -39,21 +39,9 @@ step "plot data, tables, numbers"
 "$here/tables.sh" "$results" "$gen"
 "$here/numbers.sh" "$results" "$gen" "$mode" "$build"
 
-# The scenes as the seed's Figures 1-2 show them: the direct method's
-# radiosity at each patch, seen from each scene file's camera.
-step "scene pictures"
-scene_n=$([ "$mode" = quick ] && echo 5000 || echo 20000)
-for s in a b; do
-  "$bin" solve -q --scene "scenes/$s.json" --n "$scene_n" --method direct --iterations 50 \
-    --out "$gen/data/scene-$s.csv"
-  camera=$(tr -d '\n ' < "scenes/$s.json" | grep -o '"camera":{[^}]*}')
-  num() { printf '%s\n' "$camera" | grep -o "\"$1\":\[[^]]*\]" | sed 's/.*\[//; s/\]//'; }
-  fov=$(printf '%s\n' "$camera" | grep -o '"fov_deg":[0-9.eE+-]*' | sed 's/.*://')
-  awk -v pos="$(num position)" -v at="$(num look_at)" -v up="$(num up)" -v fov="$fov" \
-    -f "$here/csv.awk" -f "$here/project.awk" "$gen/data/scene-$s.csv" |
-    sort -g -r -k1,1 > "$gen/data/scene-$s.dat"
-done
-printf '\\newcommand{\\SceneN}{%s}\n' "$scene_n" >> "$gen/numbers.tex"
+# The seed's Figures 1-8, rendered from solves run there (radfmm render)
+step "renderings (figures 1-8)"
+"$here/figures.sh" "$mode" "$build" "$gen" "$fig"
 
 step "figures"
 plot() { gnuplot -e "gen='$gen'; out='$fig/$1.pdf'; scene='$2'; ${3:-}" "$plots/$4.gp"; }
@@ -63,7 +51,6 @@ for s in a b; do
   plot "maxerr-$s" "$s" "col=2" error
   plot "meanerr-$s" "$s" "col=3" error
   plot "tradeoff-$s" "$s" "" tradeoff
-  plot "scene-$s" "$s" "" scene
 done
 
 step "LaTeX (paper/report.tex)"

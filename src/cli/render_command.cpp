@@ -45,7 +45,8 @@ struct RenderArgs {
   bool smooth = false, gamma = false, quiet = false;
   int boxes = 0;
   std::string surface;
-  std::vector<double> boxAt;
+  std::vector<double> boxAt, viewDir;
+  bool context = false;
   SurfaceArgs surfaces;
   std::string errorAgainst;
   double errorMax = 0.0, errorDecades = 0.0;
@@ -77,8 +78,11 @@ void validate(const RenderArgs& args) {
     throw InputError("--surface needs --boxes K: the grid the box belongs to");
   }
   if (args.boxes < 0) throw InputError("--boxes must be >= 1");
-  if (!args.boxAt.empty() && args.surface.empty()) {
-    throw InputError("--box-at picks the box of --surface; give --surface too");
+  if ((!args.boxAt.empty() || !args.viewDir.empty() || args.context) && args.surface.empty()) {
+    throw InputError("--box-at, --view-dir and --context go with --surface; give --surface too");
+  }
+  if (!args.viewDir.empty() && !(toVec3(args.viewDir).norm() > 0.0)) {
+    throw InputError("--view-dir must not be zero");
   }
   if (!args.errorAgainst.empty() && args.radiosity.empty()) {
     throw InputError("--error-against needs --radiosity: the result whose error is shown");
@@ -101,6 +105,7 @@ Camera chooseCamera(const RenderArgs& args, const GeneratedScene& scene, double 
     camera.position = toVec3(args.camera);
     camera.lookAt = Vec3(args.camera[3], args.camera[4], args.camera[5]);
   } else if (surfaceView) {
+    if (!args.viewDir.empty()) camera.position = camera.lookAt + toVec3(args.viewDir);
     camera = framingCamera(camera, surfaceView->focusCentre, surfaceView->focusRadius, aspect);
   }
   return camera;
@@ -145,7 +150,8 @@ void runRender(const RenderArgs& args) {
   if (surfaceKind) {
     const std::optional<Vec3> near =
         args.boxAt.empty() ? std::nullopt : std::optional(toVec3(args.boxAt));
-    surfaceView = boxSurfaceView(scene.patches, args.boxes, near, *surfaceKind, surfaceOptions);
+    surfaceView = boxSurfaceView(scene.patches, args.boxes, near, *surfaceKind, surfaceOptions,
+                                 args.context);
     overlay.add(surfaceView->overlay);
     if (!args.quiet) {
       fmt::print(stderr, "box {} of K = {}: {} patches; {} {}: {} triangles\n", surfaceView->box,
@@ -239,7 +245,17 @@ void addRenderCommand(CLI::App& app) {
       ->group(views);
   cmd->add_option("--surface", args->surface,
                   "Draw one box's s-proxy | s-check | r-proxy | r-check surface, for the "
-                  "strategy of the options below (Figures 4 to 7); other patches dimmed")
+                  "strategy of the options below, with the box's own patches (Figures 4 to 7)")
+      ->group(views);
+  cmd->add_flag("--context", args->context,
+                "With --surface: draw the rest of the scene too, dimmed (it hides the parts of "
+                "the surface behind it)")
+      ->group(views);
+  cmd->add_option("--view-dir", args->viewDir,
+                  "x,y,z: with --surface, look at the box from this direction (default: the "
+                  "scene camera's), framing the box and its surface")
+      ->delimiter(',')
+      ->expected(3)
       ->group(views);
   cmd->add_option("--box-at", args->boxAt,
                   "x,y,z: with --surface, the box holding the patch nearest this point "

@@ -19,9 +19,9 @@ namespace {
 
 // A surface triangle's normal is drawn this many sqrt(area) long.
 constexpr double kNormalLength = 0.6;
-// icosa-xyz tiles: this fraction of the location's area, so the three tiles
-// of neighbouring locations do not run into each other.
-constexpr double kTileAreaFraction = 0.25;
+// icosa-xyz tiles: this fraction of the location's area (a quarter of its
+// size), so that the tiles of neighbouring locations stay apart.
+constexpr double kTileAreaFraction = 0.08;
 // icosa-xyz: the location sphere's edges at this brightness (context only).
 constexpr double kFaintLine = 0.45;
 // An icosahedral sample must sit within this fraction of the radius of its
@@ -67,26 +67,36 @@ Triangles icosahedralTrianglesOf(const Surface& s) {
   return t;
 }
 
+// Each triangle's edges, marked with the sphere's outward direction there.
 void addEdges(Overlay& o, const Triangles& t, const WorldFromKernel& w, const Vec3& colour) {
+  const Vec3 centre =
+      ((t.leftCols<3>() + t.middleCols<3>(3) + t.rightCols<3>()) / 3.0).colwise().mean().transpose();
   for (Index i = 0; i < t.rows(); ++i) {
+    const Vec3 mid =
+        (t.row(i).segment<3>(0) + t.row(i).segment<3>(3) + t.row(i).segment<3>(6)).transpose() /
+        3.0;
     for (int k = 0; k < 3; ++k) {
       const Vec3 a = t.row(i).segment<3>(3 * k).transpose();
       const Vec3 b = t.row(i).segment<3>(3 * ((k + 1) % 3)).transpose();
-      o.segments.push_back({w.point(a), w.point(b), colour});
+      o.segments.push_back({w.point(a), w.point(b), colour, mid - centre});
     }
   }
 }
 
+// Triangle i's normal as a short line from its centre; `outward` as for edges.
 void addNormal(Overlay& o, const Surface& s, Index i, const WorldFromKernel& w,
-               const Vec3& colour) {
+               const Vec3& colour, const Vec3& outward) {
   const Vec3 c = rowVec(s.centre, i);
   const Vec3 tip = c + kNormalLength * std::sqrt(s.area(i)) * rowVec(s.normal, i);
-  o.segments.push_back({w.point(c), w.point(tip), colour});
+  o.segments.push_back({w.point(c), w.point(tip), colour, outward});
 }
 
 void drawIcosahedral(Overlay& o, const Surface& s, const WorldFromKernel& w) {
   addEdges(o, icosahedralTrianglesOf(s), w, kSurfaceLineColour);
-  for (Index i = 0; i < s.size(); ++i) addNormal(o, s, i, w, kSurfaceLineColour);
+  const Vec3 centre = s.centre.colwise().mean().transpose();
+  for (Index i = 0; i < s.size(); ++i) {
+    addNormal(o, s, i, w, kSurfaceLineColour, rowVec(s.centre, i) - centre);
+  }
 }
 
 // Three co-located triangles per location (rows 3i, 3i+1, 3i+2 face x, y, z).
@@ -116,7 +126,8 @@ void drawAxisFacing(Overlay& o, const Surface& s, const WorldFromKernel& w) {
     }
     tile.colour = kAxisColours[static_cast<size_t>(axis)];
     o.triangles.push_back(tile);
-    addNormal(o, s, row, w, kAxisColours[static_cast<size_t>(axis)]);
+    // Not faded on the far side: the tiles there are solid and show anyway.
+    addNormal(o, s, row, w, kAxisColours[static_cast<size_t>(axis)], Vec3::Zero());
   }
 }
 
@@ -181,7 +192,7 @@ const char* boxSurfaceName(BoxSurfaceKind kind) {
 }
 
 BoxSurfaceView boxSurfaceView(const Patches& patches, int k, const std::optional<Vec3>& near,
-                              BoxSurfaceKind kind, const SurfaceOptions& options) {
+                              BoxSurfaceKind kind, const SurfaceOptions& options, bool context) {
   validate(options);
   const BoxLayout<double> layout = makeBoxLayout<double>(patches, k);
   const BoxGrid& grid = layout.grid;
@@ -192,11 +203,17 @@ BoxSurfaceView boxSurfaceView(const Patches& patches, int k, const std::optional
   view.boxPatches = grid.patchesIn(b);
   const BoxPatches box{grid.centre(b), grid.halfWidth, layout.boxSurface(b)};
 
-  // The box: its patches at full brightness, its cube
+  // The box: its patches alone, or at full brightness in the dimmed scene; its cube
   Overlay& o = view.overlay;
-  o.patchBrightness = Eigen::VectorXd::Constant(patches.size(), kContextBrightness);
-  const auto patchId = [&](Index row) { return grid.order[static_cast<size_t>(layout.begin(b) + row)]; };
-  for (Index r = 0; r < view.boxPatches; ++r) o.patchBrightness(patchId(r)) = 1.0;
+  const auto patchId = [&](Index row) {
+    return grid.order[static_cast<size_t>(layout.begin(b) + row)];
+  };
+  if (context) {
+    o.patchBrightness = Eigen::VectorXd::Constant(patches.size(), kContextBrightness);
+    for (Index r = 0; r < view.boxPatches; ++r) o.patchBrightness(patchId(r)) = 1.0;
+  } else {
+    for (Index r = 0; r < view.boxPatches; ++r) o.onlyPatches.push_back(patchId(r));
+  }
   const Vec3 half = Vec3::Constant(grid.halfWidth);
   for (const OverlaySegment& e : boxEdges(grid.centre(b) - half, grid.centre(b) + half,
                                           kBoxLineColour)) {

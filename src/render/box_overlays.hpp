@@ -14,9 +14,10 @@
 //  - icosahedral surfaces: the edges of their triangles and each triangle's
 //    normal as a short line (showing whether it faces the box or away);
 //  - icosa-xyz: the location sphere's edges faint, and at each location its
-//    three triangles as small tiles (a quarter of the location's area,
+//    three triangles as small tiles (8% of the location's area,
 //    coloured by axis: x red, y green, z blue) with their normals.
-// Everything outside the box is dimmed to kContextBrightness.
+// Only the box's own patches are drawn, or with `context` the whole scene,
+// everything outside the box dimmed to kContextBrightness.
 
 #include <optional>
 #include <string>
@@ -56,6 +57,7 @@ struct BoxSurfaceView {
 // The box holding the patch whose centre is nearest `near` (world), or
 // without it the box with the most patches (the lowest index on ties).
 BoxSurfaceView boxSurfaceView(const Patches& patches, int k, const std::optional<Vec3>& near,
-                              BoxSurfaceKind kind, const SurfaceOptions& options);
+                              BoxSurfaceKind kind, const SurfaceOptions& options,
+                              bool context = false);
 
 }  // namespace radfmm

@@ -19,7 +19,7 @@ constexpr int kBarWidth = 12;
 constexpr int kTickLength = 4;
 constexpr int kLabelGap = 3;
 // Font scale: one unit per this many pixels of legend height, at least 1.
-constexpr int kPixelsPerFontUnit = 260;
+constexpr int kPixelsPerFontUnit = 200;
 // Text on a background brighter than this (mean of RGB) is black.
 constexpr double kLightBackground = 0.5;
 

@@ -76,6 +76,7 @@ void drawSegment(Layer& layer, const std::vector<float>& hitDistance, const View
   if (!clip1d(pa->x, pb->x, -radius, width + radius, s0, s1)) return;
   if (!clip1d(pa->y, pb->y, -radius, height + radius, s0, s1)) return;
   const double length = std::hypot(pb->x - pa->x, pb->y - pa->y) * (s1 - s0);
+  const bool farSide = segment.outward.dot(camera.eye() - 0.5 * (segment.a + segment.b)) < 0.0;
   const int steps = static_cast<int>(std::ceil(length / kStampSpacing));
 
   // Stamp along it, with the depth test at the pixel under each stamp
@@ -87,7 +88,7 @@ void drawSegment(Layer& layer, const std::vector<float>& hitDistance, const View
     const double t = s * depth / pb->depth;
     const double distance = (a + t * (b - a) - camera.eye()).norm();
     const int px = static_cast<int>(std::floor(x)), py = static_cast<int>(std::floor(y));
-    float alpha = 1.0f;
+    float alpha = farSide ? static_cast<float>(style.hiddenOpacity) : 1.0f;
     if (px >= 0 && py >= 0 && px < width && py < height) {
       const double hit = hitDistance[static_cast<size_t>(py) * static_cast<size_t>(width) +
                                      static_cast<size_t>(px)];

@@ -8,6 +8,7 @@ void Overlay::add(const Overlay& other) {
   segments.insert(segments.end(), other.segments.begin(), other.segments.end());
   triangles.insert(triangles.end(), other.triangles.begin(), other.triangles.end());
   patchColours.insert(patchColours.end(), other.patchColours.begin(), other.patchColours.end());
+  onlyPatches.insert(onlyPatches.end(), other.onlyPatches.begin(), other.onlyPatches.end());
   if (other.patchBrightness.size() > 0) {
     if (patchBrightness.size() == 0) {
       patchBrightness = other.patchBrightness;

@@ -118,9 +118,24 @@ Image renderScene(const GeneratedScene& scene, const RgbField& patchValue,
   RenderTimes local;
   Timer timer;
 
-  // The scene's mesh is geometry 0, the overlay's tiles geometry 1
+  // The scene's mesh (or the patches asked for) is geometry 0, the
+  // overlay's tiles geometry 1; patchOfTriangle maps the traced triangles
+  // back to patch ids
   RayCaster caster;
-  const unsigned sceneGeometry = caster.addMesh(scene.meshVertices, scene.meshFaces);
+  std::vector<Index> patchOfTriangle = overlay.onlyPatches;
+  if (patchOfTriangle.empty()) {
+    patchOfTriangle.resize(static_cast<size_t>(scene.patches.size()));
+    for (size_t i = 0; i < patchOfTriangle.size(); ++i) patchOfTriangle[i] = static_cast<Index>(i);
+  }
+  Eigen::Matrix<int, Eigen::Dynamic, 3> faces(static_cast<Index>(patchOfTriangle.size()), 3);
+  for (Index t = 0; t < faces.rows(); ++t) {
+    const Index id = patchOfTriangle[static_cast<size_t>(t)];
+    if (id < 0 || id >= scene.patches.size()) {
+      throw std::invalid_argument("Overlay: patch id out of range");
+    }
+    faces.row(t) = scene.meshFaces.row(id);
+  }
+  const unsigned sceneGeometry = caster.addMesh(scene.meshVertices, faces);
   if (!overlay.triangles.empty()) {
     const auto [vertices, faces] = tileMesh(overlay.triangles);
     caster.addMesh(vertices, faces);
@@ -143,7 +158,8 @@ Image renderScene(const GeneratedScene& scene, const RgbField& patchValue,
           static_cast<float>(hit.distance);
       image.set(x, y,
                 hit.geometry == sceneGeometry
-                    ? shader.patchColour(hit.triangle, hit.u, hit.v)
+                    ? shader.patchColour(patchOfTriangle[static_cast<size_t>(hit.triangle)],
+                                         hit.u, hit.v)
                     : overlay.triangles[static_cast<size_t>(hit.triangle)].colour);
     }
   }
