@@ -65,8 +65,9 @@ for s in a b; do
 done
 
 # Figures 4-7: one box's surfaces, every strategy
+# Square images, lines thicker than the default: the report prints them small.
 box_view=(--scene scenes/b.json --radiosity "$data/scene-b.csv" --boxes "$k" --box-at "$box_at"
-          --view-dir "$view_dir" --surface)
+          --view-dir "$view_dir" --height "$width" --line-width "$((width / 350 + 1))" --surface)
 surface() { render "${box_view[@]}" "$@"; }
 surface_report() { render_report "${box_view[@]}" "$@"; }
 box_patches=$(surface_report s-proxy --s-proxy subset --out "$fig/surface-s-proxy-subset.png" |
