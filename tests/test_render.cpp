@@ -143,9 +143,10 @@ TEST(Render, PatchValueIsShownUnchangedWhenFlat) {
   double nearest = 1e9;
   for (Index i = 0; i < s.scene.patches.size(); ++i) {
     if (s.scene.patches.shape[static_cast<size_t>(i)] != 0) continue;
-    nearest = std::min(nearest,
-                       (toneMap(s.radiosity.row(i).transpose(), ToneMap::LinearClamp) -
-                        image.at(x, y)).cwiseAbs().maxCoeff());
+    nearest = std::min(
+        nearest, (toneMap(s.radiosity.row(i).transpose(), ToneMap::LinearClamp) - image.at(x, y))
+                     .cwiseAbs()
+                     .maxCoeff());
   }
   EXPECT_NEAR(nearest, 0.0, kFloatTolerance);
 }
@@ -291,11 +292,11 @@ TEST(Render, ErrorScaleAndTicks) {
 TEST(Render, BoxGridOverlayDrawsEachEdgeOnce) {
   // A closed cube's surface touches all 8 boxes of K = 2: the grid's lines
   // along each axis are 3 x 3 lines of 2 edges, 54 edges in all.
-  const GeneratedScene cube = generateScene(
-      parseScene(R"({"format": "radfmm-scene", "version": 1, "shapes": [
+  const GeneratedScene cube =
+      generateScene(parseScene(R"({"format": "radfmm-scene", "version": 1, "shapes": [
         {"type": "box", "min": [0, 0, 0], "max": [1, 1, 1], "reflectance": [0.5, 0.5, 0.5]}]})",
-                 "cube", "."),
-      600);
+                               "cube", "."),
+                    600);
   EXPECT_EQ(boxGridOverlay(cube.patches, 2).segments.size(), 54u);
   EXPECT_EQ(boxGridOverlay(cube.patches, 1).segments.size(), 12u);
 }
@@ -306,15 +307,15 @@ TEST(Render, BoxSurfaceViewsDrawTheSurfaceTheMethodsBuild) {
   o.proxies = 20;
   o.checks = 80;
   // subset: the picks, each one of the box's patches
-  const BoxSurfaceView proxy = boxSurfaceView(scene.patches, 2, std::nullopt,
-                                              BoxSurfaceKind::SProxy, o);
+  const BoxSurfaceView proxy =
+      boxSurfaceView(scene.patches, 2, std::nullopt, BoxSurfaceKind::SProxy, o);
   EXPECT_EQ(proxy.strategy, "subset");
   EXPECT_EQ(static_cast<Index>(proxy.overlay.patchColours.size()),
             std::min<Index>(20, proxy.boxPatches));
   EXPECT_EQ(proxy.overlay.segments.size(), 12u);  // the box's cube only
   // icosa around the box: 80 triangles, 3 edges and a normal each, plus the cube
-  const BoxSurfaceView rProxy = boxSurfaceView(scene.patches, 2, Vec3(1.0, 0.0, 0.0),
-                                               BoxSurfaceKind::RProxy, o);
+  const BoxSurfaceView rProxy =
+      boxSurfaceView(scene.patches, 2, Vec3(1.0, 0.0, 0.0), BoxSurfaceKind::RProxy, o);
   EXPECT_EQ(rProxy.triangles, 20);  // 20 * 4^0 >= P = 20
   EXPECT_EQ(rProxy.overlay.segments.size(), 4u * 20u + 12u);
   // The framing sphere holds the surface, o.radius h from the box centre. The
@@ -322,14 +323,14 @@ TEST(Render, BoxSurfaceViewsDrawTheSurfaceTheMethodsBuild) {
   // side is at least 3.8 and h = side / (2K) at least 0.95.
   EXPECT_GE(rProxy.focusRadius, o.radius * 0.95);
   // icosa-xyz: one tile per check triangle
-  const BoxSurfaceView xyz = boxSurfaceView(scene.patches, 2, std::nullopt,
-                                            BoxSurfaceKind::SCheck, o);
+  const BoxSurfaceView xyz =
+      boxSurfaceView(scene.patches, 2, std::nullopt, BoxSurfaceKind::SCheck, o);
   EXPECT_EQ(xyz.strategy, "icosa-xyz");
   EXPECT_EQ(static_cast<Index>(xyz.overlay.triangles.size()), xyz.triangles);
   // The box's patches alone, or in context: other patches dimmed, the box's at full brightness
   EXPECT_EQ(static_cast<Index>(proxy.overlay.onlyPatches.size()), proxy.boxPatches);
-  const BoxSurfaceView inContext = boxSurfaceView(scene.patches, 2, std::nullopt,
-                                                  BoxSurfaceKind::SProxy, o, true);
+  const BoxSurfaceView inContext =
+      boxSurfaceView(scene.patches, 2, std::nullopt, BoxSurfaceKind::SProxy, o, true);
   EXPECT_TRUE(inContext.overlay.onlyPatches.empty());
   EXPECT_EQ((inContext.overlay.patchBrightness.array() == 1.0).count(), proxy.boxPatches);
   EXPECT_EQ((inContext.overlay.patchBrightness.array() == kContextBrightness).count(),

@@ -3,7 +3,7 @@
 # rays, PNG) from solves run here:
 #   1-2  scenes A and B lit by the direct method's radiosity, flat and smooth;
 #   3    the non-empty boxes of the K = 7 grid over each scene;
-#   4-7  one box of scene B (the corner of floor, back and red walls) with
+#   4-7  one box of scene B (K = 4, the corner of floor, back and red walls) with
 #        its S-proxy, S-check, R-proxy and R-check surface, every strategy;
 #   8    the two artifacts of the icosa strategies (R-check: pre-FMM R;
 #        S-proxy: pre-FMM S) beside the subset strategies, rendered and as
@@ -29,7 +29,11 @@ if [ "$mode" = quick ]; then n=5000; width=480; samples=1; else n=20000; width=1
 # after 20 on both scenes, and the errors shown compare methods after the
 # same steps, as the experiments do.
 iterations=20
+# The seed's K for the box structure and the artifacts; a coarser grid for
+# one box's surfaces, so that its box holds more patches than P and M
+# (about 700 at N = 20,000) and the subset strategies have a choice to make.
 k=7
+surface_k=4
 # The box of Figures 4-7 (the patch nearest this point picks it) and the
 # direction it is seen from: inside the room, in front, left and above.
 box_at=540,20,540
@@ -66,7 +70,7 @@ done
 
 # Figures 4-7: one box's surfaces, every strategy
 # Square images, lines thicker than the default: the report prints them small.
-box_view=(--scene scenes/b.json --radiosity "$data/scene-b.csv" --boxes "$k" --box-at "$box_at"
+box_view=(--scene scenes/b.json --radiosity "$data/scene-b.csv" --boxes "$surface_k" --box-at "$box_at"
           --view-dir "$view_dir" --height "$width" --line-width "$((width / 350 + 1))" --surface)
 surface() { render "${box_view[@]}" "$@"; }
 surface_report() { render_report "${box_view[@]}" "$@"; }
@@ -100,6 +104,7 @@ artifact pre-fmm-s s-proxy SProxy
 
 macro FigN "$n"
 macro FigK "$k"
+macro FigSurfaceK "$surface_k"
 macro FigIterations "$iterations"
 macro FigWidth "$width"
 macro FigSamples "$((samples * samples))"

@@ -54,6 +54,12 @@ struct RenderArgs {
 
 Vec3 toVec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
 
+// An option of three comma-separated numbers (a point, direction or colour).
+CLI::Option* addTripleOption(CLI::App* cmd, const char* name, std::vector<double>& target,
+                             const std::string& help) {
+  return cmd->add_option(name, target, help)->delimiter(',')->expected(3);
+}
+
 void validate(const RenderArgs& args) {
   checkWritable(args.out, "--out");
   if (std::filesystem::path(args.out).extension() != ".png") {
@@ -150,8 +156,8 @@ void runRender(const RenderArgs& args) {
   if (surfaceKind) {
     const std::optional<Vec3> near =
         args.boxAt.empty() ? std::nullopt : std::optional(toVec3(args.boxAt));
-    surfaceView = boxSurfaceView(scene.patches, args.boxes, near, *surfaceKind, surfaceOptions,
-                                 args.context);
+    surfaceView =
+        boxSurfaceView(scene.patches, args.boxes, near, *surfaceKind, surfaceOptions, args.context);
     overlay.add(surfaceView->overlay);
     if (!args.quiet) {
       fmt::print(stderr, "box {} of K = {}: {} patches; {} {}: {} triangles\n", surfaceView->box,
@@ -165,9 +171,9 @@ void runRender(const RenderArgs& args) {
   // Render, add the legend, write
   RenderSettings settings;
   settings.width = args.width;
-  settings.height =
-      args.height > 0 ? args.height
-                      : std::max(1, static_cast<int>(std::lround(args.width / kDefaultAspect)));
+  settings.height = args.height > 0
+                        ? args.height
+                        : std::max(1, static_cast<int>(std::lround(args.width / kDefaultAspect)));
   settings.samples = args.samples;
   settings.smooth = args.smooth;
   settings.background = toVec3(args.background);
@@ -185,10 +191,10 @@ void runRender(const RenderArgs& args) {
   writePng(image, args.out);
   if (!args.quiet) {
     fmt::print(stderr,
-               "render: {} x {} pixels, {} rays/pixel, {}{}: build {:.3f} s, rays {:.3f} s, "
+               "render: {} x {} pixels, {} ray{} per pixel, {}{}: build {:.3f} s, rays {:.3f} s, "
                "lines {:.3f} s, total {:.3f} s with the PNG -> {}\n",
                image.width(), image.height(), settings.samples * settings.samples,
-               args.smooth ? "smooth" : "flat",
+               settings.samples > 1 ? "s" : "", args.smooth ? "smooth" : "flat",
                errorScale ? ", error map" : fmt::format(", {}", toneMapName(tone)),
                times.buildSeconds, times.traceSeconds, times.linesSeconds, timer.seconds(),
                args.out);
@@ -224,18 +230,14 @@ void addRenderCommand(CLI::App& app) {
                   "scene camera's direction)")
       ->delimiter(',')
       ->expected(6);
-  cmd->add_option("--up", args->up, "x,y,z: the camera's up direction")
-      ->delimiter(',')
-      ->expected(3);
+  addTripleOption(cmd, "--up", args->up, "x,y,z: the camera's up direction");
   cmd->add_option("--fov", args->fov, "Vertical field of view in degrees");
   cmd->add_flag("--smooth", args->smooth,
                 "Interpolate vertex values (area-weighted means of the faces around each "
                 "vertex) instead of flat patches");
   cmd->add_flag("--gamma", args->gamma,
                 "Tone map clamp(R)^(1/2.2) instead of the seed's linear clamp to [0, 1]");
-  cmd->add_option("--background", args->background, "r,g,b in [0, 1]: where no patch is hit")
-      ->delimiter(',')
-      ->expected(3);
+  addTripleOption(cmd, "--background", args->background, "r,g,b in [0, 1]: where no patch is hit");
   cmd->add_option("--line-width", args->lineWidth,
                   "Width of overlay lines in pixels (default: width / 640, at least 1)");
   const char* views = "Views (the seed's Figures 3 to 8)";
@@ -251,17 +253,13 @@ void addRenderCommand(CLI::App& app) {
                 "With --surface: draw the rest of the scene too, dimmed (it hides the parts of "
                 "the surface behind it)")
       ->group(views);
-  cmd->add_option("--view-dir", args->viewDir,
+  addTripleOption(cmd, "--view-dir", args->viewDir,
                   "x,y,z: with --surface, look at the box from this direction (default: the "
                   "scene camera's), framing the box and its surface")
-      ->delimiter(',')
-      ->expected(3)
       ->group(views);
-  cmd->add_option("--box-at", args->boxAt,
+  addTripleOption(cmd, "--box-at", args->boxAt,
                   "x,y,z: with --surface, the box holding the patch nearest this point "
                   "(default: the box with the most patches)")
-      ->delimiter(',')
-      ->expected(3)
       ->group(views);
   addSurfaceOptions(cmd, args->surfaces, views);
   cmd->add_option("--error-against", args->errorAgainst,

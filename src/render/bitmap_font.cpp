@@ -91,8 +91,7 @@ int textWidth(const std::string& text, int scale) {
   return scale * (static_cast<int>(text.size()) * (kGlyphWidth + 1) - 1);
 }
 
-void drawText(Image& image, int x, int y, const std::string& text, int scale,
-              const Vec3& colour) {
+void drawText(Image& image, int x, int y, const std::string& text, int scale, const Vec3& colour) {
   for (size_t k = 0; k < text.size(); ++k) {
     const Glyph& g = glyphOf(text[k]);
     const int left = x + static_cast<int>(k) * (kGlyphWidth + 1) * scale;

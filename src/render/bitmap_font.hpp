@@ -16,7 +16,6 @@ int textWidth(const std::string& text, int scale);
 
 // Draws `text` with its top-left corner at (x, y); characters outside the
 // font are drawn as '?'; pixels outside the image are skipped.
-void drawText(Image& image, int x, int y, const std::string& text, int scale,
-              const Vec3& colour);
+void drawText(Image& image, int x, int y, const std::string& text, int scale, const Vec3& colour);
 
 }  // namespace radfmm

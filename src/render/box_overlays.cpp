@@ -57,8 +57,9 @@ Triangles icosahedralTrianglesOf(const Surface& s) {
   for (Index i = 0; i < n; ++i) radius += (rowVec(s.centre, i) - centre).norm() / n;
   const Triangles t = icosahedralTriangles(centre, radius, level);
   for (Index i = 0; i < n; ++i) {
-    const Vec3 mid = (t.row(i).segment<3>(0) + t.row(i).segment<3>(3) + t.row(i).segment<3>(6))
-                         .transpose() / 3.0;
+    const Vec3 mid =
+        (t.row(i).segment<3>(0) + t.row(i).segment<3>(3) + t.row(i).segment<3>(6)).transpose() /
+        3.0;
     const Vec3 sample = centre + radius * (mid - centre).normalized();
     if ((sample - rowVec(s.centre, i)).norm() > kSampleTolerance * radius) {
       throw std::logic_error("box overlay: icosahedral samples do not match their triangles");
@@ -69,8 +70,10 @@ Triangles icosahedralTrianglesOf(const Surface& s) {
 
 // Each triangle's edges, marked with the sphere's outward direction there.
 void addEdges(Overlay& o, const Triangles& t, const WorldFromKernel& w, const Vec3& colour) {
-  const Vec3 centre =
-      ((t.leftCols<3>() + t.middleCols<3>(3) + t.rightCols<3>()) / 3.0).colwise().mean().transpose();
+  const Vec3 centre = ((t.leftCols<3>() + t.middleCols<3>(3) + t.rightCols<3>()) / 3.0)
+                          .colwise()
+                          .mean()
+                          .transpose();
   for (Index i = 0; i < t.rows(); ++i) {
     const Vec3 mid =
         (t.row(i).segment<3>(0) + t.row(i).segment<3>(3) + t.row(i).segment<3>(6)).transpose() /
@@ -84,8 +87,8 @@ void addEdges(Overlay& o, const Triangles& t, const WorldFromKernel& w, const Ve
 }
 
 // Triangle i's normal as a short line from its centre; `outward` as for edges.
-void addNormal(Overlay& o, const Surface& s, Index i, const WorldFromKernel& w,
-               const Vec3& colour, const Vec3& outward) {
+void addNormal(Overlay& o, const Surface& s, Index i, const WorldFromKernel& w, const Vec3& colour,
+               const Vec3& outward) {
   const Vec3 c = rowVec(s.centre, i);
   const Vec3 tip = c + kNormalLength * std::sqrt(s.area(i)) * rowVec(s.normal, i);
   o.segments.push_back({w.point(c), w.point(tip), colour, outward});
@@ -177,16 +180,20 @@ BoxSurfaceKind parseBoxSurfaceKind(const std::string& name, const char* option) 
                            BoxSurfaceKind::RCheck}) {
     if (name == boxSurfaceName(k)) return k;
   }
-  throw InputError(fmt::format("{}: '{}' is not one of s-proxy, s-check, r-proxy, r-check",
-                               option, name));
+  throw InputError(
+      fmt::format("{}: '{}' is not one of s-proxy, s-check, r-proxy, r-check", option, name));
 }
 
 const char* boxSurfaceName(BoxSurfaceKind kind) {
   switch (kind) {
-    case BoxSurfaceKind::SProxy: return "s-proxy";
-    case BoxSurfaceKind::SCheck: return "s-check";
-    case BoxSurfaceKind::RProxy: return "r-proxy";
-    case BoxSurfaceKind::RCheck: return "r-check";
+    case BoxSurfaceKind::SProxy:
+      return "s-proxy";
+    case BoxSurfaceKind::SCheck:
+      return "s-check";
+    case BoxSurfaceKind::RProxy:
+      return "r-proxy";
+    case BoxSurfaceKind::RCheck:
+      return "r-check";
   }
   throw std::logic_error("boxSurfaceName: unknown kind");
 }
@@ -215,8 +222,8 @@ BoxSurfaceView boxSurfaceView(const Patches& patches, int k, const std::optional
     for (Index r = 0; r < view.boxPatches; ++r) o.onlyPatches.push_back(patchId(r));
   }
   const Vec3 half = Vec3::Constant(grid.halfWidth);
-  for (const OverlaySegment& e : boxEdges(grid.centre(b) - half, grid.centre(b) + half,
-                                          kBoxLineColour)) {
+  for (const OverlaySegment& e :
+       boxEdges(grid.centre(b) - half, grid.centre(b) + half, kBoxLineColour)) {
     o.segments.push_back({w.point(e.a), w.point(e.b), e.colour});
   }
 

@@ -45,10 +45,10 @@ const char* boxSurfaceName(BoxSurfaceKind kind);
 
 struct BoxSurfaceView {
   Overlay overlay;
-  int box = 0;             // index among the non-empty boxes
-  Index boxPatches = 0;    // patches in it
-  Index triangles = 0;     // of the surface
-  std::string strategy;    // its strategy's CLI name
+  int box = 0;           // index among the non-empty boxes
+  Index boxPatches = 0;  // patches in it
+  Index triangles = 0;   // of the surface
+  std::string strategy;  // its strategy's CLI name
   // A sphere holding the box and the surface, for a framing camera (world).
   Vec3 focusCentre = Vec3::Zero();
   double focusRadius = 1.0;

@@ -19,8 +19,8 @@ constexpr int kBarWidth = 12;
 constexpr int kTickLength = 4;
 constexpr int kLabelGap = 3;
 // Font scale: one unit per this many pixels of legend height, at least 1:
-// labels about 6% of the height, readable when the map is printed small.
-constexpr int kPixelsPerFontUnit = 110;
+// labels about 5% of the height, readable when the map is printed small.
+constexpr int kPixelsPerFontUnit = 130;
 // Text on a background brighter than this (mean of RGB) is black.
 constexpr double kLightBackground = 0.5;
 

@@ -14,12 +14,14 @@ Image::Image(int width, int height, const Vec3& fill) : width_(width), height_(h
 }
 
 Vec3 Image::at(int x, int y) const {
-  const size_t i = 3 * (static_cast<size_t>(y) * static_cast<size_t>(width_) + static_cast<size_t>(x));
+  const size_t i =
+      3 * (static_cast<size_t>(y) * static_cast<size_t>(width_) + static_cast<size_t>(x));
   return {rgb_[i], rgb_[i + 1], rgb_[i + 2]};
 }
 
 void Image::set(int x, int y, const Vec3& colour) {
-  const size_t i = 3 * (static_cast<size_t>(y) * static_cast<size_t>(width_) + static_cast<size_t>(x));
+  const size_t i =
+      3 * (static_cast<size_t>(y) * static_cast<size_t>(width_) + static_cast<size_t>(x));
   for (int c = 0; c < 3; ++c) {
     rgb_[i + static_cast<size_t>(c)] = static_cast<float>(std::clamp(colour(c), 0.0, 1.0));
   }

@@ -108,8 +108,8 @@ void drawSegments(Image& image, const std::vector<float>& hitDistance, const Vie
   for (const OverlaySegment& s : segments) drawSegment(layer, hitDistance, camera, s, style);
   for (int y = 0; y < image.height(); ++y) {
     for (int x = 0; x < image.width(); ++x) {
-      const size_t p = static_cast<size_t>(y) * static_cast<size_t>(image.width()) +
-                       static_cast<size_t>(x);
+      const size_t p =
+          static_cast<size_t>(y) * static_cast<size_t>(image.width()) + static_cast<size_t>(x);
       if (layer.alpha[p] > 0.0f) image.blend(x, y, layer.colour[p], layer.alpha[p]);
     }
   }

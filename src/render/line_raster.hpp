@@ -18,8 +18,8 @@
 namespace radfmm {
 
 struct LineStyle {
-  double width = 1.5;          // pixels of the image drawn into
-  double hiddenOpacity = 0.25; // of line parts behind the scene
+  double width = 1.5;           // pixels of the image drawn into
+  double hiddenOpacity = 0.25;  // of line parts behind the scene
 };
 
 // `hitDistance` is #width*#height, row-major: the distance from the eye to

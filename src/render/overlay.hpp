@@ -8,8 +8,8 @@
 // Lines are rasterised over the image after the primary rays, with a depth
 // test against each pixel's hit distance (render/line_raster.hpp): where the
 // scene is in front, or the line is on the far side of a wireframe surface,
-// it is drawn faint instead of hidden, so that a wireframe keeps its shape. Solid triangles are real geometry: they are
-// traced with the scene and hide what is behind them.
+// it is drawn faint instead of hidden, so that a wireframe keeps its shape. Solid triangles are
+// real geometry: they are traced with the scene and hide what is behind them.
 
 #include <array>
 #include <utility>

@@ -13,8 +13,8 @@ namespace {
 void throwOnError(RTCDevice device, const char* step) {
   const RTCError error = rtcGetDeviceError(device);
   if (error != RTC_ERROR_NONE) {
-    throw std::runtime_error(fmt::format("Embree: {} failed (error {})", step,
-                                         static_cast<int>(error)));
+    throw std::runtime_error(
+        fmt::format("Embree: {} failed (error {})", step, static_cast<int>(error)));
   }
 }
 

@@ -22,7 +22,10 @@ class Shader {
  public:
   Shader(const GeneratedScene& scene, const RgbField& patchValue, const DisplayMap& display,
          const Overlay& overlay, bool smooth)
-      : scene_(scene), patchValue_(patchValue), display_(display), overlay_(overlay),
+      : scene_(scene),
+        patchValue_(patchValue),
+        display_(display),
+        overlay_(overlay),
         smooth_(smooth) {
     const Index n = scene.patches.size();
     if (smooth) {
@@ -156,11 +159,11 @@ Image renderScene(const GeneratedScene& scene, const RgbField& patchValue,
       if (!hit.hit) continue;
       hitDistance[static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x)] =
           static_cast<float>(hit.distance);
-      image.set(x, y,
-                hit.geometry == sceneGeometry
-                    ? shader.patchColour(patchOfTriangle[static_cast<size_t>(hit.triangle)],
-                                         hit.u, hit.v)
-                    : overlay.triangles[static_cast<size_t>(hit.triangle)].colour);
+      image.set(
+          x, y,
+          hit.geometry == sceneGeometry
+              ? shader.patchColour(patchOfTriangle[static_cast<size_t>(hit.triangle)], hit.u, hit.v)
+              : overlay.triangles[static_cast<size_t>(hit.triangle)].colour);
     }
   }
   local.traceSeconds = timer.seconds();
@@ -168,11 +171,10 @@ Image renderScene(const GeneratedScene& scene, const RgbField& patchValue,
 
   // Lines, at the sampling resolution, then the box filter
   LineStyle style;
-  style.width = s * (settings.lineWidth > 0.0
-                         ? settings.lineWidth
-                         : std::max(1.0, kLineWidthPerPixel * settings.width));
+  style.width = s * (settings.lineWidth > 0.0 ? settings.lineWidth
+                                              : std::max(1.0, kLineWidthPerPixel * settings.width));
   if (!overlay.segments.empty()) drawSegments(image, hitDistance, view, overlay.segments, style);
-  Image out = downsample(image, s);
+  Image out = s == 1 ? std::move(image) : downsample(image, s);
   local.linesSeconds = timer.seconds();
   if (times) *times = local;
   return out;

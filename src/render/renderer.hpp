@@ -25,7 +25,7 @@ using DisplayMap = std::function<Vec3(const Vec3& value)>;
 struct RenderSettings {
   int width = 1024;  // pixels
   int height = 768;
-  int samples = 1;   // per axis and pixel: S^2 rays per pixel
+  int samples = 1;  // per axis and pixel: S^2 rays per pixel
   bool smooth = false;
   Vec3 background = Vec3::Zero();  // display colour where no ray hits
   double lineWidth = 0.0;          // pixels; 0: width / 640, at least 1
@@ -34,7 +34,7 @@ struct RenderSettings {
 struct RenderTimes {
   double buildSeconds = 0.0;  // Embree's acceleration structure
   double traceSeconds = 0.0;  // primary rays and shading
-  double linesSeconds = 0.0;
+  double linesSeconds = 0.0;  // overlay lines and the supersampling filter
 };
 
 // patchValue #N by 3 (N = scene.patches.size()). The camera is validated

@@ -13,8 +13,6 @@ Vec3 toneMap(const Vec3& radiosity, ToneMap map) {
   return d;
 }
 
-const char* toneMapName(ToneMap map) {
-  return map == ToneMap::Gamma ? "gamma 2.2" : "linear";
-}
+const char* toneMapName(ToneMap map) { return map == ToneMap::Gamma ? "gamma 2.2" : "linear"; }
 
 }  // namespace radfmm
