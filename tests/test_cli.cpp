@@ -230,6 +230,14 @@ TEST_F(CliRender, ErrorMapAndSurfaceViewsRun) {
   EXPECT_TRUE(fs::exists(dir_ / "r.png"));
 }
 
+TEST_F(CliRender, RefusesAnOutputThatIsNotPng) {
+  const auto out = dir_ / "r.jpg";
+  const RunResult r = run("render -q --scene " + scene_.string() + " --n 200 --out " + out.string());
+  EXPECT_EQ(r.exitCode, 2) << r.err;
+  EXPECT_NE(r.err.find(".png"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 struct BadRender {
   const char* name;
   std::string args;
@@ -261,6 +269,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadRender{"UnknownStrategy", "--n 200 --boxes 2 --surface s-proxy --s-proxy cube",
                   "--s-proxy"},
         BadRender{"ZeroWidth", "--n 200 --width 0", "--width"},
+        BadRender{"TooManySamples", "--n 200 --width 4000 --samples 8", "--samples"},
         BadRender{"CameraAlongUp", "--n 200 --camera 0,0,5,0,0,0 --up 0,0,1", "camera"}),
     [](const auto& info) { return std::string(info.param.name); });
 

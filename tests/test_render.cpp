@@ -167,7 +167,9 @@ TEST(Render, GammaBrightensWithoutChangingBackgroundOrEmitter) {
   const Image linear = renderTestScene(smallSettings());
   const Image gamma = renderTestScene(smallSettings(), ToneMap::Gamma);
   const auto [rx, ry] = pixelOf(-1.0, 0.0, 0.0);
-  // clamp(R)^(1/2.2) exactly, per channel.
+  // clamp(R)^(1/2.2) per channel; 1e-5: both images store float display
+  // values (7 digits), and the power amplifies their rounding by at most 1/2.2
+  // times the value's relative error over it.
   for (int c = 0; c < 3; ++c) {
     EXPECT_NEAR(gamma.at(rx, ry)(c), std::pow(linear.at(rx, ry)(c), 1.0 / 2.2), 1e-5);
   }
@@ -253,7 +255,8 @@ TEST(Render, CameraProjectsOntoTheRayItCasts) {
 }
 
 TEST(Render, ViridisEndsAndRisesInLightness) {
-  // Its published end points (matplotlib's first and last entries).
+  // Its published end points (matplotlib's first and last entries), which the
+  // table holds as they are: 1e-12 is rounding of the interpolation weights.
   EXPECT_NEAR((viridis(0.0) - Vec3(0.267004, 0.004874, 0.329415)).norm(), 0.0, 1e-12);
   EXPECT_NEAR((viridis(1.0) - Vec3(0.993248, 0.906157, 0.143936)).norm(), 0.0, 1e-12);
   // A perceptual map must rise monotonically in luminance (Rec. 709 weights of
@@ -275,6 +278,7 @@ TEST(Render, ErrorScaleAndTicks) {
   EXPECT_DOUBLE_EQ(e(0), 0.5);  // the largest channel's |difference|
   EXPECT_DOUBLE_EQ(e(1), 0.0);
   const ErrorScale linear{0.004, 0.0};
+  // Exact arithmetic on these values: EXPECT_DOUBLE_EQ (4 ulps).
   EXPECT_DOUBLE_EQ(errorPosition(0.002, linear), 0.5);
   EXPECT_DOUBLE_EQ(errorPosition(1.0, linear), 1.0);  // clamped
   EXPECT_EQ(errorTicks(linear).size(), 5u);
@@ -283,6 +287,7 @@ TEST(Render, ErrorScaleAndTicks) {
   EXPECT_DOUBLE_EQ(errorPosition(0.0, log), 0.0);
   const std::vector<double> ticks = errorTicks(log);  // 1e-5, 1e-4, 1e-3, 1e-2
   ASSERT_EQ(ticks.size(), 4u);
+  // Powers of ten made by repeated multiplication: a few ulps (1e-18 at 1e-4).
   EXPECT_NEAR(ticks[1], 1e-4, 1e-18);
   const Image legend = errorLegend(linear, 300, Vec3::Zero(), "abs error");
   EXPECT_EQ(legend.height(), 300);

@@ -74,6 +74,12 @@ void validate(const RenderArgs& args) {
   if (args.samples < 1 || args.samples > kMaxSamples) {
     throw InputError(fmt::format("--samples must be in [1, {}]", kMaxSamples));
   }
+  if (static_cast<long>(std::max(args.width, args.height)) * args.samples > kMaxSide) {
+    throw InputError(fmt::format(
+        "--samples {}: the traced image would pass {} pixels per side; lower --samples or "
+        "the size",
+        args.samples, kMaxSide));
+  }
   for (double c : args.background) {
     if (!(c >= 0.0 && c <= 1.0)) throw InputError("--background: each channel in [0, 1]");
   }
