@@ -12,5 +12,6 @@ void addCompareCommand(CLI::App& app);
 void addRunCommand(CLI::App& app);
 void addFitCommand(CLI::App& app);
 void addFurnaceCommand(CLI::App& app);
+void addRenderCommand(CLI::App& app);
 
 }  // namespace radfmm::cli
