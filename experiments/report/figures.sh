@@ -39,7 +39,8 @@ surface_k=4
 box_at=540,20,540
 view_dir=-1,0.7,-1.3
 
-solve() { "$bin" solve -q --n "$n" --iterations "$iterations" "$@"; }
+# The point rule, as the seed (its figures are what these reproduce)
+solve() { "$bin" solve -q --n "$n" --form-factor point --iterations "$iterations" "$@"; }
 render() { "$bin" render -q --n "$n" --width "$width" --samples "$samples" "$@"; }
 # The same, printing what render reports on stderr (its box and timing lines).
 render_report() {
