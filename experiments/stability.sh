@@ -17,7 +17,10 @@ bin=$3/radfmm
 n=$([ "$mode" = quick ] && echo 3000 || echo 20000)
 out=$results/stability
 raw=$out/raw
+# Nothing of an earlier run is reused: references, outputs, the summary
+rm -rf "$raw" "$out/summary.csv"
 mkdir -p "$raw"
+crashed=0
 summary=$out/summary.csv.tmp
 echo "group,parameter,value,scene,n,method,form_factor,outcome,max_abs,cond_max,kept_cond_max,rank_max,message,commit,dirty,date" > "$summary"
 version=$("$bin" --version | sed -n 's/.*(commit \([^,]*\),.*/\1/p')
@@ -40,12 +43,13 @@ row() {
   local tag
   tag=$raw/$(printf '%s' "$group-$parameter-$value-$method-$ff" | tr '/;() ' '_____')
   echo "stability: $group $parameter = $value ($method, $(basename "$scene" .json))"
-  local outcome message="" maxabs="" cond="" kept="" rank=""
+  local outcome message="" maxabs="" cond="" kept="" rank="" rc=0
+  rm -f "$tag.csv" "$tag.json" "$tag.err"
   if "$bin" solve -q --scene "$scene" --n "$rown" --method "$method" --form-factor "$ff" "$@" \
       --out "$tag.csv" --metrics "$tag.json" 2> "$tag.err"; then
     outcome=ok
     if [[ " $* " == *" --iterations 3 "* ]]; then
-      maxabs=$("$bin" compare "$tag.csv" "$(reference "$scene" "$ff")" | awk '$1 == "all" {print $2}')
+      maxabs=$({ "$bin" compare "$tag.csv" "$(reference "$scene" "$ff")" || true; } | awk '$1 == "all" {print $2}')
     fi
     local fits='[.parameters.s_fits, .parameters.r_fits | select(. != null)]'
     cond=$(jq -r "$fits | map(.condition_number.max // empty) | max // empty" "$tag.json")
@@ -55,7 +59,13 @@ row() {
     its=$(jq -r '.iterations' "$tag.json")
     [ "$(jq -r '.converged' "$tag.json")" = true ] && message="converged in $its iterations ($(jq -r '.applies // .iterations' "$tag.json") applies)"
   else
-    outcome=$( [ $? -eq 2 ] && echo refused || echo failed)
+    rc=$?
+    # 2: refused input; 3: the solve failed (diverged, or its cap); else a crash
+    case $rc in
+      2) outcome=refused ;;
+      3) outcome="not solved" ;;
+      *) outcome="CRASH (exit $rc)"; crashed=1 ;;
+    esac
     # The message's first sentence
     message=$(sed -n 's/^radfmm: [a-z ]*: //p' "$tag.err" | head -1 | sed 's/\. .*//; s/;.*//')
   fi
@@ -90,12 +100,15 @@ sphere() { scene_file "sphere-$1" "{\"type\": \"sphere\", \"center\": [0,0,0], \
 # (3,072 in both modes: at 768 the default polygon threshold leaves the
 # sphere's row sums at 1.0014, so rho = 0.999 diverges there too.)
 rown=3072
+# Jacobi's cap: about ln(1e6) / (1 - q) steps are needed at q = 0.999 (in
+# full mode it is given them; QUICK shows the capped outcome)
+cap=$([ "$mode" = quick ] && echo 2000 || echo 20000)
 row rho rho 0 "$(cube 0)" direct point -- --tol 1e-6
 row emission E 0 "$(scene_file dark '{"type": "box", "min": [0,0,0], "max": [1,1,1], "inward": true, "reflectance": [0.5,0.5,0.5]}')" direct point -- --tol 1e-6
 for ff in point polygon; do
-  row rho "rho (closed sphere)" 0.999 "$(sphere 0.999)" direct $ff -- --tol 1e-6 --max-iterations 2000
+  row rho "rho (closed sphere)" 0.999 "$(sphere 0.999)" direct $ff -- --tol 1e-6 --max-iterations "$cap"
   row rho "rho (closed sphere; bicgstab)" 0.999 "$(sphere 0.999)" direct $ff -- --tol 1e-6 --solver bicgstab
-  row rho "rho (closed cube)" 0.999 "$(cube 0.999)" direct $ff -- --tol 1e-6 --max-iterations 2000
+  row rho "rho (closed cube)" 0.999 "$(cube 0.999)" direct $ff -- --tol 1e-6 --max-iterations "$cap"
   row rho "rho (closed cube; bicgstab)" 0.999 "$(cube 0.999)" direct $ff -- --tol 1e-6 --solver bicgstab
 done
 
@@ -112,6 +125,7 @@ for s in 1e-8 1e8; do
     row geometry "scale" "$s" "$raw/b-scaled-$s.json" slfmm $ff -- "${fixed[@]}"
     # The scale must not change the result: the difference from scale 1, as the message
     # (`radfmm compare` refuses meshes whose centres differ: compare R by row)
+    [ -s "$raw/geometry-scale-$s-slfmm-$ff.csv" ] || continue
     d=$(paste -d, "$raw/geometry-scale-$s-slfmm-$ff.csv" "$raw/b-unscaled-$ff.csv" | awk -F, '
       NR == 1 {h = NF / 2; for (i = 1; i <= h; i++) if ($i ~ /^r_[rgb]$/) c[i] = 1; next}
       {for (i in c) {x = $i - $(i + h); if (x < 0) x = -x; if (x > m) m = x}}
@@ -122,3 +136,4 @@ for s in 1e-8 1e8; do
 done
 mv "$summary" "$out/summary.csv"
 echo "stability: $out/summary.csv"
+if [ "$crashed" = 1 ]; then echo "stability: a case crashed (CRASH rows in the summary)" >&2; exit 1; fi

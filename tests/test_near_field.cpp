@@ -12,9 +12,12 @@
 #include <limits>
 
 #include "core/error.hpp"
+#include "kernel/form_factor.hpp"
+#include "kernel/polygon_form_factor.hpp"
 #include "methods/make_operator.hpp"
 #include "methods/near_field_correction.hpp"
 #include "scene/generate.hpp"
+#include "scene/random_patches.hpp"
 #include "scene/scene_file.hpp"
 #include "solver/jacobi.hpp"
 
@@ -179,6 +182,55 @@ TEST(ExactNearField, SampledRowsMatchTheFullCorrection) {
   }
   EXPECT_THROW(makeNearFieldCorrection(p, 0.0), InputError);
   EXPECT_THROW(makeNearFieldCorrection(p, -1.0), InputError);
+}
+
+TEST(ExactNearField, NearPairSearchMatchesABruteForceScan) {
+  // The grid search against every pair, on triangles of mixed sizes (the
+  // grid's cells follow the largest): the same pairs and the same entries,
+  // at thresholds below one size, the default, and infinity.
+  // Random triangles in the unit cube, half of size 0.03 and half of 0.15
+  const Patches small = randomPatches(600, 41, 0.03), large = randomPatches(300, 42, 0.15);
+  Eigen::Matrix<double, Eigen::Dynamic, 9> v(small.size() + large.size(), 9);
+  v << small.vertices, large.vertices;
+  const Index n = v.rows();
+  const Patches p = makePatches(v, RgbField::Constant(n, 3, 0.5), RgbField::Zero(n, 3),
+                                std::vector<int>(static_cast<size_t>(n), 0), {"random"});
+  const Eigen::VectorXd size = triangleSizes(p);
+  ASSERT_GT(size.maxCoeff(), 2 * size.minCoeff());
+  const KernelFrame frame = kernelFrame(p);
+  for (double t : {0.5, kDefaultPolygonThreshold, kEveryPair}) {
+    const NearFieldCorrection c = makeNearFieldCorrection(p, t);
+    const Eigen::MatrixXd stored = Eigen::MatrixXd(c.c);
+    Index candidates = 0;
+    for (Index i = 0; i < p.size(); ++i) {
+      for (Index j = 0; j < p.size(); ++j) {
+        if (j == i || !((p.centre.row(i) - p.centre.row(j)).norm() < t * size(j))) {
+          EXPECT_EQ(stored(i, j), 0.0) << i << " " << j << " t " << t;
+          continue;
+        }
+        ++candidates;
+        // The same numbers as the correction computes (kernel frame)
+        double ci[3], ni[3], cj[3], nj[3], v[9];
+        for (int d = 0; d < 3; ++d) {
+          ci[d] = (p.centre(i, d) - frame.origin[d]) / frame.scale;
+          cj[d] = (p.centre(j, d) - frame.origin[d]) / frame.scale;
+          ni[d] = p.normal(i, d);
+          nj[d] = p.normal(j, d);
+          for (int k = 0; k < 3; ++k) v[3 * k + d] = (p.vertices(j, 3 * k + d) - frame.origin[d]) / frame.scale;
+        }
+        const double expected = polygonFormFactor(ci, ni, v) -
+                                pointFormFactor(ci, ni, cj, nj, p.area(j) / (frame.scale * frame.scale));
+        // (1e-15 absolute, the drop threshold, plus 1e-13 relative: the
+        // frame is applied as a division here, as a multiplication by its
+        // inverse there, which moves a difference of two O(F) numbers by
+        // ~1e-17, and a large one by some ulps)
+        EXPECT_NEAR(stored(i, j), std::abs(expected) > 1e-15 ? expected : 0.0,
+                    1e-15 + 1e-13 * std::abs(expected))
+            << i << " " << j;
+      }
+    }
+    EXPECT_EQ(c.candidatePairs, candidates) << "t " << t;
+  }
 }
 
 TEST(ExactNearField, FastMethodsKeepTheirErrorAgainstDirectWithTheSameFormFactor) {

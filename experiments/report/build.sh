@@ -46,7 +46,7 @@ step "renderings (figures 1-8)"
 # Row sums of scene B's operator per form factor, sorted (energy.sh's raw CSVs)
 step "row sums"
 for ff in point polygon; do
-  raw=$results/energy/raw/furnace-b-$ff.csv
+  raw=$(ls "$results"/energy/raw/furnace-b-*-"$ff"-4.csv 2> /dev/null | head -1)
   [ -s "$raw" ] || { echo "build.sh: no $raw (experiments/energy.sh)" >&2; exit 1; }
   echo '{ print v("row_sum") }' | awk -f "$here/csv.awk" -f /dev/stdin "$raw" | sort -g -r |
     awk '{ v[NR] = $1 } END { for (i = 1; i <= NR; i++) print (i - 0.5) / NR, v[i] }' \

@@ -3,13 +3,18 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
 #include "core/error.hpp"
+#include "core/physical_memory.hpp"
 
 namespace radfmm {
 
 // Relative growth of the bounding cube so that max-coordinate centres fall
 // inside the last cell rather than on its far face.
 constexpr double kCubeGrowth = 1e-9;
+// 1024^3 cells of 4 bytes: 4 GiB of cell index, far beyond any useful K.
+constexpr int kMaxBoxesPerAxis = 1024;
 
 Vec3 BoxGrid::centre(int b) const {
   const auto& c = cell[static_cast<size_t>(b)];
@@ -20,6 +25,17 @@ double BoxGrid::outerRadius() const { return std::sqrt(3.0) * halfWidth; }
 
 BoxGrid makeBoxGrid(const Vec3Field& centres, int k) {
   if (k < 1) throw InputError("--boxes must be >= 1");
+  // K^3 cells of 4 bytes are indexed: refuse what cannot be held (and the
+  // int overflow of k * k * k beyond 1290)
+  if (k > kMaxBoxesPerAxis) {
+    throw InputError(fmt::format("--boxes {}: at most {} boxes per axis ({}^3 cells)", k,
+                                 kMaxBoxesPerAxis, kMaxBoxesPerAxis));
+  }
+  const double cellBytes = 4.0 * k * k * k;
+  if (cellBytes > 0.5 * physicalMemoryBytes()) {
+    throw InputError(fmt::format("--boxes {}: the {}^3 cell index needs {:.1f} GiB, more than half "
+                                 "the memory", k, k, cellBytes / (1 << 30)));
+  }
   const Index n = centres.rows();
   BoxGrid grid;
   grid.k = k;

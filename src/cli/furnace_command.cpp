@@ -10,6 +10,7 @@
 
 #include "analysis/energy_checks.hpp"
 #include "cli/commands.hpp"
+#include "cli/output_paths.hpp"
 #include "cli/scene_loading.hpp"
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
@@ -43,12 +44,22 @@ nlohmann::json statsJson(const Eigen::VectorXd& v) {
           {"max", v.maxCoeff()}};
 }
 
+// A CSV field: quoted when it holds a comma or a quote (shape names may).
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
 void runFurnace(const FurnaceArgs& args) {
+  checkWritable(args.out, "--out");
+  checkWritable(args.json, "--json");
+  if (!args.out.empty() && args.out == args.json) throw InputError("--out and --json are the same file");
   MethodOptions options;
   options.method = args.method;
   options.precision = Precision::Double;
-  options.formFactor = {parseFormFactorRule(args.formFactor), args.polygonThreshold};
-  if (!(args.polygonThreshold > 0.0)) throw InputError("--polygon-threshold must be > 0");
+  options.formFactor = parseFormFactorOptions(args.formFactor, args.polygonThreshold);
   if (!(args.rho > 0.0 && args.rho < 1.0)) throw InputError("--rho must be in (0, 1)");
   if (args.iterations < 1) throw InputError("--iterations must be >= 1");
 
@@ -90,7 +101,7 @@ void runFurnace(const FurnaceArgs& args) {
       os << "id,shape,cx,cy,cz,row_sum,furnace_r,furnace_reflected_error\n";
       for (Index i = 0; i < p.size(); ++i) {
         os << fmt::format("{},{},{:.9g},{:.9g},{:.9g},{:.12g},{:.12g},{:.6e}\n", i,
-                          scene.shapeNames[static_cast<size_t>(p.shape[static_cast<size_t>(i)])],
+                          csvField(scene.shapeNames[static_cast<size_t>(p.shape[static_cast<size_t>(i)])]),
                           p.centre(i, 0), p.centre(i, 1), p.centre(i, 2), sums(i),
                           f.radiosity(i), f.reflectedError(i));
       }

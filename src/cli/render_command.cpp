@@ -29,6 +29,11 @@ namespace radfmm::cli {
 
 namespace {
 
+// Wider lines than this are not lines; more decades than this underflow
+// the scale's low end in double for any error (and no map needs them).
+constexpr double kMaxLineWidth = 64.0;
+constexpr double kMaxErrorDecades = 30.0;
+
 // Largest image side and supersampling factor accepted.
 constexpr int kMaxSide = 16384;
 constexpr int kMaxSamples = 8;
@@ -83,8 +88,16 @@ void validate(const RenderArgs& args) {
   for (double c : args.background) {
     if (!(c >= 0.0 && c <= 1.0)) throw InputError("--background: each channel in [0, 1]");
   }
-  if (args.lineWidth < 0.0 || !std::isfinite(args.lineWidth)) {
-    throw InputError("--line-width must be positive (0: automatic)");
+  if (args.lineWidth < 0.0 || !std::isfinite(args.lineWidth) || args.lineWidth > kMaxLineWidth) {
+    throw InputError(fmt::format("--line-width must be in (0, {}] pixels (0: automatic)",
+                                 kMaxLineWidth));
+  }
+  // 0 is the default, "the scene's own field of view"
+  if (args.fov != 0.0 && !(args.fov > 0.0 && args.fov < 180.0)) {
+    throw InputError("--fov must be in (0, 180) degrees");
+  }
+  if (!args.camera.empty() && !args.viewDir.empty()) {
+    throw InputError("--camera and --view-dir both place the camera: give one");
   }
   if (!args.surface.empty() && args.boxes < 1) {
     throw InputError("--surface needs --boxes K: the grid the box belongs to");
@@ -102,8 +115,10 @@ void validate(const RenderArgs& args) {
   if (args.errorMax < 0.0 || !std::isfinite(args.errorMax)) {
     throw InputError("--error-max must be positive (0: the largest error)");
   }
-  if (args.errorDecades < 0.0 || !std::isfinite(args.errorDecades)) {
-    throw InputError("--error-decades must be positive (0: linear scale)");
+  if (args.errorDecades < 0.0 || !std::isfinite(args.errorDecades) ||
+      args.errorDecades > kMaxErrorDecades) {
+    throw InputError(fmt::format("--error-decades must be in (0, {}] (0: linear scale)",
+                                 kMaxErrorDecades));
   }
 }
 

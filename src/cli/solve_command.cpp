@@ -155,11 +155,7 @@ void runSolve(const SolveArgs& args) {
   MethodOptions methodOptions;
   methodOptions.method = args.method;
   methodOptions.precision = parsePrecision(args.precision);
-  methodOptions.formFactor.rule = parseFormFactorRule(args.formFactor);
-  methodOptions.formFactor.threshold = args.polygonThreshold;
-  if (!(args.polygonThreshold > 0.0)) {
-    throw InputError("--polygon-threshold must be > 0 (inf: every pair exact)");
-  }
+  methodOptions.formFactor = parseFormFactorOptions(args.formFactor, args.polygonThreshold);
   BoxMethodOptions& box = methodOptions.box;
   box.boxes = args.boxes;
   box.surfaces = toSurfaceOptions(args.surfaces);
@@ -271,9 +267,10 @@ void addSolveCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--form-factor", args->formFactor,
                   "polygon (default): the exact point-to-triangle factor for pairs closer than "
-                  "--polygon-threshold source sizes, Eq. (2) beyond; row sums stay <= 1 and "
-                  "Jacobi converges for every rho < 1. point: Eq. (2) for every pair, the seed's "
-                  "rule (overestimates across concave edges: row sums up to 1.35 in a cube)")
+                  "--polygon-threshold source sizes, Eq. (2) beyond; row sums within ~1.5e-3 "
+                  "of 1 in a closed room at the default threshold (exactly 1 with inf). point: "
+                  "Eq. (2) for every pair, the seed's rule (overestimates across concave edges: "
+                  "row sums up to 1.2-1.35 in a cube)")
       ->capture_default_str();
   cmd->add_option("--polygon-threshold", args->polygonThreshold,
                   "With --form-factor polygon: pairs with |c_i - c_j| < T * (longest edge of "

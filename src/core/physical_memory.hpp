@@ -4,6 +4,7 @@
 
 namespace radfmm {
 
+// Bytes of RAM (sysconf; cgroup limits are not read); infinity when unknown.
 double physicalMemoryBytes();
 
 }  // namespace radfmm

@@ -157,7 +157,11 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
                             [](RunConfig& c, FormFactorRule v) { c.method.formFactor.rule = v; }));
     }
     if (auto f = p->find("polygon_threshold")) {
-      axes.push_back(axisOf(*f, numbers(*f), same,
+      const auto thresholds = numbers(*f);
+      for (double t : thresholds) {
+        if (!(t > 0.0)) f->fail(fmt::format("{} is not a positive number of source sizes", t));
+      }
+      axes.push_back(axisOf(*f, thresholds, same,
                             [](RunConfig& c, double v) { c.method.formFactor.threshold = v; }));
     }
     if (auto f = p->find("boxes")) {

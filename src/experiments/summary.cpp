@@ -14,7 +14,7 @@ const char* summaryHeader() {
          "iterations,threads,boxes,k,proxies,"
          "checks,radius,fit_cutoff,s_proxy,s_check,r_proxy,r_check,status,setup_s,"
          "apply_median_s,extrapolated,error_reference,max_abs,mean_abs,rel_l2,setup_bytes,"
-         "commit,dirty,date";
+         "near_exact_s,near_exact_pairs,commit,dirty,date";
 }
 
 namespace {
@@ -95,13 +95,13 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
       // Extrapolated from the measured throughput of the largest direct run
       const nlohmann::json* d = measuredDirect(c);
       const auto n = reached.count({c.scene, c.n}) ? reached[{c.scene, c.n}] : c.n;
-      std::string tail = "missing,,,1,,,,,,,,";
+      std::string tail = "missing,,,1,,,,,,,,,,";
       if (d != nullptr) {
         const double n0 = (*d)["result"]["n_reached"].get<double>();
         const double t0 = (*d)["result"]["apply_median_seconds"].get<double>();
         const double t = t0 * (static_cast<double>(n) / n0) * (static_cast<double>(n) / n0);
         const auto& prov = (*d)["provenance"];
-        tail = fmt::format("extrapolated,,{:.6g},1,,,,,,{},{},{}", t, value(prov, "git_commit"),
+        tail = fmt::format("extrapolated,,{:.6g},1,,,,,,,,{},{},{}", t, value(prov, "git_commit"),
                            value(prov, "git_dirty"), value(prov, "date"));
       }
       line = replaceAll(replaceAll(line, "{N}", std::to_string(n)), "{K}", "");
@@ -109,13 +109,13 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
       continue;
     }
     if (run.is_null()) {
-      text += replaceAll(replaceAll(line, "{N}", ""), "{K}", "") + ",missing,,,0,,,,,,,,\n";
+      text += replaceAll(replaceAll(line, "{N}", ""), "{K}", "") + ",missing,,,0,,,,,,,,,,\n";
       continue;
     }
     const auto& prov = run["provenance"];
     if (run.value("status", "") != "ok") {
       text += replaceAll(replaceAll(line, "{N}", ""), "{K}", "") +
-              fmt::format(",failed,,,0,,,,,,{},{},{}\n", value(prov, "git_commit"),
+              fmt::format(",failed,,,0,,,,,,,,{},{},{}\n", value(prov, "git_commit"),
                           value(prov, "git_dirty"), value(prov, "date"));
       continue;
     }
@@ -123,10 +123,13 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     const auto& e = r["error"];
     line = replaceAll(line, "{N}", value(r, "n_reached"));
     line = replaceAll(line, "{K}", value(r["parameters"], "boxes"));
-    text += line + fmt::format(",ok,{},{},0,{},{},{},{},{},{},{},{}\n", value(r, "setup_seconds"),
+    // The exact near field's own stage and stored pairs (polygon form factor)
+    const std::string nearExact = r["stages"].contains("near-exact") ? value(r["stages"], "near-exact") : "";
+    text += line + fmt::format(",ok,{},{},0,{},{},{},{},{},{},{},{},{},{}\n", value(r, "setup_seconds"),
                                value(r, "apply_median_seconds"), value(e, "reference"),
                                value(e["all"], "max_abs"), value(e["all"], "mean_abs"),
-                               value(e["all"], "rel_l2"), value(r, "setup_bytes"),
+                               value(e["all"], "rel_l2"), value(r, "setup_bytes"), nearExact,
+                               value(r["parameters"], "near_exact_pairs"),
                                value(prov, "git_commit"), value(prov, "git_dirty"),
                                value(prov, "date"));
   }

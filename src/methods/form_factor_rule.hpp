@@ -8,10 +8,13 @@
 //            for pairs closer than `threshold` source sizes, Eq. (2) beyond,
 //            where it converges to the exact factor as (size / distance)^2.
 //
-// `solve` defaults to polygon: its row sums do not exceed 1 (up to the far
-// pairs' point-rule error), so Jacobi converges for every rho < 1, at the
-// cost measured in the README. The experiments that reproduce the seed say
-// `point` in their files.
+// `solve` defaults to polygon: at the default threshold its row sums stay
+// within about 1.5e-3 of 1 in closed rooms (the far pairs' point-rule
+// error; measured in tests/test_near_field.cpp and experiments/energy.sh),
+// so Jacobi converges for rho up to about 0.998 where the point rule needs
+// rho below 1/1.2 near concave edges; `threshold = inf` makes every pair
+// exact (row sums 1, any rho < 1). The cost is in the README. The
+// experiments that reproduce the seed say `point` in their files.
 
 #include <string>
 
@@ -33,5 +36,9 @@ struct FormFactorOptions {
   // infinity makes every pair exact (O(N^2) memory: for small tests).
   double threshold = kDefaultPolygonThreshold;
 };
+
+// The options from their CLI spellings: an InputError naming
+// --form-factor or --polygon-threshold (which must be > 0; inf allowed).
+FormFactorOptions parseFormFactorOptions(const std::string& rule, double threshold);
 
 }  // namespace radfmm

@@ -20,8 +20,11 @@ namespace {
 
 // Search grid cells per axis at most: 128^3 cells of 4 bytes.
 constexpr int kMaxSearchCells = 128;
-// Bytes per candidate pair while C is built: an int index and a double.
-constexpr double kBytesPerPair = 16;
+// Peak bytes per candidate pair while C is built: the per-row (index,
+// value) lists (16) and the final compressed matrix (12) coexist.
+constexpr double kBytesPerPair = 28;
+// Peak bytes per receiver row: a std::vector header and the CSR offset.
+constexpr double kBytesPerRow = 32;
 // |C_ij| at or below this is not stored. Form factors are dimensionless, so
 // the bound is absolute: a row of N <= 1e8 dropped entries moves a row sum by
 // at most 1e-7, and in practice the dropped entries are exact zeros or
@@ -156,6 +159,17 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
     std::iota(receivers.begin(), receivers.end(), Index{0});
   }
   const auto count = static_cast<Index>(receivers.size());
+  // Every pair: refuse before the O(N^2) count when it cannot be stored
+  if (std::isinf(threshold)) {
+    const double all = static_cast<double>(count) * static_cast<double>(patches.size() - 1);
+    if (all > static_cast<double>(std::numeric_limits<int>::max()) ||
+        all * kBytesPerPair > 0.5 * physicalMemoryBytes()) {
+      throw InputError(fmt::format(
+          "--polygon-threshold inf: every pair exact needs {:.3g} pairs at N = {}; too many "
+          "(at most 2^31, and half the memory); give a finite threshold",
+          all, patches.size()));
+    }
+  }
   const NearPairSearch search(patches, threshold);
 
   // Count the pairs first: refuse before allocating what cannot fit
@@ -167,7 +181,8 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
     rowPairs[static_cast<size_t>(r) + 1] = m;
   }
   std::partial_sum(rowPairs.begin(), rowPairs.end(), rowPairs.begin());
-  const double needed = static_cast<double>(rowPairs.back()) * kBytesPerPair;
+  const double needed =
+      static_cast<double>(rowPairs.back()) * kBytesPerPair + static_cast<double>(count) * kBytesPerRow;
   if (needed > 0.5 * physicalMemoryBytes() ||
       rowPairs.back() > std::numeric_limits<int>::max()) {
     throw InputError(fmt::format(
@@ -187,6 +202,7 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
     const Index i = receivers[static_cast<size_t>(r)];
     const FramePatch pi = framePatch(patches, frame, i);
     auto& row = entries[static_cast<size_t>(r)];
+    row.reserve(static_cast<size_t>(rowPairs[static_cast<size_t>(r) + 1] - rowPairs[static_cast<size_t>(r)]));
     search.forEachNear(i, [&](Index j) {
       const FramePatch pj = framePatch(patches, frame, j);
       const double exact = polygonFormFactor(pi.c, pi.n, pj.v);

@@ -4,11 +4,14 @@
 //   F_polygon x = F_point x + C x,   C_ij = F_exact(c_i, n_i -> T_j) - F_point_ij
 //
 // over the near pairs |c_i - c_j| < threshold * size_j, zero elsewhere.
-// Every method (the direct sum and the near field of the fast methods,
-// which hold these pairs in their P2P) keeps its vectorised point-rule loop
-// and adds C x, a sparse product precomputed in setup (C does not depend on
-// the radiosities). So each fast method is compared with a direct method
-// that uses the same form factor, through the same C.
+// Every method keeps its vectorised point-rule loop and adds C x, a sparse
+// product precomputed in setup (C does not depend on the radiosities). For
+// the direct sum that is exact for the near pairs; a fast method holds most
+// near pairs in its P2P (exact after C), but where its boxes are narrower
+// than threshold * size some near pairs sit in far boxes, and there the
+// result is their far-field approximation plus C (the approximation's error
+// stays, the point rule's does not). Each fast method is compared with a
+// direct method through the same C.
 
 #include <memory>
 #include <vector>

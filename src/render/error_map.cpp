@@ -50,6 +50,7 @@ std::vector<double> errorTicks(const ErrorScale& scale) {
   }
   const double lo = scale.max / std::pow(10.0, scale.decades);
   ticks.push_back(lo);
+  if (!(lo > 0.0) || !std::isfinite(lo)) return ticks;  // no decades to step through
   for (double p = std::pow(10.0, std::floor(std::log10(lo)) + 1); p < scale.max * (1 - 1e-9);
        p *= 10.0) {
     if (p > lo * (1 + 1e-9)) ticks.push_back(p);
