@@ -202,6 +202,77 @@ TEST(Bicgstab, StackedChannelsTakeAThirdOfTheApplies) {
       << "stacked " << stacked.applies.size() << " applies, separate " << separate.applies.size();
 }
 
+TEST(Bicgstab, TrueResidualIsCheckedAndReported) {
+  // The true residual from one more apply, per channel, against a dense
+  // recomputation; the check's apply is counted with the others.
+  DenseProblem d(60, 0.9);
+  const double tol = 1e-10;
+  const BicgstabResult r = solveBicgstab(d.op, d.patches, {.tolerance = tol});
+  double worst = 0.0;
+  for (int c = 0; c < 3; ++c) {
+    const Eigen::VectorXd res = d.patches.emission.col(c) - r.radiosity.col(c) +
+                                d.patches.rho.col(c).cwiseProduct(d.f * r.radiosity.col(c));
+    worst = std::max(worst, res.norm() / d.patches.emission.col(c).norm());
+  }
+  EXPECT_GT(r.trueResidual, 0.0);
+  EXPECT_LE(r.trueResidual, tol);
+  EXPECT_NEAR(r.trueResidual, worst, 1e-3 * worst);
+  // Two per iteration, the initial residual's and the check's
+  EXPECT_GE(r.applies.size(), static_cast<size_t>(2 * r.iterations + 2));
+}
+
+TEST(Bicgstab, StackedHoldsEveryChannelToTheTolerance) {
+  // Emissions four orders apart across the channels: the stacked solve must
+  // not meet --tol on the bright channel's residual alone.
+  DenseProblem d(60, 0.9);
+  d.patches.emission.col(1) *= 1e-4;
+  d.patches.emission.col(2).setZero();
+  const double tol = 1e-8;
+  const BicgstabResult r = solveBicgstab(d.op, d.patches, {.tolerance = tol});
+  for (int c = 0; c < 2; ++c) {
+    const Eigen::VectorXd e = d.patches.emission.col(c);
+    const Eigen::VectorXd res =
+        e - r.radiosity.col(c) + d.patches.rho.col(c).cwiseProduct(d.f * r.radiosity.col(c));
+    EXPECT_LE(res.norm() / e.norm(), tol) << "channel " << c;
+  }
+  EXPECT_EQ(r.radiosity.col(2).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LE(r.trueResidual, tol);
+}
+
+// F x, but apply number `skewed` (1-based) returns (1 + 1e-4) F x: products
+// that are not one linear operator's.
+class SkewedOperator final : public GatherOperator {
+ public:
+  SkewedOperator(Eigen::MatrixXd f, int skewed) : f_(std::move(f)), skewed_(skewed) {}
+  std::string name() const override { return "skewed"; }
+  void apply(const RgbField& x, RgbField& y) override {
+    y = f_ * x;
+    if (++count_ == skewed_) y *= 1.0 + 1e-4;
+  }
+  std::vector<StageTime> lastApplyStages() const override { return {}; }
+  std::size_t setupBytes() const override { return 0; }
+  nlohmann::json parameters() const override { return nlohmann::json::object(); }
+  int count() const { return count_; }
+
+ private:
+  Eigen::MatrixXd f_;
+  int skewed_;
+  int count_ = 0;
+};
+
+TEST(Bicgstab, TrueResidualAboveTheToleranceIsAClearError) {
+  // The same products as a clean solve up to the last, the check's, which is
+  // off by 1e-4 relative: Eigen's recursive estimate met the tolerance, the
+  // true residual (about 1e-4 |D F R| / |E|) does not.
+  DenseProblem d(60, 0.9);
+  SkewedOperator clean(d.f, 0);
+  solveBicgstab(clean, d.patches, {.tolerance = 1e-10});
+  SkewedOperator skewed(d.f, clean.count());
+  const std::string e = solveError([&] { solveBicgstab(skewed, d.patches, {.tolerance = 1e-10}); });
+  EXPECT_NE(e.find("true residual"), std::string::npos) << e;
+  EXPECT_NE(e.find("--precision double"), std::string::npos) << e;
+}
+
 // The row sums of F, #N.
 Eigen::VectorXd rowSums(GatherOperator& op, const Patches& p) {
   const RgbField ones = RgbField::Ones(p.size(), 3);
@@ -265,6 +336,12 @@ TEST(SlowConvergence, ClosedSphereAboveSpectralRadiusOneIsRefusedByBoth) {
   const std::string bicgstab =
       solveError([&] { solveBicgstab(*op, scene.patches, {.tolerance = 1e-6}); });
   EXPECT_NE(bicgstab.find("negative"), std::string::npos) << bicgstab;
+  // The solvers do not know the form-factor rule: the messages name both
+  for (const std::string& m : {jacobi, bicgstab}) {
+    EXPECT_NE(m.find("spectral radius of D F exceeds 1"), std::string::npos) << m;
+    EXPECT_NE(m.find("--form-factor point"), std::string::npos) << m;
+    EXPECT_NE(m.find("--polygon-threshold inf"), std::string::npos) << m;
+  }
 }
 
 TEST(Bicgstab, CapIsAClearError) {
@@ -353,6 +430,9 @@ TEST_F(SolveCli, MetricsSayWhichSolverRan) {
   EXPECT_EQ(jacobi["applies"], jacobi["iterations"]);
   EXPECT_EQ(bicgstab["channels"], "stacked");
   EXPECT_LE(bicgstab["residual"].get<double>(), 1e-8);
+  EXPECT_GT(bicgstab["true_residual"].get<double>(), 0.0);
+  EXPECT_LE(bicgstab["true_residual"].get<double>(), 1e-8);
+  EXPECT_EQ(jacobi.count("true_residual"), 0u);
 }
 
 TEST_F(SolveCli, ContradictingSolverOptionsAreRefused) {

@@ -107,8 +107,11 @@ SolveOutcome fromBicgstab(BicgstabResult result, ChannelCoupling channels) {
     applies.push_back({{"apply_seconds", a.seconds}, {"stages", stagesJson(a.stages)}});
     o.applySeconds.push_back(a.seconds);
   }
-  o.details = {{"stopping_measure", "|E - (I - D F) R| / |E| (Eigen's recursive residual)"},
+  o.details = {{"stopping_measure",
+                "|E_c - (I - D_c F) R_c| / |E_c| per channel (Eigen's recursive residual, then "
+                "checked with one more apply)"},
                {"residual", result.residual},
+               {"true_residual", result.trueResidual},
                {"channels", channelCouplingName(channels)},
                {"per_apply", applies}};
   return o;
@@ -293,8 +296,8 @@ void addSolveCommand(CLI::App& app) {
   auto* tol = cmd->add_option(
       "--tol", args->tolerance,
       fmt::format("Stop when T >= |R(k+1) - R(k)| / |R(k+1)| (Jacobi) or |E - (I - D F) R| / |E| "
-                  "(BiCGSTAB; |R| >= |E|, so the stricter at the same T) (default {:g} when "
-                  "--iterations is not given)",
+                  "per channel (BiCGSTAB, checked with one more apply; |R| >= |E|, so the "
+                  "stricter at the same T) (default {:g} when --iterations is not given)",
                   kDefaultTolerance));
   iterations->excludes(tol);
   cmd->add_option("--max-iterations", args->maxIterations,

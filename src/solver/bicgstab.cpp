@@ -3,10 +3,12 @@
 #include <fmt/format.h>
 
 #include <Eigen/IterativeLinearSolvers>
+#include <algorithm>
 #include <cmath>
 
 #include "core/error.hpp"
 #include "core/timer.hpp"
+#include "solver/divergence_hint.hpp"
 
 namespace radfmm {
 namespace {
@@ -147,8 +149,8 @@ struct OneSolve {
 };
 
 // Eigen's BiCGSTAB on one system A x = b from x = b (for A = I - D F this is
-// Jacobi's start R^(0) = E).
-OneSolve solveOne(const RadiosityOperator& a, const Eigen::VectorXd& b,
+// Jacobi's start R^(0) = E), stopping when Eigen's |r| / |b| <= eigenTolerance.
+OneSolve solveOne(const RadiosityOperator& a, const Eigen::VectorXd& b, double eigenTolerance,
                   const BicgstabOptions& options, ApplyLog& log) {
   // b = 0: x = 0 exactly. (Eigen returns zero too, but after one apply and
   // with its iteration count left at the cap.)
@@ -157,7 +159,7 @@ OneSolve solveOne(const RadiosityOperator& a, const Eigen::VectorXd& b,
   log.solveStart = log.records.size();
   log.budget = 2 * static_cast<std::size_t>(options.maxIterations) + 1;
   Eigen::BiCGSTAB<RadiosityOperator, Eigen::IdentityPreconditioner> solver;
-  solver.setTolerance(options.tolerance);
+  solver.setTolerance(eigenTolerance);
   solver.setMaxIterations(options.maxIterations);
   solver.compute(a);
   OneSolve done;
@@ -179,6 +181,26 @@ OneSolve solveOne(const RadiosityOperator& a, const Eigen::VectorXd& b,
   return done;
 }
 
+// The true residual of every channel, |E_c - (I - D_c F) R_c| / |E_c| (0
+// where E_c = 0 and R_c = 0), from one more apply of F to all three channels,
+// recorded like the solver's own.
+Eigen::Vector3d trueResiduals(GatherOperator& gather, const Patches& patches, const RgbField& r,
+                              ApplyLog& log) {
+  RgbField fr;
+  Timer timer;
+  gather.apply(r, fr);
+  log.records.push_back({timer.seconds(), gather.lastApplyStages()});
+  if (*log.onApply) (*log.onApply)(static_cast<int>(log.records.size()), log.records.back());
+  const RgbField residual = patches.emission - r + patches.rho.cwiseProduct(fr);
+  Eigen::Vector3d rel;
+  for (int c = 0; c < 3; ++c) {
+    const double e = patches.emission.col(c).norm();
+    const double res = residual.col(c).norm();
+    rel(c) = e > 0.0 ? res / e : (res > 0.0 ? INFINITY : 0.0);
+  }
+  return rel;
+}
+
 }  // namespace
 
 BicgstabResult solveBicgstab(GatherOperator& gather, const Patches& patches,
@@ -193,32 +215,75 @@ BicgstabResult solveBicgstab(GatherOperator& gather, const Patches& patches,
   result.radiosity.resize(n, 3);
 
   if (options.channels == ChannelCoupling::Stacked) {
-    // The 3N system: RgbField is column-major, so its data are the channels in turn
+    // The 3N system: RgbField is column-major, so its data are the channels
+    // in turn. Each channel's block is scaled by a power of two near 1 / |E_c|
+    // (exact, and the operator is block diagonal, so this changes only b and
+    // x), and Eigen's |r| / |b| is asked for tol min_c |b_c| / |b|: then
+    // every channel's |r_c| / |E_c| = |r_c'| / |b_c| <= |r'| / min_c |b_c|
+    // <= tol, however different their emissions.
+    Eigen::Vector3i exponent = Eigen::Vector3i::Zero();
+    for (int c = 0; c < 3; ++c) {
+      const double e = patches.emission.col(c).norm();
+      if (e > 0.0) std::frexp(e, &exponent(c));
+    }
+    RgbField scaled(n, 3);
+    double smallest = INFINITY;
+    for (int c = 0; c < 3; ++c) {
+      scaled.col(c) =
+          patches.emission.col(c).unaryExpr([&](double x) { return std::ldexp(x, -exponent(c)); });
+      const double e = scaled.col(c).norm();
+      if (e > 0.0) smallest = std::min(smallest, e);
+    }
     const RadiosityOperator a(gather, patches.rho, -1, log);
-    const Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXd>(patches.emission.data(), 3 * n);
-    const OneSolve s = solveOne(a, b, options, log);
+    const Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXd>(scaled.data(), 3 * n);
+    const double shrink = b.norm() > 0.0 ? smallest / b.norm() : 1.0;
+    const OneSolve s = solveOne(a, b, options.tolerance * shrink, options, log);
     result.radiosity = Eigen::Map<const RgbField>(s.x.data(), n, 3);
+    for (int c = 0; c < 3; ++c) {
+      result.radiosity.col(c) =
+          result.radiosity.col(c).unaryExpr([&](double x) { return std::ldexp(x, exponent(c)); });
+    }
     result.iterations = s.iterations;
-    result.residual = s.residual;
+    result.residual = s.residual / shrink;
   } else {
     for (int c = 0; c < 3; ++c) {
       const RadiosityOperator a(gather, patches.rho, c, log);
-      const OneSolve s = solveOne(a, patches.emission.col(c), options, log);
+      const OneSolve s = solveOne(a, patches.emission.col(c), options.tolerance, options, log);
       result.radiosity.col(c) = s.x;
       result.iterations += s.iterations;
       result.residual = std::max(result.residual, s.residual);
     }
+  }
+  if (patches.emission.isZero(0.0)) {
+    // R = 0 exactly, without an apply
+    result.applies = std::move(log.records);
+    result.converged = true;
+    return result;
   }
   // A solution, but not radiosity: the spectral radius of D F exceeds 1
   const double largest = result.radiosity.cwiseAbs().maxCoeff();
   if (result.radiosity.minCoeff() < -kNegativeFraction * largest) {
     throw SolveError(fmt::format(
         "BiCGSTAB solved (I - D F) R = E, but R has negative entries (down to {:.3e}, largest "
-        "|R| {:.3e}): the spectral radius of D F exceeds 1, where the system has no physical "
-        "solution. The point form factor overestimates close pairs across concave edges "
-        "(method.md, section 1); inside a closed faceted sphere its row sums are about "
-        "1 + 2.65 / N.",
-        result.radiosity.minCoeff(), largest));
+        "|R| {:.3e}): {}.",
+        result.radiosity.minCoeff(), largest, kSpectralRadiusAboveOneHint));
+  }
+  // Eigen stops on its recursively updated residual, which drifts from the
+  // true one when the products are not those of one linear operator to
+  // working accuracy: check the true residual with one more apply.
+  const Eigen::Vector3d truth = trueResiduals(gather, patches, result.radiosity, log);
+  Index worst = 0;
+  result.trueResidual = truth.maxCoeff(&worst);
+  if (!(result.trueResidual <= options.tolerance)) {
+    static constexpr const char* kChannel[] = {"red", "green", "blue"};
+    throw SolveError(fmt::format(
+        "BiCGSTAB's recursive residual estimate {:.3e} met --tol {:.3e}, but the true residual "
+        "|E - (I - D F) R| / |E| of the {} channel, from one more apply, is {:.3e}: the products "
+        "F x are not those of one linear operator to that accuracy. With --precision float each "
+        "apply is off by about 1e-7 relative, which leaves a residual of about that times "
+        "|R| / |E|, large as the spectral radius of D F nears 1; use --precision double or a "
+        "looser --tol",
+        result.residual, options.tolerance, kChannel[worst], result.trueResidual));
   }
   result.applies = std::move(log.records);
   result.converged = true;

@@ -9,11 +9,17 @@
 // count depends on the spread of the spectrum of D F rather than on its
 // radius, for two applies of F per iteration.
 //
-// Stopping rule: the relative residual |E - (I - D F) R| / |E| (Frobenius
-// norm over all patches and channels, Eigen's recursively updated residual)
-// at or below the tolerance. Jacobi's update size is the same residual
-// divided by |R| instead (R^(k+1) - R^(k) is the residual of R^(k)); since
-// F, D and E are non-negative, R >= E and |R| >= |E|, so at the same
+// Stopping rule: the relative residual |E_c - (I - D_c F) R_c| / |E_c| of
+// every channel c at or below the tolerance. Eigen stops on its recursively
+// updated residual (with the channels stacked, on the stacked residual of
+// the channels each scaled to about unit |E_c|, asked for a tolerance small
+// enough to bound each); after it, one more apply computes the true
+// residual of each channel, and a true residual above the tolerance is a
+// SolveError (an operator whose products are not linear to that accuracy,
+// such as --precision float near rho = 1) rather than a restart that would
+// hide it. Jacobi's update size is the residual divided by |R| instead
+// (R^(k+1) - R^(k) is the residual of R^(k)), Frobenius over all channels;
+// since F, D and E are non-negative, R >= E and |R| >= |E|, so at the same
 // tolerance BiCGSTAB's rule is the stricter of the two.
 
 #include <functional>
@@ -38,8 +44,10 @@ enum class ChannelCoupling {
 };
 
 struct BicgstabOptions {
-  double tolerance = 1e-6;    // > 0: stop when |E - (I - D F) R| / |E| <= this
-  int maxIterations = 10000;  // cap per solve: a budget of 2 * maxIterations + 1 applies
+  double tolerance =
+      1e-6;  // > 0: stop when every channel's |E_c - (I - D_c F) R_c| / |E_c| <= this
+  int maxIterations = 10000;  // cap per solve: a budget of 2 * maxIterations + 1 applies (and one
+                              // more for the check of the true residual)
   ChannelCoupling channels = ChannelCoupling::Stacked;
 };
 
@@ -52,9 +60,15 @@ struct ApplyRecord {
 struct BicgstabResult {
   RgbField radiosity;  // #N by 3
   int iterations = 0;  // BiCGSTAB iterations (two applies each), summed over the solves
-  std::vector<ApplyRecord> applies;  // every F x, the initial residuals' included
-  double residual = 0.0;             // final |E - (I - D F) R| / |E| (the largest over the solves)
-  bool converged = false;            // true whenever a result is returned (failures throw)
+  std::vector<ApplyRecord> applies;  // every F x: the initial residuals' and the check's included
+  // Eigen's recursive estimate at the stop, bounding every channel's
+  // |E_c - (I - D_c F) R_c| / |E_c| (stacked: |r'| / min_c |E_c'| over the
+  // scaled channels; separate: the largest over the solves)
+  double residual = 0.0;
+  // The same, true: the largest over the channels from one more apply (0
+  // when E = 0: no apply)
+  double trueResidual = 0.0;
+  bool converged = false;  // true whenever a result is returned (failures throw)
 };
 
 using ApplyCallback = std::function<void(int apply, const ApplyRecord&)>;
@@ -62,8 +76,9 @@ using ApplyCallback = std::function<void(int apply, const ApplyRecord&)>;
 // Throws InputError for a tolerance that is not positive or a cap below 1;
 // SolveError on breakdown (a non-finite iterate: a zero denominator in the
 // recurrence, or a non-finite product), when the cap is reached above the
-// tolerance (naming the residual reached), and when the solution has
-// negative radiosities, i.e. the spectral radius of D F exceeds 1.
+// tolerance (naming the residual reached), when the solution has negative
+// radiosities, i.e. the spectral radius of D F exceeds 1, and when the true
+// residual is above the tolerance.
 BicgstabResult solveBicgstab(GatherOperator& gather, const Patches& patches,
                              const BicgstabOptions& options, const ApplyCallback& onApply = {});
 

@@ -6,6 +6,7 @@
 
 #include "core/error.hpp"
 #include "core/timer.hpp"
+#include "solver/divergence_hint.hpp"
 
 namespace radfmm {
 
@@ -58,10 +59,9 @@ JacobiResult solveJacobi(GatherOperator& gather, const Patches& patches,
     if (growing >= kDivergenceWindow) {
       throw SolveError(fmt::format(
           "Jacobi diverges: the update |R(k+1) - R(k)| grew for {} consecutive iterations (to "
-          "{:.3e} at iteration {}); the spectral radius of D F is about {:.4f} > 1. The point "
-          "form factor overestimates close pairs across concave edges (method.md, section 1); "
-          "inside a closed faceted sphere its row sums are about 1 + 2.65 / N.",
-          growing, change, k + 1, growth));
+          "{:.3e} at iteration {}; the last step's factor {:.4f} estimates the spectral "
+          "radius): {}.",
+          growing, change, k + 1, growth, kSpectralRadiusAboveOneHint));
     }
     if (!fixed && record.updateSize <= options.tolerance) {
       result.converged = true;
