@@ -9,9 +9,9 @@
 #   --form-factor polygon --polygon-threshold inf: every pair exact, so every
 #   row of F sums to 1 in the closed room (measured, and written to the
 #   summary), the spectral radius of D F is exactly the reflectance, and
-#   reflectance q puts it at q. (The point rule's row sums in a cube range
-#   up to 1.35 across the concave edges, so no single rescaling would set
-#   its spectral radius.)
+#   reflectance q puts it at q. (The point rule's row sums in a cube exceed
+#   1 by up to 20% at the concave edges, unevenly, so no single rescaling
+#   would set its spectral radius.)
 # - sphere (best case): a closed sphere facing in, E = 1, the point rule,
 #   whose row sums inside a faceted sphere are a nearly uniform
 #   1 + 2.65 / N: reflectance q / s for their mean s puts q of D F at about
