@@ -108,8 +108,12 @@ row emission E 0 "$(scene_file dark '{"type": "box", "min": [0,0,0], "max": [1,1
 for ff in point polygon; do
   row rho "rho (closed sphere)" 0.999 "$(sphere 0.999)" direct $ff -- --tol 1e-6 --max-iterations "$cap"
   row rho "rho (closed sphere; bicgstab)" 0.999 "$(sphere 0.999)" direct $ff -- --tol 1e-6 --solver bicgstab
+  # In float the operator's rounding (1e-7), amplified by 1 / (1 - q), can
+  # keep the true residual above 1e-6: double shows the solver's own limit
+  row rho "rho (closed sphere; bicgstab double)" 0.999 "$(sphere 0.999)" direct $ff -- --tol 1e-6 --solver bicgstab --precision double
   row rho "rho (closed cube)" 0.999 "$(cube 0.999)" direct $ff -- --tol 1e-6 --max-iterations "$cap"
   row rho "rho (closed cube; bicgstab)" 0.999 "$(cube 0.999)" direct $ff -- --tol 1e-6 --solver bicgstab
+  row rho "rho (closed cube; bicgstab double)" 0.999 "$(cube 0.999)" direct $ff -- --tol 1e-6 --solver bicgstab --precision double
 done
 
 # Geometry
