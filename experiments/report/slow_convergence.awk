@@ -6,7 +6,11 @@
 
 function secs(x) { return x == "" ? "--" : sprintf("%.3g", x) }
 function dash(x) { return x == "" ? "--" : x }
-function mac(name, value) { printf "\\newcommand{\\%s}{%s}\n", name, value > numbers }
+# Math values as \ensuremath{...}, so that a macro reads right in text and in math
+function mac(name, value) {
+  if (value ~ /^\$.*\$$/) value = "\\ensuremath{" substr(value, 2, length(value) - 2) "}"
+  printf "\\newcommand{\\%s}{%s}\n", name, value > numbers
+}
 # 1.5e-07 -> 1.5e-07 in Markdown, $1.5\times10^{-7}$ in LaTeX
 function num(x) { return markdown ? (x == "" ? "--" : sprintf("%.1e", x)) : sci(x) }
 function scene_label(s) {
