@@ -52,7 +52,8 @@ row() {
       maxabs=$({ "$bin" compare "$tag.csv" "$(reference "$scene" "$ff")" || true; } | awk '$1 == "all" {print $2}')
     fi
     local fits='[.parameters.s_fits, .parameters.r_fits | select(. != null)]'
-    cond=$(jq -r "$fits | map(.condition_number.max // empty) | max // empty" "$tag.json")
+    # A singular fit's condition number is infinite: JSON writes null, shown as inf
+    cond=$(jq -r "$fits | map(.condition_number.max) | if length == 0 then empty elif any(. == null) then \"inf\" else max end" "$tag.json")
     kept=$(jq -r "$fits | map(.kept_condition_number.max // empty) | max // empty" "$tag.json")
     rank=$(jq -r "$fits | map(.rank.max // empty) | max // empty" "$tag.json")
     local its

@@ -307,7 +307,7 @@ function tex(s) {
   gsub(/</, "$<$", s); gsub(/>/, "$>$", s)
   return s
 }
-function num(x) { return x == "" ? "--" : (x + 0 >= 1e4 ? sci(x) : sprintf("%.0f", x)) }
+function num(x) { return x == "" ? "--" : (x == "inf" ? "$\\infty$" : (x + 0 >= 1e4 ? sci(x) : sprintf("%.0f", x))) }
 v("group") != "cutoff" || v("method") == "slfmm" {
   if (v("group") != prev && NR > 2) print "\\addlinespace"
   prev = v("group")
