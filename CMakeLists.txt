@@ -31,8 +31,13 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
 if(RADFMM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # ASan and UBSan; every UBSan report is fatal (-fno-sanitize-recover), so a
+  # test that triggers one fails instead of printing and passing.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+  # Bounds checks of std containers (no ABI change, unlike _GLIBCXX_DEBUG)
+  add_compile_definitions(_GLIBCXX_ASSERTIONS)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -14,12 +14,14 @@ DEB_PACKAGES := cmake make g++ git libeigen3-dev libopenmesh-dev libfmt-dev libc
                 nlohmann-json3-dev libbenchmark-dev libgtest-dev \
                 libbenchmark-tools python3-scipy
 
-.PHONY: help deps build test bench bench-compare experiments deps-report clean
+.PHONY: help deps build test test-sanitize fuzz deps-fuzz bench bench-compare experiments deps-report clean
 
 help:
 	@echo "make deps         install missing Debian packages (apt-get; root or sudo)"
 	@echo "make build        configure and build (Release) into $(BUILD)/"
 	@echo "make test         build and run every test (CTest + GoogleTest)"
+	@echo "make test-sanitize  the same under AddressSanitizer and UBSan, in $(SANITIZE_BUILD)/"
+	@echo "make fuzz         libFuzzer on the scene and mesh loaders (clang), FUZZ_SECONDS each, in $(FUZZ_BUILD)/"
 	@echo "make bench        run the Google Benchmark binary, JSON into results/bench/"
 	@echo "make bench-compare BASE=REV  speed and accuracy of the working tree against REV; fails on a regression"
 	@echo "make experiments  run every experiment, make the figures and tables, build paper/report.pdf"
@@ -51,6 +53,21 @@ build: deps
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# make test-sanitize: the whole suite built with ASan and UBSan (-O1 -g, with
+# assertions: Eigen's index checks and _GLIBCXX_ASSERTIONS), in its own build
+# folder. Any report stops the process (halt_on_error; UBSan does not
+# recover), and a test whose process stops fails.
+SANITIZE_BUILD ?= build-sanitize
+SANITIZE_ENV   := ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1 \
+                  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+
+test-sanitize: deps
+	@cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo '-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g' \
+	  -DRADFMM_SANITIZE=ON -DRADFMM_BUILD_BENCH=OFF $(CMAKE_ARGS) > $(SANITIZE_BUILD).configure.log 2>&1 \
+	  || { cat $(SANITIZE_BUILD).configure.log; exit 1; }
+	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
+	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS)
 
 # Benchmark JSON is kept by commit: results/bench/<commit>[-dirty].json.
 bench: build
@@ -112,4 +129,5 @@ experiments: deps-report build
 	if [ -n "$$failed" ]; then echo "make experiments: configurations failed in:$$failed (FAILED lines above)" >&2; exit 1; fi
 
 clean:
-	rm -rf $(BUILD) $(BUILD).configure.log
+	rm -rf $(BUILD) $(BUILD).configure.log $(SANITIZE_BUILD) $(SANITIZE_BUILD).configure.log \
+	  $(FUZZ_BUILD) $(FUZZ_BUILD).configure.log
