@@ -7,9 +7,13 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <vector>
 
+#include <OpenMesh/Core/System/omstream.hh>
+
 #include "core/error.hpp"
+#include "scene/mesh_file_check.hpp"
 
 namespace radfmm {
 
@@ -21,6 +25,34 @@ std::string lowercase(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
   return s;
 }
+
+// OpenMesh's readers report problems on stderr as they go ("ImporterT: Face
+// contains invalid vertex index"); while one reads, they are silenced, so
+// that the user sees one message, ours, which says the same with the file.
+class SilentOpenMesh {
+ public:
+  SilentOpenMesh()
+      : err_(::omerr().is_enabled()),
+        log_(::omlog().is_enabled()),
+        out_(::omout().is_enabled()) {
+    ::omerr().disable();
+    ::omlog().disable();
+    ::omout().disable();
+  }
+  ~SilentOpenMesh() {
+    ::omerr().flush();
+    ::omlog().flush();
+    ::omout().flush();
+    if (err_) ::omerr().enable();
+    if (log_) ::omlog().enable();
+    if (out_) ::omout().enable();
+  }
+  SilentOpenMesh(const SilentOpenMesh&) = delete;
+  SilentOpenMesh& operator=(const SilentOpenMesh&) = delete;
+
+ private:
+  bool err_, log_, out_;
+};
 
 SceneMesh baseMesh(const MeshSpec& spec) {
   SceneMesh mesh;
@@ -75,16 +107,46 @@ MeshSpec readMeshFile(const std::filesystem::path& file, const Affine3x4& worldF
                      file.string(), ext));
   }
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) {
+  if (!std::filesystem::exists(file, ec)) {
     fail(fmt::format("mesh file '{}' does not exist", file.string()));
   }
-  if (!std::ifstream(file).good())
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    fail(fmt::format("mesh file '{}' is not a regular file", file.string()));
+  }
+  std::ifstream in(file, std::ios::binary);
+  const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  if (!in.good() && !in.eof()) {
     fail(fmt::format("mesh file '{}' cannot be read", file.string()));
+  }
 
+  // What OpenMesh would skip silently or allocate blindly (mesh_file_check.hpp)
+  DeclaredMeshCounts declared;
+  try {
+    declared = checkMeshFileBytes(bytes, ext.substr(1));
+  } catch (const InputError& e) {
+    fail(fmt::format("mesh file '{}': {}", file.string(), e.what()));
+  }
   ScenePolyMesh poly;
   OpenMesh::IO::Options options;
-  if (!OpenMesh::IO::read_mesh(poly, file.string(), options)) {
+  bool read = false;
+  {
+    const SilentOpenMesh silent;
+    read = OpenMesh::IO::read_mesh(poly, file.string(), options);
+  }
+  if (!read) {
     fail(fmt::format("mesh file '{}' could not be read as {}", file.string(), ext.substr(1)));
+  }
+  // OpenMesh may add vertices (it splits non-manifold corners) but never
+  // drops one or a face without a reason we would want to hear
+  if (declared.vertices && static_cast<Index>(poly.n_vertices()) < *declared.vertices) {
+    fail(fmt::format("mesh file '{}': OpenMesh read {} of the {} vertices it declares",
+                     file.string(), poly.n_vertices(), *declared.vertices));
+  }
+  if (static_cast<Index>(poly.n_faces()) < declared.faces) {
+    fail(fmt::format(
+        "mesh file '{}': OpenMesh added {} of the {} faces it declares (the others have fewer "
+        "than 3 vertices, repeated vertices or vertex indices out of range)",
+        file.string(), poly.n_faces(), declared.faces));
   }
   if (poly.n_faces() == 0) fail(fmt::format("mesh file '{}' has no faces", file.string()));
 

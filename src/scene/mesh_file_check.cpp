@@ -1,0 +1,379 @@
+#include "scene/mesh_file_check.hpp"
+
+#include <fmt/format.h>
+
+#include <cfloat>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "core/error.hpp"
+
+namespace radfmm {
+
+namespace {
+
+// Smallest ASCII vertex ("0 0 0" and a newline) and face (one count and a
+// separator): what a declared count may take of the file at the least.
+constexpr std::size_t kMinAsciiVertexBytes = 6;
+constexpr std::size_t kMinAsciiFaceBytes = 2;
+// Smallest ASCII PLY property: one digit and a separator.
+constexpr std::size_t kMinAsciiPlyPropertyBytes = 2;
+// Counts in mesh headers are read into int by OpenMesh.
+constexpr long long kMaxCount = 2147483647;
+// Binary STL (ISO-less de facto format): 80-byte header, uint32 triangle
+// count, then 50 bytes a triangle: normal and three vertices as 12 float32,
+// and a 2-byte attribute.
+constexpr std::size_t kStlHeaderBytes = 84;
+constexpr std::size_t kStlTriangleBytes = 50;
+constexpr std::size_t kStlCountOffset = 80;
+constexpr std::size_t kStlFirstVertexOffset = 12;
+// Binary OFF: three big-endian int32 counts after the header line.
+constexpr std::size_t kOffBinaryCountBytes = 12;
+constexpr std::size_t kBinaryVertexBytes = 12;  // three float32
+constexpr std::size_t kBinaryFaceBytes = 4;     // the int32 vertex count at least
+
+[[noreturn]] void fail(const std::string& problem) { throw InputError(problem); }
+
+[[noreturn]] void failAt(Index line, const std::string& problem) {
+  fail(fmt::format("line {}: {}", line, problem));
+}
+
+// The token as shown in a message: printable and short.
+std::string shown(std::string_view token) {
+  constexpr std::size_t kMaxShown = 24;
+  std::string out;
+  for (const char c : token.substr(0, kMaxShown)) {
+    out += (c >= 0x20 && c < 0x7f) ? c : '?';
+  }
+  if (token.size() > kMaxShown) out += "...";
+  return out;
+}
+
+bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+std::vector<std::string_view> tokens(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t k = 0;
+  while (k < line.size()) {
+    while (k < line.size() && isSpace(line[k])) ++k;
+    const std::size_t start = k;
+    while (k < line.size() && !isSpace(line[k])) ++k;
+    if (k > start) out.push_back(line.substr(start, k - start));
+  }
+  return out;
+}
+
+// Lines of a text, numbered from 1, without their '\n'.
+class Lines {
+ public:
+  explicit Lines(std::string_view text) : text_(text) {}
+
+  bool next(std::string_view& line) {
+    if (pos_ >= text_.size()) return false;
+    const std::size_t end = std::min(text_.find('\n', pos_), text_.size());
+    line = text_.substr(pos_, end - pos_);
+    pos_ = end + 1;
+    ++number_;
+    return true;
+  }
+  // The next line with a token that is not a '#' comment; false at the end.
+  bool nextContent(std::vector<std::string_view>& words) {
+    std::string_view line;
+    while (next(line)) {
+      words = tokens(line);
+      if (!words.empty() && words.front().front() != '#') return true;
+    }
+    return false;
+  }
+  Index number() const { return number_; }
+  std::size_t bytesLeft() const { return pos_ < text_.size() ? text_.size() - pos_ : 0; }
+
+ private:
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  Index number_ = 0;
+};
+
+// A decimal number as C++ streams read one: sign, digits with at most one
+// point, optional exponent. Not hex, not nan or inf.
+bool isDecimal(std::string_view s) {
+  std::size_t k = 0;
+  if (k < s.size() && (s[k] == '+' || s[k] == '-')) ++k;
+  std::size_t digits = 0;
+  while (k < s.size() && std::isdigit(static_cast<unsigned char>(s[k]))) ++k, ++digits;
+  if (k < s.size() && s[k] == '.') {
+    ++k;
+    while (k < s.size() && std::isdigit(static_cast<unsigned char>(s[k]))) ++k, ++digits;
+  }
+  if (digits == 0) return false;
+  if (k < s.size() && (s[k] == 'e' || s[k] == 'E')) {
+    ++k;
+    if (k < s.size() && (s[k] == '+' || s[k] == '-')) ++k;
+    std::size_t exponentDigits = 0;
+    while (k < s.size() && std::isdigit(static_cast<unsigned char>(s[k]))) ++k, ++exponentDigits;
+    if (exponentDigits == 0) return false;
+  }
+  return k == s.size();
+}
+
+// OpenMesh reads ASCII coordinates as float: beyond FLT_MAX the stream fails
+// and the vertex is skipped; underflow reads as zero, which is harmless.
+void checkCoordinate(std::string_view token, Index line) {
+  if (!isDecimal(token)) {
+    failAt(line, fmt::format("coordinate '{}' is not a finite decimal number", shown(token)));
+  }
+  const double x = std::strtod(std::string(token).c_str(), nullptr);
+  if (!(std::abs(x) <= FLT_MAX)) {
+    failAt(line, fmt::format("coordinate '{}' is beyond the float range OpenMesh reads (|x| <= {:g})",
+                             shown(token), FLT_MAX));
+  }
+}
+
+void checkVertexLine(const std::vector<std::string_view>& words, std::size_t first, Index line) {
+  if (words.size() < first + 3) failAt(line, "a vertex needs three coordinates");
+  for (std::size_t k = first; k < first + 3; ++k) checkCoordinate(words[k], line);
+}
+
+Index readCount(std::string_view token, Index line, const char* what) {
+  long long n = 0;
+  for (const char c : token) {
+    if (!std::isdigit(static_cast<unsigned char>(c)) || n > kMaxCount) {
+      failAt(line, fmt::format("the {} count '{}' is not a whole number up to {}", what,
+                               shown(token), kMaxCount));
+    }
+    n = 10 * n + (c - '0');
+  }
+  if (token.empty() || n > kMaxCount) {
+    failAt(line, fmt::format("the {} count '{}' is not a whole number up to {}", what,
+                             shown(token), kMaxCount));
+  }
+  return static_cast<Index>(n);
+}
+
+void checkFits(Index vertices, std::size_t vertexBytes, Index faces, std::size_t faceBytes,
+               std::size_t bytesLeft) {
+  const double needed = static_cast<double>(vertices) * static_cast<double>(vertexBytes) +
+                        static_cast<double>(faces) * static_cast<double>(faceBytes);
+  // One byte of slack: the last line may lack its newline
+  if (needed > static_cast<double>(bytesLeft) + 1.0) {
+    fail(fmt::format("declares {} vertices and {} faces, more than its {} bytes can hold",
+                     vertices, faces, bytesLeft));
+  }
+}
+
+DeclaredMeshCounts checkObj(std::string_view bytes) {
+  DeclaredMeshCounts counts;
+  counts.vertices = 0;
+  Lines lines(bytes);
+  std::vector<std::string_view> words;
+  while (lines.nextContent(words)) {
+    if (words.front() == "v") {
+      checkVertexLine(words, 1, lines.number());
+      ++*counts.vertices;
+    } else if (words.front() == "f") {
+      ++counts.faces;
+    }
+  }
+  return counts;
+}
+
+DeclaredMeshCounts checkOff(std::string_view bytes) {
+  Lines lines(bytes);
+  std::vector<std::string_view> words;
+  // Header: [ST][C][N][4][n]OFF, optionally BINARY, counts on it or the next line
+  if (!lines.nextContent(words) || words.front().size() < 3 ||
+      words.front().substr(words.front().size() - 3) != "OFF") {
+    fail("an OFF file starts with the keyword OFF (or COFF, NOFF, STOFF, ...)");
+  }
+  const Index headerLine = lines.number();
+  if (words.size() > 1 && words[1] == "BINARY") {
+    const std::size_t start = bytes.size() - lines.bytesLeft();
+    if (lines.bytesLeft() < kOffBinaryCountBytes) fail("binary OFF file ends before its counts");
+    const auto bigEndian = [&](std::size_t at) {
+      const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + at);
+      return static_cast<std::int32_t>((std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) |
+                                       (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]});
+    };
+    const std::int32_t vertices = bigEndian(start), faces = bigEndian(start + 4);
+    if (vertices < 0 || faces < 0) {
+      fail(fmt::format("binary OFF file declares negative counts ({} vertices, {} faces)", vertices,
+                       faces));
+    }
+    checkFits(vertices, kBinaryVertexBytes, faces, kBinaryFaceBytes,
+              lines.bytesLeft() - kOffBinaryCountBytes);
+    return DeclaredMeshCounts{.vertices = vertices, .faces = faces};
+  }
+  std::vector<std::string_view> countWords(words.begin() + 1, words.end());
+  Index countLine = headerLine;
+  if (countWords.empty()) {
+    if (!lines.nextContent(countWords)) fail("the OFF file ends before its vertex and face counts");
+    countLine = lines.number();
+  }
+  if (countWords.size() < 2) failAt(countLine, "expected the vertex, face and edge counts");
+  const Index vertices = readCount(countWords[0], countLine, "vertex");
+  const Index faces = readCount(countWords[1], countLine, "face");
+  checkFits(vertices, kMinAsciiVertexBytes, faces, kMinAsciiFaceBytes, lines.bytesLeft());
+  for (Index v = 0; v < vertices; ++v) {
+    if (!lines.nextContent(words)) {
+      fail(fmt::format("the file ends after {} of its {} vertices", v, vertices));
+    }
+    checkVertexLine(words, 0, lines.number());
+  }
+  return DeclaredMeshCounts{.vertices = vertices, .faces = faces};
+}
+
+struct PlyElement {
+  std::string name;
+  Index count = 0;
+  std::size_t minBinaryBytes = 0;
+  std::vector<std::string> properties;  // names; lists included
+  bool hasList = false;
+};
+
+std::size_t plyTypeBytes(std::string_view type, Index line) {
+  for (const auto& [names, size] :
+       {std::pair{"char int8 uchar uint8", 1}, std::pair{"short int16 ushort uint16", 2},
+        std::pair{"int int32 uint uint32 float float32", 4}, std::pair{"double float64", 8}}) {
+    for (const std::string_view name : tokens(names)) {
+      if (name == type) return static_cast<std::size_t>(size);
+    }
+  }
+  failAt(line, fmt::format("unknown PLY property type '{}'", shown(type)));
+}
+
+DeclaredMeshCounts checkPly(std::string_view bytes) {
+  Lines lines(bytes);
+  std::string_view line;
+  if (!lines.next(line) || tokens(line) != std::vector<std::string_view>{"ply"}) {
+    fail("a PLY file starts with the line 'ply'");
+  }
+  std::string format;
+  std::vector<PlyElement> elements;
+  for (;;) {
+    if (!lines.next(line)) fail("the PLY header has no 'end_header'");
+    const std::vector<std::string_view> words = tokens(line);
+    if (words.empty() || words[0] == "comment" || words[0] == "obj_info") continue;
+    if (words[0] == "end_header") break;
+    if (words[0] == "format" && words.size() >= 2) {
+      format = std::string(words[1]);
+    } else if (words[0] == "element" && words.size() == 3) {
+      elements.push_back(PlyElement{std::string(words[1]),
+                                    readCount(words[2], lines.number(), "element"), 0, {}, false});
+    } else if (words[0] == "property" && !elements.empty() && words.size() == 3) {
+      elements.back().minBinaryBytes += plyTypeBytes(words[1], lines.number());
+      elements.back().properties.emplace_back(words[2]);
+    } else if (words[0] == "property" && !elements.empty() && words.size() == 5 &&
+               words[1] == "list") {
+      elements.back().minBinaryBytes += plyTypeBytes(words[2], lines.number());
+      plyTypeBytes(words[3], lines.number());
+      elements.back().properties.emplace_back(words[4]);
+      elements.back().hasList = true;
+    } else {
+      failAt(lines.number(), fmt::format("unexpected PLY header line '{}'", shown(line)));
+    }
+  }
+  const bool ascii = format == "ascii";
+  if (!ascii && format != "binary_little_endian" && format != "binary_big_endian") {
+    fail(fmt::format("PLY format '{}' is not ascii, binary_little_endian or binary_big_endian",
+                     shown(format)));
+  }
+
+  // Every element takes some bytes; then the ASCII vertex coordinates
+  DeclaredMeshCounts counts;
+  double needed = 0.0;
+  for (const PlyElement& e : elements) {
+    if (e.properties.empty() && e.count > 0) {
+      fail(fmt::format("PLY element '{}' has no properties", shown(e.name)));
+    }
+    const std::size_t each =
+        ascii ? kMinAsciiPlyPropertyBytes * e.properties.size() : e.minBinaryBytes;
+    needed += static_cast<double>(e.count) * static_cast<double>(each);
+    if (e.name == "vertex") counts.vertices = e.count;
+    if (e.name == "face") counts.faces = e.count;
+  }
+  if (needed > static_cast<double>(lines.bytesLeft()) + 1.0) {
+    fail(fmt::format("the PLY header declares more elements than the {} bytes after it can hold",
+                     lines.bytesLeft()));
+  }
+  if (!counts.vertices) fail("the PLY file has no 'element vertex'");
+  if (!ascii) return counts;
+  for (const PlyElement& e : elements) {
+    if (e.name != "vertex") {
+      // One line an element in ASCII PLY
+      for (Index k = 0; k < e.count; ++k) lines.next(line);
+      continue;
+    }
+    if (e.hasList) return counts;  // positions of x, y, z vary; checked after reading
+    std::vector<std::size_t> at;
+    for (const char* axis : {"x", "y", "z"}) {
+      std::size_t k = 0;
+      while (k < e.properties.size() && e.properties[k] != axis) ++k;
+      if (k == e.properties.size()) fail(fmt::format("PLY element 'vertex' has no property {}", axis));
+      at.push_back(k);
+    }
+    for (Index v = 0; v < e.count; ++v) {
+      if (!lines.next(line)) fail(fmt::format("the file ends after {} of its {} vertices", v, e.count));
+      const std::vector<std::string_view> words = tokens(line);
+      if (words.size() < e.properties.size()) {
+        failAt(lines.number(), fmt::format("a vertex needs {} values, got {}", e.properties.size(),
+                                           words.size()));
+      }
+      for (const std::size_t k : at) checkCoordinate(words[k], lines.number());
+    }
+    return counts;
+  }
+  return counts;
+}
+
+DeclaredMeshCounts checkStl(std::string_view bytes) {
+  DeclaredMeshCounts counts;
+  if (bytes.size() >= kStlHeaderBytes) {
+    std::uint32_t triangles = 0;
+    std::memcpy(&triangles, bytes.data() + kStlCountOffset, sizeof triangles);  // little-endian
+    if (kStlHeaderBytes + kStlTriangleBytes * std::size_t{triangles} == bytes.size()) {
+      for (std::size_t t = 0; t < triangles; ++t) {
+        for (std::size_t k = 0; k < 9; ++k) {
+          float x = 0.0F;
+          std::memcpy(&x,
+                      bytes.data() + kStlHeaderBytes + kStlTriangleBytes * t +
+                          kStlFirstVertexOffset + sizeof(float) * k,
+                      sizeof x);
+          if (!std::isfinite(x)) {
+            fail(fmt::format("binary STL triangle {}: vertex {} is not finite", t, k / 3));
+          }
+        }
+      }
+      counts.faces = static_cast<Index>(triangles);
+      return counts;
+    }
+  }
+  Lines lines(bytes);
+  std::vector<std::string_view> words;
+  if (!lines.nextContent(words) || words.front() != "solid") {
+    fail(fmt::format(
+        "neither ASCII STL (starting with 'solid') nor binary STL (84 + 50 n bytes for n "
+        "triangles; this file has {} bytes)",
+        bytes.size()));
+  }
+  while (lines.nextContent(words)) {
+    if (words.front() == "vertex") checkVertexLine(words, 1, lines.number());
+    if (words.front() == "facet") ++counts.faces;
+  }
+  return counts;
+}
+
+}  // namespace
+
+DeclaredMeshCounts checkMeshFileBytes(std::string_view bytes, std::string_view format) {
+  if (format == "obj") return checkObj(bytes);
+  if (format == "off") return checkOff(bytes);
+  if (format == "ply") return checkPly(bytes);
+  if (format == "stl") return checkStl(bytes);
+  fail(fmt::format("unsupported mesh format '{}'", shown(format)));
+}
+
+}  // namespace radfmm

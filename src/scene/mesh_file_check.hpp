@@ -1,0 +1,31 @@
+#pragma once
+// A mesh file's bytes, checked before OpenMesh reads them, for what its
+// readers get wrong without an error (OpenMesh 9, measured):
+//  - an ASCII coordinate that does not parse as a float ("nan", "inf",
+//    "1e39", "0x10", "1.5e3x"): the vertex is skipped, every later vertex
+//    index shifts by one, and faces come out wrong or are dropped;
+//  - element counts that the file cannot hold: the readers reserve them
+//    first, so a 40-byte OFF file declaring 1e9 vertices asks for gigabytes;
+//  - binary STL with NaN coordinates (its reader merges vertices by ordering
+//    their positions, which NaN breaks).
+// It returns the counts the file declares, so that a vertex or face that
+// OpenMesh drops anyway is an error after reading (mesh_file.cpp).
+
+#include <optional>
+#include <string_view>
+
+#include "core/types.hpp"
+
+namespace radfmm {
+
+struct DeclaredMeshCounts {
+  std::optional<Index> vertices;  // none for STL: its reader merges equal vertices
+  Index faces = 0;
+};
+
+// `format`: "obj", "off", "ply" or "stl". Throws InputError with the problem
+// and, for text, its line: "line 3: coordinate 'nan' is not a finite decimal
+// number".
+DeclaredMeshCounts checkMeshFileBytes(std::string_view bytes, std::string_view format);
+
+}  // namespace radfmm
