@@ -32,10 +32,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
 endif()
 if(RADFMM_SANITIZE)
   # ASan and UBSan; every UBSan report is fatal (-fno-sanitize-recover), so a
-  # test that triggers one fails instead of printing and passing.
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+  # test that triggers one fails instead of printing and passing. GCC leaves
+  # float-to-integer overflow out of "undefined"; it is asked for by name.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow
+                      -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all)
   # Bounds checks of std containers (no ABI change, unlike _GLIBCXX_DEBUG)
   add_compile_definitions(_GLIBCXX_ASSERTIONS)
 endif()

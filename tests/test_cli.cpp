@@ -1,63 +1,11 @@
-// The radfmm binary end to end: a good solve writes its files; bad input of
-// every kind gives one clear message naming the problem, a non-zero exit,
-// and no output file.
+// The radfmm binary end to end: a good solve writes its files, compare and
+// --version work. Bad input of every kind is in test_cli_bad_input.cpp.
 
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-
-namespace fs = std::filesystem;
+#include "cli_fixture.hpp"
 
 namespace {
 
-struct RunResult {
-  int exitCode;
-  std::string out, err;
-};
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("radfmm_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  RunResult run(const std::string& args) {
-    const std::string cmd = std::string(RADFMM_BINARY) + " " + args + " > " +
-                            (dir_ / "stdout").string() + " 2> " + (dir_ / "stderr").string();
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout"),
-            slurp(dir_ / "stderr")};
-  }
-  static std::string slurp(const fs::path& p) {
-    std::ifstream in(p);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
-  fs::path write(const std::string& name, const std::string& text) {
-    std::ofstream(dir_ / name) << text;
-    return dir_ / name;
-  }
-  fs::path dir_;
-};
-
-const std::string kPlate =
-    R"({"type": "quad", "reflectance": [0.5, 0.5, 0.5], "emission": [1, 1, 1],
-        "corners": [[0,0,0], [1,0,0], [1,1,0], [0,1,0]]})";
-const std::string kOpposite =
-    R"({"type": "quad", "reflectance": [0.5, 0.5, 0.5],
-        "corners": [[0,0,1], [0,1,1], [1,1,1], [1,0,1]]})";
-
-std::string scene(const std::string& shapes) {
-  return R"({"format": "radfmm-scene", "version": 1, "shapes": [)" + shapes + "]}";
-}
+using namespace radfmm::testing;
 
 TEST_F(Cli, SolveWritesResultMetricsAndMesh) {
   const auto file = write("s.json", scene(kPlate + "," + kOpposite));
@@ -114,77 +62,5 @@ TEST_F(Cli, VersionNamesTheCommit) {
   EXPECT_EQ(r.exitCode, 0);
   EXPECT_NE(r.out.find("commit"), std::string::npos) << r.out;
 }
-
-struct BadInput {
-  const char* name;
-  std::string sceneText;  // empty: use a good scene
-  std::string extraArgs;
-  std::string expected;   // a piece of the message that names the problem
-};
-
-class CliBadInput : public Cli, public ::testing::WithParamInterface<BadInput> {};
-
-TEST_P(CliBadInput, ClearErrorNonZeroExitNoOutput) {
-  const BadInput& b = GetParam();
-  const auto file = write("bad.json", b.sceneText.empty() ? scene(kPlate + "," + kOpposite)
-                                                          : b.sceneText);
-  const auto out = dir_ / "out.csv";
-  const RunResult r = run("solve --scene " + file.string() + " --out " + out.string() + " " +
-                    (b.extraArgs.empty() ? "--n 100 --iterations 1" : b.extraArgs));
-  EXPECT_NE(r.exitCode, 0);
-  EXPECT_NE(r.err.find(b.expected), std::string::npos) << "stderr: " << r.err;
-  EXPECT_FALSE(fs::exists(out));
-  // No temporary left behind either.
-  for (const auto& e : fs::directory_iterator(dir_)) {
-    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
-  }
-}
-
-INSTANTIATE_TEST_SUITE_P(
-    Inputs, CliBadInput,
-    ::testing::Values(
-        BadInput{"MalformedJson", R"({"format": "radfmm-scene", "version": 1, "shapes": [}]})",
-                 "", "bad.json"},
-        BadInput{"TruncatedJson", R"({"format": "radfmm-scene", "version": 1, "sha)", "",
-                 "bad.json"},
-        BadInput{"UnknownShape",
-                 scene(R"({"type": "torus", "reflectance": [0.5, 0.5, 0.5]})"), "", "torus"},
-        BadInput{"MissingMesh",
-                 scene(R"({"type": "mesh", "file": "nowhere.obj", "reflectance": [0.5, 0.5, 0.5]})"),
-                 "", "nowhere.obj"},
-        BadInput{"InfiniteCoordinate",
-                 scene(R"({"type": "sphere", "center": [0, 1e999, 0], "radius": 1,
-                           "reflectance": [0.5, 0.5, 0.5]})"),
-                 "", "center"},
-        BadInput{"ReflectanceOne",
-                 scene(R"({"type": "sphere", "center": [0, 0, 0], "radius": 1,
-                           "reflectance": [0.5, 1.0, 0.5]})"),
-                 "", "reflectance"},
-        BadInput{"ReflectanceNegative",
-                 scene(R"({"type": "sphere", "center": [0, 0, 0], "radius": 1,
-                           "reflectance": [-0.1, 0.5, 0.5]})"),
-                 "", "reflectance"},
-        BadInput{"NegativeEmission",
-                 scene(R"({"type": "sphere", "center": [0, 0, 0], "radius": 1,
-                           "reflectance": [0.5, 0.5, 0.5], "emission": [1, -1, 1]})"),
-                 "", "emission"},
-        BadInput{"NZero", "", "--n 0 --iterations 1", "--n"},
-        BadInput{"NNegative", "", "--n -5 --iterations 1", "--n"},
-        BadInput{"NAbsurd", "", "--n 900000000000 --iterations 1", "memory"},
-        BadInput{"UnknownMethod", "", "--n 100 --iterations 1 --method fastest", "--method"},
-        BadInput{"IterationsAndTol", "", "--n 100 --iterations 1 --tol 1e-3", "excludes"},
-        BadInput{"UnknownPrecision", "", "--n 100 --iterations 1 --precision half",
-                 "--precision"},
-        BadInput{"UnknownStrategy", "", "--n 100 --iterations 1 --method slfmm --s-proxy cube",
-                 "--s-proxy"},
-        BadInput{"ZeroProxies", "", "--n 100 --iterations 1 --method slfmm --proxies 0",
-                 "--proxies"},
-        BadInput{"NegativeRadius", "", "--n 100 --iterations 1 --method slfmm --radius -1",
-                 "--radius"},
-        BadInput{"NegativeBoxes", "", "--n 100 --iterations 1 --method slfmm --boxes -2",
-                 "--boxes"},
-        BadInput{"CutoffOne", "", "--n 100 --iterations 1 --method slfmm --fit-cutoff 1",
-                 "--fit-cutoff"}),
-    [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace

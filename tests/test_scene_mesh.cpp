@@ -12,6 +12,7 @@
 #include "core/error.hpp"
 #include "scene/generate.hpp"
 #include "scene/mesh_file.hpp"
+#include "scene/mesh_file_check.hpp"
 #include "scene/resolution.hpp"
 #include "scene/scene_file.hpp"
 #include "scene/scene_mesh.hpp"
@@ -119,10 +120,99 @@ TEST_F(SceneMeshFiles, UnreadableMeshIsAnInputError) {
   write("broken.off", "this is not an OFF file\n");
   const std::string message = inputErrorOf([&] { loadScene(meshScene("broken.off")); });
   EXPECT_NE(message.find("shapes[0].file: mesh file"), std::string::npos) << message;
-  EXPECT_NE(message.find("could not be read as off"), std::string::npos) << message;
+  EXPECT_NE(message.find("broken.off': an OFF file starts with the keyword OFF"), std::string::npos)
+      << message;
 
   const std::string missing = inputErrorOf([&] { loadScene(meshScene("absent.stl")); });
   EXPECT_NE(missing.find("absent.stl' does not exist"), std::string::npos) << missing;
+}
+
+// Every format and encoding OpenMesh writes passes the checks before reading
+// (mesh_file_check.hpp) and loads whole: the checks refuse nothing valid.
+TEST_F(SceneMeshFiles, EveryFormatOpenMeshWritesLoads) {
+  write("quad.obj", kQuadObj);
+  const MeshSpec source = readMeshFile(dir_ / "quad.obj", Affine3x4::Identity(), "test");
+  const SceneMesh refined = refineMesh(source, 2);  // 48 triangles, 35 vertices
+  for (const char* ext : {".obj", ".off", ".ply", ".stl"}) {
+    for (const bool binary : {false, true}) {
+      if (binary && std::string(ext) == ".obj") continue;  // OBJ is text only
+      const std::filesystem::path file =
+          dir_ / (std::string(binary ? "binary" : "ascii") + ext);
+      OpenMesh::IO::Options options;
+      if (binary) options += OpenMesh::IO::Options::Binary;
+      ASSERT_TRUE(OpenMesh::IO::write_mesh(refined, file.string(), options)) << file;
+      const MeshSpec back = readMeshFile(file, Affine3x4::Identity(), "test");
+      EXPECT_EQ(back.faces.rows(), 48) << file;
+      // Float coordinates in the files; the area is exact in float here
+      EXPECT_NEAR(meshArea(back), kQuadObjArea, 1e-6) << file;
+    }
+  }
+}
+
+// OpenMesh's ASCII readers skip a vertex whose coordinate does not parse and
+// shift every later index, so that faces silently take the wrong vertices:
+// the checks refuse the file, naming the line.
+TEST_F(SceneMeshFiles, UnparsableCoordinateIsRefusedNotSkipped) {
+  // Face 1 3 4 would become (0,0,0), (1,1,0), (0,1,0) with vertex 2 skipped
+  write("shift.obj", "v 0 0 0\nv 5 nan 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 3 4\n");
+  const std::string message = inputErrorOf([&] { loadScene(meshScene("shift.obj")); });
+  EXPECT_NE(message.find("shift.obj': line 2: coordinate 'nan' is not a finite decimal number"),
+            std::string::npos)
+      << message;
+  for (const char* token : {"inf", "1e39", "0x10", "1.5e3x", "-", "1e", ".e1"}) {
+    const std::string text = std::string("v 0 0 0\nv 1 0 0\nv ") + token + " 1 0\nf 1 2 3\n";
+    const std::string m = inputErrorOf([&] { checkMeshFileBytes(text, "obj"); });
+    EXPECT_NE(m.find(std::string("line 3: coordinate '") + token + "'"), std::string::npos) << m;
+  }
+  // Numbers a C++ stream reads as floats pass; underflow reads as zero
+  EXPECT_EQ(checkMeshFileBytes("v +1 -2. .5e-3\nv 1e-50 3E+2 -0\nv 1 2 3\nf 1 2 3\n", "obj")
+                .vertices,
+            3);
+}
+
+TEST_F(SceneMeshFiles, CountsTheFileCannotHoldAreRefused) {
+  // Refused before OpenMesh reserves them
+  EXPECT_NE(inputErrorOf([&] { checkMeshFileBytes("OFF\n2000000000 1 0\n0 0 0\n", "off"); })
+                .find("declares 2000000000 vertices and 1 faces, more than its 6 bytes can hold"),
+            std::string::npos);
+  EXPECT_NE(inputErrorOf([&] { checkMeshFileBytes("OFF\n99999999999 1 0\n", "off"); })
+                .find("line 2: the vertex count '99999999999' is not a whole number"),
+            std::string::npos);
+  EXPECT_NE(inputErrorOf([&] {
+              checkMeshFileBytes(
+                  "ply\nformat binary_little_endian 1.0\nelement vertex 100000000\n"
+                  "property float x\nproperty float y\nproperty float z\nend_header\n",
+                  "ply");
+            }).find("more elements than the 0 bytes after it can hold"),
+            std::string::npos);
+  EXPECT_NE(inputErrorOf([&] { checkMeshFileBytes(std::string(83, 'x'), "stl"); })
+                .find("neither ASCII STL"),
+            std::string::npos);
+}
+
+TEST_F(SceneMeshFiles, DeclaredCountsOfValidFiles) {
+  // OFF with colours, comments and blank lines
+  const DeclaredMeshCounts off = checkMeshFileBytes(
+      "COFF\n# a comment\n\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n"
+      "0 1 0 0 0 255 255\n3 0 1 2\n",
+      "off");
+  EXPECT_EQ(off.vertices, 3);
+  EXPECT_EQ(off.faces, 1);
+  // PLY with an extra vertex property before x and a comment
+  const DeclaredMeshCounts ply = checkMeshFileBytes(
+      "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 3\nproperty uchar flag\n"
+      "property float x\nproperty float y\nproperty float z\nelement face 1\n"
+      "property list uchar int vertex_indices\nend_header\n7 0 0 0\n7 1 0 0\n7 0 1 0\n"
+      "3 0 1 2\n",
+      "ply");
+  EXPECT_EQ(ply.vertices, 3);
+  EXPECT_EQ(ply.faces, 1);
+  const DeclaredMeshCounts stl = checkMeshFileBytes(
+      "solid t\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n"
+      "   vertex 0 1 0\n  endloop\n endfacet\nendsolid t\n",
+      "stl");
+  EXPECT_FALSE(stl.vertices.has_value());  // the STL reader merges vertices
+  EXPECT_EQ(stl.faces, 1);
 }
 
 TEST_F(SceneMeshFiles, ColouredMeshReadsBack) {

@@ -13,6 +13,7 @@
 
 // Exit codes: 0 success, 1 usage error (CLI11), 2 bad input, 3 numerical
 // failure of the solve, 4 anything else.
+constexpr int kExitUsage = 1;
 constexpr int kExitInput = 2;
 constexpr int kExitSolve = 3;
 constexpr int kExitInternal = 4;
@@ -32,7 +33,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // CLI11 prints the message; its own codes (105 conversion, 108 excludes,
+    // ...) become the one usage code, 0 for --help and --version
+    return app.exit(e) == 0 ? 0 : kExitUsage;
   } catch (const radfmm::InputError& e) {
     fmt::print(stderr, "radfmm: error: {}\n", e.what());
     return kExitInput;

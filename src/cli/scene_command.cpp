@@ -3,6 +3,7 @@
 // MeshLab or Blender.
 
 #include "cli/commands.hpp"
+#include "cli/output_paths.hpp"
 #include "cli/scene_loading.hpp"
 
 namespace radfmm::cli {
@@ -32,6 +33,7 @@ void addSceneCommand(CLI::App& app) {
   cmd->add_option("--out", args->out, "Output mesh (.ply) with per-face colours")->required();
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->callback([args] {
+    checkOutputPath(args->out, "--out", ".ply");
     const GeneratedScene scene = loadAndGenerate(args->scene, args->n, args->quiet);
     writeColouredMesh(scene, displayColour(scene.patches), args->out);
   });

@@ -1,9 +1,9 @@
 #include "cli/scene_loading.hpp"
 
 #include <fmt/core.h>
-#include <unistd.h>
 
 #include "core/error.hpp"
+#include "core/physical_memory.hpp"
 #include "core/timer.hpp"
 #include "scene/scene_file.hpp"
 
@@ -18,8 +18,7 @@ namespace {
 
 void refuseIfTooLarge(long n) {
   if (n <= 0) throw InputError(fmt::format("--n must be positive, got {}", n));
-  const double physical =
-      static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+  const double physical = physicalMemoryBytes();
   const double needed = kBytesPerPatch * static_cast<double>(n);
   if (needed > physical) {
     throw InputError(fmt::format(

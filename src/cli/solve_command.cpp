@@ -5,13 +5,14 @@
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 #include <omp.h>
-#include <unistd.h>
+#include <algorithm>
 
 #include <filesystem>
 #include <fstream>
 
 #include "analysis/sampled_error.hpp"
 #include "cli/commands.hpp"
+#include "cli/output_paths.hpp"
 #include "cli/scene_loading.hpp"
 #include "core/error.hpp"
 #include "core/timer.hpp"
@@ -64,16 +65,28 @@ nlohmann::json sampledApplyErrorJson(GatherOperator& op, const Patches& patches,
   return j;
 }
 
-// Fails before any work when an output could not be written at the end.
-void checkWritable(const std::string& path, const char* option) {
-  if (path.empty()) return;
-  namespace fs = std::filesystem;
-  const fs::path dir = fs::path(path).has_parent_path() ? fs::path(path).parent_path() : ".";
-  if (!fs::is_directory(dir)) {
-    throw InputError(fmt::format("{} {}: folder '{}' does not exist", option, path, dir.string()));
+// Options are refused, not ignored, where the others make them meaningless:
+// a user who sets --boxes for --method direct believes it did something.
+void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
+  const auto given = [&](const char* option) { return cmd.get_option(option)->count() > 0; };
+  const std::vector<std::string>& methods = methodNames();
+  if (std::find(methods.begin(), methods.end(), args.method) == methods.end()) {
+    throw InputError(
+        fmt::format("--method: '{}' is not one of {}", args.method, fmt::join(methods, ", ")));
   }
-  if (::access(dir.c_str(), W_OK) != 0) {
-    throw InputError(fmt::format("{} {}: folder '{}' is not writable", option, path, dir.string()));
+  if (args.method == "direct") {
+    for (const char* option : {"--boxes", "--proxies", "--checks", "--s-proxy", "--s-check",
+                               "--r-proxy", "--r-check", "--radius", "--fit-cutoff"}) {
+      if (given(option)) {
+        throw InputError(fmt::format(
+            "{} applies to the box methods (pre-fmm-s, pre-fmm-r, slfmm), not to --method direct",
+            option));
+      }
+    }
+  }
+  if (given("--polygon-threshold") && args.formFactor != "polygon") {
+    throw InputError(fmt::format("--polygon-threshold applies to --form-factor polygon, not {}",
+                                 args.formFactor));
   }
 }
 
@@ -116,9 +129,10 @@ nlohmann::json metricsJson(const SolveArgs& args, const GeneratedScene& scene,
 
 void runSolve(const SolveArgs& args) {
   // Validate everything before the work starts
-  checkWritable(args.out, "--out");
-  checkWritable(args.metrics, "--metrics");
-  checkWritable(args.ply, "--ply");
+  checkOutputPath(args.out, "--out");
+  checkOutputPath(args.metrics, "--metrics");
+  checkOutputPath(args.ply, "--ply", ".ply");
+  checkDistinctOutputs({{"--out", args.out}, {"--metrics", args.metrics}, {"--ply", args.ply}});
   if (args.threads < 0) throw InputError("--threads must be >= 1 (0 means all cores)");
   if (args.threads > 0) omp_set_num_threads(args.threads);
   MethodOptions methodOptions;
@@ -240,8 +254,9 @@ void addSolveCommand(CLI::App& app) {
                   kDefaultTolerance));
   iterations->excludes(tol);
   cmd->add_option("--max-iterations", args->maxIterations,
-                  "Cap on iterations with --tol; reaching it is an error")
-      ->capture_default_str();
+                  "Cap on iterations with --tol; reaching it is an error; excludes --iterations")
+      ->capture_default_str()
+      ->excludes(iterations);
   cmd->add_option("--threads", args->threads, "OpenMP threads (default: all cores)");
   const char* boxGroup = "Box methods (pre-fmm-s, pre-fmm-r, slfmm; method.md sections 2-4)";
   cmd->add_option("--boxes", args->boxes,
@@ -294,7 +309,10 @@ void addSolveCommand(CLI::App& app) {
                   "seed) against the exact direct sum there, into the metrics: for N too large "
                   "for a direct solve");
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
-  cmd->callback([args] { runSolve(*args); });
+  cmd->callback([args, cmd] {
+    checkOptionsAgree(*cmd, *args);
+    runSolve(*args);
+  });
 }
 
 }  // namespace radfmm::cli

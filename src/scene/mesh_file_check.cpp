@@ -31,7 +31,9 @@ constexpr std::size_t kStlHeaderBytes = 84;
 constexpr std::size_t kStlTriangleBytes = 50;
 constexpr std::size_t kStlCountOffset = 80;
 constexpr std::size_t kStlFirstVertexOffset = 12;
-// Binary OFF: three big-endian int32 counts after the header line.
+// Binary OFF: three int32 counts after the header line, little-endian as
+// OpenMesh writes and reads them (without its Swap option; the format's
+// description says big-endian).
 constexpr std::size_t kOffBinaryCountBytes = 12;
 constexpr std::size_t kBinaryVertexBytes = 12;  // three float32
 constexpr std::size_t kBinaryFaceBytes = 4;     // the int32 vertex count at least
@@ -193,12 +195,12 @@ DeclaredMeshCounts checkOff(std::string_view bytes) {
   if (words.size() > 1 && words[1] == "BINARY") {
     const std::size_t start = bytes.size() - lines.bytesLeft();
     if (lines.bytesLeft() < kOffBinaryCountBytes) fail("binary OFF file ends before its counts");
-    const auto bigEndian = [&](std::size_t at) {
+    const auto littleEndian = [&](std::size_t at) {
       const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + at);
-      return static_cast<std::int32_t>((std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) |
-                                       (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]});
+      return static_cast<std::int32_t>((std::uint32_t{p[3]} << 24) | (std::uint32_t{p[2]} << 16) |
+                                       (std::uint32_t{p[1]} << 8) | std::uint32_t{p[0]});
     };
-    const std::int32_t vertices = bigEndian(start), faces = bigEndian(start + 4);
+    const std::int32_t vertices = littleEndian(start), faces = littleEndian(start + 4);
     if (vertices < 0 || faces < 0) {
       fail(fmt::format("binary OFF file declares negative counts ({} vertices, {} faces)", vertices,
                        faces));

@@ -39,15 +39,15 @@ Vec3 readColour(const JsonField& field, bool isReflectance) {
   return rgb;
 }
 
-// The linear part's determinant, failing when it is singular relative to the
-// lengths of its columns (scale-free, so 1e-8 and 1e8 scenes both pass).
-double checkedDeterminant(const JsonField& field, const Affine3x4& m) {
-  const double det = m.leftCols<3>().determinant();
-  const double scale = m.col(0).norm() * m.col(1).norm() * m.col(2).norm();
-  if (!(std::abs(det) > kRelativeSingular * scale)) {
+// Fails when the linear part is singular relative to the lengths of its
+// columns: scale-free, so 1e-8 and 1e8 scenes both pass, and computed on unit
+// columns, so that a 1e300 scale neither overflows nor underflows.
+void checkNonSingular(const JsonField& field, const Affine3x4& m) {
+  Eigen::Matrix3d unitColumns = m.leftCols<3>();
+  for (int k = 0; k < 3; ++k) unitColumns.col(k) /= unitColumns.col(k).stableNorm();
+  if (!(std::abs(unitColumns.determinant()) > kRelativeSingular)) {
     field.fail("transform is singular (its 3x3 part has zero determinant)");
   }
-  return det;
 }
 
 Camera readCamera(const JsonField& field) {
@@ -130,7 +130,7 @@ BoxSpec readBox(const JsonField& field) {
     box.worldFromUnit.col(3) = lo;
   } else if (field.has("transform")) {
     box.worldFromUnit = field.at("transform").matrix3x4();
-    checkedDeterminant(field.at("transform"), box.worldFromUnit);
+    checkNonSingular(field.at("transform"), box.worldFromUnit);
   } else {
     field.fail("missing required key 'min' and 'max', or 'transform'");
   }
@@ -162,7 +162,7 @@ MeshSpec readMesh(const JsonField& field, const std::string& sourceName,
   Affine3x4 worldFromFile = Affine3x4::Identity();
   if (const auto transform = field.find("transform")) {
     worldFromFile = transform->matrix3x4();
-    checkedDeterminant(*transform, worldFromFile);
+    checkNonSingular(*transform, worldFromFile);
   }
   return readMeshFile(file, worldFromFile, fmt::format("{}: {}", sourceName, fileField.path()));
 }
