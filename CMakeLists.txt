@@ -16,6 +16,7 @@ option(RADFMM_PORTABLE "Build without -march=native (portable binaries)" OFF)
 option(RADFMM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(RADFMM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RADFMM_BUILD_BENCH "Build the Google Benchmark binary" ON)
+option(RADFMM_FUZZ "Build only the libFuzzer targets of fuzz/ (clang; make fuzz)" OFF)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(NOT RADFMM_PORTABLE)
@@ -46,6 +47,10 @@ find_package(OpenMesh REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+if(RADFMM_FUZZ)
+  include(fuzz/fuzz.cmake)
+  return()
+endif()
 find_package(OpenMP REQUIRED)
 
 # Provenance baked into the binary: compiler and flags at configure time, the
@@ -83,7 +88,10 @@ if(RADFMM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   file(GLOB RADFMM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
-  add_executable(radfmm_tests ${RADFMM_TEST_SOURCES})
+  # fuzz_inputs.cpp: what the fuzz targets run on one input, replayed on the
+  # committed corpus by test_fuzz_corpus.cpp
+  add_executable(radfmm_tests ${RADFMM_TEST_SOURCES} ${CMAKE_SOURCE_DIR}/fuzz/fuzz_inputs.cpp)
+  target_include_directories(radfmm_tests PRIVATE ${CMAKE_SOURCE_DIR}/fuzz)
   target_link_libraries(radfmm_tests PRIVATE radfmm_lib GTest::gtest_main)
   target_compile_definitions(radfmm_tests PRIVATE
     RADFMM_BINARY="$<TARGET_FILE:radfmm>"

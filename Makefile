@@ -69,6 +69,37 @@ test-sanitize: deps
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS)
 
+# make fuzz: libFuzzer targets on the scene and mesh loaders (fuzz/), built
+# with clang, ASan and UBSan in $(FUZZ_BUILD)/, each run FUZZ_SECONDS on one
+# core. New inputs go to $(FUZZ_BUILD)/corpus-<target>/ (the committed seeds
+# in fuzz/corpus/ are only read); a crash is written to
+# $(FUZZ_BUILD)/artifacts-<target>/ and fails the target. FUZZ_ARGS adds
+# libFuzzer options.
+FUZZ_BUILD    ?= build-fuzz
+FUZZ_SECONDS  ?= 60
+FUZZ_TARGETS  ?= scene mesh
+FUZZ_ARGS     ?=
+# clang and its libFuzzer/sanitizer runtimes; llvm for llvm-symbolizer
+FUZZ_PACKAGES := clang libclang-rt-14-dev llvm
+
+deps-fuzz:
+	$(call install_missing,deps-fuzz,$(FUZZ_PACKAGES))
+
+fuzz: deps deps-fuzz
+	@cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DRADFMM_FUZZ=ON $(CMAKE_ARGS) > $(FUZZ_BUILD).configure.log 2>&1 \
+	  || { cat $(FUZZ_BUILD).configure.log; exit 1; }
+	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus-$$t $(FUZZ_BUILD)/artifacts-$$t; \
+	  echo "make fuzz: fuzz_$$t for $(FUZZ_SECONDS) s"; \
+	  $(FUZZ_BUILD)/fuzz_$$t $(FUZZ_BUILD)/corpus-$$t fuzz/corpus/$$t -dict=fuzz/$$t.dict \
+	    -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_BUILD)/artifacts-$$t/ $(FUZZ_ARGS) 2> $(FUZZ_BUILD)/fuzz_$$t.log \
+	    || { tail -60 $(FUZZ_BUILD)/fuzz_$$t.log; echo "make fuzz: fuzz_$$t found a crash: $(FUZZ_BUILD)/artifacts-$$t/" >&2; exit 1; }; \
+	  grep -E '^stat::number_of_executed_units|^stat::new_units_added|^Done' $(FUZZ_BUILD)/fuzz_$$t.log; \
+	done
+
 # Benchmark JSON is kept by commit: results/bench/<commit>[-dirty].json.
 bench: build
 	@mkdir -p results/bench

@@ -191,13 +191,19 @@ TEST_F(SceneMeshFiles, CountsTheFileCannotHoldAreRefused) {
 }
 
 TEST_F(SceneMeshFiles, DeclaredCountsOfValidFiles) {
-  // OFF with colours, comments and blank lines
+  // OFF with colours and blank lines; OpenMesh reads no vertex after a
+  // comment line (and says nothing), so one is refused
   const DeclaredMeshCounts off = checkMeshFileBytes(
-      "COFF\n# a comment\n\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n"
-      "0 1 0 0 0 255 255\n3 0 1 2\n",
+      "COFF\n\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n\n0 1 0 0 0 255 255\n3 0 1 2\n",
       "off");
   EXPECT_EQ(off.vertices, 3);
   EXPECT_EQ(off.faces, 1);
+  EXPECT_NE(inputErrorOf([&] { checkMeshFileBytes("OFF\n# c\n3 1 0\n0 0 0\n", "off"); })
+                .find("line 2: OpenMesh's OFF reader takes no comment lines"),
+            std::string::npos);
+  EXPECT_NE(inputErrorOf([&] { checkMeshFileBytes("OFF 3 1 0\n0 0 0\n", "off"); })
+                .find("line 1: OpenMesh's OFF reader wants the counts on the line after"),
+            std::string::npos);
   // PLY with an extra vertex property before x and a comment
   const DeclaredMeshCounts ply = checkMeshFileBytes(
       "ply\nformat ascii 1.0\ncomment made by hand\nelement vertex 3\nproperty uchar flag\n"

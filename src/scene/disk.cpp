@@ -21,7 +21,10 @@ std::pair<Vec3, Vec3> planeAxes(const Vec3& n) {
 }  // namespace
 
 SceneMesh makeDisk(const DiskSpec& disk, int rings) {
-  const auto [e1, e2] = planeAxes(disk.normal);
+  // Not a structured binding: clang before 16 cannot capture one in a lambda
+  const std::pair<Vec3, Vec3> axes = planeAxes(disk.normal);
+  const Vec3& e1 = axes.first;
+  const Vec3& e2 = axes.second;
   SceneMesh mesh;
   const auto circle = [&](int k) {
     // The 6k vertices of circle k, from angle 0 counter-clockwise

@@ -121,7 +121,8 @@ SceneMesh makeBoxGrid(const BoxSpec& box, const BoxGrid& grid) {
   for (int face = 0; face < 6; ++face) {
     if (box.open[face]) continue;
     const int axis = face / 2;
-    const auto [a, b] = kBoxFaceAxes[face];
+    // Not a structured binding: clang before 16 cannot capture one in a lambda
+    const int a = kBoxFaceAxes[face][0], b = kBoxFaceAxes[face][1];
     const auto at = [&](int i, int j) {
       std::array<int, 3> lattice{};
       lattice[axis] = face % 2 == 0 ? 0 : grid[axis];

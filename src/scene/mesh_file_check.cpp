@@ -83,11 +83,15 @@ class Lines {
     return true;
   }
   // The next line with a token that is not a '#' comment; false at the end.
-  bool nextContent(std::vector<std::string_view>& words) {
+  // Without `comments`, a comment line is an error (OpenMesh's OFF reader
+  // takes none: it reads no vertex after one and says nothing).
+  bool nextContent(std::vector<std::string_view>& words, bool comments = true) {
     std::string_view line;
     while (next(line)) {
       words = tokens(line);
-      if (!words.empty() && words.front().front() != '#') return true;
+      if (words.empty()) continue;
+      if (words.front().front() != '#') return true;
+      if (!comments) fail(fmt::format("line {}: OpenMesh's OFF reader takes no comment lines", number_));
     }
     return false;
   }
@@ -186,13 +190,16 @@ DeclaredMeshCounts checkObj(std::string_view bytes) {
 DeclaredMeshCounts checkOff(std::string_view bytes) {
   Lines lines(bytes);
   std::vector<std::string_view> words;
-  // Header: [ST][C][N][4][n]OFF, optionally BINARY, counts on it or the next line
-  if (!lines.nextContent(words) || words.front().size() < 3 ||
+  // Header: [ST][C][N][4][n]OFF, optionally BINARY, alone on the first line
+  if (!lines.nextContent(words, false) || words.front().size() < 3 ||
       words.front().substr(words.front().size() - 3) != "OFF") {
     fail("an OFF file starts with the keyword OFF (or COFF, NOFF, STOFF, ...)");
   }
-  const Index headerLine = lines.number();
-  if (words.size() > 1 && words[1] == "BINARY") {
+  const bool binary = words.size() == 2 && words[1] == "BINARY";
+  if (words.size() > 1 && !binary) {
+    failAt(lines.number(), "OpenMesh's OFF reader wants the counts on the line after the keyword");
+  }
+  if (binary) {
     const std::size_t start = bytes.size() - lines.bytesLeft();
     if (lines.bytesLeft() < kOffBinaryCountBytes) fail("binary OFF file ends before its counts");
     const auto littleEndian = [&](std::size_t at) {
@@ -209,18 +216,15 @@ DeclaredMeshCounts checkOff(std::string_view bytes) {
               lines.bytesLeft() - kOffBinaryCountBytes);
     return DeclaredMeshCounts{.vertices = vertices, .faces = faces};
   }
-  std::vector<std::string_view> countWords(words.begin() + 1, words.end());
-  Index countLine = headerLine;
-  if (countWords.empty()) {
-    if (!lines.nextContent(countWords)) fail("the OFF file ends before its vertex and face counts");
-    countLine = lines.number();
-  }
-  if (countWords.size() < 2) failAt(countLine, "expected the vertex, face and edge counts");
-  const Index vertices = readCount(countWords[0], countLine, "vertex");
-  const Index faces = readCount(countWords[1], countLine, "face");
+  std::vector<std::string_view> counts;
+  if (!lines.nextContent(counts, false)) fail("the OFF file ends before its vertex and face counts");
+  if (counts.size() != 3) failAt(lines.number(), "expected the vertex, face and edge counts");
+  const Index vertices = readCount(counts[0], lines.number(), "vertex");
+  const Index faces = readCount(counts[1], lines.number(), "face");
+  readCount(counts[2], lines.number(), "edge");
   checkFits(vertices, kMinAsciiVertexBytes, faces, kMinAsciiFaceBytes, lines.bytesLeft());
   for (Index v = 0; v < vertices; ++v) {
-    if (!lines.nextContent(words)) {
+    if (!lines.nextContent(words, false)) {
       fail(fmt::format("the file ends after {} of its {} vertices", v, vertices));
     }
     checkVertexLine(words, 0, lines.number());
@@ -260,7 +264,7 @@ DeclaredMeshCounts checkPly(std::string_view bytes) {
     const std::vector<std::string_view> words = tokens(line);
     if (words.empty() || words[0] == "comment" || words[0] == "obj_info") continue;
     if (words[0] == "end_header") break;
-    if (words[0] == "format" && words.size() >= 2) {
+    if (words[0] == "format" && words.size() == 3 && isDecimal(words[2])) {
       format = std::string(words[1]);
     } else if (words[0] == "element" && words.size() == 3) {
       elements.push_back(PlyElement{std::string(words[1]),

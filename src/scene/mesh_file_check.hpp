@@ -7,7 +7,12 @@
 //  - element counts that the file cannot hold: the readers reserve them
 //    first, so a 40-byte OFF file declaring 1e9 vertices asks for gigabytes;
 //  - binary STL with NaN coordinates (its reader merges vertices by ordering
-//    their positions, which NaN breaks).
+//    their positions, which NaN breaks);
+//  - PLY header lines it does not expect: its reader loops forever on a
+//    format line without a version number ("format ascii x") or a count that
+//    is not a number ("element vertex x"), and crashes on a property line
+//    before any element or without a name (found by fuzz/; the PLY header is
+//    therefore checked line by line against the format).
 // It returns the counts the file declares, so that a vertex or face that
 // OpenMesh drops anyway is an error after reading (mesh_file.cpp).
 

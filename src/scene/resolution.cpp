@@ -21,6 +21,9 @@ template <class... Fs>
 struct Overloaded : Fs... {
   using Fs::operator()...;
 };
+// C++20 deduces this for aggregates; clang before 17 needs it said
+template <class... Fs>
+Overloaded(Fs...) -> Overloaded<Fs...>;
 
 std::string openFaces(const BoxSpec& box) {
   std::string names;
