@@ -126,6 +126,12 @@ MeshSpec readMeshFile(const std::filesystem::path& file, const Affine3x4& worldF
   } catch (const InputError& e) {
     fail(fmt::format("mesh file '{}': {}", file.string(), e.what()));
   }
+  for (const std::string& name : declared.materialFiles) {
+    const std::filesystem::path material = file.parent_path() / name;
+    if (std::filesystem::exists(material, ec) && !std::filesystem::is_regular_file(material, ec)) {
+      fail(fmt::format("mesh file '{}': mtllib '{}' is not a regular file", file.string(), name));
+    }
+  }
   ScenePolyMesh poly;
   OpenMesh::IO::Options options;
   bool read = false;

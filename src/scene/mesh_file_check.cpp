@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
@@ -171,6 +172,31 @@ void checkFits(Index vertices, std::size_t vertexBytes, Index faces, std::size_t
   }
 }
 
+bool isInteger(std::string_view s) {
+  if (!s.empty() && (s[0] == '+' || s[0] == '-')) s.remove_prefix(1);
+  return !s.empty() && std::all_of(s.begin(), s.end(),
+                                   [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
+}
+
+// An OBJ face corner: v, v/t, v//n or v/t/n, each a non-zero integer
+// (negative: counted back from the last vertex). OpenMesh's reader aborts on
+// a face without a vertex index (an assert(), found by fuzz/).
+bool isObjCorner(std::string_view token) {
+  std::size_t parts = 0;
+  for (std::size_t start = 0;;) {
+    const std::size_t slash = std::min(token.find('/', start), token.size());
+    const std::string_view part = token.substr(start, slash - start);
+    const bool vertex = parts == 0;
+    if (vertex ? !(isInteger(part) && part.find_first_not_of("+-0") != std::string_view::npos)
+               : !(part.empty() || isInteger(part))) {
+      return false;
+    }
+    if (++parts > 3) return false;
+    if (slash == token.size()) return true;
+    start = slash + 1;
+  }
+}
+
 DeclaredMeshCounts checkObj(std::string_view bytes) {
   DeclaredMeshCounts counts;
   counts.vertices = 0;
@@ -181,10 +207,50 @@ DeclaredMeshCounts checkObj(std::string_view bytes) {
       checkVertexLine(words, 1, lines.number());
       ++*counts.vertices;
     } else if (words.front() == "f") {
+      if (words.size() < 4) failAt(lines.number(), "a face needs at least three vertices");
+      for (std::size_t k = 1; k < words.size(); ++k) {
+        if (!isObjCorner(words[k])) {
+          failAt(lines.number(), fmt::format("face corner '{}' is not v, v/t, v//n or v/t/n with "
+                                             "non-zero integer indices",
+                                             shown(words[k])));
+        }
+      }
       ++counts.faces;
+    } else if (words.front() == "mtllib" && words.size() > 1) {
+      // OpenMesh reads the rest of the line as one name, beside the OBJ file
+      counts.materialFiles.emplace_back(words[1].data(), words.back().data() + words.back().size());
     }
   }
   return counts;
+}
+
+// Little-endian unsigned integer of `size` bytes at `at`.
+std::uint64_t littleEndian(std::string_view bytes, std::size_t at, std::size_t size) {
+  std::uint64_t value = 0;
+  for (std::size_t k = size; k-- > 0;) {
+    value = (value << 8) | static_cast<unsigned char>(bytes[at + k]);
+  }
+  return value;
+}
+
+// A binary OFF body: vertices of three float32, then faces as an int32
+// vertex count and as many int32 indices; every count must leave room for
+// what it announces (OpenMesh reads a face's count and pushes that many
+// indices, past the end of the file if need be: a count of 1e9 takes
+// minutes and gigabytes).
+void walkBinaryOff(std::string_view bytes, std::size_t at, Index vertices, Index faces) {
+  at += static_cast<std::size_t>(vertices) * kBinaryVertexBytes;
+  for (Index f = 0; f < faces; ++f) {
+    if (at + kBinaryFaceBytes > bytes.size()) {
+      fail(fmt::format("binary OFF file ends after {} of its {} faces", f, faces));
+    }
+    const auto count = static_cast<std::int32_t>(littleEndian(bytes, at, kBinaryFaceBytes));
+    at += kBinaryFaceBytes;
+    if (count < 0 || static_cast<std::size_t>(count) > (bytes.size() - at) / kBinaryFaceBytes) {
+      fail(fmt::format("binary OFF face {} has {} vertices, more than the file holds", f, count));
+    }
+    at += static_cast<std::size_t>(count) * kBinaryFaceBytes;
+  }
 }
 
 DeclaredMeshCounts checkOff(std::string_view bytes) {
@@ -200,21 +266,25 @@ DeclaredMeshCounts checkOff(std::string_view bytes) {
     failAt(lines.number(), "OpenMesh's OFF reader wants the counts on the line after the keyword");
   }
   if (binary) {
+    // The layout of colours, normals and texture coordinates in binary OFF
+    // is OpenMesh's own; only the plain layout is walked, so only it is read
+    if (words[0] != "OFF") {
+      failAt(lines.number(), fmt::format("binary OFF is read without colours, normals or "
+                                         "texture coordinates ('OFF BINARY', not '{} BINARY')",
+                                         shown(words[0])));
+    }
     const std::size_t start = bytes.size() - lines.bytesLeft();
     if (lines.bytesLeft() < kOffBinaryCountBytes) fail("binary OFF file ends before its counts");
-    const auto littleEndian = [&](std::size_t at) {
-      const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + at);
-      return static_cast<std::int32_t>((std::uint32_t{p[3]} << 24) | (std::uint32_t{p[2]} << 16) |
-                                       (std::uint32_t{p[1]} << 8) | std::uint32_t{p[0]});
-    };
-    const std::int32_t vertices = littleEndian(start), faces = littleEndian(start + 4);
+    const auto vertices = static_cast<std::int32_t>(littleEndian(bytes, start, 4));
+    const auto faces = static_cast<std::int32_t>(littleEndian(bytes, start + 4, 4));
     if (vertices < 0 || faces < 0) {
       fail(fmt::format("binary OFF file declares negative counts ({} vertices, {} faces)", vertices,
                        faces));
     }
     checkFits(vertices, kBinaryVertexBytes, faces, kBinaryFaceBytes,
               lines.bytesLeft() - kOffBinaryCountBytes);
-    return DeclaredMeshCounts{.vertices = vertices, .faces = faces};
+    walkBinaryOff(bytes, start + kOffBinaryCountBytes, vertices, faces);
+    return DeclaredMeshCounts{.vertices = vertices, .faces = faces, .materialFiles = {}};
   }
   std::vector<std::string_view> counts;
   if (!lines.nextContent(counts, false)) fail("the OFF file ends before its vertex and face counts");
@@ -229,15 +299,32 @@ DeclaredMeshCounts checkOff(std::string_view bytes) {
     }
     checkVertexLine(words, 0, lines.number());
   }
-  return DeclaredMeshCounts{.vertices = vertices, .faces = faces};
+  // A face on one line: its vertex count, then that many indices (colours may follow)
+  for (Index f = 0; f < faces; ++f) {
+    if (!lines.nextContent(words, false)) {
+      fail(fmt::format("the file ends after {} of its {} faces", f, faces));
+    }
+    const Index count = readCount(words[0], lines.number(), "face vertex");
+    if (static_cast<std::size_t>(count) >= words.size()) {
+      failAt(lines.number(), fmt::format("a face of {} vertices needs {} indices on its line, got {}",
+                                         count, count, words.size() - 1));
+    }
+  }
+  return DeclaredMeshCounts{.vertices = vertices, .faces = faces, .materialFiles = {}};
 }
+
+struct PlyProperty {
+  std::string name;
+  bool list = false;
+  std::size_t countBytes = 0;  // list: bytes of its count (binary)
+  std::size_t valueBytes = 0;  // the value, or each list item (binary)
+  bool integerValues = false;  // of an integer type (not float or double)
+};
 
 struct PlyElement {
   std::string name;
   Index count = 0;
-  std::size_t minBinaryBytes = 0;
-  std::vector<std::string> properties;  // names; lists included
-  bool hasList = false;
+  std::vector<PlyProperty> properties;
 };
 
 std::size_t plyTypeBytes(std::string_view type, Index line) {
@@ -251,33 +338,106 @@ std::size_t plyTypeBytes(std::string_view type, Index line) {
   failAt(line, fmt::format("unknown PLY property type '{}'", shown(type)));
 }
 
+bool isPlyIntegerType(std::string_view type) {
+  return type != "float" && type != "float32" && type != "double" && type != "float64";
+}
+
+// Every element of a binary PLY body, property by property: each list's
+// count must leave room for its items (OpenMesh reads past the end).
+void walkBinaryPly(std::string_view bytes, std::size_t at, const std::vector<PlyElement>& elements,
+                   bool bigEndian) {
+  for (const PlyElement& e : elements) {
+    for (Index k = 0; k < e.count; ++k) {
+      for (const PlyProperty& p : e.properties) {
+        std::size_t items = 1;
+        if (p.list) {
+          if (at + p.countBytes > bytes.size()) {
+            fail(fmt::format("binary PLY ends inside element '{}' {}", shown(e.name), k));
+          }
+          std::uint64_t count = 0;
+          for (std::size_t b = 0; b < p.countBytes; ++b) {
+            const std::size_t byte = bigEndian ? b : p.countBytes - 1 - b;
+            count = (count << 8) | static_cast<unsigned char>(bytes[at + byte]);
+          }
+          at += p.countBytes;
+          items = static_cast<std::size_t>(std::min<std::uint64_t>(count, bytes.size()));
+        }
+        if (items > (bytes.size() - at) / p.valueBytes) {
+          fail(fmt::format("binary PLY ends inside element '{}' {} (property {})", shown(e.name), k,
+                           shown(p.name)));
+        }
+        at += items * p.valueBytes;
+      }
+    }
+  }
+}
+
+// One ASCII PLY element line, property by property (a list: its count, then
+// as many values), each value a number of its type (a stream that fails to
+// read one misaligns every value after it); a vertex's x, y and z must be
+// finite floats.
+void walkAsciiPlyLine(const std::vector<std::string_view>& words, const PlyElement& e, Index line) {
+  const auto tooShort = [&](const PlyProperty& p) {
+    failAt(line, fmt::format("element '{}' has too few values on its line (property {})",
+                             shown(e.name), shown(p.name)));
+  };
+  std::size_t at = 0;  // invariant: at <= words.size()
+  for (const PlyProperty& p : e.properties) {
+    std::size_t items = 1;
+    if (p.list) {
+      if (at == words.size()) tooShort(p);
+      items = static_cast<std::size_t>(readCount(words[at], line, "list"));
+      ++at;
+    }
+    if (items > words.size() - at) tooShort(p);
+    for (std::size_t k = at; k < at + items; ++k) {
+      if (!(p.integerValues ? isInteger(words[k]) : isDecimal(words[k]))) {
+        failAt(line, fmt::format("element '{}' property {}: '{}' is not {}", shown(e.name),
+                                 shown(p.name), shown(words[k]),
+                                 p.integerValues ? "an integer" : "a finite decimal number"));
+      }
+    }
+    if (e.name == "vertex" && !p.list && (p.name == "x" || p.name == "y" || p.name == "z")) {
+      checkCoordinate(words[at], line);
+    }
+    at += items;
+  }
+}
+
 DeclaredMeshCounts checkPly(std::string_view bytes) {
   Lines lines(bytes);
   std::string_view line;
   if (!lines.next(line) || tokens(line) != std::vector<std::string_view>{"ply"}) {
     fail("a PLY file starts with the line 'ply'");
   }
+  // The header, line by line: OpenMesh's reader loops forever or crashes on
+  // lines it does not expect (mesh_file_check.hpp)
   std::string format;
   std::vector<PlyElement> elements;
   for (;;) {
     if (!lines.next(line)) fail("the PLY header has no 'end_header'");
     const std::vector<std::string_view> words = tokens(line);
     if (words.empty() || words[0] == "comment" || words[0] == "obj_info") continue;
-    if (words[0] == "end_header") break;
-    if (words[0] == "format" && words.size() == 3 && isDecimal(words[2])) {
+    if (words[0] == "end_header" && words.size() == 1) break;
+    if (words[0] == "format" && words.size() == 3 && isDecimal(words[2]) && format.empty()) {
       format = std::string(words[1]);
     } else if (words[0] == "element" && words.size() == 3) {
       elements.push_back(PlyElement{std::string(words[1]),
-                                    readCount(words[2], lines.number(), "element"), 0, {}, false});
+                                    readCount(words[2], lines.number(), "element"), {}});
     } else if (words[0] == "property" && !elements.empty() && words.size() == 3) {
-      elements.back().minBinaryBytes += plyTypeBytes(words[1], lines.number());
-      elements.back().properties.emplace_back(words[2]);
+      elements.back().properties.push_back(PlyProperty{std::string(words[2]), false, 0,
+                                                       plyTypeBytes(words[1], lines.number()),
+                                                       isPlyIntegerType(words[1])});
     } else if (words[0] == "property" && !elements.empty() && words.size() == 5 &&
                words[1] == "list") {
-      elements.back().minBinaryBytes += plyTypeBytes(words[2], lines.number());
-      plyTypeBytes(words[3], lines.number());
-      elements.back().properties.emplace_back(words[4]);
-      elements.back().hasList = true;
+      if (!isPlyIntegerType(words[2])) {
+        failAt(lines.number(), fmt::format("a PLY list count is an integer type, not '{}'",
+                                           shown(words[2])));
+      }
+      elements.back().properties.push_back(PlyProperty{std::string(words[4]), true,
+                                                       plyTypeBytes(words[2], lines.number()),
+                                                       plyTypeBytes(words[3], lines.number()),
+                                                       isPlyIntegerType(words[3])});
     } else {
       failAt(lines.number(), fmt::format("unexpected PLY header line '{}'", shown(line)));
     }
@@ -288,15 +448,17 @@ DeclaredMeshCounts checkPly(std::string_view bytes) {
                      shown(format)));
   }
 
-  // Every element takes some bytes; then the ASCII vertex coordinates
+  // Every element takes some bytes; what the counts need must fit
   DeclaredMeshCounts counts;
   double needed = 0.0;
   for (const PlyElement& e : elements) {
     if (e.properties.empty() && e.count > 0) {
       fail(fmt::format("PLY element '{}' has no properties", shown(e.name)));
     }
-    const std::size_t each =
-        ascii ? kMinAsciiPlyPropertyBytes * e.properties.size() : e.minBinaryBytes;
+    std::size_t each = 0;
+    for (const PlyProperty& p : e.properties) {
+      each += ascii ? kMinAsciiPlyPropertyBytes : (p.list ? p.countBytes : p.valueBytes);
+    }
     needed += static_cast<double>(e.count) * static_cast<double>(each);
     if (e.name == "vertex") counts.vertices = e.count;
     if (e.name == "face") counts.faces = e.count;
@@ -306,31 +468,30 @@ DeclaredMeshCounts checkPly(std::string_view bytes) {
                      lines.bytesLeft()));
   }
   if (!counts.vertices) fail("the PLY file has no 'element vertex'");
-  if (!ascii) return counts;
   for (const PlyElement& e : elements) {
-    if (e.name != "vertex") {
-      // One line an element in ASCII PLY
-      for (Index k = 0; k < e.count; ++k) lines.next(line);
-      continue;
-    }
-    if (e.hasList) return counts;  // positions of x, y, z vary; checked after reading
-    std::vector<std::size_t> at;
+    if (e.name != "vertex") continue;
     for (const char* axis : {"x", "y", "z"}) {
-      std::size_t k = 0;
-      while (k < e.properties.size() && e.properties[k] != axis) ++k;
-      if (k == e.properties.size()) fail(fmt::format("PLY element 'vertex' has no property {}", axis));
-      at.push_back(k);
-    }
-    for (Index v = 0; v < e.count; ++v) {
-      if (!lines.next(line)) fail(fmt::format("the file ends after {} of its {} vertices", v, e.count));
-      const std::vector<std::string_view> words = tokens(line);
-      if (words.size() < e.properties.size()) {
-        failAt(lines.number(), fmt::format("a vertex needs {} values, got {}", e.properties.size(),
-                                           words.size()));
+      const auto has = [&](const PlyProperty& p) { return !p.list && p.name == axis; };
+      if (std::none_of(e.properties.begin(), e.properties.end(), has)) {
+        fail(fmt::format("PLY element 'vertex' has no property {}", axis));
       }
-      for (const std::size_t k : at) checkCoordinate(words[k], lines.number());
     }
+  }
+
+  // The body, element by element
+  if (!ascii) {
+    walkBinaryPly(bytes, bytes.size() - lines.bytesLeft(), elements,
+                  format == "binary_big_endian");
     return counts;
+  }
+  for (const PlyElement& e : elements) {
+    for (Index k = 0; k < e.count; ++k) {
+      if (!lines.next(line)) {
+        fail(fmt::format("the file ends after {} of its {} '{}' elements", k, e.count,
+                         shown(e.name)));
+      }
+      walkAsciiPlyLine(tokens(line), e, lines.number());
+    }
   }
   return counts;
 }

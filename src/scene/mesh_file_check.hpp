@@ -8,6 +8,7 @@
 //    first, so a 40-byte OFF file declaring 1e9 vertices asks for gigabytes;
 //  - binary STL with NaN coordinates (its reader merges vertices by ordering
 //    their positions, which NaN breaks);
+//  - OBJ faces without a vertex index (its reader aborts on an assert());
 //  - PLY header lines it does not expect: its reader loops forever on a
 //    format line without a version number ("format ascii x") or a count that
 //    is not a number ("element vertex x"), and crashes on a property line
@@ -17,7 +18,9 @@
 // OpenMesh drops anyway is an error after reading (mesh_file.cpp).
 
 #include <optional>
+#include <string>
 #include <string_view>
+#include <vector>
 
 #include "core/types.hpp"
 
@@ -26,6 +29,10 @@ namespace radfmm {
 struct DeclaredMeshCounts {
   std::optional<Index> vertices;  // none for STL: its reader merges equal vertices
   Index faces = 0;
+  // OBJ "mtllib" names, which OpenMesh opens beside the OBJ file and reads
+  // to the end: "mtllib ../../dev/zero" never ends (mesh_file.cpp refuses a
+  // name that is there but not a regular file)
+  std::vector<std::string> materialFiles;
 };
 
 // `format`: "obj", "off", "ply" or "stl". Throws InputError with the problem
