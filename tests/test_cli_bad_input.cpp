@@ -216,6 +216,12 @@ INSTANTIATE_TEST_SUITE_P(
                  .files = {{"part.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n"}},
                  .expected = {"bad.json: shapes[0].file",
                               "part.obj': OpenMesh added 1 of the 2 faces it declares"}},
+        BadInput{.name = "MeshTwoSidedTriangle",  // refinement split it into four faces on an edge
+                 .sceneText = meshScene("part.obj"),
+                 .files = {{"part.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 3 2\n"}},
+                 .args = "--n 8 --iterations 1",
+                 .expected = {"bad.json: shapes[0].file",
+                              "part.obj': triangles 0 and 1 have the same three vertices"}},
         BadInput{.name = "MeshWithoutFaces",
                  .sceneText = meshScene("part.obj"),
                  .files = {{"part.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"}},

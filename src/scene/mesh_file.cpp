@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <vector>
 
 #include <OpenMesh/Core/System/omstream.hh>
@@ -186,11 +187,35 @@ MeshSpec readMeshFile(const std::filesystem::path& file, const Affine3x4& worldF
     for (int k = 0; k < 3; ++k) spec.faces(static_cast<Index>(f), k) = triangles[f][k];
   }
 
+  // What refinement could not split (found by fuzz/): two triangles on the
+  // same three vertices (a two-sided sheet) have coincident children, four
+  // on one inner edge; a vertex where separate fans of faces meet is
+  // accepted by OpenMesh in one face order and refused in another
+  std::map<std::array<int, 3>, std::size_t> triangleOf;
+  for (std::size_t f = 0; f < triangles.size(); ++f) {
+    std::array<int, 3> corners = triangles[f];
+    std::sort(corners.begin(), corners.end());
+    const auto [it, added] = triangleOf.emplace(corners, f);
+    if (!added) {
+      fail(fmt::format("mesh file '{}': triangles {} and {} have the same three vertices (for a "
+                       "two-sided sheet, give each side as its own mesh shape)",
+                       file.string(), it->second, f));
+    }
+  }
   // A fan of a non-manifold polygon can be refused where the polygon was not
+  SceneMesh base;
   try {
-    baseMesh(spec);
+    const SilentOpenMesh silent;
+    base = baseMesh(spec);
   } catch (const std::logic_error&) {
     fail(fmt::format("mesh file '{}': its triangulation is not a manifold mesh", file.string()));
+  }
+  for (const auto v : base.vertices()) {
+    if (!base.is_manifold(v)) {
+      fail(fmt::format("mesh file '{}': vertex {} joins separate fans of faces (not a manifold "
+                       "mesh)",
+                       file.string(), v.idx()));
+    }
   }
   return spec;
 }
