@@ -251,6 +251,14 @@ TEST(SceneFile, GeometryChecks) {
       {"camera.up: must not be parallel to the view direction"});
 }
 
+TEST(SceneFile, ControlCharactersInMessagesAreEscaped) {
+  // A key "sha<newline>es" (JSON escape \n): the message stays one line
+  expectParseError(R"({"format": "radfmm-scene", "version": 1, "sha\nes": []})",
+                   {"test.json: unknown key 'sha\\nes'"});
+  expectParseError(R"({"format": "radfmm-scene", "version": 1, "shapes": [], "a\u0001": 1})",
+                   {"unknown key 'a\\x01'"});
+}
+
 TEST(SceneFile, DuplicateKeys) {
   // nlohmann would keep the last value silently; a duplicate is a copy-paste slip
   expectParseError(sceneWith(R"({"type": "sphere", "center": [0, 0, 0], "radius": 1, "radius": 2,
