@@ -140,9 +140,20 @@ void checkCoordinate(std::string_view token, Index line) {
   }
 }
 
+// Values after the coordinates (w, colours, normals, up to a '#' comment)
+// must be numbers too: a stream that fails on one reads nothing after it.
+void checkNumbers(const std::vector<std::string_view>& words, std::size_t first, Index line) {
+  for (std::size_t k = first; k < words.size() && words[k].front() != '#'; ++k) {
+    if (!isDecimal(words[k])) {
+      failAt(line, fmt::format("value '{}' is not a finite decimal number", shown(words[k])));
+    }
+  }
+}
+
 void checkVertexLine(const std::vector<std::string_view>& words, std::size_t first, Index line) {
   if (words.size() < first + 3) failAt(line, "a vertex needs three coordinates");
   for (std::size_t k = first; k < first + 3; ++k) checkCoordinate(words[k], line);
+  checkNumbers(words, first + 3, line);
 }
 
 Index readCount(std::string_view token, Index line, const char* what) {
@@ -309,6 +320,12 @@ DeclaredMeshCounts checkOff(std::string_view bytes) {
       failAt(lines.number(), fmt::format("a face of {} vertices needs {} indices on its line, got {}",
                                          count, count, words.size() - 1));
     }
+    for (std::size_t k = 1; k <= static_cast<std::size_t>(count); ++k) {
+      if (!isInteger(words[k])) {
+        failAt(lines.number(), fmt::format("vertex index '{}' is not an integer", shown(words[k])));
+      }
+    }
+    checkNumbers(words, static_cast<std::size_t>(count) + 1, lines.number());
   }
   return DeclaredMeshCounts{.vertices = vertices, .faces = faces, .materialFiles = {}};
 }
