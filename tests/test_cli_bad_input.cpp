@@ -275,6 +275,9 @@ INSTANTIATE_TEST_SUITE_P(
                                         R"(, "transform": [1e300, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0])"),
                  .files = {{"part.obj", "v 0 0 0\nv 1e10 0 0\nv 0 1 0\nf 1 2 3\n"}},
                  .expected = {"part.obj': vertex 1 is not finite"}},
+        BadInput{.name = "GeneratedGeometryOverflows",  // finite in the file, not when meshed
+                 .sceneText = sphere("[0, 0, 0]", "1e300", R"("reflectance": [0.5, 0.5, 0.5])"),
+                 .expected = {"bad.json: shape 'sphere#0': triangle 0 has a non-finite vertex"}},
         // Reflectance outside [0, 1), negative emission
         BadInput{.name = "ReflectanceOne",
                  .sceneText = sphere("[0, 0, 0]", "1", R"("reflectance": [0.5, 1.0, 0.5])"),

@@ -33,7 +33,15 @@ GeneratedScene loadAndGenerate(const std::filesystem::path& sceneFile, long n, b
   refuseIfTooLarge(n);
   const SceneDescription description = loadScene(sceneFile);
   Timer timer;
-  GeneratedScene scene = generateScene(description, n);
+  // What only generation finds (a radius of 1e300 overflows the mesh) names
+  // the shape; the file is added here
+  GeneratedScene scene = [&] {
+    try {
+      return generateScene(description, n);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: {}", sceneFile.string(), e.what()));
+    }
+  }();
   if (!quiet) {
     fmt::print(stderr, "scene {}: {} shapes, N = {} triangles (asked {}), generated in {:.2f} s\n",
                sceneFile.string(), scene.shapes.size(), scene.reached, scene.requested,

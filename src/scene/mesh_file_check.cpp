@@ -25,7 +25,7 @@ constexpr std::size_t kMinAsciiFaceBytes = 2;
 constexpr std::size_t kMinAsciiPlyPropertyBytes = 2;
 // Counts in mesh headers are read into int by OpenMesh.
 constexpr long long kMaxCount = 2147483647;
-// Binary STL (ISO-less de facto format): 80-byte header, uint32 triangle
+// Binary STL (a de facto format, no standard): 80-byte header, uint32 triangle
 // count, then 50 bytes a triangle: normal and three vertices as 12 float32,
 // and a 2-byte attribute.
 constexpr std::size_t kStlHeaderBytes = 84;
