@@ -112,6 +112,7 @@ TEST_P(CliBadInput, OneMessageExitCodeNoOutput) {
 
   EXPECT_EQ(r.exitCode, b.exitCode) << "stderr: " << r.err;
   const std::string firstLine = r.err.substr(0, r.err.find('\n'));
+  RecordProperty("message", firstLine);  // in --gtest_output=json, for review
   for (const std::string& part : b.expected) {
     EXPECT_NE(firstLine.find(part), std::string::npos)
         << "missing: " << part << "\nstderr: " << r.err;

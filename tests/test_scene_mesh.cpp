@@ -170,6 +170,18 @@ TEST_F(SceneMeshFiles, UnparsableCoordinateIsRefusedNotSkipped) {
             3);
 }
 
+// Triangles on the same three vertices cannot be refined (their children
+// would put four faces on an edge); triangles that only share a vertex can.
+TEST_F(SceneMeshFiles, TwoSidedTrianglesAreRefusedBowtiesRefine) {
+  write("sheet.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 3 2\n");
+  EXPECT_NE(inputErrorOf([&] { loadScene(meshScene("sheet.obj")); })
+                .find("sheet.obj': triangles 0 and 1 have the same three vertices"),
+            std::string::npos);
+  write("bowtie.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv -1 0 0\nv 0 -1 0\nf 1 2 3\nf 1 4 5\n");
+  const SceneDescription scene = loadScene(meshScene("bowtie.obj"));
+  EXPECT_EQ(refineMesh(std::get<MeshSpec>(scene.shapes[0].geometry), 2).n_faces(), 32u);
+}
+
 TEST_F(SceneMeshFiles, CountsTheFileCannotHoldAreRefused) {
   // Refused before OpenMesh reserves them
   EXPECT_NE(inputErrorOf([&] { checkMeshFileBytes("OFF\n2000000000 1 0\n0 0 0\n", "off"); })

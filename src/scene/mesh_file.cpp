@@ -189,8 +189,7 @@ MeshSpec readMeshFile(const std::filesystem::path& file, const Affine3x4& worldF
 
   // What refinement could not split (found by fuzz/): two triangles on the
   // same three vertices (a two-sided sheet) have coincident children, four
-  // on one inner edge; a vertex where separate fans of faces meet is
-  // accepted by OpenMesh in one face order and refused in another
+  // on one inner edge, which OpenMesh refuses
   std::map<std::array<int, 3>, std::size_t> triangleOf;
   for (std::size_t f = 0; f < triangles.size(); ++f) {
     std::array<int, 3> corners = triangles[f];
@@ -203,19 +202,11 @@ MeshSpec readMeshFile(const std::filesystem::path& file, const Affine3x4& worldF
     }
   }
   // A fan of a non-manifold polygon can be refused where the polygon was not
-  SceneMesh base;
   try {
     const SilentOpenMesh silent;
-    base = baseMesh(spec);
+    baseMesh(spec);
   } catch (const std::logic_error&) {
     fail(fmt::format("mesh file '{}': its triangulation is not a manifold mesh", file.string()));
-  }
-  for (const auto v : base.vertices()) {
-    if (!base.is_manifold(v)) {
-      fail(fmt::format("mesh file '{}': vertex {} joins separate fans of faces (not a manifold "
-                       "mesh)",
-                       file.string(), v.idx()));
-    }
   }
   return spec;
 }
