@@ -16,6 +16,7 @@ option(RADFMM_PORTABLE "Build without -march=native (portable binaries)" OFF)
 option(RADFMM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(RADFMM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RADFMM_BUILD_BENCH "Build the Google Benchmark binary" ON)
+option(RADFMM_FUZZ "Build only the libFuzzer targets of fuzz/ (clang; make fuzz)" OFF)
 
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 if(NOT RADFMM_PORTABLE)
@@ -31,8 +32,14 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   add_compile_options(-Wno-maybe-uninitialized)
 endif()
 if(RADFMM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # ASan and UBSan; every UBSan report is fatal (-fno-sanitize-recover), so a
+  # test that triggers one fails instead of printing and passing. GCC leaves
+  # float-to-integer overflow out of "undefined"; it is asked for by name.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow
+                      -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all)
+  # Bounds checks of std containers (no ABI change, unlike _GLIBCXX_DEBUG)
+  add_compile_definitions(_GLIBCXX_ASSERTIONS)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -40,6 +47,10 @@ find_package(OpenMesh REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+if(RADFMM_FUZZ)
+  include(fuzz/fuzz.cmake)
+  return()
+endif()
 find_package(OpenMP REQUIRED)
 # Rendering: Embree 3 for rays (libembree-dev), stb_image_write for PNG
 # (libstb-dev, header only: render/png_file.cpp holds its implementation).
@@ -82,7 +93,10 @@ if(RADFMM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   file(GLOB RADFMM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.cpp)
-  add_executable(radfmm_tests ${RADFMM_TEST_SOURCES})
+  # fuzz_inputs.cpp: what the fuzz targets run on one input, replayed on the
+  # committed corpus by test_fuzz_corpus.cpp
+  add_executable(radfmm_tests ${RADFMM_TEST_SOURCES} ${CMAKE_SOURCE_DIR}/fuzz/fuzz_inputs.cpp)
+  target_include_directories(radfmm_tests PRIVATE ${CMAKE_SOURCE_DIR}/fuzz)
   target_link_libraries(radfmm_tests PRIVATE radfmm_lib GTest::gtest_main)
   target_compile_definitions(radfmm_tests PRIVATE
     RADFMM_BINARY="$<TARGET_FILE:radfmm>"

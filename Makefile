@@ -20,12 +20,14 @@ DEB_PACKAGES := cmake make g++ git libeigen3-dev libopenmesh-dev libfmt-dev libc
                 nlohmann-json3-dev libbenchmark-dev libgtest-dev \
                 libbenchmark-tools python3-scipy libembree-dev libstb-dev
 
-.PHONY: help deps build test bench bench-compare experiments deps-report clean
+.PHONY: help deps build test test-sanitize fuzz deps-fuzz bench bench-compare experiments deps-report clean
 
 help:
 	@echo "make deps         install missing Debian packages (apt-get; root or sudo)"
 	@echo "make build        configure and build (Release) into $(BUILD)/"
 	@echo "make test         build and run every test (CTest + GoogleTest)"
+	@echo "make test-sanitize  the same under AddressSanitizer and UBSan, in $(SANITIZE_BUILD)/"
+	@echo "make fuzz         libFuzzer on the scene and mesh loaders (clang), FUZZ_SECONDS each, in $(FUZZ_BUILD)/"
 	@echo "make bench        run the Google Benchmark binary, JSON into results/bench/"
 	@echo "make bench-compare BASE=REV  speed and accuracy of the working tree against REV; fails on a regression"
 	@echo "make experiments  run every experiment, make the figures and tables, build paper/report.pdf"
@@ -57,6 +59,52 @@ build: deps
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# make test-sanitize: the whole suite built with ASan and UBSan (-O1 -g, with
+# assertions: Eigen's index checks and _GLIBCXX_ASSERTIONS), in its own build
+# folder. Any report stops the process (halt_on_error; UBSan does not
+# recover), and a test whose process stops fails.
+SANITIZE_BUILD ?= build-sanitize
+SANITIZE_ENV   := ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1 \
+                  UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
+
+test-sanitize: deps
+	@cmake -S . -B $(SANITIZE_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo '-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g' \
+	  -DRADFMM_SANITIZE=ON -DRADFMM_BUILD_BENCH=OFF $(CMAKE_ARGS) > $(SANITIZE_BUILD).configure.log 2>&1 \
+	  || { cat $(SANITIZE_BUILD).configure.log; exit 1; }
+	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
+	cd $(SANITIZE_BUILD) && $(SANITIZE_ENV) ctest --output-on-failure -j $(JOBS)
+
+# make fuzz: libFuzzer targets on the scene and mesh loaders (fuzz/), built
+# with clang, ASan and UBSan in $(FUZZ_BUILD)/, each run FUZZ_SECONDS on one
+# core. New inputs go to $(FUZZ_BUILD)/corpus-<target>/ (the committed seeds
+# in fuzz/corpus/ are only read); a crash is written to
+# $(FUZZ_BUILD)/artifacts-<target>/ and fails the target. FUZZ_ARGS adds
+# libFuzzer options.
+FUZZ_BUILD    ?= build-fuzz
+FUZZ_SECONDS  ?= 60
+FUZZ_TARGETS  ?= scene mesh
+FUZZ_ARGS     ?=
+# clang and its libFuzzer/sanitizer runtimes; llvm for llvm-symbolizer
+FUZZ_PACKAGES := clang libclang-rt-14-dev llvm
+
+deps-fuzz:
+	$(call install_missing,deps-fuzz,$(FUZZ_PACKAGES))
+
+fuzz: deps deps-fuzz
+	@cmake -S . -B $(FUZZ_BUILD) -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DRADFMM_FUZZ=ON $(CMAKE_ARGS) > $(FUZZ_BUILD).configure.log 2>&1 \
+	  || { cat $(FUZZ_BUILD).configure.log; exit 1; }
+	cmake --build $(FUZZ_BUILD) -j $(JOBS)
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(FUZZ_BUILD)/corpus-$$t $(FUZZ_BUILD)/artifacts-$$t; \
+	  echo "make fuzz: fuzz_$$t for $(FUZZ_SECONDS) s"; \
+	  $(FUZZ_BUILD)/fuzz_$$t $(FUZZ_BUILD)/corpus-$$t fuzz/corpus/$$t -dict=fuzz/$$t.dict \
+	    -max_total_time=$(FUZZ_SECONDS) -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_BUILD)/artifacts-$$t/ $(FUZZ_ARGS) 2> $(FUZZ_BUILD)/fuzz_$$t.log \
+	    || { tail -60 $(FUZZ_BUILD)/fuzz_$$t.log; echo "make fuzz: fuzz_$$t found a crash: $(FUZZ_BUILD)/artifacts-$$t/" >&2; exit 1; }; \
+	  grep -E '^stat::number_of_executed_units|^stat::new_units_added|^Done' $(FUZZ_BUILD)/fuzz_$$t.log; \
+	done
 
 # Benchmark JSON is kept by commit: results/bench/<commit>[-dirty].json.
 bench: build
@@ -123,4 +171,5 @@ experiments: deps-report build
 	if [ -n "$$failed" ]; then echo "make experiments: configurations failed in:$$failed (FAILED lines above)" >&2; exit 1; fi
 
 clean:
-	rm -rf $(BUILD) $(BUILD).configure.log
+	rm -rf $(BUILD) $(BUILD).configure.log $(SANITIZE_BUILD) $(SANITIZE_BUILD).configure.log \
+	  $(FUZZ_BUILD) $(FUZZ_BUILD).configure.log

@@ -53,9 +53,9 @@ std::string csvField(const std::string& s) {
 }
 
 void runFurnace(const FurnaceArgs& args) {
-  checkWritable(args.out, "--out");
-  checkWritable(args.json, "--json");
-  if (!args.out.empty() && args.out == args.json) throw InputError("--out and --json are the same file");
+  checkOutputPath(args.out, "--out", ".csv");
+  checkOutputPath(args.json, "--json", ".json");
+  checkDistinctOutputs({{"--out", args.out}, {"--json", args.json}});
   MethodOptions options;
   options.method = args.method;
   options.precision = Precision::Double;

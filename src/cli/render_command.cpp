@@ -66,7 +66,7 @@ CLI::Option* addTripleOption(CLI::App* cmd, const char* name, std::vector<double
 }
 
 void validate(const RenderArgs& args) {
-  checkWritable(args.out, "--out");
+  checkOutputPath(args.out, "--out");
   if (std::filesystem::path(args.out).extension() != ".png") {
     throw InputError(fmt::format("--out {}: must end in .png", args.out));
   }

@@ -5,6 +5,7 @@
 #include <fmt/core.h>
 #include <fmt/ranges.h>
 #include <omp.h>
+#include <algorithm>
 
 #include <fstream>
 
@@ -59,6 +60,31 @@ nlohmann::json sampledApplyErrorJson(GatherOperator& op, const Patches& patches,
   j["seed"] = kSampleSeed;
   j["what"] = "one apply y = F R at the solution R, on sampled receivers, against the direct sum";
   return j;
+}
+
+// Options are refused, not ignored, where the others make them meaningless:
+// a user who sets --boxes for --method direct believes it did something.
+void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
+  const auto given = [&](const char* option) { return cmd.get_option(option)->count() > 0; };
+  const std::vector<std::string>& methods = methodNames();
+  if (std::find(methods.begin(), methods.end(), args.method) == methods.end()) {
+    throw InputError(
+        fmt::format("--method: '{}' is not one of {}", args.method, fmt::join(methods, ", ")));
+  }
+  if (args.method == "direct") {
+    for (const char* option : {"--boxes", "--proxies", "--checks", "--s-proxy", "--s-check",
+                               "--r-proxy", "--r-check", "--radius", "--fit-cutoff"}) {
+      if (given(option)) {
+        throw InputError(fmt::format(
+            "{} applies to the box methods (pre-fmm-s, pre-fmm-r, slfmm), not to --method direct",
+            option));
+      }
+    }
+  }
+  if (given("--polygon-threshold") && args.formFactor != "polygon") {
+    throw InputError(fmt::format("--polygon-threshold applies to --form-factor polygon, not {}",
+                                 args.formFactor));
+  }
 }
 
 // What either solver returns, as the outputs need it.
@@ -150,9 +176,10 @@ nlohmann::json metricsJson(const SolveArgs& args, const GeneratedScene& scene,
 
 void runSolve(const SolveArgs& args) {
   // Validate everything before the work starts
-  checkWritable(args.out, "--out");
-  checkWritable(args.metrics, "--metrics");
-  checkWritable(args.ply, "--ply");
+  checkOutputPath(args.out, "--out");
+  checkOutputPath(args.metrics, "--metrics");
+  checkOutputPath(args.ply, "--ply", ".ply");
+  checkDistinctOutputs({{"--out", args.out}, {"--metrics", args.metrics}, {"--ply", args.ply}});
   if (args.threads < 0) throw InputError("--threads must be >= 1 (0 means all cores)");
   if (args.threads > 0) omp_set_num_threads(args.threads);
   MethodOptions methodOptions;
@@ -299,8 +326,9 @@ void addSolveCommand(CLI::App& app) {
   iterations->excludes(tol);
   cmd->add_option("--max-iterations", args->maxIterations,
                   "Cap on iterations with --tol (BiCGSTAB: a budget of twice the cap plus one "
-                  "applies); reaching it is an error")
-      ->capture_default_str();
+                  "applies); reaching it is an error; excludes --iterations")
+      ->capture_default_str()
+      ->excludes(iterations);
   cmd->add_option("--threads", args->threads, "OpenMP threads (default: all cores)");
   const char* boxGroup = "Box methods (pre-fmm-s, pre-fmm-r, slfmm; method.md sections 2-4)";
   cmd->add_option("--boxes", args->boxes,
@@ -323,7 +351,10 @@ void addSolveCommand(CLI::App& app) {
                   "seed) against the exact direct sum there, into the metrics: for N too large "
                   "for a direct solve");
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
-  cmd->callback([args] { runSolve(*args); });
+  cmd->callback([args, cmd] {
+    checkOptionsAgree(*cmd, *args);
+    runSolve(*args);
+  });
 }
 
 }  // namespace radfmm::cli
