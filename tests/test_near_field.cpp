@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 
+#include "analysis/energy_checks.hpp"
 #include "core/error.hpp"
 #include "kernel/form_factor.hpp"
 #include "kernel/polygon_form_factor.hpp"
@@ -47,12 +48,6 @@ const FormFactorOptions kPoint{FormFactorRule::Point, 1.0};
 const FormFactorOptions kExact{FormFactorRule::Polygon, kEveryPair};
 const FormFactorOptions kDefault{};
 
-// sum_j F_ij for every receiver i.
-Eigen::VectorXd rowSums(GatherOperator& op, Index n) {
-  RgbField y;
-  op.apply(RgbField::Ones(n, 3), y);
-  return y.col(0);
-}
 
 // The largest eigenvalue of F: its entries are non-negative, so power
 // iteration from the ones vector converges to the Perron root (the cube's

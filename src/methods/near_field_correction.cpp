@@ -195,16 +195,20 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   // where both rules agree to kNegligibleCorrection are not stored: the
   // coplanar pairs of a flat wall and the back-to-back pairs of a convex
   // surface, where both are 0, are most near pairs of scenes A and B.
+  // Every patch in the kernel frame once, not once per pair
   const KernelFrame frame = kernelFrame(patches);
+  std::vector<FramePatch> inFrame(static_cast<size_t>(patches.size()));
+#pragma omp parallel for schedule(static)
+  for (Index j = 0; j < patches.size(); ++j) inFrame[static_cast<size_t>(j)] = framePatch(patches, frame, j);
   std::vector<std::vector<std::pair<int, double>>> entries(static_cast<size_t>(count));
 #pragma omp parallel for schedule(dynamic, 64)
   for (Index r = 0; r < count; ++r) {
     const Index i = receivers[static_cast<size_t>(r)];
-    const FramePatch pi = framePatch(patches, frame, i);
+    const FramePatch& pi = inFrame[static_cast<size_t>(i)];
     auto& row = entries[static_cast<size_t>(r)];
     row.reserve(static_cast<size_t>(rowPairs[static_cast<size_t>(r) + 1] - rowPairs[static_cast<size_t>(r)]));
     search.forEachNear(i, [&](Index j) {
-      const FramePatch pj = framePatch(patches, frame, j);
+      const FramePatch& pj = inFrame[static_cast<size_t>(j)];
       const double exact = polygonFormFactor(pi.c, pi.n, pj.v);
       const double point = pointFormFactor(pi.c, pi.n, pj.c, pj.n, pj.area);
       if (std::abs(exact - point) > kNegligibleCorrection) {
