@@ -1,22 +1,34 @@
 // The experiment runner and its inputs: experiment files expand into the
 // right configurations, runs are stored and reused by commit, one failing
-// configuration does not lose the others, and the exponent fit recovers a
-// known power law.
+// configuration does not lose the others, every time carries its repeats
+// and quartiles, the summary extrapolates direct as (N / N0)^2, and the
+// exponent fit recovers a known power law, weighs points by their spread,
+// picks its range and decides.
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "analysis/power_law.hpp"
 #include "core/error.hpp"
 #include "experiments/runner.hpp"
+#include "experiments/summary.hpp"
+#include "experiments/timing_stats.hpp"
 #include "io/csv_table.hpp"
 
 namespace radfmm {
 namespace {
 
 namespace fs = std::filesystem;
+
+// A folder of this process: ctest -j runs test binaries side by side.
+fs::path tempDir(const std::string& name) {
+  return fs::temp_directory_path() / (name + "_" + std::to_string(getpid()));
+}
 
 std::string experiment(const std::string& body) {
   return R"({"format": "radfmm-experiment", "version": 1, "name": "t", )" + body + "}";
@@ -65,12 +77,13 @@ TEST(ExperimentFile, BadInputNamesTheField) {
 }
 
 TEST(Runner, StoresReusesAndSurvivesAFailure) {
-  const fs::path dir = fs::temp_directory_path() / "radfmm_runner_test";
+  const fs::path dir = tempDir("radfmm_runner_test");
   fs::remove_all(dir);
   // "nowhere" has no scene file: its configurations fail, the others run.
   const ExperimentSpec spec = parseExperiment(
       experiment(R"("scenes": ["a", "nowhere"], "n": [500, 900], "methods": ["direct", "pre-fmm-s"],
-                    "direct_max_n": 600, "sample_error": 20)"),
+                    "direct_max_n": 600, "sample_error": 20, "converged_max_n": 600,
+                    "timed_applies": 4)"),
       "t.json");
   const RunnerOptions options{.results = dir, .scenes = fs::path(RADFMM_SOURCE_DIR) / "scenes"};
   const RunnerReport first = runExperiment(spec, options);
@@ -81,7 +94,12 @@ TEST(Runner, StoresReusesAndSurvivesAFailure) {
   ASSERT_EQ(t.rows.size(), 8u);
   const size_t status = t.column("status"), extrapolated = t.column("extrapolated"),
                scene = t.column("scene"), reference = t.column("error_reference"),
-               n = t.column("n_requested"), method = t.column("method");
+               n = t.column("n_requested"), method = t.column("method"),
+               timed = t.column("timed_applies"), q1 = t.column("apply_q1_s"),
+               median = t.column("apply_median_s"), q3 = t.column("apply_q3_s"),
+               convMax = t.column("conv_max_abs"), convIts = t.column("conv_iterations"),
+               maxAbs = t.column("max_abs"), load = t.column("load1_before"),
+               directSum = t.column("direct_sum");
   for (const auto& r : t.rows) {
     if (r[scene] == "nowhere") {
       EXPECT_NE(r[status], "ok");
@@ -91,6 +109,22 @@ TEST(Runner, StoresReusesAndSurvivesAFailure) {
     } else {
       EXPECT_EQ(r[status], "ok");
       EXPECT_EQ(r[reference], r[n] == "900" ? "sampled-apply" : "direct");
+      // 3 iterations, the first the warm-up: 2 timed, 2 more to make 4
+      // (or 4 again when the machine was loaded)
+      EXPECT_EQ(r[timed], "4");
+      EXPECT_LE(std::stod(r[q1]), std::stod(r[median]));
+      EXPECT_LE(std::stod(r[median]), std::stod(r[q3]));
+      EXPECT_FALSE(r[load].empty());
+      // Converged errors up to converged_max_n only; direct in float
+      // against double converged is at float rounding (1e-6 of R ~ 1)
+      EXPECT_EQ(r[convMax].empty(), r[n] == "900");
+      if (r[n] == "500") {
+        EXPECT_GT(std::stoi(r[convIts]), 3);
+        if (r[method] == "direct") EXPECT_LT(std::stod(r[convMax]), 1e-5);
+        // A fast method's converged error is of the size of its 3-iteration one
+        if (r[method] != "direct") EXPECT_LT(std::stod(r[convMax]), 10 * std::stod(r[maxAbs]) + 1e-6);
+      }
+      EXPECT_EQ(r[directSum].empty(), r[method] == "direct");
     }
   }
   // Same commit: the successful runs are reused, the failed ones retried.
@@ -98,6 +132,121 @@ TEST(Runner, StoresReusesAndSurvivesAFailure) {
   EXPECT_EQ(second.reused, 3);
   EXPECT_EQ(second.ran, 3);
   fs::remove_all(dir);
+}
+
+TEST(ExperimentFile, MethodMaxNDropsTheLargerSizesOfThatMethod) {
+  const ExperimentSpec spec = parseExperiment(
+      experiment(R"("scenes": ["a"], "n": [1000, 2000, 4000], "methods": ["direct", "slfmm"],
+                    "method_max_n": {"slfmm": 2000})"),
+      "t.json");
+  EXPECT_EQ(spec.configs.size(), 3u + 2u);
+  for (const auto& c : spec.configs) EXPECT_TRUE(c.method.method == "direct" || c.n <= 2000);
+  EXPECT_THROW(parseExperiment(experiment(R"("scenes": ["a"], "n": [10], "methods": ["direct"],
+                                             "method_max_n": {"slfmm": 5})"),
+                               "t.json"),
+               InputError);
+}
+
+TEST(Summary, ExtrapolatesDirectAsTheSquareOfN) {
+  // A stored direct run at N0 = 1000 with median 10 ms and quartiles 9 and
+  // 12 ms: at N = 3000 the summary gives 9x each, marked extrapolated; the
+  // largest measured run (not the first) is the one extrapolated from.
+  const fs::path dir = tempDir("radfmm_summary_test");
+  fs::remove_all(dir);
+  fs::create_directories(dir / "runs");
+  const ExperimentSpec spec = parseExperiment(
+      experiment(R"("scenes": ["a"], "n": [500, 1000, 3000], "methods": ["direct"],
+                    "direct_max_n": 1000)"),
+      "t.json");
+  ASSERT_EQ(spec.configs.size(), 3u);
+  const auto store = [&](const RunConfig& c, double median) {
+    const nlohmann::json run = {
+        {"status", "ok"},
+        {"config", toJson(c)},
+        {"provenance", {{"git_commit", "abc"}, {"git_dirty", false}, {"date", "d"}}},
+        {"result",
+         {{"n_reached", c.n}, {"setup_seconds", 0.0}, {"apply_median_seconds", median},
+          {"apply_q1_seconds", 0.9 * median}, {"apply_q3_seconds", 1.2 * median},
+          {"apply_seconds", {median}}, {"stages", nlohmann::json::object()},
+          {"error", {{"reference", "direct"}, {"all", {{"max_abs", 0.0}}}}},
+          {"parameters", nlohmann::json::object()}, {"setup_bytes", 0}}}};
+    std::ofstream(dir / "runs" / (configKey(c) + ".json")) << run.dump();
+  };
+  store(spec.configs[0], 0.001);
+  store(spec.configs[1], 0.010);
+  writeSummary(spec, spec.configs, dir / "runs", dir / "summary.csv");
+  const CsvTable t = readCsvTable(dir / "summary.csv");
+  ASSERT_EQ(t.rows.size(), 3u);
+  const auto& r = t.rows[2];
+  EXPECT_EQ(r[t.column("status")], "extrapolated");
+  EXPECT_EQ(r[t.column("extrapolated")], "1");
+  // Rounded to 6 digits by the summary
+  EXPECT_NEAR(std::stod(r[t.column("apply_median_s")]), 0.090, 1e-9);
+  EXPECT_NEAR(std::stod(r[t.column("apply_q1_s")]), 0.081, 1e-9);
+  EXPECT_NEAR(std::stod(r[t.column("apply_q3_s")]), 0.108, 1e-9);
+  EXPECT_EQ(r[t.column("commit")], "abc");
+  fs::remove_all(dir);
+}
+
+TEST(TimingStats, QuartilesAndLoad) {
+  // Type-7 quantiles of 1..5: 2, 3, 4; of 1..4: 1.75, 2.5, 3.25.
+  const Quartiles a = quartiles({5, 1, 4, 2, 3});
+  EXPECT_DOUBLE_EQ(a.q1, 2.0);
+  EXPECT_DOUBLE_EQ(a.median, 3.0);
+  EXPECT_DOUBLE_EQ(a.q3, 4.0);
+  const Quartiles b = quartiles({4, 3, 2, 1});
+  EXPECT_DOUBLE_EQ(b.q1, 1.75);
+  EXPECT_DOUBLE_EQ(b.median, 2.5);
+  EXPECT_DOUBLE_EQ(b.q3, 3.25);
+  // Runnable counts include the sampling thread: 3 and 2 are 2 and 1 others,
+  // 1.5 on average: more than half of 2 cores, not of 4.
+  const std::vector<LoadSample> samples = {{1.0, 3}, {1.0, 2}};
+  EXPECT_DOUBLE_EQ(otherRunnable(samples), 1.5);
+  EXPECT_TRUE(loaded(samples, 2));
+  EXPECT_FALSE(loaded(samples, 4));
+  // Unreadable samples do not count
+  EXPECT_DOUBLE_EQ(otherRunnable({{NAN, 0}}), 0.0);
+}
+
+TEST(PowerLaw, FitRangeIsTheUpperHalfWithAtLeastSixSizes) {
+  EXPECT_EQ(fitRangeStart(14), 7u);  // upper half
+  EXPECT_EQ(fitRangeStart(13), 6u);  // 7 of 13
+  EXPECT_EQ(fitRangeStart(10), 4u);  // 6, more than half
+  EXPECT_EQ(fitRangeStart(6), 0u);
+  EXPECT_EQ(fitRangeStart(3), 0u);  // all, and then undecided
+}
+
+TEST(PowerLaw, VerdictDecidesOnlyWithANarrowIntervalOrAnExclusion) {
+  const auto fit = [](double b, double h, int points) {
+    PowerLawFit f;
+    f.exponent = b;
+    f.halfWidth95 = h;
+    f.points = points;
+    return f;
+  };
+  EXPECT_EQ(verdict(fit(1.52, 0.05, 6), 1.5), "consistent");
+  EXPECT_EQ(verdict(fit(1.52, 0.15, 6), 1.5), "undecided");  // 0.3 wide
+  EXPECT_EQ(verdict(fit(1.52, 0.05, 4), 1.5), "undecided");  // too few sizes
+  EXPECT_EQ(verdict(fit(2.40, 0.50, 4), 1.5), "steeper");     // wide, but excludes 1.5
+  EXPECT_EQ(verdict(fit(1.20, 0.05, 6), 4.0 / 3.0), "shallower");
+}
+
+TEST(PowerLaw, WeightsFollowTheMeasuredSpread) {
+  // Six points on t = N^1.5, the last one 30% high. With equal weights it
+  // pulls the exponent up; with a spread ten times the others' it hardly does.
+  const std::vector<double> x = {1e3, 2e3, 4e3, 8e3, 16e3, 32e3};
+  std::vector<double> y;
+  for (double v : x) y.push_back(std::pow(v, 1.5));
+  y.back() *= 1.3;
+  const PowerLawFit even = fitPowerLaw(x, y);
+  const PowerLawFit weighted = fitPowerLaw(x, y, {0.01, 0.01, 0.01, 0.01, 0.01, 0.1});
+  EXPECT_GT(even.exponent - 1.5, 0.04);  // 0.3 / (log 2 * ...) spread over the fit
+  EXPECT_LT(std::abs(weighted.exponent - 1.5), 0.5 * (even.exponent - 1.5));
+  // The standard error of a log-median from quartiles: IQR 1.349 sigma,
+  // 1.253 sigma / sqrt(n); floored at 1%
+  EXPECT_NEAR(logMedianError(1.0, std::exp(1.349), 4), 1.253 / 2.0, 1e-12);
+  EXPECT_DOUBLE_EQ(logMedianError(1.0, 1.0, 5), kMinLogError);
+  EXPECT_DOUBLE_EQ(logMedianError(1.0, 2.0, 1), kMinLogError);
 }
 
 TEST(PowerLaw, RecoversAKnownExponent) {

@@ -1,5 +1,6 @@
 #include "analysis/power_law.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <stdexcept>
@@ -16,36 +17,63 @@ double studentT975(int dof) {
   return dof <= 30 ? table[static_cast<size_t>(dof - 1)] : 1.96;
 }
 
-PowerLawFit fitPowerLaw(const std::vector<double>& x, const std::vector<double>& y) {
+double logMedianError(double q1, double q3, int n) {
+  if (n < 2 || !(q1 > 0.0) || !(q3 >= q1)) return kMinLogError;
+  const double sigma = (std::log(q3) - std::log(q1)) / 1.349;
+  return std::max(kMinLogError, 1.253 * sigma / std::sqrt(static_cast<double>(n)));
+}
+
+PowerLawFit fitPowerLaw(const std::vector<double>& x, const std::vector<double>& y,
+                        const std::vector<double>& logError) {
   if (x.size() != y.size() || x.size() < 2) {
     throw std::invalid_argument("fitPowerLaw: need at least 2 (N, t) points");
   }
-  const auto n = static_cast<double>(x.size());
-  double mx = 0.0, my = 0.0;
-  for (size_t k = 0; k < x.size(); ++k) {
-    mx += std::log(x[k]);
-    my += std::log(y[k]);
+  if (!logError.empty() && logError.size() != x.size()) {
+    throw std::invalid_argument("fitPowerLaw: one log error per point");
   }
-  mx /= n;
-  my /= n;
+  std::vector<double> w(x.size(), 1.0);
+  for (size_t k = 0; k < logError.size(); ++k) {
+    const double s = std::max(kMinLogError, logError[k]);
+    w[k] = 1.0 / (s * s);
+  }
+  double sw = 0.0, mx = 0.0, my = 0.0;
+  for (size_t k = 0; k < x.size(); ++k) {
+    sw += w[k];
+    mx += w[k] * std::log(x[k]);
+    my += w[k] * std::log(y[k]);
+  }
+  mx /= sw;
+  my /= sw;
   double sxx = 0.0, sxy = 0.0;
   for (size_t k = 0; k < x.size(); ++k) {
     const double dx = std::log(x[k]) - mx;
-    sxx += dx * dx;
-    sxy += dx * (std::log(y[k]) - my);
+    sxx += w[k] * dx * dx;
+    sxy += w[k] * dx * (std::log(y[k]) - my);
   }
   PowerLawFit fit;
   fit.points = static_cast<int>(x.size());
   fit.exponent = sxy / sxx;
   fit.prefactor = std::exp(my - fit.exponent * mx);
-  double ssr = 0.0;
+  double chi2 = 0.0;
   for (size_t k = 0; k < x.size(); ++k) {
     const double r = std::log(y[k]) - (my + fit.exponent * (std::log(x[k]) - mx));
-    ssr += r * r;
+    chi2 += w[k] * r * r;
   }
   const int dof = fit.points - 2;
-  fit.halfWidth95 = dof > 0 ? studentT975(dof) * std::sqrt(ssr / dof / sxx) : INFINITY;
+  fit.halfWidth95 = dof > 0 ? studentT975(dof) * std::sqrt(chi2 / dof / sxx) : INFINITY;
   return fit;
+}
+
+size_t fitRangeStart(size_t sizes) {
+  const size_t use = std::min(sizes, std::max<size_t>(kMinFitPoints, (sizes + 1) / 2));
+  return sizes - use;
+}
+
+std::string verdict(const PowerLawFit& fit, double expected) {
+  if (fit.exponent - fit.halfWidth95 > expected) return "steeper";
+  if (fit.exponent + fit.halfWidth95 < expected) return "shallower";
+  if (2.0 * fit.halfWidth95 <= kDecidedWidth && fit.points >= kMinFitPoints) return "consistent";
+  return "undecided";
 }
 
 }  // namespace radfmm

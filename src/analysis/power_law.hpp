@@ -1,7 +1,18 @@
 #pragma once
 // Timing exponents: t = c N^b fitted by least squares on log t against
-// log N, with a 95% confidence interval for b from Student's t.
+// log N, with a 95% confidence interval for b from Student's t, and the
+// verdict of the interval against an expected exponent.
+//
+// Weighted: each point's weight is 1 / s^2, s the standard error of its
+// log-median, estimated from the measured interquartile range (for a
+// normal spread sigma = IQR / 1.349, and the median of n values has a
+// standard error of about 1.253 sigma / sqrt(n)), floored at kMinLogError
+// so that a point timed at the clock's resolution does not take all the
+// weight. The interval's scale comes from the weighted residuals (chi^2 /
+// (points - 2)), not from the spreads alone: a power law that does not
+// hold (a jump of K) widens it, as it should.
 
+#include <string>
 #include <vector>
 
 namespace radfmm {
@@ -13,10 +24,33 @@ struct PowerLawFit {
   int points = 0;
 };
 
-// x: N, y: t, both > 0, at least 2 points.
-PowerLawFit fitPowerLaw(const std::vector<double>& x, const std::vector<double>& y);
+// Floor of a point's standard error in log t (1%).
+inline constexpr double kMinLogError = 0.01;
+
+// x: N, y: t, both > 0, at least 2 points. logError: the standard error of
+// each log y (empty: unweighted).
+PowerLawFit fitPowerLaw(const std::vector<double>& x, const std::vector<double>& y,
+                        const std::vector<double>& logError = {});
+
+// The standard error of log(median) from the quartiles of n timed values
+// (see above); kMinLogError when n < 2 or the quartiles are missing.
+double logMedianError(double q1, double q3, int n);
 
 // Two-sided 97.5% quantile of Student's t with `dof` degrees of freedom.
 double studentT975(int dof);
+
+// The fit range of a series of sizes sorted ascending: the first index of
+// the upper half, taking at least kMinFitPoints (all when there are fewer).
+inline constexpr int kMinFitPoints = 6;
+size_t fitRangeStart(size_t sizes);
+
+// Interval full width above which an exponent that the interval does not
+// rule out is "undecided".
+inline constexpr double kDecidedWidth = 0.2;
+
+// "steeper" / "shallower" when the 95% interval lies above / below
+// `expected`; else "consistent" when it is at most kDecidedWidth wide and
+// has at least kMinFitPoints points, and "undecided" otherwise.
+std::string verdict(const PowerLawFit& fit, double expected);
 
 }  // namespace radfmm

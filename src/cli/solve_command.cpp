@@ -231,6 +231,11 @@ void runSolve(const SolveArgs& args) {
     fmt::print(stderr, "setup {}: {:.3f} s, {:.1f} MB, {} threads\n", op->name(), setupSeconds,
                static_cast<double>(op->setupBytes()) / 1e6, omp_get_max_threads());
   }
+  if (op->parameters().value("direct_sum", false)) {
+    // Said even with -q: the method named is not what ran
+    fmt::print(stderr, "{}: K = 1 (the cost model predicts every K > 1 costs more than the direct "
+                       "sum), so this is the direct sum\n", op->name());
+  }
 
   // The solve, with a progress line per apply
   const int total = args.iterations > 0 ? args.iterations : args.maxIterations;

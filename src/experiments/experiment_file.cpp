@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -100,8 +101,9 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
   const nlohmann::json json = parseJsonText(text, sourceName);
   const JsonField root(json, "", sourceName);
   root.requireObject({"format", "version", "name", "description", "scenes", "n", "quick_n",
-                      "methods", "iterations", "repetitions", "threads", "direct_max_n",
-                      "sample_error", "parameters"});
+                      "methods", "iterations", "repetitions", "timed_applies", "method_max_n",
+                      "threads", "direct_max_n", "sample_error", "converged_max_n",
+                      "converged_tol", "parameters"});
   if (root.at("format").string() != "radfmm-experiment") {
     root.at("format").fail("must be \"radfmm-experiment\"");
   }
@@ -131,6 +133,26 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
   if (auto t = root.find("threads")) threads = integers(*t, 0);
   if (auto d = root.find("direct_max_n")) spec.directMaxN = static_cast<long>(d->integer());
   if (auto s = root.find("sample_error")) spec.sampleError = static_cast<long>(s->integer());
+  if (auto t = root.find("timed_applies")) {
+    spec.timedApplies = static_cast<int>(t->integer());
+    if (spec.timedApplies < 1) t->fail("must be >= 1");
+  }
+  if (auto c = root.find("converged_max_n")) spec.convergedMaxN = static_cast<long>(c->integer());
+  if (auto c = root.find("converged_tol")) {
+    spec.convergedTol = c->number();
+    if (!(spec.convergedTol > 0.0) || !(spec.convergedTol < 1.0)) c->fail("must be in (0, 1)");
+  }
+  std::map<std::string, long> methodMaxN;
+  if (auto m = root.find("method_max_n")) {
+    if (!m->json().is_object()) m->fail("must be an object {\"method\": N}");
+    for (const auto& [name, value] : m->json().items()) {
+      const JsonField f = m->at(name);
+      if (std::find(methods.begin(), methods.end(), name) == methods.end()) {
+        f.fail(fmt::format("'{}' is not one of this file's methods", name));
+      }
+      methodMaxN[name] = static_cast<long>(f.integer());
+    }
+  }
 
   // Parameter grids; "iterations" may be one number or a list
   std::vector<Axis> axes;
@@ -209,6 +231,13 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
   }
   spec.configs = expand(base, scenes, sizes, methods, threads, axes);
   spec.quickConfigs = expand(base, scenes, quick, methods, threads, axes);
+  // Methods too slow for the largest sizes stop at their own limit
+  const auto tooLarge = [&](const RunConfig& c) {
+    const auto it = methodMaxN.find(c.method.method);
+    return it != methodMaxN.end() && c.n > it->second;
+  };
+  std::erase_if(spec.configs, tooLarge);
+  std::erase_if(spec.quickConfigs, tooLarge);
   return spec;
 }
 

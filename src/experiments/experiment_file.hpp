@@ -14,6 +14,14 @@
 //     "methods": ["direct", "slfmm"],
 //     "iterations": 3,                         fixed Jacobi steps, or a list of them
 //     "repetitions": 1,                        solves per configuration (apply times pooled)
+//     "timed_applies": 5,                      least timed applies after the warm-up one
+//                                              (QUICK=1: at most 3); more applies of the
+//                                              operator are timed after the solve if its
+//                                              iterations give fewer
+//     "method_max_n": {"pre-fmm-r": 200000},   no configurations of a method above this N
+//     "converged_max_n": 20000,                up to this N, also the error of the method
+//                                              solved to "converged_tol" (1e-6) against
+//                                              direct solved to the same (0: never)
 //     "threads": [0],                          0 = all cores
 //     "direct_max_n": 100000,                  above: direct not run, its time extrapolated
 //                                              from the measured throughput, and errors
@@ -41,7 +49,10 @@ struct ExperimentSpec {
   std::vector<RunConfig> configs;       // full run
   std::vector<RunConfig> quickConfigs;  // QUICK=1
   int repetitions = 1;
+  int timedApplies = 5;  // full mode; quick mode takes min(this, kTimedAppliesQuick)
   long directMaxN = 100000;
+  long convergedMaxN = 0;
+  double convergedTol = 1e-6;
   long sampleError = 1000;
 };
 

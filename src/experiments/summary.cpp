@@ -9,12 +9,27 @@
 
 namespace radfmm {
 
+// The result columns after the configuration's; see summary.hpp.
+const std::vector<std::string>& resultColumns() {
+  static const std::vector<std::string> columns = {
+      "status", "setup_s", "apply_median_s", "apply_q1_s", "apply_q3_s", "timed_applies",
+      "extrapolated", "error_reference", "max_abs", "mean_abs", "rel_l2", "conv_tol",
+      "conv_iterations", "conv_max_abs", "conv_mean_abs", "conv_rel_l2", "direct_sum",
+      "setup_bytes", "near_exact_s", "near_exact_pairs", "load1_before", "load1_after",
+      "other_runnable", "remeasured", "loaded", "commit", "dirty", "date"};
+  return columns;
+}
+
 const char* summaryHeader() {
-  return "experiment,scene,n_requested,n,method,precision,form_factor,polygon_threshold,"
-         "iterations,threads,boxes,k,proxies,"
-         "checks,radius,fit_cutoff,s_proxy,s_check,r_proxy,r_check,status,setup_s,"
-         "apply_median_s,extrapolated,error_reference,max_abs,mean_abs,rel_l2,setup_bytes,"
-         "near_exact_s,near_exact_pairs,commit,dirty,date";
+  static const std::string header = [] {
+    std::string h =
+        "experiment,scene,n_requested,n,method,precision,form_factor,polygon_threshold,"
+        "iterations,threads,boxes,k,proxies,checks,radius,fit_cutoff,s_proxy,s_check,r_proxy,"
+        "r_check";
+    for (const auto& c : resultColumns()) h += "," + c;
+    return h;
+  }();
+  return header.c_str();
 }
 
 namespace {
@@ -91,47 +106,82 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     const RunConfig& c = configs[k];
     std::string line = spec.name + "," + configColumns(toJson(c));
     const nlohmann::json& run = rows[k];
+    std::map<std::string, std::string> col;  // result columns; absent ones stay empty
+    const auto provenance = [&](const nlohmann::json& prov) {
+      col["commit"] = value(prov, "git_commit");
+      col["dirty"] = value(prov, "git_dirty");
+      col["date"] = value(prov, "date");
+    };
+    std::string n, boxes;
+    col["extrapolated"] = "0";
     if (c.method.method == "direct" && c.n > spec.directMaxN) {
       // Extrapolated from the measured throughput of the largest direct run
-      const nlohmann::json* d = measuredDirect(c);
-      const auto n = reached.count({c.scene, c.n}) ? reached[{c.scene, c.n}] : c.n;
-      std::string tail = "missing,,,1,,,,,,,,,,";
-      if (d != nullptr) {
-        const double n0 = (*d)["result"]["n_reached"].get<double>();
-        const double t0 = (*d)["result"]["apply_median_seconds"].get<double>();
-        const double t = t0 * (static_cast<double>(n) / n0) * (static_cast<double>(n) / n0);
-        const auto& prov = (*d)["provenance"];
-        tail = fmt::format("extrapolated,,{:.6g},1,,,,,,,,{},{},{}", t, value(prov, "git_commit"),
-                           value(prov, "git_dirty"), value(prov, "date"));
+      n = std::to_string(reached.count({c.scene, c.n}) ? reached[{c.scene, c.n}] : c.n);
+      col["status"] = "missing";
+      col["extrapolated"] = "1";
+      if (const nlohmann::json* d = measuredDirect(c)) {
+        const auto& r = (*d)["result"];
+        const double n0 = r["n_reached"].get<double>();
+        const double scale = (std::stod(n) / n0) * (std::stod(n) / n0);
+        const auto scaled = [&](const char* key) {
+          return r.contains(key) ? fmt::format("{:.6g}", r[key].get<double>() * scale) : "";
+        };
+        col["status"] = "extrapolated";
+        col["apply_median_s"] = scaled("apply_median_seconds");
+        col["apply_q1_s"] = scaled("apply_q1_seconds");
+        col["apply_q3_s"] = scaled("apply_q3_seconds");
+        provenance((*d)["provenance"]);
       }
-      line = replaceAll(replaceAll(line, "{N}", std::to_string(n)), "{K}", "");
-      text += line + "," + tail + "\n";
-      continue;
+    } else if (run.is_null()) {
+      col["status"] = "missing";
+    } else if (run.value("status", "") != "ok") {
+      col["status"] = "failed";
+      provenance(run["provenance"]);
+    } else {
+      const auto& r = run["result"];
+      const auto& e = r["error"];
+      n = value(r, "n_reached");
+      boxes = value(r["parameters"], "boxes");
+      col["status"] = "ok";
+      col["setup_s"] = value(r, "setup_seconds");
+      col["apply_median_s"] = value(r, "apply_median_seconds");
+      col["apply_q1_s"] = value(r, "apply_q1_seconds");
+      col["apply_q3_s"] = value(r, "apply_q3_seconds");
+      col["timed_applies"] = r.contains("apply_seconds") ? std::to_string(r["apply_seconds"].size()) : "";
+      col["error_reference"] = value(e, "reference");
+      col["max_abs"] = value(e["all"], "max_abs");
+      col["mean_abs"] = value(e["all"], "mean_abs");
+      col["rel_l2"] = value(e["all"], "rel_l2");
+      if (r.contains("converged_error") && !r["converged_error"].is_null()) {
+        const auto& v = r["converged_error"];
+        col["conv_tol"] = value(v, "tolerance");
+        col["conv_iterations"] = v.contains("failed") ? "failed" : value(v, "iterations");
+        if (v.contains("all")) {
+          col["conv_max_abs"] = value(v["all"], "max_abs");
+          col["conv_mean_abs"] = value(v["all"], "mean_abs");
+          col["conv_rel_l2"] = value(v["all"], "rel_l2");
+        }
+      }
+      if (c.method.method != "direct") {
+        col["direct_sum"] = r["parameters"].value("direct_sum", false) ? "1" : "0";
+      }
+      col["setup_bytes"] = value(r, "setup_bytes");
+      // The exact near field's own stage and stored pairs (polygon form factor)
+      col["near_exact_s"] = r["stages"].contains("near-exact") ? value(r["stages"], "near-exact") : "";
+      col["near_exact_pairs"] = value(r["parameters"], "near_exact_pairs");
+      if (r.contains("load")) {
+        const auto& l = r["load"];
+        col["load1_before"] = value(l, "load1_before");
+        col["load1_after"] = value(l, "load1_after");
+        col["other_runnable"] = value(l, "other_runnable");
+        col["remeasured"] = l.value("remeasured", false) ? "1" : "0";
+        col["loaded"] = l.value("loaded", false) ? "1" : "0";
+      }
+      provenance(run["provenance"]);
     }
-    if (run.is_null()) {
-      text += replaceAll(replaceAll(line, "{N}", ""), "{K}", "") + ",missing,,,0,,,,,,,,,,\n";
-      continue;
-    }
-    const auto& prov = run["provenance"];
-    if (run.value("status", "") != "ok") {
-      text += replaceAll(replaceAll(line, "{N}", ""), "{K}", "") +
-              fmt::format(",failed,,,0,,,,,,,,{},{},{}\n", value(prov, "git_commit"),
-                          value(prov, "git_dirty"), value(prov, "date"));
-      continue;
-    }
-    const auto& r = run["result"];
-    const auto& e = r["error"];
-    line = replaceAll(line, "{N}", value(r, "n_reached"));
-    line = replaceAll(line, "{K}", value(r["parameters"], "boxes"));
-    // The exact near field's own stage and stored pairs (polygon form factor)
-    const std::string nearExact = r["stages"].contains("near-exact") ? value(r["stages"], "near-exact") : "";
-    text += line + fmt::format(",ok,{},{},0,{},{},{},{},{},{},{},{},{},{}\n", value(r, "setup_seconds"),
-                               value(r, "apply_median_seconds"), value(e, "reference"),
-                               value(e["all"], "max_abs"), value(e["all"], "mean_abs"),
-                               value(e["all"], "rel_l2"), value(r, "setup_bytes"), nearExact,
-                               value(r["parameters"], "near_exact_pairs"),
-                               value(prov, "git_commit"), value(prov, "git_dirty"),
-                               value(prov, "date"));
+    line = replaceAll(replaceAll(line, "{N}", n), "{K}", boxes);
+    for (const auto& name : resultColumns()) line += "," + col[name];
+    text += line + "\n";
   }
   writeFileAtomically(out, [&](std::ostream& os) { os << text; });
 }

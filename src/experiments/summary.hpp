@@ -7,14 +7,33 @@
 // A direct configuration above the experiment's direct_max_n is not run: its
 // time per iteration is extrapolated as t0 (N / N0)^2 from the largest
 // measured direct run of the same scene, precision and threads, and marked
-// extrapolated = 1 (never mixed silently with measurements).
+// extrapolated = 1 (never mixed silently with measurements); its quartiles
+// are scaled the same way.
+//
+// Times: apply_median_s is the median of the timed applies (timed_applies of
+// them, after one warm-up apply), apply_q1_s and apply_q3_s their
+// interquartile range (experiments/timing_stats.hpp). load1_before/after is
+// the 1-minute load average around the configuration, other_runnable the
+// mean count of other work's runnable tasks between its applies;
+// remeasured = 1: the applies were timed again because other work held
+// more than half the cores; loaded = 1: it still did the second time.
+// Errors: max_abs, mean_abs, rel_l2 against error_reference ("direct":
+// the direct method in double after the same iterations, end to end;
+// "sampled-apply": one apply on sampled receivers, a different quantity);
+// conv_*: both solved to conv_tol (the update size), up to converged_max_n.
+// direct_sum = 1: the box method's cost model chose K = 1, so it ran the
+// direct sum (methods/box_count_rule.hpp).
 
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "experiments/experiment_file.hpp"
 
 namespace radfmm {
+
+// The columns after the configuration's, in order.
+const std::vector<std::string>& resultColumns();
 
 // The header of every summary.csv.
 const char* summaryHeader();

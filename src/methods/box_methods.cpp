@@ -111,6 +111,10 @@ class BoxMethodOperator final : public GatherOperator {
     }
     layout_ = makeBoxLayout<Real>(patches, k);
     if (options_.boxes != 0) modelledCost_ = applyCost(method_, layout_.grid, options_.surfaces);
+    // One box: every pair is near, the apply is the direct sum and no
+    // expansion is built (the cost model picks K = 1 where it predicts that
+    // every K > 1 costs more than the direct sum).
+    directSum_ = layout_.grid.k == 1;
     const int boxes = layout_.boxes();
     nearRanges_.resize(static_cast<size_t>(boxes));
     for (int b = 0; b < boxes; ++b) {
@@ -120,7 +124,7 @@ class BoxMethodOperator final : public GatherOperator {
     if (usesR()) buildR();
     // Far sources of each box: far patches (pre-FMM R) or far S-proxies (M2P, M2L)
     const std::vector<Index>& farOffsets =
-        method_ == BoxMethod::PreFmmR ? layout_.grid.begin : sStack_.offsets;
+        method_ == BoxMethod::PreFmmR || directSum_ ? layout_.grid.begin : sStack_.offsets;
     farRanges_.resize(static_cast<size_t>(boxes));
     for (int b = 0; b < boxes; ++b) {
       farRanges_[static_cast<size_t>(b)] = rangesExcept(farOffsets, near(b));
@@ -167,7 +171,7 @@ class BoxMethodOperator final : public GatherOperator {
       lap("P2M", timer);
     }
 
-    if (method_ == BoxMethod::PreFmmS) {
+    if (usesS() && method_ == BoxMethod::PreFmmS) {
       // M2P: receivers gather the S-proxies of every far box
 #pragma omp parallel for schedule(dynamic, 1)
       for (int b = 0; b < boxes; ++b) {
@@ -240,6 +244,7 @@ class BoxMethodOperator final : public GatherOperator {
         {"precision", sizeof(Real) == 4 ? "float" : "double"},
         {"boxes", layout_.grid.k},
         {"boxes_chosen_by_cost_model", options_.boxes == 0},
+        {"direct_sum", directSum_},
         {"modelled_kernel_evaluations", modelledCost_},
         {"non_empty_boxes", layout_.boxes()},
         {"proxies", s.proxies},
@@ -261,8 +266,8 @@ class BoxMethodOperator final : public GatherOperator {
   }
 
  private:
-  bool usesS() const { return method_ != BoxMethod::PreFmmR; }
-  bool usesR() const { return method_ != BoxMethod::PreFmmS; }
+  bool usesS() const { return !directSum_ && method_ != BoxMethod::PreFmmR; }
+  bool usesR() const { return !directSum_ && method_ != BoxMethod::PreFmmS; }
   const std::vector<int>& near(int b) const { return layout_.grid.near[static_cast<size_t>(b)]; }
 
   BoxPatches boxPatches(int b) const {
@@ -315,6 +320,7 @@ class BoxMethodOperator final : public GatherOperator {
   BoxMethodOptions options_;
   BoxLayout<Real> layout_;
   double modelledCost_ = 0.0;
+  bool directSum_ = false;
   std::vector<Ranges> nearRanges_, farRanges_;
   std::vector<SExpansion> sExpansions_;
   std::vector<RExpansion> rExpansions_;
