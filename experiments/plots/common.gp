@@ -17,6 +17,7 @@ do for [i = 1:4] {
   set style line i lc rgb mcolor[i] pt mfilled[i] ps 0.55 lw 1.3
   set style line 10 + i lc rgb mcolor[i] pt mopen[i] ps 0.7 lw 1 dt 2
   set style line 20 + i lc rgb mcolor[i] lw 0.9 dt (6, 4)
+  set style line 30 + i lc rgb mcolor[i] pt 2 ps 0.6 lw 0.9 dt 3
 }
 sceneName = (scene eq "a") ? "scene A" : (scene eq "b") ? "scene B" : scene
 

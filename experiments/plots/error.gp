@@ -1,8 +1,12 @@
 # Error against N per method, log-log (the seed's Figures 9-11): col=2 the
 # largest absolute radiosity error of any patch and channel, col=3 the mean.
-# Filled: end to end after the solve, against the direct method in double;
-# open: one apply on sampled receivers (N above direct_max_n). Direct in
-# float against the same double reference is the floor. Dashed grey: 1/255.
+# Three separate series, never joined: filled, solid: end to end after the
+# run's fixed iterations, against the direct method in double after the
+# same iterations; crosses, dotted: both solved to the converged tolerance
+# (up to converged_max_n), against direct converged; open, dashed: one apply
+# on sampled receivers (N above direct_max_n), a different quantity. Direct
+# in float against the same double reference is the floor. Dashed grey: 1/255.
+# The box methods with the cost model's K.
 load "experiments/plots/common.gp"
 if (!exists("col")) col = 2
 
@@ -16,6 +20,8 @@ do for [i = 1:4] {
   f = data("err", i)
   t = (i == 1) ? "direct (float vs double)" : mlabel[i]
   if (nonempty(f)) { cmd = cmd . sprintf("'%s' using 1:%d with linespoints ls %d title '%s', ", f, col, i, t) }
+  c = data("conv", i)
+  if (nonempty(c)) { cmd = cmd . sprintf("'%s' using 1:%d with linespoints ls %d title '%s (converged)', ", c, col, 30 + i, (i == 1) ? "direct" : mlabel[i]) }
   g = data("errs", i)
   if (nonempty(g)) { cmd = cmd . sprintf("'%s' using 1:%d with linespoints ls %d title '%s (sampled apply)', ", g, col, 10 + i, mlabel[i]) }
 }

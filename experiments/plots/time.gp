@@ -1,24 +1,36 @@
 # Time against N on log-log axes, one line per method, measured points
-# filled; direct's times extrapolated from its throughput (above the
+# filled with error bars from the first to the third quartile of the timed
+# applies; direct's times extrapolated from its throughput (above the
 # experiment's direct_max_n) open and dashed, never joined to measurements.
 # col=2: time per iteration, with the fitted power lines of fit-exponents
 # over their fit ranges (dashed, exponent in the key); col=3: setup time.
+# series='' (default): the box methods with the cost model's K;
+# series='7': with the seed's fixed K = 7 (direct is the same in both).
 load "experiments/plots/common.gp"
 if (!exists("col")) col = 2
+if (!exists("series")) series = ""
 load sprintf("%s/data/fits-%s.gp", gen, scene)
 
 set xlabel "N (patches)"
 set ylabel (col == 2 ? "time per iteration (s)" : "setup time (s)")
-set title sprintf("%s: %s", sceneName, (col == 2 ? "time per Jacobi iteration" : "setup")) offset 0,-0.6
+kname = (series eq "") ? "K from the cost model" : sprintf("K = %s", series)
+set title sprintf("%s: %s, %s", sceneName, (col == 2 ? "time per iteration" : "setup"), kname) offset 0,-0.6
 
+# The file of kind for method i in this series (direct has only the model's)
+sdata(kind, i) = data(kind . ((i == 1) ? "" : series), i)
 cmd = ""
 do for [i = 1:4] {
-  f = data("time", i)
+  f = sdata("time", i)
   if (nonempty(f)) {
     t = mlabel[i]
-    if (col == 2 && fitb[i] == fitb[i]) { t = sprintf("%s, fit N^{%.2f}", mlabel[i], fitb[i]) }
-    cmd = cmd . sprintf("'%s' using 1:%d with linespoints ls %d title '%s', ", f, col, i, t)
-    g = data("fit", i)
+    b = (series eq "") ? fitb[i] : ((i == 1) ? fitb[i] : fitb7[i])
+    if (col == 2 && b == b) { t = sprintf("%s, fit N^{%.2f}", mlabel[i], b) }
+    if (col == 2) {
+      cmd = cmd . sprintf("'%s' using 1:2:4:5 with yerrorlines ls %d title '%s', ", f, i, t)
+    } else {
+      cmd = cmd . sprintf("'%s' using 1:3 with linespoints ls %d title '%s', ", f, i, t)
+    }
+    g = sdata("fit", i)
     if (col == 2 && nonempty(g)) { cmd = cmd . sprintf("'%s' using 1:2 with lines ls %d notitle, ", g, 20 + i) }
   }
   e = data("extrap", i)

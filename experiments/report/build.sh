@@ -29,7 +29,7 @@ step() { echo "report: $*"; }
 
 step "timing exponents"
 "$bin" fit-exponents "$results/scaling/summary.csv" --csv "$results/scaling/exponents.csv" \
-  --tex "$gen/exponents.tex" > /dev/null
+  --local "$results/scaling/local-exponents.csv" --tex "$gen/exponents.tex" > /dev/null
 # The methods by the names the rest of the report uses
 sed -i 's/^\([^&]*\)& pre-fmm-s &/\1\& pre-FMM S \&/; s/^\([^&]*\)& pre-fmm-r &/\1\& pre-FMM R \&/;
         s/^\([^&]*\)& slfmm &/\1\& SLFMM \&/' "$gen/exponents.tex"
@@ -64,6 +64,8 @@ step "figures"
 plot() { gnuplot -e "gen='$gen'; out='$fig/$1.pdf'; scene='$2'; ${3:-}" "$plots/$4.gp"; }
 for s in a b; do
   plot "time-$s" "$s" "col=2" time
+  plot "time7-$s" "$s" "col=2; series='7'" time
+  plot "local-$s" "$s" "" local_exponent
   plot "setup-$s" "$s" "col=3" time
   plot "maxerr-$s" "$s" "col=2" error
   plot "meanerr-$s" "$s" "col=3" error

@@ -1,36 +1,35 @@
-# exponents.csv, then the scaling summary -> fit-S-M.dat: the fitted power line
-# t = a N^b at both ends of its fit range, and fits-S.gp: gnuplot arrays
-# fitb[i], fitci[i] of the methods in plot order (NaN where there is no fit).
-#
-# fit-exponents gives b but not a. Its fit is least squares in log-log, whose
-# line passes through the centroid of the fitted points, so
-# log a = mean(log t) - b mean(log N) over the same points (measured runs with
-# N in [n_min, n_max]).
-FILENAME ~ /exponents\.csv$/ {
-  key = v("scene") SUBSEP v("method")
-  b[key] = v("exponent"); ci[key] = v("ci95"); lo[key] = v("n_min"); hi[key] = v("n_max")
-  next
+# exponents.csv, then local-exponents.csv -> fit[K]-S-M.dat: the fitted power
+# line t = c N^b at both ends of its fit range; fits-S.gp: gnuplot arrays
+# fitb[i], fitci[i] (the cost model's K; direct) and fitb7[i], fitci7[i]
+# (K = 7) of the methods in plot order (NaN where there is no fit);
+# local[K]-S-M.dat: N (geometric mean of the two sizes), the local exponent,
+# K at the smaller and the larger size.
+function suffix(boxes) { return (boxes == "" || boxes == "auto" || boxes == "0") ? "" : boxes }
+FILENAME ~ /local-exponents\.csv$/ {
+  f = out "/local" suffix(v("boxes")) "-" v("scene") "-" v("method") ".dat"
+  print v("n_mid"), v("local_exponent"), (v("k_lo") != "" ? v("k_lo") : "NaN"), (v("k_hi") != "" ? v("k_hi") : "NaN") > f
 }
-ok() && v("extrapolated") == "0" {
-  key = v("scene") SUBSEP v("method")
+FILENAME ~ /(^|\/)exponents\.csv$/ {
+  key = v("scene") SUBSEP v("method") SUBSEP suffix(v("boxes"))
   scenes[v("scene")] = 1
-  if (!(key in b) || v("n") + 0 < lo[key] + 0 || v("n") + 0 > hi[key] + 0) next
-  sx[key] += log(v("n")); sy[key] += log(v("apply_median_s")); cnt[key]++
+  b[key] = v("exponent"); ci[key] = v("ci95")
+  f = out "/fit" suffix(v("boxes")) "-" v("scene") "-" v("method") ".dat"
+  print v("n_min"), v("prefactor") * exp(v("exponent") * log(v("n_min"))) > f
+  print v("n_max"), v("prefactor") * exp(v("exponent") * log(v("n_max"))) > f
+  next
 }
 END {
   split("direct pre-fmm-s pre-fmm-r slfmm", order, " ")
   for (s in scenes) {
     gp = out "/fits-" s ".gp"
-    print "array fitb[4]" > gp
-    print "array fitci[4]" > gp
+    print "array fitb[4]; array fitci[4]; array fitb7[4]; array fitci7[4]" > gp
     for (i = 1; i <= 4; i++) {
-      key = s SUBSEP order[i]
-      if (!(key in cnt)) { print "fitb[" i "] = NaN; fitci[" i "] = NaN" > gp; continue }
-      print "fitb[" i "] = " b[key] "; fitci[" i "] = " ci[key] > gp
-      loga = sy[key] / cnt[key] - b[key] * sx[key] / cnt[key]
-      f = out "/fit-" s "-" order[i] ".dat"
-      print lo[key], exp(loga + b[key] * log(lo[key])) > f
-      print hi[key], exp(loga + b[key] * log(hi[key])) > f
+      for (j = 0; j <= 1; j++) {
+        x = j ? "7" : ""
+        key = s SUBSEP order[i] SUBSEP x
+        if (key in b) print "fitb" x "[" i "] = " b[key] "; fitci" x "[" i "] = " ci[key] > gp
+        else print "fitb" x "[" i "] = NaN; fitci" x "[" i "] = NaN" > gp
+      }
     }
   }
 }
