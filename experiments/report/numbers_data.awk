@@ -17,6 +17,8 @@ function addList(name, value) {
 
 # Exponents (read last)
 FILENAME ~ /exponents\.csv$/ {
+  # The text quotes the cost model's K (the K = 7 fits are in the table)
+  if (v("boxes") != "" && v("boxes") != "auto") next
   key = v("scene") SUBSEP v("method")
   eb[key] = v("exponent"); eci[key] = v("ci95"); eexp[key] = v("expected")
   elo[key] = v("n_min"); ehi[key] = v("n_max"); ept[key] = v("points")
@@ -39,7 +41,8 @@ FILENAME ~ /exponents\.csv$/ {
   }
 }
 
-x == "scaling" {
+# The text quotes the cost model's K (boxes 0); the K = 7 rows are in the tables
+x == "scaling" && (v("boxes") == "" || v("boxes") == "0") {
   s = v("scene"); m = v("method"); q = v("n_requested")
   if (!(s in sseen)) { sseen[s] = 1; scenes[++ns] = s }
   key = s SUBSEP q SUBSEP m
