@@ -106,14 +106,18 @@ fuzz: deps deps-fuzz
 	  grep -E '^stat::number_of_executed_units|^stat::new_units_added|^Done' $(FUZZ_BUILD)/fuzz_$$t.log; \
 	done
 
-# Benchmark JSON is kept by commit: results/bench/<commit>[-dirty].json.
+# Benchmark JSON is kept by commit: results/bench/<commit>[-dirty].json, and
+# each run's medians and counters are appended to results/bench/history.csv
+# (tools/bench_history.sh; the report draws it across commits).
 bench: build
 	@mkdir -p results/bench
-	@rev=$$(git rev-parse --short=12 HEAD); \
-	git diff --quiet HEAD -- || rev="$$rev-dirty"; \
+	@rev=$$(git rev-parse --short=12 HEAD); dirty=false; \
+	git diff --quiet HEAD -- || { rev="$$rev-dirty"; dirty=true; }; \
 	$(BUILD)/radfmm_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true \
-	  --benchmark_out=results/bench/$$rev.json --benchmark_out_format=json; \
-	echo "saved results/bench/$$rev.json"
+	  --benchmark_out=results/bench/$$rev.json --benchmark_out_format=json && \
+	echo "saved results/bench/$$rev.json" && \
+	sh tools/bench_history.sh results/bench/$$rev.json results/bench/history.csv \
+	  $$(git rev-parse --short=12 HEAD) $$dirty
 
 # Regression gate: REV (built in a git worktree) against the working tree's
 # build, run interleaved; compare.py reports, radfmm_bench_gate decides

@@ -60,6 +60,13 @@ for m in pre-fmm-s pre-fmm-r slfmm; do
     awk -v M="$m" -f "$here/csv.awk" -f /dev/stdin "$results/stability/summary.csv" > "$gen/data/cutoff-$m.dat"
 done
 
+# make bench's history across commits (results/bench/history.csv, whichever
+# mode: benchmarks are not part of the experiments); no figure without it
+step "benchmark history"
+if [ -s results/bench/history.csv ]; then
+  awk -v out="$gen/data" -f "$here/csv.awk" -f "$here/bench_history.awk" results/bench/history.csv
+fi
+
 step "figures"
 plot() { gnuplot -e "gen='$gen'; out='$fig/$1.pdf'; scene='$2'; ${3:-}" "$plots/$4.gp"; }
 for s in a b; do
@@ -74,6 +81,7 @@ done
 plot "rowsums-b" "b" "" rowsums
 default_cutoff=$("$bin" solve --help | sed -n 's/.*--fit-cutoff FLOAT=\([^ ]*\).*/\1/p')
 plot "cutoff" "a" "default_cutoff=${default_cutoff:-1e-6}" cutoff
+[ -s "$gen/data/bench-history.gp" ] && plot "bench-history" "a" "" bench_history
 
 step "LaTeX (paper/report.tex)"
 if ! latexmk -pdf -interaction=nonstopmode -halt-on-error -cd paper/report.tex > "$gen/latexmk.log" 2>&1; then
