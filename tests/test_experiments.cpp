@@ -120,9 +120,12 @@ TEST(Runner, StoresReusesAndSurvivesAFailure) {
       EXPECT_EQ(r[convMax].empty(), r[n] == "900");
       if (r[n] == "500") {
         EXPECT_GT(std::stoi(r[convIts]), 3);
-        if (r[method] == "direct") EXPECT_LT(std::stod(r[convMax]), 1e-5);
-        // A fast method's converged error is of the size of its 3-iteration one
-        if (r[method] != "direct") EXPECT_LT(std::stod(r[convMax]), 10 * std::stod(r[maxAbs]) + 1e-6);
+        if (r[method] == "direct") {
+          EXPECT_LT(std::stod(r[convMax]), 1e-5);
+        } else {
+          // A fast method's converged error is of the size of its 3-iteration one
+          EXPECT_LT(std::stod(r[convMax]), 10 * std::stod(r[maxAbs]) + 1e-6);
+        }
       }
       EXPECT_EQ(r[directSum].empty(), r[method] == "direct");
     }

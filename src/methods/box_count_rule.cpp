@@ -34,7 +34,9 @@ double applyCost(BoxMethod method, const BoxGrid& grid, const SurfaceOptions& su
     cost += n[k] * nearN;
     // A box whose R-checks are all its patches takes the far field exactly
     // and needs no L2P.
-    const bool fitted = !(surfaces.rCheck == RCheckStrategy::Subset && n[k] <= M);
+    // At K = 1 nothing is far: the method is the direct sum (box_methods.cpp)
+    // and builds no expansion.
+    const bool fitted = grid.k > 1 && !(surfaces.rCheck == RCheckStrategy::Subset && n[k] <= M);
     switch (method) {
       case BoxMethod::PreFmmS:
         cost += n[k] * (totalP - nearP);

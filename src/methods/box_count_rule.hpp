@@ -11,7 +11,10 @@
 //   slfmm:     near + sum_b m_b * sum_{c far b} p_c + sum_{b fitted} n_b * P
 //
 // with n_b the patches of box b, p_c = min(P, n_c) its S-proxies, m_b its
-// R-check triangles (min(M, n_b) for the subset strategy, else M).
+// R-check triangles (min(M, n_b) for the subset strategy, else M). At
+// K = 1 every pair is near and no box is fitted: N^2, the direct sum, which
+// is what the method then runs (no expansions are built); so K = 1 is the
+// rule's answer wherever it predicts that every K > 1 loses to the direct sum.
 
 #include "boxes/box_grid.hpp"
 #include "methods/box_methods.hpp"
