@@ -20,7 +20,7 @@ FILENAME ~ /exponents\.csv$/ {
   # The text quotes the cost model's K (the K = 7 fits are in the table)
   if (v("boxes") != "" && v("boxes") != "auto") next
   key = v("scene") SUBSEP v("method")
-  eb[key] = v("exponent"); eci[key] = v("ci95"); eexp[key] = v("expected")
+  eb[key] = v("exponent"); eci[key] = v("ci95"); eexp[key] = v("expected"); ever[key] = v("verdict")
   elo[key] = v("n_min"); ehi[key] = v("n_max"); ept[key] = v("points")
   next
 }
@@ -152,9 +152,12 @@ END {
       ek = s SUBSEP m
       if (ek in eb) {
         b = eb[ek] + 0; ci = eci[ek] + 0; ex = eexp[ek] + 0
-        verdict = (b - ci <= ex && ex <= b + ci) ? "consistent with" : (b > ex ? "steeper than" : "shallower than")
-        text = sprintf("$%.2f \\pm %.2f$, %s the expected %.2f", b, ci, verdict, ex)
-        if (ci > 0.25) text = text " (interval too wide to tell)"
+        # fit-exponents' verdict (analysis/power_law.hpp), never a second opinion
+        vd = ever[ek]
+        if (vd == "consistent") text = sprintf("$%.2f \\pm %.2f$, consistent with the expected %.2f", b, ci, ex)
+        else if (vd == "steeper" || vd == "shallower") text = sprintf("$%.2f \\pm %.2f$, %s than the expected %.2f", b, ci, vd, ex)
+        else text = sprintf("$%.2f \\pm %.2f$: undecided against the expected %.2f (%s)", b, ci, ex, \
+                            (2 * ci > 0.2 ? "the interval is wider than 0.2" : "fitted on fewer than six sizes"))
         mac("Exp" M S, sprintf("%.2f", b))
         mac("ExpText" M S, text)
       } else {

@@ -55,7 +55,7 @@ function rows(s, q,   i, m, key, d, sp, total, noerr) {
     # An extrapolated direct row has a time only
     noerr = m == "direct" && status[key] == "extrapolated"
     printf "%s & %s & %s%s & %s & %s & %s & %s & %s & %s & %s \\\\\n", \
-      sname(s), n[s SUBSEP q], label(m), (status[key] == "extrapolated" ? "\\textsuperscript{\\dag}" : ""), \
+      sname(s), n[s SUBSEP q], klabel(m), (status[key] == "extrapolated" ? "\\textsuperscript{\\dag}" : ""), \
       (k[key] == "" ? "--" : k[key]), ms(setup[key]), ms(apply[key]), ratio(sp), ratio(total), \
       (noerr ? "--" : sci_mark(maxabs[key])), \
       (noerr ? "--" : sci(meanabs[key]) (ref[key] == "sampled-apply" ? "\\textsuperscript{\\ddag}" : ""))
