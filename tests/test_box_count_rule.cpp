@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 
+#include "cli_fixture.hpp"
 #include "methods/box_count_rule.hpp"
 #include "methods/box_methods.hpp"
 #include "methods/direct.hpp"
@@ -94,3 +95,24 @@ TEST(BoxCountRule, WhereEveryKLosesTheMethodIsTheDirectSumAndSaysSo) {
 
 }  // namespace
 }  // namespace radfmm
+
+namespace radfmm::testing {
+namespace {
+
+TEST_F(Cli, SolveSaysWhenTheCostModelMadeItTheDirectSum) {
+  // Even with -q: the method named is not what ran.
+  const std::string out = (dir_ / "r.csv").string();
+  const RunResult r = run("solve -q --scene " + std::string(RADFMM_SOURCE_DIR) +
+                          "/scenes/b.json --n 150 --method slfmm --iterations 1 --out " + out);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NE(r.err.find("slfmm: K = 1"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("this is the direct sum"), std::string::npos) << r.err;
+  // With K given it is not
+  const RunResult seven = run("solve -q --scene " + std::string(RADFMM_SOURCE_DIR) +
+                              "/scenes/b.json --n 150 --method slfmm --boxes 3 --iterations 1 --out " + out);
+  ASSERT_EQ(seven.exitCode, 0) << seven.err;
+  EXPECT_EQ(seven.err.find("direct sum"), std::string::npos) << seven.err;
+}
+
+}  // namespace
+}  // namespace radfmm::testing
