@@ -43,11 +43,20 @@ step "plot data, tables, numbers"
 step "renderings (figures 1-8)"
 "$here/figures.sh" "$mode" "$build" "$gen" "$fig"
 
-# Row sums of scene B's operator per form factor, sorted (energy.sh's raw CSVs)
+# Row sums of scene B's operator per form factor, sorted (energy.sh's raw
+# CSVs). The raw CSVs are not in git: from committed summaries alone, the
+# row sums (geometry only, deterministic) are recomputed by the same
+# `radfmm furnace` command at the summary's N.
 step "row sums"
 for ff in point polygon; do
-  raw=$(ls "$results"/energy/raw/furnace-b-*-"$ff"-4.csv 2> /dev/null | head -1)
-  [ -s "$raw" ] || { echo "build.sh: no $raw (experiments/energy.sh)" >&2; exit 1; }
+  raw=$(ls "$results"/energy/raw/furnace-b-*-"$ff"-4.csv 2> /dev/null | head -1 || true)
+  if [ ! -s "$raw" ]; then
+    n_energy=$([ "$mode" = quick ] && echo 3000 || echo 20000)
+    raw=$gen/data/furnace-b-$ff.csv
+    echo "report: no raw row sums in $results/energy/raw (not kept in git): radfmm furnace on B, N = $n_energy, $ff"
+    "$bin" furnace -q --scene scenes/b.json --n "$n_energy" --form-factor "$ff" --polygon-threshold 4 \
+      --out "$raw" --json "${raw%.csv}.json" > /dev/null
+  fi
   echo '{ print v("row_sum") }' | awk -f "$here/csv.awk" -f /dev/stdin "$raw" | sort -g -r |
     awk '{ v[NR] = $1 } END { for (i = 1; i <= NR; i++) print (i - 0.5) / NR, v[i] }' \
     > "$gen/data/rowsums-b-$ff.dat"
@@ -74,10 +83,19 @@ default_cutoff=$("$bin" solve --help | sed -n 's/.*--fit-cutoff FLOAT=\([^ ]*\).
 plot "cutoff" "a" "default_cutoff=${default_cutoff:-1e-6}" cutoff
 
 step "LaTeX (paper/report.tex)"
-if ! latexmk -pdf -interaction=nonstopmode -halt-on-error -cd paper/report.tex > "$gen/latexmk.log" 2>&1; then
+# max_print_line: TeX's log lines unwrapped, for the layout check below
+if ! max_print_line=10000 latexmk -pdf -interaction=nonstopmode -halt-on-error -cd paper/report.tex \
+    > "$gen/latexmk.log" 2>&1; then
   grep -A5 '^!' paper/report.log >&2 || tail -30 "$gen/latexmk.log" >&2
   echo "build.sh: LaTeX failed; the log is paper/report.log" >&2
   exit 1
 fi
 pages=$(grep -o 'Output written on [^(]*([0-9]* page' paper/report.log | grep -o '([0-9]*' | tr -d '(')
-echo "report: paper/report.pdf, ${pages:-?} pages"
+# The layout check: any box more than 1pt too wide or too high, or a float
+# too large for its page, fails the build, each named with its page
+# (layout_check.awk; the PDF stays, to look at).
+if ! awk -f "$here/layout_check.awk" paper/report.log >&2; then
+  echo "build.sh: the report does not fit its pages (above; paper/report.pdf, paper/report.log)" >&2
+  exit 1
+fi
+echo "report: paper/report.pdf, ${pages:-?} pages, no overfull box or float"
