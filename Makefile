@@ -159,6 +159,7 @@ experiments: deps-report build
 	@echo "make experiments: $(EXP_MODE) mode$(if $(filter 1,$(FORCE)), with FORCE=1), results in $(EXP_RESULTS)/"
 	@start=$$(date +%s); failed=""; mkdir -p $(EXP_RESULTS); \
 	echo "start $$(cat /proc/loadavg)" > $(EXP_RESULTS)/load.txt; \
+	echo "started $$(date -u +%Y-%m-%dT%H:%M:%SZ)" >> $(EXP_RESULTS)/load.txt; \
 	for e in $(EXPERIMENTS); do \
 	  $(BUILD)/radfmm run experiments/$$e.json $(EXP_FLAGS) || failed="$$failed $$e"; \
 	done; \

@@ -3,7 +3,8 @@
 #   gnuplot -e "gen='paper/generated'; out='paper/figures/NAME.pdf'; scene='a'" experiments/plots/NAME.gp
 # and reads the data files of experiments/report/data.sh under gen/data.
 
-set terminal pdfcairo enhanced color font "Latin Modern Sans,8" size 3.15in,2.75in linewidth 1
+# fontscale 1: pdfcairo would halve the fonts (its default is 0.5), 4 pt in print
+set terminal pdfcairo enhanced color font "Latin Modern Sans,7" fontscale 1 size 3.15in,3in linewidth 1
 set output out
 
 # The methods in plot order, as data.sh names their files, and their looks
@@ -35,7 +36,7 @@ set xtics ("1k" 1e3, "2k" 2e3, "5k" 5e3, "10k" 1e4, "20k" 2e4, "50k" 5e4, "100k"
 set grid xtics ytics mxtics mytics lc rgb "#dddddd" lw 0.5, lc rgb "#f0f0f0" lw 0.5
 set border lw 0.8
 # Keys below the plot, never over the data.
-set key outside bottom center horizontal maxcols 2 Left reverse samplen 2.2 spacing 1.0 width 1 font ",7"
+set key outside bottom center horizontal maxcols 2 Left reverse samplen 2.2 spacing 1.0 width -2 font ",6.5"
 set tics nomirror out scale 0.6
 set autoscale xfix
 set offsets graph 0.04, graph 0.04, 0, 0

@@ -1,7 +1,8 @@
 # Speed against accuracy (the tradeoff experiment): every setting of P, K,
 # radius and fit cutoff as a point, time per iteration against the largest
 # absolute error, per method; each method's Pareto front (the fastest
-# setting at each error level, pareto.awk) as a step line. Dashed: 1/255.
+# setting at each error level, pareto.awk) as a step line. Dashed: 1/255;
+# solid black: the direct method's time at the same N.
 load "experiments/plots/common.gp"
 
 set xlabel "max abs error against direct"
@@ -12,7 +13,7 @@ set xtics auto
 set mxtics 10
 set autoscale x
 set offsets 0, 0, 0, 0
-set key maxcols 3
+set key maxcols 2 width 1
 
 # The x range: every point, and 1/255 inside it (stats cannot read log axes)
 unset logscale
@@ -25,6 +26,10 @@ do for [i = 2:4] {
     xmax = (STATS_max > xmax) ? STATS_max : xmax
   }
 }
+# The direct method's time per iteration at the same N (build.sh writes it)
+d = sprintf("%s/data/direct-trade-%s.dat", gen, scene)
+hasdirect = nonempty(d)
+if (hasdirect) { stats d using 1 nooutput; tdirect = STATS_min }
 set logscale xy
 set xrange [xmin / 2 : xmax * 2]
 set arrow 1 from first visible, graph 0 to first visible, graph 1 nohead lc rgb "#777777" dt 2 lw 1 front
@@ -42,4 +47,5 @@ do for [i = 2:4] {
     cmd = cmd . sprintf("'%s' using 1:2 with steps lc rgb '%s' lw 1.4 notitle, ", g, mcolor[i])
   }
 }
+if (hasdirect) { cmd = cmd . sprintf("%g with lines lc rgb '#000000' lw 1.2 title 'direct', ", tdirect) }
 eval "plot " . cmd[1:strlen(cmd) - 2]

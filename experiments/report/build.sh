@@ -69,6 +69,14 @@ for m in pre-fmm-s pre-fmm-r slfmm; do
     awk -v M="$m" -f "$here/csv.awk" -f /dev/stdin "$results/stability/summary.csv" > "$gen/data/cutoff-$m.dat"
 done
 
+# The direct method's time per iteration at the trade-off's N, per scene,
+# for the trade-off figure's reference line: the trade-off's own direct
+# runs if it has them, else the scaling run at the same scene and N.
+for s in a b; do
+  awk -v S="$s" -f "$here/csv.awk" -f "$here/direct_time.awk" \
+    "$results/tradeoff/summary.csv" "$results/scaling/summary.csv" > "$gen/data/direct-trade-$s.dat"
+done
+
 step "figures"
 plot() { gnuplot -e "gen='$gen'; out='$fig/$1.pdf'; scene='$2'; ${3:-}" "$plots/$4.gp"; }
 for s in a b; do

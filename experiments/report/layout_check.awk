@@ -31,6 +31,13 @@ skipping { next }
   next
 }
 
+# TeX may report boxes within \hfuzz too (when \hbadness asks it to): the
+# limit is 1pt whatever the settings.
+/^Overfull \\[hv]box \([0-9.]+pt too / {
+  x = $0; sub(/^Overfull \\[hv]box \(/, "", x); sub(/pt.*/, "", x)
+  if (x + 0 <= 1) { skipping = 1; next }
+}
+
 /^Overfull \\[hv]box / || /^LaTeX Warning: Float too large for page/ {
   if (/^Overfull/) {
     what = $0

@@ -23,20 +23,12 @@ FILENAME ~ /exponents\.csv$/ {
   next
 }
 
-# Every summary row: provenance and outcome
+# Every summary row: its outcome
 {
   x = v("experiment"); st = v("status")
   count[x]++
   if (st == "failed") failed[x]++
   if (st == "missing") missing[x]++
-  if (st == "ok") {
-    c = substr(v("commit"), 1, 12)
-    if (!(c in commits)) { commits[c] = 1; commitList = commitList (commitList == "" ? "" : ", ") c }
-    if (v("dirty") == "true") dirty = 1
-    d = v("date")
-    if (firstDate == "" || d < firstDate) firstDate = d
-    if (d > lastDate) lastDate = d
-  }
 }
 
 x == "scaling" {
@@ -100,12 +92,7 @@ x == "converged" && st == "ok" {
 END {
   split("direct pre-fmm-s pre-fmm-r slfmm", order, " ")
 
-  # Provenance
-  mac("Commit", orna(commitList))
-  mac("CommitCount", length(commits))
-  mac("DirtyNote", dirty ? ", with uncommitted changes in the working tree" : "")
-  mac("RunDates", firstDate == "" ? "n/a" : (substr(firstDate, 1, 10) " " substr(firstDate, 12, 5) " to " \
-      (substr(lastDate, 1, 10) == substr(firstDate, 1, 10) ? "" : substr(lastDate, 1, 10) " ") substr(lastDate, 12, 5) " UTC"))
+  # Outcomes (the provenance is provenance.awk's)
   runs = 0; bad = ""
   split("scaling ablation tradeoff threads converged", exps, " ")
   for (i = 1; i <= 5; i++) {
@@ -113,7 +100,6 @@ END {
     if (failed[exps[i]] + missing[exps[i]] > 0)
       bad = bad (bad == "" ? "" : "; ") exps[i] ": " failed[exps[i]] + 0 " failed, " missing[exps[i]] + 0 " missing"
   }
-  mac("ConfigCount", runs)
   mac("FailureSentence", bad == "" ? "Every configuration ran." : "Not every configuration ran (" bad "); they are marked in the tables and absent from the figures.")
 
   # Parameters

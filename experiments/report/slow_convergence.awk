@@ -14,7 +14,7 @@ function mac(name, value) {
 # 1.5e-07 -> 1.5e-07 in Markdown, $1.5\times10^{-7}$ in LaTeX
 function num(x) { return markdown ? (x == "" ? "--" : sprintf("%.1e", x)) : sci(x) }
 function scene_label(s) {
-  if (s == "furnace") return "sphere (best case)"
+  if (s == "furnace") return markdown ? "sphere (best case)" : "sphere"
   if (s == "room") return "room"
   return markdown ? "scene " sname(s) : sname(s)
 }
