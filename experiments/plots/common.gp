@@ -36,7 +36,7 @@ set xtics ("1k" 1e3, "2k" 2e3, "5k" 5e3, "10k" 1e4, "20k" 2e4, "50k" 5e4, "100k"
 set grid xtics ytics mxtics mytics lc rgb "#dddddd" lw 0.5, lc rgb "#f0f0f0" lw 0.5
 set border lw 0.8
 # Keys below the plot, never over the data.
-set key outside bottom center horizontal maxcols 2 Left reverse samplen 2.2 spacing 1.0 width -2 font ",6.5"
+set key outside bottom center vertical maxrows 5 Left reverse samplen 1.6 spacing 0.95 width -2 font ",6"
 set tics nomirror out scale 0.6
 set autoscale xfix
 set offsets graph 0.04, graph 0.04, 0, 0

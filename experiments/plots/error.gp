@@ -17,6 +17,6 @@ do for [i = 1:4] {
   t = (i == 1) ? "direct (float vs double)" : mlabel[i]
   if (nonempty(f)) { cmd = cmd . sprintf("'%s' using 1:%d with linespoints ls %d title '%s', ", f, col, i, t) }
   g = data("errs", i)
-  if (nonempty(g)) { cmd = cmd . sprintf("'%s' using 1:%d with linespoints ls %d title '%s (sampled apply)', ", g, col, 10 + i, mlabel[i]) }
+  if (nonempty(g)) { cmd = cmd . sprintf("'%s' using 1:%d with linespoints ls %d title '%s (sampled)', ", g, col, 10 + i, mlabel[i]) }
 }
 eval "plot " . cmd[1:strlen(cmd) - 2]

@@ -27,6 +27,9 @@ function v(name) {
   return $(col[name])
 }
 
+# Whether the current file has column `name` (for columns other branches may add).
+function has(name) { return name in col }
+
 # A row of a run that produced numbers (measured, or an extrapolated direct time).
 function ok() { return v("status") == "ok" }
 

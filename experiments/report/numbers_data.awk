@@ -3,11 +3,40 @@
 # the data hold ("n/a" when a number cannot be computed), so the report
 # always builds; the sentences say what the data show.
 
+BEGIN {
+  # An exponent's verdict counts as decided when its 95% interval is
+  # narrower than this (issue 14's criterion).
+  DECIDED_WIDTH = 0.2
+}
+
 function mac(name, value) { printf "\\newcommand{\\%s}{%s}\n", name, value }
 function geo(sum, cnt) { return cnt > 0 ? exp(sum / cnt) : "" }
 function fmt2(x) { return x == "" ? "n/a" : sprintf("%.2f", x) }
 function orna(x) { return x == "" ? "n/a" : x }
 function join2(a, b) { return a == "" ? b : a " and " b }
+# A list joined with commas and a final "and".
+function addItem(list, item, last) { return list == "" ? item : (last ? list " and " item : list ", " item) }
+# A speed ratio as words: "4.1 times faster", "1.3 times slower", "as fast".
+function faster(r) {
+  if (r == "") return "n/a"
+  if (r >= 1.05) return ratio(r) " times faster"
+  if (r <= 1 / 1.05) return ratio(1 / r) " times slower"
+  return "about as fast"
+}
+# Two speed ratios, scene A then B, as one phrase.
+function pair(a, b,   wa, wb) {
+  if (a == "" || b == "") return faster(a) " on A and " faster(b) " on B"
+  wa = a >= 1.05 ? "f" : a <= 1 / 1.05 ? "s" : "e"
+  wb = b >= 1.05 ? "f" : b <= 1 / 1.05 ? "s" : "e"
+  if (wa == "f" && wb == "f") return ratio(a) " times faster on A and " ratio(b) " on B"
+  if (wa == "s" && wb == "s") return ratio(1 / a) " times slower on A and " ratio(1 / b) " on B"
+  return faster(a) " on A and " faster(b) " on B"
+}
+# N with a thousands separator, as the text writes it: 19962 -> 19{,}962.
+function big(n,   s) {
+  s = sprintf("%d", n)
+  return length(s) > 4 ? substr(s, 1, length(s) - 3) "{,}" substr(s, length(s) - 2) : s
+}
 # Distinct values of a parameter, in order of appearance.
 function addList(name, value) {
   if ((name, value) in listed) return
@@ -19,6 +48,7 @@ function addList(name, value) {
 FILENAME ~ /exponents\.csv$/ {
   key = v("scene") SUBSEP v("method")
   eb[key] = v("exponent"); eci[key] = v("ci95"); eexp[key] = v("expected")
+  if (has("verdict")) everdict[key] = v("verdict")
   elo[key] = v("n_min"); ehi[key] = v("n_max"); ept[key] = v("points")
   next
 }
@@ -33,6 +63,7 @@ FILENAME ~ /exponents\.csv$/ {
 
 x == "scaling" {
   s = v("scene"); m = v("method"); q = v("n_requested")
+  kk[s SUBSEP q SUBSEP m] = v("k")
   if (!(s in sseen)) { sseen[s] = 1; scenes[++ns] = s }
   key = s SUBSEP q SUBSEP m
   st_[key] = st; nn[s SUBSEP q] = v("n"); ap[key] = v("apply_median_s")
@@ -126,18 +157,31 @@ END {
       k = s SUBSEP qd SUBSEP m; d = s SUBSEP qd SUBSEP "direct"
       sp = (st_[k] == "ok" && st_[d] == "ok" && ap[k] + 0 > 0) ? ap[d] / ap[k] : ""
       mac("Speedup" M S, sp == "" ? "n/a" : ratio(sp))
+      mac("SpeedupText" M S, faster(sp)); spv[M, S] = sp
       mac("MaxErr" M S, st_[k] == "ok" ? sci(mx[k]) : "n/a")
       k2 = s SUBSEP qmax[s] SUBSEP m; d2 = s SUBSEP qmax[s] SUBSEP "direct"
       sp2 = ((st_[k2] == "ok") && (st_[d2] == "extrapolated" || st_[d2] == "ok") && ap[k2] + 0 > 0) ? ap[d2] / ap[k2] : ""
       mac("SpeedupLargest" M S, sp2 == "" ? "n/a" : ratio(sp2))
+      mac("SpeedupLargestText" M S, faster(sp2)); spv2[M, S] = sp2
 
       # Exponent, with what it says about the expected one
       ek = s SUBSEP m
       if (ek in eb) {
+        # The verdict decides only when the 95% interval does: it excludes
+        # the expected exponent (steeper, shallower), or holds it and is
+        # narrower than DECIDED_WIDTH (consistent); otherwise undecided.
         b = eb[ek] + 0; ci = eci[ek] + 0; ex = eexp[ek] + 0
-        verdict = (b - ci <= ex && ex <= b + ci) ? "consistent with" : (b > ex ? "steeper than" : "shallower than")
-        text = sprintf("$%.2f \\pm %.2f$, %s the expected %.2f", b, ci, verdict, ex)
-        if (ci > 0.25) text = text " (interval too wide to tell)"
+        verdict = (ek in everdict && everdict[ek] != "") ? everdict[ek] : \
+          (ex < b - ci ? "steeper" : ex > b + ci ? "shallower" : 2 * ci < DECIDED_WIDTH ? "consistent" : "undecided")
+        if (verdict == "steeper" || verdict == "shallower")
+          text = sprintf("$%.2f \\pm %.2f$, %s than the expected %.2f", b, ci, verdict, ex)
+        else if (verdict == "consistent")
+          text = sprintf("$%.2f \\pm %.2f$, consistent with the expected %.2f", b, ci, ex)
+        else
+          text = sprintf("$%.2f \\pm %.2f$, which does not decide: the interval holds the expected %.2f but is %.2f wide", b, ci, ex, 2 * ci)
+        if (m != "direct" && ((s SUBSEP "direct") in eb) && b > eb[s SUBSEP "direct"] + 0)
+          text = text sprintf(", and steeper than direct's %.2f", eb[s SUBSEP "direct"])
+        verdicts[verdict]++
         mac("Exp" M S, sprintf("%.2f", b))
         mac("ExpText" M S, text)
       } else {
@@ -182,7 +226,10 @@ END {
               agreeLeast ? "which agrees with the seed on the least accurate method only" : \
               "which differs from the seed on both"
       if (hi - lo <= log(1.01)) agree = "so the data do not rank them"
-      mac("AccuracySentence" S, sprintf("On scene %s, by the geometric mean of the largest error over the %d sizes from %d up measured end to end, the most accurate is %s and the least accurate %s, %s.", S, sizes, RANK_MIN_N, most, least, agree))
+      if (j == 1)
+        mac("AccuracySentence" S, sprintf("Ranked by the geometric mean of the largest error over the %d sizes from $N = %s$ up measured end to end, the most accurate on scene %s is %s and the least accurate %s, %s.", sizes, big(RANK_MIN_N), S, most, least, agree))
+      else
+        mac("AccuracySentence" S, sprintf("On scene %s (%d sizes) the same ranking puts %s first and %s last, %s.", S, sizes, most, least, agree))
     } else {
       mac("AccuracySentence" S, sprintf("On scene %s no size has all three fast methods measured end to end, so they are not ranked.", S))
     }
@@ -196,9 +243,61 @@ END {
       vis = vis (i == 2 ? "" : (i == 4 ? " and " : ", ")) sprintf("%s at %d of %d", label(order[i]), over[i], pts[i])
       mac("MaxMeanRatio" M S, rcnt[i] > 0 ? sprintf("%.0f", exp(rsum[i] / rcnt[i])) : "n/a")
     }
-    mac("VisibleSentence" S, sprintf("On scene %s the largest error exceeds 1/255 for %s sizes.", S, vis))
+    mac("VisibleSentence" S, over[2] + over[3] + over[4] == 0 ? \
+      sprintf("On scene %s no fast method's largest error exceeds $1/255$ at any of its %d sizes.", S, pts[2]) : \
+      sprintf("On scene %s the largest error exceeds $1/255$ for %s sizes.", S, vis))
     mac("PreSUnder" S, pts[2] == 0 ? "has no measurement" : (over[2] == 0 ? "stays below 1/255 at every size" : sprintf("exceeds 1/255 at %d of %d sizes", over[2], pts[2])))
   }
+
+  # Speed-ups on both scenes in one phrase, without saying "faster" twice
+  for (i = 2; i <= 4; i++) {
+    M = mname(order[i])
+    mac("SpeedupPair" M, pair(spv[M, "A"], spv[M, "B"]))
+    mac("SpeedupLargestPair" M, pair(spv2[M, "A"], spv2[M, "B"]))
+  }
+
+  # Where the cost model picks K = 1 the box method is the direct sum in
+  # another order; and where the fast methods lose to direct at all.
+  k1 = ""; slow = ""; nslow = 0
+  for (j = 1; j <= ns; j++) {
+    s = scenes[j]
+    for (t = 1; t <= nq[s]; t++) {
+      q = qs[s, t]; d = s SUBSEP q SUBSEP "direct"
+      for (i = 2; i <= 4; i++) {
+        k = s SUBSEP q SUBSEP order[i]
+        if (st_[k] != "ok" || st_[d] != "ok" || ap[k] + 0 <= 0) continue
+        r = ap[d] / ap[k]
+        if (kk[k] == "1") k1 = addItem(k1, sprintf("%s on %s at $N = %s$ (%s than direct)", label(order[i]), sname(s), big(nn[s SUBSEP q]), faster(r)), 0)
+        if (r < 1 / 1.05) { nslow++; if (slowmax == "" || 1 / r > slowmax) { slowmax = 1 / r; slowat = sprintf("%s on %s at $N = %s$, $K = %s$", label(order[i]), sname(s), big(nn[s SUBSEP q]), kk[k]) } }
+      }
+    }
+  }
+  mac("KOneSentence", k1 == "" ? "The cost model never picks $K = 1$ here." : \
+    "Where the cost model picks $K = 1$, one box holds every patch and the method is the direct sum in another order, exact up to rounding: " k1 ".")
+  mac("SlowerSentence", nslow == 0 ? "Every fast run is faster than direct at the same $N$." : \
+    sprintf("In %d of the fast runs the box method is slower than direct at the same $N$, at worst %s times (%s): the cost model counts kernel evaluations only, not the fits' products or the loops' overheads, so at small $N$ its choice can lose to the direct sum, which it does not fall back to.", nslow, ratio(slowmax), slowat))
+
+  # The steepest step between successive measured sizes, per scene and fast
+  # method, with the K on either side (a jump in K is a regime change)
+  steep = ""
+  for (j = 1; j <= ns; j++) {
+    s = scenes[j]
+    for (i = 2; i <= 4; i++) {
+      best = ""; m = order[i]
+      for (t = 2; t <= nq[s]; t++) {
+        k0 = s SUBSEP qs[s, t - 1] SUBSEP m; k1_ = s SUBSEP qs[s, t] SUBSEP m
+        if (st_[k0] != "ok" || st_[k1_] != "ok" || ap[k0] + 0 <= 0) continue
+        n0 = nn[s SUBSEP qs[s, t - 1]]; n1 = nn[s SUBSEP qs[s, t]]
+        if (n1 + 0 <= n0 + 0) continue
+        lb = log(ap[k1_] / ap[k0]) / log(n1 / n0)
+        if (best == "" || lb > best) { best = lb; bdesc = sprintf("%s on %s, $N = %s$ to $%s$: time $\\times %s$, local exponent %.1f, $K$ %s", label(m), sname(s), big(n0), big(n1), factor(ap[k1_] / ap[k0]), lb, (kk[k0] == kk[k1_] ? "stays " kk[k0] : kk[k0] " to " kk[k1_])) }
+      }
+      # Only steps clearly steeper than direct's N^2 are worth a remark
+      if (best != "" && best > 2.2) steep = steep (steep == "" ? "" : "; ") bdesc
+    }
+  }
+  mac("SteepSentence", steep == "" ? "No fast method's time grows faster than $N^{2.2}$ between two successive sizes." : \
+    "Some steps between successive sizes are steeper than direct's $N^2$ (" steep "); at a fixed $K$ the near field grows as $N^2/K^3$, so where the cost model keeps $K$ while $N$ grows, a method's time follows that quadratic term until $K$ moves.")
 
   # Is scene B harder than A? Per fast method, the geometric mean of the
   # largest error over the sizes both scenes have end to end.
@@ -222,13 +321,39 @@ END {
     who = harder == compared ? (compared == 3 ? "All three fast methods have" : "All the fast methods compared have") : \
           harder == 0 ? "None of the fast methods has" : sprintf("%d of the %d fast methods %s", harder, compared, harder == 1 ? "has" : "have")
     hs = sprintf("%s a larger error on scene B than on scene A at the same requested $N$ (geometric mean over those sizes: %s on B).", who, hlist)
+    if (harder == 0)
+      hs = hs " Here the seed's finding is reversed, and the likely reason is in the geometry: B's patches lie on five planes, so between two far boxes the cosines of (2) keep one sign and the kernel is smooth, which the fitted expansions reproduce, and pairs within one wall are exactly zero, as the subset proxies of a plane reproduce too; A's patches lie on spheres, whose surface turns away from the other spheres inside a box, where the clamps of (2) switch the kernel off along a curve that no smooth fit follows (\\texttt{docs/method.md}, section~5)."
   }
   mac("HarderSentence", hs)
   mac("HarderCount", harder)
 
+  # The box census (numbers.sh, CENSUS: "scene boxes s_exact s_fitted
+  # r_exact r_fitted" at the ablation's N and K)
+  nc_ = split(ENVIRON["CENSUS"], cl, "\n")
+  for (i = 1; i <= nc_; i++) {
+    if (split(cl[i], cf, " ") < 6) continue
+    cb[cf[1]] = cf[2]; cse[cf[1]] = cf[3]; cre[cf[1]] = cf[5]
+  }
+
   # Ablation: the seed's two artifacts, as factors on the largest error
   for (j = 1; j <= ns; j++) {
     s = scenes[j]; S = sname(s)
+    # Exact by construction: boxes with at most M patches are their own
+    # subset R-check surface, so pre-FMM R is exact there and SLFMM's
+    # R-side adds nothing to pre-FMM S's error
+    es = ""
+    if (s in cb) {
+      sl = abl[s SUBSEP "slfmm" SUBSEP "subset" SUBSEP "icosa-xyz" SUBSEP "subset"]
+      ps = abl[s SUBSEP "pre-fmm-s" SUBSEP "subset" SUBSEP "icosa-xyz" SUBSEP ""]
+      pr = abl[s SUBSEP "pre-fmm-r" SUBSEP "" SUBSEP "" SUBSEP "subset"]
+      if (cre[s] == cb[s]) {
+        es = sprintf("On scene %s at $K = %s$ every one of the %d non-empty boxes holds at most $M = %s$ patches, so with the subset R-check each box is its own R-check surface and its R-expansion is exact: pre-FMM R is the direct sum up to rounding (largest error %s), and SLFMM reduces to pre-FMM S", S, ablK, cb[s], ablM, sci(pr))
+        if (sl != "" && ps + 0 > 0 && abs(sl / ps - 1) < 1e-3) es = es sprintf(" (the same largest error, %s)", sci(sl))
+        es = es sprintf("; %d of the boxes hold at most $P = %s$ and are their own S-expansion.", cse[s], ablP)
+      } else
+        es = sprintf("On scene %s at $K = %s$, %d of the %d non-empty boxes hold at most $M = %s$ patches (their subset R-check is exact) and %d at most $P = %s$ (their own S-expansion); the others are fitted.", S, ablK, cre[s], cb[s], ablM, cse[s], ablP)
+    }
+    mac("ExactSentence" S, es)
     a1 = abl[s SUBSEP "pre-fmm-r" SUBSEP "" SUBSEP "" SUBSEP "icosa"]
     a0 = abl[s SUBSEP "pre-fmm-r" SUBSEP "" SUBSEP "" SUBSEP "subset"]
     mac("RCheckFactor" S, (a1 != "" && a0 + 0 > 0) ? factor(a1 / a0) : "n/a")
