@@ -246,8 +246,12 @@ END {
     mac("VisibleSentence" S, over[2] + over[3] + over[4] == 0 ? \
       sprintf("On scene %s no fast method's largest error exceeds $1/255$ at any of its %d sizes.", S, pts[2]) : \
       sprintf("On scene %s the largest error exceeds $1/255$ for %s sizes.", S, vis))
-    mac("PreSUnder" S, pts[2] == 0 ? "has no measurement" : (over[2] == 0 ? "stays below 1/255 at every size" : sprintf("exceeds 1/255 at %d of %d sizes", over[2], pts[2])))
+    under[S] = pts[2] == 0 ? "has no measurement" : (over[2] == 0 ? "stays below $1/255$ at every size" : sprintf("exceeds $1/255$ at %d of %d sizes", over[2], pts[2]))
+    mac("PreSUnder" S, under[S])
   }
+
+  # Pre-FMM S against 1/255 on both scenes, said once when it is the same
+  mac("PreSUnderBoth", under["A"] == under["B"] ? under["A"] " on both scenes" : under["A"] " on scene A and " (under["B"] ~ /^stays/ ? "stays below it at every size" : under["B"]) " on scene B")
 
   # Speed-ups on both scenes in one phrase, without saying "faster" twice
   for (i = 2; i <= 4; i++) {
