@@ -174,13 +174,14 @@ END {
         verdict = (ek in everdict && everdict[ek] != "") ? everdict[ek] : \
           (ex < b - ci ? "steeper" : ex > b + ci ? "shallower" : 2 * ci < DECIDED_WIDTH ? "consistent" : "undecided")
         if (verdict == "steeper" || verdict == "shallower")
-          text = sprintf("$%.2f \\pm %.2f$, %s than the expected %.2f", b, ci, verdict, ex)
+          text = sprintf("$%.2f \\pm %.2f$ (%s than %.2f", b, ci, verdict, ex)
         else if (verdict == "consistent")
-          text = sprintf("$%.2f \\pm %.2f$, consistent with the expected %.2f", b, ci, ex)
+          text = sprintf("$%.2f \\pm %.2f$ (consistent with %.2f", b, ci, ex)
         else
-          text = sprintf("$%.2f \\pm %.2f$, which does not decide: the interval holds the expected %.2f but is %.2f wide", b, ci, ex, 2 * ci)
+          text = sprintf("$%.2f \\pm %.2f$ (undecided", b, ci)
         if (m != "direct" && ((s SUBSEP "direct") in eb) && b > eb[s SUBSEP "direct"] + 0)
           text = text sprintf(", and steeper than direct's %.2f", eb[s SUBSEP "direct"])
+        text = text ")"
         verdicts[verdict]++
         mac("Exp" M S, sprintf("%.2f", b))
         mac("ExpText" M S, text)
@@ -249,6 +250,11 @@ END {
     under[S] = pts[2] == 0 ? "has no measurement" : (over[2] == 0 ? "stays below $1/255$ at every size" : sprintf("exceeds $1/255$ at %d of %d sizes", over[2], pts[2]))
     mac("PreSUnder" S, under[S])
   }
+
+  # What "undecided" means, said once
+  nv = verdicts["consistent"] + verdicts["steeper"] + verdicts["shallower"] + verdicts["undecided"]
+  mac("VerdictNote", verdicts["undecided"] + 0 == 0 ? sprintf("Every one of the %d fits decides its verdict: its 95\\%% interval either excludes the expected exponent or holds it and is narrower than %.1f.", nv, DECIDED_WIDTH) : \
+    sprintf("A verdict is decided when the 95\\%% interval excludes the expected exponent (steeper, shallower) or holds it and is narrower than %.1f (consistent); %d of the %d fits are undecided: their interval holds the expected exponent but is wider than that.", DECIDED_WIDTH, verdicts["undecided"], nv))
 
   # Pre-FMM S against 1/255 on both scenes, said once when it is the same
   mac("PreSUnderBoth", under["A"] == under["B"] ? under["A"] " on both scenes" : under["A"] " on scene A and " (under["B"] ~ /^stays/ ? "stays below it at every size" : under["B"]) " on scene B")
