@@ -5,7 +5,9 @@
 # (cutoff, max abs error).
 load "experiments/plots/common.gp"
 unset xtics
-set xtics auto
+# Every fourth decade: at print size every decade would overlap
+set xtics 1e4
+set ytics 100
 set format x "10^{%L}"
 set xlabel "fit cutoff (relative singular value)"
 set ylabel "max abs error"
