@@ -49,6 +49,6 @@ END {
   else if (reused == 0)
     reuse = sprintf("All of them ran in the last \\texttt{make experiments}, started %s UTC; none was reused.", when(started))
   else
-    reuse = sprintf("The last \\texttt{make experiments}, started %s UTC, ran %d of them and reused %d from earlier runs at the same commit.", when(started), runs - reused, reused)
+    reuse = sprintf("The last \\texttt{make experiments}, started %s UTC, ran %d of them and reused %d from earlier runs.", when(started), runs - reused, reused)
   mac("ProvenanceSentence", sprintf("The %d runs behind this report date from %s, %s. %s", runs, span, by, reuse))
 }
