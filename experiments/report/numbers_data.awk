@@ -173,6 +173,9 @@ END {
         b = eb[ek] + 0; ci = eci[ek] + 0; ex = eexp[ek] + 0
         verdict = (ek in everdict && everdict[ek] != "") ? everdict[ek] : \
           (ex < b - ci ? "steeper" : ex > b + ci ? "shallower" : 2 * ci < DECIDED_WIDTH ? "consistent" : "undecided")
+        # A verdict column's own words, to the four used here
+        verdict = verdict ~ /^steep/ ? "steeper" : verdict ~ /^shallow/ ? "shallower" : \
+                  verdict ~ /^consist/ ? "consistent" : "undecided"
         if (verdict == "steeper" || verdict == "shallower")
           text = sprintf("$%.2f \\pm %.2f$ (%s than %.2f", b, ci, verdict, ex)
         else if (verdict == "consistent")
