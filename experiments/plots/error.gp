@@ -23,6 +23,6 @@ do for [i = 1:4] {
   c = data("conv", i)
   if (nonempty(c)) { cmd = cmd . sprintf("'%s' using 1:%d with linespoints ls %d title '%s (converged)', ", c, col, 30 + i, (i == 1) ? "direct" : mlabel[i]) }
   g = data("errs", i)
-  if (nonempty(g)) { cmd = cmd . sprintf("'%s' using 1:%d with linespoints ls %d title '%s (sampled apply)', ", g, col, 10 + i, mlabel[i]) }
+  if (nonempty(g)) { cmd = cmd . sprintf("'%s' using 1:%d with linespoints ls %d title '%s (sampled)', ", g, col, 10 + i, mlabel[i]) }
 }
 eval "plot " . cmd[1:strlen(cmd) - 2]
