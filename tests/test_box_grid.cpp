@@ -6,7 +6,6 @@
 #include <set>
 
 #include "boxes/box_grid.hpp"
-#include "methods/box_layout.hpp"
 #include "scene/random_patches.hpp"
 
 namespace radfmm {
@@ -54,15 +53,6 @@ TEST(BoxGrid, OneBoxHoldsEverything) {
   ASSERT_EQ(g.boxes(), 1);
   EXPECT_EQ(g.near[0], std::vector<int>{0});
   EXPECT_THROW(makeBoxGrid(p.centre, 0), std::exception);
-}
-
-TEST(Ranges, NearAndFarCoverEachBoxOnce) {
-  const std::vector<Index> offsets = {0, 3, 3, 7, 10, 12};  // box 1 is empty
-  EXPECT_EQ(rangesOf(offsets, {0, 1, 2}), (Ranges{{0, 7}}));
-  EXPECT_EQ(rangesOf(offsets, {0, 3}), (Ranges{{0, 3}, {7, 10}}));
-  EXPECT_EQ(rangesExcept(offsets, {0, 3}), (Ranges{{3, 7}, {10, 12}}));
-  EXPECT_EQ(rangesExcept(offsets, {4}), (Ranges{{0, 10}}));
-  EXPECT_EQ(rangesExcept(offsets, {0, 1, 2, 3, 4}), Ranges{});
 }
 
 }  // namespace

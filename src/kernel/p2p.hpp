@@ -9,6 +9,11 @@
 
 namespace radfmm {
 
+// The longest run of sources one p2pGather sums in Real: callers add each
+// block's partial sum in double, which bounds float's accumulation error by
+// the block length, not by N (1024 floats x 9 arrays also stay in L2).
+constexpr Index kSourceBlock = 1024;
+
 // Source weights of one apply: w_c[j] = A_j / (pi s^2) * x_c[j] per channel.
 template <typename Real>
 struct SourceWeights {

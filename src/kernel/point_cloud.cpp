@@ -12,17 +12,16 @@ PointCloud<Real> makePointCloud(const Patches& patches, const KernelFrame& frame
                   &cloud.areaOverPi}) {
     v->resize(n);
   }
-  const double invScale = 1.0 / frame.scale;
-  const double areaFactor = std::numbers::inv_pi * invScale * invScale;
   for (std::size_t i = 0; i < n; ++i) {
     const auto r = static_cast<Index>(i);
-    cloud.x[i] = static_cast<Real>((patches.centre(r, 0) - frame.origin.x()) * invScale);
-    cloud.y[i] = static_cast<Real>((patches.centre(r, 1) - frame.origin.y()) * invScale);
-    cloud.z[i] = static_cast<Real>((patches.centre(r, 2) - frame.origin.z()) * invScale);
+    const Vec3 c = frame.fromWorld(patches.centre.row(r).transpose());
+    cloud.x[i] = static_cast<Real>(c.x());
+    cloud.y[i] = static_cast<Real>(c.y());
+    cloud.z[i] = static_cast<Real>(c.z());
     cloud.nx[i] = static_cast<Real>(patches.normal(r, 0));
     cloud.ny[i] = static_cast<Real>(patches.normal(r, 1));
     cloud.nz[i] = static_cast<Real>(patches.normal(r, 2));
-    cloud.areaOverPi[i] = static_cast<Real>(patches.area(r) * areaFactor);
+    cloud.areaOverPi[i] = static_cast<Real>(frame.areaFromWorld(patches.area(r)) * std::numbers::inv_pi);
   }
   return cloud;
 }

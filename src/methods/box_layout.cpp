@@ -4,36 +4,6 @@
 
 namespace radfmm {
 
-Ranges rangesOf(const std::vector<Index>& offsets, const std::vector<int>& boxes) {
-  Ranges out;
-  for (int b : boxes) {
-    const Index first = offsets[static_cast<size_t>(b)];
-    const Index last = offsets[static_cast<size_t>(b) + 1];
-    if (first == last) continue;
-    if (!out.empty() && out.back().second == first) {
-      out.back().second = last;
-    } else {
-      out.emplace_back(first, last);
-    }
-  }
-  return out;
-}
-
-Ranges rangesExcept(const std::vector<Index>& offsets, const std::vector<int>& excluded) {
-  Ranges out;
-  const int boxes = static_cast<int>(offsets.size()) - 1;
-  Index start = offsets.front();
-  for (int b : excluded) {
-    const Index first = offsets[static_cast<size_t>(b)];
-    if (first > start) out.emplace_back(start, first);
-    start = offsets[static_cast<size_t>(b) + 1];
-  }
-  if (offsets[static_cast<size_t>(boxes)] > start) {
-    out.emplace_back(start, offsets[static_cast<size_t>(boxes)]);
-  }
-  return out;
-}
-
 template <typename Real>
 Surface BoxLayout<Real>::boxSurface(int b) const {
   const Index first = begin(b), count = end(b) - begin(b);
@@ -53,7 +23,7 @@ BoxLayout<Real> makeBoxLayout(const Patches& patches, int k) {
   // Kernel-frame centres, then the grid over them
   Vec3Field centres(n, 3);
   for (Index i = 0; i < n; ++i) {
-    centres.row(i) = (patches.centre.row(i) - frame.origin.transpose()) / frame.scale;
+    centres.row(i) = frame.fromWorld(patches.centre.row(i).transpose()).transpose();
   }
   layout.grid = makeBoxGrid(centres, k);
 
@@ -66,7 +36,7 @@ BoxLayout<Real> makeBoxLayout(const Patches& patches, int k) {
     const Index id = layout.grid.order[static_cast<size_t>(r)];
     s.centre.row(r) = centres.row(id);
     s.normal.row(r) = patches.normal.row(id);
-    s.area(r) = patches.area(id) / (frame.scale * frame.scale);
+    s.area(r) = frame.areaFromWorld(patches.area(id));
   }
   layout.sorted = toPointCloud<Real>(s);
   return layout;

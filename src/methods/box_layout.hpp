@@ -1,10 +1,8 @@
 #pragma once
 // What every box method shares: the box grid over the patch centres (kernel
-// frame), the patches sorted by box as a point cloud for the pair loops and
-// as double-precision Surfaces for the fits, and index ranges over
-// box-ordered arrays (near boxes, far boxes).
+// frame), and the patches sorted by box as a point cloud for the pair loops
+// and as double-precision Surfaces for the fits.
 
-#include <utility>
 #include <vector>
 
 #include "boxes/box_grid.hpp"
@@ -12,15 +10,6 @@
 #include "surfaces/surface.hpp"
 
 namespace radfmm {
-
-// Half-open index ranges [first, second).
-using Ranges = std::vector<std::pair<Index, Index>>;
-
-// The ranges of a box-ordered array (box b owns offsets[b] .. offsets[b+1])
-// covering the boxes in `boxes` (ascending), adjacent ranges merged.
-Ranges rangesOf(const std::vector<Index>& offsets, const std::vector<int>& boxes);
-// The ranges covering every box NOT in `excluded` (ascending).
-Ranges rangesExcept(const std::vector<Index>& offsets, const std::vector<int>& excluded);
 
 template <typename Real>
 struct BoxLayout {

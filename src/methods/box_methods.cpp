@@ -4,12 +4,16 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <span>
 
 #include "core/error.hpp"
+#include "boxes/box_tree.hpp"
+#include "boxes/interaction_lists.hpp"
 #include "core/timer.hpp"
 #include "methods/box_count_rule.hpp"
 #include "methods/box_layout.hpp"
 #include "methods/expansions.hpp"
+#include "methods/fmm_passes.hpp"
 
 namespace radfmm {
 
@@ -30,6 +34,19 @@ struct Stacked {
   std::vector<Index> offsets;  // #B+1
 };
 
+// The rows of a stack of per-leaf parts as rows of the tree's leaf nodes.
+NodeRows leafRows(const BoxTree& tree, const std::vector<Index>& offsets) {
+  NodeRows rows;
+  rows.begin.assign(static_cast<size_t>(tree.nodes()), 0);
+  rows.end.assign(static_cast<size_t>(tree.nodes()), 0);
+  for (size_t l = 0; l < tree.leaves.size() && l + 1 < offsets.size(); ++l) {
+    const auto node = static_cast<size_t>(tree.leaves[l]);
+    rows.begin[node] = offsets[l];
+    rows.end[node] = offsets[l + 1];
+  }
+  return rows;
+}
+
 Stacked stack(const std::vector<const Surface*>& parts) {
   Stacked s;
   s.offsets.push_back(0);
@@ -45,29 +62,6 @@ Stacked stack(const std::vector<const Surface*>& parts) {
     s.all.area.segment(first, count) = parts[b]->area;
   }
   return s;
-}
-
-// Adds the gather of `sources` over `ranges` at every receiver of `receivers`
-// in [r0, r1) to out.row(r).
-template <typename Real, typename Out>
-void gatherInto(const PointCloud<Real>& receivers, Index r0, Index r1,
-                const PointCloud<Real>& sources, const SourceWeights<Real>& w,
-                const Ranges& ranges, Out&& out) {
-  for (Index r = r0; r < r1; ++r) {
-    const auto i = static_cast<size_t>(r);
-    double acc[3] = {0, 0, 0};
-    for (const auto& [j0, j1] : ranges) {
-      Real part[3];
-      p2pGather(receivers.x[i], receivers.y[i], receivers.z[i], receivers.nx[i], receivers.ny[i],
-                receivers.nz[i], sources, w, j0, j1, part);
-      acc[0] += part[0];
-      acc[1] += part[1];
-      acc[2] += part[2];
-    }
-    out(r, 0) += acc[0];
-    out(r, 1) += acc[1];
-    out(r, 2) += acc[2];
-  }
 }
 
 nlohmann::json fitSummary(const std::vector<FitStats>& fits, Index exact) {
@@ -111,28 +105,27 @@ class BoxMethodOperator final : public GatherOperator {
     }
     layout_ = makeBoxLayout<Real>(patches, k);
     if (options_.boxes != 0) modelledCost_ = applyCost(method_, layout_.grid, options_.surfaces);
-    const int boxes = layout_.boxes();
-    nearRanges_.resize(static_cast<size_t>(boxes));
-    for (int b = 0; b < boxes; ++b) {
-      nearRanges_[static_cast<size_t>(b)] = rangesOf(layout_.grid.begin, near(b));
-    }
+
+    // The one-level tree and its lists: U the neighbourhood, V every other box
+    tree_ = oneLevelTree(layout_.grid);
+    lists_ = oneLevelLists(tree_, layout_.grid);
+    patchRows_ = leafRows(tree_, layout_.grid.begin);
     if (usesS()) buildS();
     if (usesR()) buildR();
-    // Far sources of each box: far patches (pre-FMM R) or far S-proxies (M2P, M2L)
-    const std::vector<Index>& farOffsets =
-        method_ == BoxMethod::PreFmmR ? layout_.grid.begin : sStack_.offsets;
-    farRanges_.resize(static_cast<size_t>(boxes));
-    for (int b = 0; b < boxes; ++b) {
-      farRanges_[static_cast<size_t>(b)] = rangesExcept(farOffsets, near(b));
-    }
+
+    // Each list compiled against the cloud its pass reads
+    uSources_ = compileList(lists_.u, patchRows_);
+    if (method_ == BoxMethod::PreFmmR) vSources_ = compileList(lists_.v, patchRows_);
+    if (usesS()) vSources_ = compileList(lists_.v, sRows_);
   }
 
   std::string name() const override { return boxMethodName(method_); }
 
+  // The method as its passes (box_methods.hpp): the one-level cases of
+  // the upward (P2M) and downward (M2P | P2L | M2L, R-fit, L2P) passes.
   void apply(const RgbField& x, RgbField& y) override {
     stages_.clear();
     const Index n = layout_.sorted.size();
-    const int boxes = layout_.boxes();
     Timer timer;
 
     // Values in box order, and their source weights
@@ -141,81 +134,30 @@ class BoxMethodOperator final : public GatherOperator {
     setWeights(layout_.sorted, xs, patchWeights_);
     RgbField ys = RgbField::Zero(n, 3);
 
-    // P2P: the near field, patch to patch
-#pragma omp parallel for schedule(dynamic, 1)
-    for (int b = 0; b < boxes; ++b) {
-      gatherInto(layout_.sorted, layout_.begin(b), layout_.end(b), layout_.sorted, patchWeights_,
-                 nearRanges_[static_cast<size_t>(b)], ys);
-    }
+    p2p(ys);
     lap("P2P", timer);
-
-    if (usesS()) {
-      // P2M: proxy values of every box's S-expansion
-      RgbField sValues(sStack_.offsets.back(), 3);
-#pragma omp parallel for schedule(dynamic, 1)
-      for (int b = 0; b < boxes; ++b) {
-        const auto& e = sExpansions_[static_cast<size_t>(b)];
-        const Index first = sStack_.offsets[static_cast<size_t>(b)];
-        const auto sources = xs.middleRows(layout_.begin(b), layout_.end(b) - layout_.begin(b));
-        if (e.exact) {
-          sValues.middleRows(first, sources.rows()) = sources;
-        } else {
-          sValues.middleRows(first, e.proxy.size()).noalias() = e.proxyFromSources * sources;
-        }
-      }
-      setWeights(sCloud_, sValues, sWeights_);
-      lap("P2M", timer);
+    switch (method_) {
+      case BoxMethod::PreFmmS:
+        p2m(xs);
+        lap("P2M", timer);
+        m2p(ys);
+        lap("M2P", timer);
+        break;
+      case BoxMethod::PreFmmR:
+        p2l();
+        lap("P2L", timer);
+        break;
+      case BoxMethod::Slfmm:
+        p2m(xs);
+        lap("P2M", timer);
+        m2l();
+        lap("M2L", timer);
+        break;
     }
-
-    if (method_ == BoxMethod::PreFmmS) {
-      // M2P: receivers gather the S-proxies of every far box
-#pragma omp parallel for schedule(dynamic, 1)
-      for (int b = 0; b < boxes; ++b) {
-        gatherInto(layout_.sorted, layout_.begin(b), layout_.end(b), sCloud_, sWeights_,
-                   farRanges_[static_cast<size_t>(b)], ys);
-      }
-      lap("M2P", timer);
-    }
-
     if (usesR()) {
-      // P2L (pre-FMM R: far patches) or M2L (SLFMM: far S-proxies) at the R-checks
-      RgbField checkValues = RgbField::Zero(rCheckStack_.offsets.back(), 3);
-      const bool fromPatches = method_ == BoxMethod::PreFmmR;
-#pragma omp parallel for schedule(dynamic, 1)
-      for (int b = 0; b < boxes; ++b) {
-        const auto k = static_cast<size_t>(b);
-        gatherInto(rCheckCloud_, rCheckStack_.offsets[k], rCheckStack_.offsets[k + 1],
-                   fromPatches ? layout_.sorted : sCloud_,
-                   fromPatches ? patchWeights_ : sWeights_, farRanges_[k], checkValues);
-      }
-      lap(fromPatches ? "P2L" : "M2L", timer);
-
-      // R-fit: proxy values from the far field at the checks; exact boxes take it as is
-      RgbField rValues(rProxyStack_.offsets.back(), 3);
-#pragma omp parallel for schedule(dynamic, 1)
-      for (int b = 0; b < boxes; ++b) {
-        const auto k = static_cast<size_t>(b);
-        const auto& e = rExpansions_[k];
-        const auto checks =
-            checkValues.middleRows(rCheckStack_.offsets[k], e.check.size());
-        if (e.exact) {
-          ys.middleRows(layout_.begin(b), checks.rows()) += checks;
-        } else {
-          rValues.middleRows(rProxyStack_.offsets[k], e.proxy.size()).noalias() =
-              e.proxyFromCheck * checks;
-        }
-      }
-      setWeights(rProxyCloud_, rValues, rWeights_);
+      localFromCheck(ys);
       lap("R-fit", timer);
-
-      // L2P: receivers gather their box's R-proxies
-#pragma omp parallel for schedule(dynamic, 1)
-      for (int b = 0; b < boxes; ++b) {
-        const auto k = static_cast<size_t>(b);
-        if (rExpansions_[k].exact) continue;
-        gatherInto(layout_.sorted, layout_.begin(b), layout_.end(b), rProxyCloud_, rWeights_,
-                   {{rProxyStack_.offsets[k], rProxyStack_.offsets[k + 1]}}, ys);
-      }
+      l2p(ys);
       lap("L2P", timer);
     }
 
@@ -261,9 +203,78 @@ class BoxMethodOperator final : public GatherOperator {
   }
 
  private:
+  std::span<const int> leaves() const { return tree_.leaves; }
+
+  // P2P: every leaf's patches gather the patches of its U list.
+  void p2p(RgbField& ys) const {
+    gatherList(layout_.sorted, patchRows_, leaves(), layout_.sorted, patchWeights_, uSources_, ys);
+  }
+
+  // P2M: proxy values of every leaf's S-expansion from its patches' values,
+  // Eq. (9): pinv(F(check <- proxy)) F(check <- patches) x.
+  void p2m(const RgbField& xs) {
+    RgbField sValues(sStack_.offsets.back(), 3);
+    const int boxes = layout_.boxes();
+#pragma omp parallel for schedule(dynamic, 1)
+    for (int b = 0; b < boxes; ++b) {
+      const auto& e = sExpansions_[static_cast<size_t>(b)];
+      const Index first = sStack_.offsets[static_cast<size_t>(b)];
+      const auto sources = xs.middleRows(layout_.begin(b), layout_.end(b) - layout_.begin(b));
+      if (e.exact) {
+        sValues.middleRows(first, sources.rows()) = sources;
+      } else {
+        sValues.middleRows(first, e.proxy.size()).noalias() = e.proxyFromSources * sources;
+      }
+    }
+    setWeights(sCloud_, sValues, sWeights_);
+  }
+
+  // M2P: every leaf's patches gather the S-proxies of its V list.
+  void m2p(RgbField& ys) const {
+    gatherList(layout_.sorted, patchRows_, leaves(), sCloud_, sWeights_, vSources_, ys);
+  }
+
+  // P2L: every leaf's R-checks gather the patches of its V list.
+  void p2l() {
+    checkValues_.setZero(rCheckStack_.offsets.back(), 3);
+    gatherList(rCheckCloud_, rCheckRows_, leaves(), layout_.sorted, patchWeights_, vSources_,
+               checkValues_);
+  }
+
+  // M2L: every leaf's R-checks gather the S-proxies of its V list.
+  void m2l() {
+    checkValues_.setZero(rCheckStack_.offsets.back(), 3);
+    gatherList(rCheckCloud_, rCheckRows_, leaves(), sCloud_, sWeights_, vSources_, checkValues_);
+  }
+
+  // R-fit: R-proxy values from the far field at the checks, Eq. (9); a box
+  // whose checks are its own patches (exact) takes the far field as is.
+  void localFromCheck(RgbField& ys) {
+    RgbField rValues(rProxyStack_.offsets.back(), 3);
+    const int boxes = layout_.boxes();
+#pragma omp parallel for schedule(dynamic, 1)
+    for (int b = 0; b < boxes; ++b) {
+      const auto k = static_cast<size_t>(b);
+      const auto& e = rExpansions_[k];
+      const auto checks = checkValues_.middleRows(rCheckStack_.offsets[k], e.check.size());
+      if (e.exact) {
+        ys.middleRows(layout_.begin(b), checks.rows()) += checks;
+      } else {
+        rValues.middleRows(rProxyStack_.offsets[k], e.proxy.size()).noalias() =
+            e.proxyFromCheck * checks;
+      }
+    }
+    setWeights(rProxyCloud_, rValues, rWeights_);
+  }
+
+  // L2P: every leaf's patches gather its own R-proxies.
+  void l2p(RgbField& ys) const {
+    gatherList(layout_.sorted, patchRows_, inexactRLeaves_, rProxyCloud_, rWeights_,
+               ownRProxies_, ys);
+  }
+
   bool usesS() const { return method_ != BoxMethod::PreFmmR; }
   bool usesR() const { return method_ != BoxMethod::PreFmmS; }
-  const std::vector<int>& near(int b) const { return layout_.grid.near[static_cast<size_t>(b)]; }
 
   BoxPatches boxPatches(int b) const {
     return {layout_.grid.centre(b), layout_.grid.halfWidth, layout_.boxSurface(b)};
@@ -288,6 +299,7 @@ class BoxMethodOperator final : public GatherOperator {
       if (e.exact) ++sExact_; else sFits_.push_back(e.fit);
     }
     sStack_ = stack(proxies);
+    sRows_ = leafRows(tree_, sStack_.offsets);
     sCloud_ = toPointCloud<Real>(sStack_.all);
   }
 
@@ -307,15 +319,32 @@ class BoxMethodOperator final : public GatherOperator {
     }
     rCheckStack_ = stack(checks);
     rProxyStack_ = stack(proxies);
+    rCheckRows_ = leafRows(tree_, rCheckStack_.offsets);
     rCheckCloud_ = toPointCloud<Real>(rCheckStack_.all);
     rProxyCloud_ = toPointCloud<Real>(rProxyStack_.all);
+    // L2P's list: each fitted leaf reads only its own proxies
+    const NodeRows rProxyRows = leafRows(tree_, rProxyStack_.offsets);
+    ownRProxies_.resize(static_cast<size_t>(tree_.nodes()));
+    for (int b = 0; b < boxes; ++b) {
+      if (rExpansions_[static_cast<size_t>(b)].exact) continue;
+      const int node = tree_.leaves[static_cast<size_t>(b)];
+      inexactRLeaves_.push_back(node);
+      ownRProxies_[static_cast<size_t>(node)] = rangesOfNodes(std::span<const int>(&node, 1), rProxyRows);
+    }
   }
 
   BoxMethod method_;
   BoxMethodOptions options_;
   BoxLayout<Real> layout_;
   double modelledCost_ = 0.0;
-  std::vector<Ranges> nearRanges_, farRanges_;
+  BoxTree tree_;
+  InteractionLists lists_;
+  NodeRows patchRows_, sRows_, rCheckRows_;  // rows of each leaf in the stacked clouds
+  // Per node, the source rows its list reaches in the cloud its pass reads:
+  // U in the patches, V in the patches (P2L) or the S-proxies (M2P, M2L)
+  std::vector<Ranges> uSources_, vSources_, ownRProxies_;
+  std::vector<int> inexactRLeaves_;  // leaves with fitted R-proxies (L2P targets)
+  RgbField checkValues_;             // far field at the R-checks, this apply
   std::vector<SExpansion> sExpansions_;
   std::vector<RExpansion> rExpansions_;
   std::vector<FitStats> sFits_, rFits_;

@@ -11,10 +11,8 @@
 
 namespace radfmm {
 
-// Sources are swept in blocks that stay in L1/L2 while a tile of receivers
-// reads them; each block's partial sum (in Real) is added in double, which
-// bounds float accumulation error by the block length, not by N.
-constexpr Index kSourceBlock = 1024;
+// Sources are swept in blocks of kSourceBlock (kernel/p2p.hpp) that stay in
+// L1/L2 while a tile of receivers reads them.
 constexpr Index kReceiverTile = 64;
 
 namespace {

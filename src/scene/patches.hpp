@@ -33,9 +33,17 @@ Patches makePatches(const Eigen::Matrix<double, Eigen::Dynamic, 9>& vertices,
 // areas divided by scale^2. The form factor is dimensionless, so this changes
 // no result, but keeps r^4 away from float under- and overflow for scenes in
 // any unit (a scene scaled by 1e-8 or 1e8 gives the same F).
+// fromWorld and areaFromWorld are the one definition of the transform: every
+// kernel's inputs (point clouds, box layouts, near-field triangles) go
+// through them, so that the same pair gives the same bits in every method.
 struct KernelFrame {
   Vec3 origin = Vec3::Zero();
   double scale = 1.0;
+
+  // Division, not multiplication by 1 / scale: the box grids were built so
+  // first, and a centre on a cell face must stay in its box.
+  Vec3 fromWorld(const Vec3& p) const { return (p - origin) / scale; }
+  double areaFromWorld(double a) const { return a / (scale * scale); }
 };
 KernelFrame kernelFrame(const Patches& patches);
 

@@ -1,0 +1,54 @@
+#include "boxes/box_tree.hpp"
+
+namespace radfmm {
+
+BoxTree oneLevelTree(const BoxGrid& grid) {
+  BoxTree t;
+  const int boxes = grid.boxes();
+  const auto nodes = static_cast<size_t>(boxes + 1);
+  t.centre.resize(nodes);
+  t.halfWidth.resize(nodes);
+  t.level.resize(nodes);
+  t.cell.resize(nodes);
+  t.parent.resize(nodes);
+  t.childBegin.resize(nodes);
+  t.childEnd.resize(nodes);
+  t.patchBegin.resize(nodes);
+  t.patchEnd.resize(nodes);
+  t.leafIndex.resize(nodes);
+  t.order = grid.order;
+
+  // Root: the grid's whole cube, every patch
+  t.centre[0] = grid.lo + Vec3::Constant(grid.k * grid.halfWidth);
+  t.halfWidth[0] = grid.k * grid.halfWidth;
+  t.level[0] = 0;
+  t.cell[0] = {0, 0, 0};
+  t.parent[0] = -1;
+  t.childBegin[0] = 1;
+  t.childEnd[0] = boxes + 1;
+  t.patchBegin[0] = 0;
+  t.patchEnd[0] = grid.begin.back();
+  t.leafIndex[0] = boxes == 0 ? 0 : -1;  // an empty scene's root is its only leaf
+  if (boxes == 0) {
+    t.childEnd[0] = 1;
+    t.leaves = {0};
+  }
+
+  // Leaves: the non-empty boxes, in the grid's (patch) order
+  for (int b = 0; b < boxes; ++b) {
+    const auto node = static_cast<size_t>(b + 1);
+    t.centre[node] = grid.centre(b);
+    t.halfWidth[node] = grid.halfWidth;
+    t.level[node] = 1;
+    t.cell[node] = grid.cell[static_cast<size_t>(b)];
+    t.parent[node] = 0;
+    t.childBegin[node] = t.childEnd[node] = 0;
+    t.patchBegin[node] = grid.begin[static_cast<size_t>(b)];
+    t.patchEnd[node] = grid.begin[static_cast<size_t>(b) + 1];
+    t.leafIndex[node] = b;
+    t.leaves.push_back(b + 1);
+  }
+  return t;
+}
+
+}  // namespace radfmm

@@ -1,0 +1,106 @@
+#pragma once
+// The passes the box methods are made of, named as in exafmm-t and Ying,
+// Biros and Zorin (2004). Each far or near pass is one primitive: the
+// targets of a node gather, by the pair kernel, the source rows that the
+// node's interaction list reaches in some stacked point cloud:
+//
+//   P2P  patches   <- patches of U     (near field, Eq. 2 pair by pair)
+//   M2P  patches   <- S-proxies of V   (pre-FMM S)
+//   P2L  R-checks  <- patches of V     (pre-FMM R)
+//   M2L  R-checks  <- S-proxies of V   (SLFMM)
+//   L2P  patches   <- own R-proxies
+//
+// P2M (sources to S-proxy values) and the R-fit (check values to R-proxy
+// values) are the per-node matrix products of Eq. (9), in the methods.
+// Lists hold node ids; they are compiled once in setup into merged index
+// ranges of the cloud they read, so the pair loop sweeps long contiguous
+// runs whatever the list's shape.
+
+#include <omp.h>
+
+#include <algorithm>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "boxes/interaction_lists.hpp"
+#include "kernel/p2p.hpp"
+
+namespace radfmm {
+
+// Half-open index ranges [first, second).
+using Ranges = std::vector<std::pair<Index, Index>>;
+
+// The rows of a stacked array that each node owns: [begin[n], end[n]),
+// empty for nodes that own none (#nodes each).
+struct NodeRows {
+  std::vector<Index> begin, end;
+};
+
+// The rows of `rows` over `nodes`, in list order, adjacent runs merged.
+inline Ranges rangesOfNodes(std::span<const int> nodes, const NodeRows& rows) {
+  Ranges out;
+  for (int n : nodes) {
+    const Index first = rows.begin[static_cast<size_t>(n)];
+    const Index last = rows.end[static_cast<size_t>(n)];
+    if (first == last) continue;
+    if (!out.empty() && out.back().second == first) {
+      out.back().second = last;
+    } else {
+      out.emplace_back(first, last);
+    }
+  }
+  return out;
+}
+
+// One Ranges per node: the source rows its list reaches.
+inline std::vector<Ranges> compileList(const InteractionList& list, const NodeRows& sourceRows) {
+  const auto nodes = static_cast<int>(list.begin.size()) - 1;
+  std::vector<Ranges> compiled(static_cast<size_t>(nodes));
+  for (int t = 0; t < nodes; ++t) compiled[static_cast<size_t>(t)] = rangesOfNodes(list.of(t), sourceRows);
+  return compiled;
+}
+
+// out.row(r) += the gather at target r in [r0, r1) of the sources in
+// `ranges`. Partial sums run in Real over blocks of at most kSourceBlock
+// sources and are added in double, as in the direct method: float's
+// accumulation error is bounded by the block length, not by the far field's.
+template <typename Real, typename Out>
+void gatherRanges(const PointCloud<Real>& targets, Index r0, Index r1,
+                  const PointCloud<Real>& sources, const SourceWeights<Real>& w,
+                  const Ranges& ranges, Out&& out) {
+  for (Index r = r0; r < r1; ++r) {
+    const auto i = static_cast<size_t>(r);
+    double acc[3] = {0, 0, 0};
+    for (const auto& [first, last] : ranges) {
+      for (Index j0 = first; j0 < last; j0 += kSourceBlock) {
+        Real part[3];
+        p2pGather(targets.x[i], targets.y[i], targets.z[i], targets.nx[i], targets.ny[i],
+                  targets.nz[i], sources, w, j0, std::min(last, j0 + kSourceBlock), part);
+        acc[0] += part[0];
+        acc[1] += part[1];
+        acc[2] += part[2];
+      }
+    }
+    out(r, 0) += acc[0];
+    out(r, 1) += acc[1];
+    out(r, 2) += acc[2];
+  }
+}
+
+// For every node in `targetNodes` (in parallel): its rows of `targets`
+// gather `compiled[node]` of `sources`, added into out (#target rows by 3).
+template <typename Real>
+void gatherList(const PointCloud<Real>& targets, const NodeRows& targetRows,
+                std::span<const int> targetNodes, const PointCloud<Real>& sources,
+                const SourceWeights<Real>& w, const std::vector<Ranges>& compiled,
+                RgbField& out) {
+  const auto count = static_cast<int>(targetNodes.size());
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int k = 0; k < count; ++k) {
+    const auto t = static_cast<size_t>(targetNodes[static_cast<size_t>(k)]);
+    gatherRanges(targets, targetRows.begin[t], targetRows.end[t], sources, w, compiled[t], out);
+  }
+}
+
+}  // namespace radfmm
