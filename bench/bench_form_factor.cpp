@@ -14,6 +14,8 @@
 
 #include "kernel/form_factor.hpp"
 #include "kernel/polygon_form_factor.hpp"
+#include "kernel/triangle_quadrature.hpp"
+#include "methods/make_operator.hpp"
 #include "methods/near_field_correction.hpp"
 #include "scene/generate.hpp"
 #include "scene/scene_file.hpp"
@@ -83,6 +85,20 @@ void pointPairs(benchmark::State& state) {
                                                      benchmark::Counter::kIsIterationInvariantRate);
 }
 
+void bandPairs(benchmark::State& state) {
+  const ClosePairs& p = closePairs();
+  for (auto _ : state) {
+    double sum = 0.0;
+    for (size_t j = 0; j < p.area.size(); ++j) {
+      sum += radfmm::quadratureFormFactor(kReceiver, kUp, p.triangle[j].data(), p.normal[j].data(),
+                                          p.area[j]);
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  state.counters["pairs_per_s"] = benchmark::Counter(static_cast<double>(p.area.size()),
+                                                     benchmark::Counter::kIsIterationInvariantRate);
+}
+
 const radfmm::Patches& sceneB(radfmm::Index n) {
   static std::map<radfmm::Index, radfmm::Patches> cache;
   auto it = cache.find(n);
@@ -123,8 +139,45 @@ void nearFieldApplyB(benchmark::State& state) {
   state.counters["stored_pairs"] = static_cast<double>(c.pairs());
 }
 
+// The setup (C and the band) of the default tolerance rule on scene B.
+void nearTolSetupB(benchmark::State& state) {
+  omp_set_num_threads(omp_get_num_procs());
+  const radfmm::Patches& p = sceneB(state.range(0));
+  radfmm::MethodOptions o;
+  for (auto _ : state) {
+    auto op = radfmm::makeOperator(o, p);
+    benchmark::DoNotOptimize(op.get());
+  }
+}
+
+// One direct apply (float) of scene B with each rule: arg 1 is 0 for the
+// point rule, 1 for issue 4's threshold 4, 2 for the default tolerance rule.
+// The ratio of 2 to 0 is issue 15's cost target (<= 1.5).
+void directApplyB(benchmark::State& state) {
+  omp_set_num_threads(omp_get_num_procs());
+  const radfmm::Patches& p = sceneB(state.range(0));
+  radfmm::MethodOptions o;
+  if (state.range(1) == 0) o.formFactor.rule = radfmm::FormFactorRule::Point;
+  if (state.range(1) == 1) o.formFactor.threshold = radfmm::kDefaultPolygonThreshold;
+  auto op = radfmm::makeOperator(o, p);
+  const radfmm::RgbField x = radfmm::RgbField::Ones(p.size(), 3);
+  radfmm::RgbField y;
+  for (auto _ : state) {
+    op->apply(x, y);
+    benchmark::DoNotOptimize(y.data());
+  }
+}
+
 }  // namespace
 
+BENCHMARK(bandPairs);
+BENCHMARK(nearTolSetupB)->Arg(20000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(directApplyB)
+    ->Args({20000, 0})
+    ->Args({20000, 1})
+    ->Args({20000, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(polygonPairs);
 BENCHMARK(pointPairs);
 BENCHMARK(nearFieldSetupB)->Arg(20000)->Unit(benchmark::kMillisecond)->UseRealTime();

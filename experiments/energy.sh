@@ -27,8 +27,11 @@ furnace_rows() {
   shift 4
   local j=$out/raw/$prefix''furnace-$scene-$size-$ff-$t.json
   echo "energy: furnace $scene N=$size $ff threshold $t"
-  "$bin" furnace -q --scene "$scene_dir/$scene.json" --n "$size" --form-factor "$ff" \
-    --polygon-threshold "$t" --out "${j%.json}.csv" --json "$j"
+  local rule=(--form-factor "$ff")
+  # The point rule takes no threshold; "4" for polygon is issue 4's rule
+  [ "$ff" = point ] || rule+=(--polygon-threshold "$t")
+  "$bin" furnace -q --scene "$scene_dir/$scene.json" --n "$size" "${rule[@]}" \
+    --out "${j%.json}.csv" --json "$j"
   local prov pairs
   prov=$(json '[.provenance.git_commit, (.provenance.git_dirty|tostring), .provenance.date]|join(",")' "$j")
   pairs=$(json '.parameters.near_exact_pairs // 0' "$j")
@@ -45,7 +48,9 @@ for ff in point polygon; do
   furnace_rows b "$n" $ff 4 row_sums  # B is open: no furnace
   furnace_rows b_closed "$n" $ff 4 row_sums furnace
   echo "energy: solve b N=$n direct $ff --tol 1e-6"
-  "$bin" solve -q --scene scenes/b.json --n "$n" --method direct --form-factor "$ff" --tol 1e-6 \
+  rule=(--form-factor "$ff")
+  [ "$ff" = point ] || rule+=(--polygon-threshold 4)
+  "$bin" solve -q --scene scenes/b.json --n "$n" --method direct "${rule[@]}" --tol 1e-6 \
     --out "$out/raw/solve-b-$ff.csv" --metrics "$out/raw/solve-b-$ff.json"
 done
 # The polygon threshold, swept: how close to 1 the row sums and the furnace

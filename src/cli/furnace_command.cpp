@@ -26,7 +26,9 @@ struct FurnaceArgs {
   long n = 0;
   std::string method = "direct";
   std::string formFactor = formFactorRuleName(FormFactorOptions{}.rule);
-  double polygonThreshold = FormFactorOptions{}.threshold;
+  double polygonThreshold = 0.0;  // not given: the --near-tol rule
+  double nearTol = kDefaultNearTol;
+  bool nearTolGiven = false, thresholdGiven = false;
   double rho = 0.5;
   int iterations = 6;
   std::string out, json;
@@ -59,7 +61,15 @@ void runFurnace(const FurnaceArgs& args) {
   MethodOptions options;
   options.method = args.method;
   options.precision = Precision::Double;
-  options.formFactor = parseFormFactorOptions(args.formFactor, args.polygonThreshold);
+  if ((args.nearTolGiven || args.thresholdGiven) && args.formFactor != "polygon") {
+    throw InputError(fmt::format("{} applies to --form-factor polygon, not {}",
+                                 args.nearTolGiven ? "--near-tol" : "--polygon-threshold",
+                                 args.formFactor));
+  }
+  if (args.nearTolGiven && args.thresholdGiven) {
+    throw InputError("--near-tol and --polygon-threshold are two rules for the near field: give one");
+  }
+  options.formFactor = parseFormFactorOptions(args.formFactor, args.polygonThreshold, args.nearTol);
   if (!(args.rho > 0.0 && args.rho < 1.0)) throw InputError("--rho must be in (0, 1)");
   if (args.iterations < 1) throw InputError("--iterations must be >= 1");
 
@@ -79,6 +89,10 @@ void runFurnace(const FurnaceArgs& args) {
       {"polygon_threshold", options.formFactor.rule == FormFactorRule::Polygon
                                 ? args.polygonThreshold
                                 : 0.0},
+      {"near_tol", options.formFactor.rule == FormFactorRule::Polygon &&
+                           !(options.formFactor.threshold > 0.0)
+                       ? args.nearTol
+                       : 0.0},
       {"row_sums", statsJson(sums)},
       {"row_sums_above_1", above},
       {"furnace",
@@ -130,9 +144,12 @@ void addFurnaceCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--form-factor", args->formFactor, "point | polygon (see `solve --help`)")
       ->capture_default_str();
-  cmd->add_option("--polygon-threshold", args->polygonThreshold,
-                  "Exact pairs closer than this many source sizes (inf: all)")
+  cmd->add_option("--near-tol", args->nearTol,
+                  "Relative error allowed per pair, in (0, 1) (see `solve --help`)")
       ->capture_default_str();
+  cmd->add_option("--polygon-threshold", args->polygonThreshold,
+                  "Instead of --near-tol: exact pairs closer than this many source sizes, "
+                  "Eq. (2) beyond (inf: all)");
   cmd->add_option("--rho", args->rho, "Furnace reflectance, in (0, 1)")->capture_default_str();
   cmd->add_option("--iterations", args->iterations, "Furnace Jacobi steps")
       ->capture_default_str();
@@ -140,7 +157,11 @@ void addFurnaceCommand(CLI::App& app) {
                   "Per-patch CSV: id, shape, centre, row_sum, furnace_r, furnace_reflected_error");
   cmd->add_option("--json", args->json, "Summary JSON (quantiles, provenance)");
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
-  cmd->callback([args] { runFurnace(*args); });
+  cmd->callback([args, cmd] {
+    args->nearTolGiven = cmd->count("--near-tol") > 0;
+    args->thresholdGiven = cmd->count("--polygon-threshold") > 0;
+    runFurnace(*args);
+  });
 }
 
 }  // namespace radfmm::cli

@@ -36,7 +36,8 @@ struct SolveArgs {
   std::string method = "direct";
   std::string precision = "float";
   std::string formFactor = formFactorRuleName(FormFactorOptions{}.rule);
-  double polygonThreshold = FormFactorOptions{}.threshold;
+  double polygonThreshold = 0.0;  // not given: the --near-tol rule
+  double nearTol = kDefaultNearTol;
   std::string solver = "jacobi";
   std::string bicgstabChannels;  // empty: not given (stacked)
   int iterations = 0;
@@ -81,9 +82,14 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
       }
     }
   }
-  if (given("--polygon-threshold") && args.formFactor != "polygon") {
-    throw InputError(fmt::format("--polygon-threshold applies to --form-factor polygon, not {}",
-                                 args.formFactor));
+  for (const char* option : {"--polygon-threshold", "--near-tol"}) {
+    if (given(option) && args.formFactor != "polygon") {
+      throw InputError(fmt::format("{} applies to --form-factor polygon, not {}", option,
+                                   args.formFactor));
+    }
+  }
+  if (given("--polygon-threshold") && given("--near-tol")) {
+    throw InputError("--near-tol and --polygon-threshold are two rules for the near field: give one");
   }
 }
 
@@ -154,7 +160,10 @@ nlohmann::json metricsJson(const SolveArgs& args, const GeneratedScene& scene,
       {"parameters", op.parameters()},
       {"form_factor",
        {{"rule", args.formFactor},
-        {"polygon_threshold", args.formFactor == "polygon" ? args.polygonThreshold : 0.0}}},
+        {"polygon_threshold", args.formFactor == "polygon" ? args.polygonThreshold : 0.0},
+        {"near_tol", args.formFactor == "polygon" && !(args.polygonThreshold > 0.0)
+                         ? args.nearTol
+                         : 0.0}}},
       {"solver", args.solver},
       {"mode", args.iterations > 0 ? "fixed" : "tolerance"},
       {"tolerance",
@@ -185,7 +194,7 @@ void runSolve(const SolveArgs& args) {
   MethodOptions methodOptions;
   methodOptions.method = args.method;
   methodOptions.precision = parsePrecision(args.precision);
-  methodOptions.formFactor = parseFormFactorOptions(args.formFactor, args.polygonThreshold);
+  methodOptions.formFactor = parseFormFactorOptions(args.formFactor, args.polygonThreshold, args.nearTol);
   BoxMethodOptions& box = methodOptions.box;
   box.boxes = args.boxes;
   box.surfaces = toSurfaceOptions(args.surfaces);
@@ -296,16 +305,20 @@ void addSolveCommand(CLI::App& app) {
                   "relative error) or double")
       ->capture_default_str();
   cmd->add_option("--form-factor", args->formFactor,
-                  "polygon (default): the exact point-to-triangle factor for pairs closer than "
-                  "--polygon-threshold source sizes, Eq. (2) beyond; row sums within ~1.5e-3 "
-                  "of 1 in a closed room at the default threshold (exactly 1 with inf). point: "
+                  "polygon (default): each pair gets the cheapest rule whose modelled relative "
+                  "error is below --near-tol: the exact point-to-triangle factor close, a 6-point "
+                  "quadrature over the source triangle in a middle band, Eq. (2) far. point: "
                   "Eq. (2) for every pair, the seed's rule (overestimates across concave edges: "
                   "row sums up to 1.2-1.35 in a cube)")
       ->capture_default_str();
-  cmd->add_option("--polygon-threshold", args->polygonThreshold,
-                  "With --form-factor polygon: pairs with |c_i - c_j| < T * (longest edge of "
-                  "the source) are exact; inf makes every pair exact (O(N^2) memory)")
+  cmd->add_option("--near-tol", args->nearTol,
+                  "With --form-factor polygon: the relative error allowed per pair, in (0, 1); "
+                  "the closed forms' error is about this or below (README, form factor)")
       ->capture_default_str();
+  cmd->add_option("--polygon-threshold", args->polygonThreshold,
+                  "With --form-factor polygon, instead of --near-tol (issue 4's rule): pairs with "
+                  "|c_i - c_j| < T * (longest edge of the source) are exact, Eq. (2) beyond; inf "
+                  "makes every pair exact (O(N^2) memory)");
   cmd->add_option("--solver", args->solver,
                   "jacobi (Eq. 6, one apply of F per iteration) | bicgstab (Eigen's BiCGSTAB on "
                   "the same operator, two applies per iteration: far fewer iterations as rho "

@@ -7,6 +7,7 @@
 #include "core/error.hpp"
 #include "core/timer.hpp"
 #include "kernel/p2p.hpp"
+#include "kernel/triangle_quadrature.hpp"
 #include "methods/near_field_correction.hpp"
 
 namespace radfmm {
@@ -71,6 +72,35 @@ class DirectOperator final : public GatherOperator {
   std::vector<StageTime> stages_;
 };
 
+// The quadrature band's correction at `rows`, scalar and in double: the
+// reference for methods/near_band's vectorised traversal.
+RgbField bandRows(const Patches& patches, const std::vector<Index>& rows, const RgbField& x,
+                  const NearRadii& radii) {
+  const Eigen::VectorXd size = triangleSizes(patches);
+  RgbField y = RgbField::Zero(static_cast<Index>(rows.size()), 3);
+  const auto count = static_cast<Index>(rows.size());
+#pragma omp parallel for schedule(dynamic, 4)
+  for (Index k = 0; k < count; ++k) {
+    const Index i = rows[static_cast<size_t>(k)];
+    const double ci[3] = {patches.centre(i, 0), patches.centre(i, 1), patches.centre(i, 2)};
+    const double ni[3] = {patches.normal(i, 0), patches.normal(i, 1), patches.normal(i, 2)};
+    for (Index j = 0; j < patches.size(); ++j) {
+      const double cj[3] = {patches.centre(j, 0), patches.centre(j, 1), patches.centre(j, 2)};
+      const double r2 = (cj[0] - ci[0]) * (cj[0] - ci[0]) + (cj[1] - ci[1]) * (cj[1] - ci[1]) +
+                        (cj[2] - ci[2]) * (cj[2] - ci[2]);
+      const double inner = radii.exact * size(j), outer = radii.band * size(j);
+      if (!(r2 >= inner * inner && r2 < outer * outer)) continue;
+      const double nj[3] = {patches.normal(j, 0), patches.normal(j, 1), patches.normal(j, 2)};
+      double v[9];
+      for (int m = 0; m < 9; ++m) v[m] = patches.vertices(j, m);
+      const double g = quadratureFormFactor(ci, ni, v, nj, patches.area(j)) -
+                       pointFormFactor(ci, ni, cj, nj, patches.area(j));
+      y.row(k) += g * x.row(j);
+    }
+  }
+  return y;
+}
+
 }  // namespace
 
 Precision parsePrecision(const std::string& name) {
@@ -97,7 +127,9 @@ RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows
     y.row(k) << part[0], part[1], part[2];
   }
   if (formFactor.rule == FormFactorRule::Polygon && !rows.empty()) {
-    y += makeNearFieldCorrection(patches, formFactor.threshold, rows).c * x;
+    const NearRadii radii = nearRadii(formFactor);
+    y += makeNearFieldCorrection(patches, radii.exact, rows).c * x;
+    if (radii.band > radii.exact) y += bandRows(patches, rows, x, radii);
   }
   return y;
 }

@@ -1,16 +1,36 @@
 #include "methods/form_factor_rule.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
 #include "core/error.hpp"
 
 namespace radfmm {
 
-// Measured (experiments/energy.sh's threshold sweep, the report's
-// "exact near field" section; tests/test_near_field.cpp): in a closed cube
-// at N = 768 the largest row sum is 1.20 with the point rule, 1.0136,
-// 1.0052, 1.0011 and 1.00001 at thresholds 1, 2, 4 and 8, for 2, 20, 138
-// and 632 stored pairs per receiver: 4 keeps the row-sum error below a
-// third of the seed's 1/255 at a fifth of 8's pairs.
+// Measured (experiments/energy.sh's threshold sweep; tests/test_near_field.cpp):
+// in a closed cube at N = 768 the largest row sum is 1.20 with the point
+// rule, 1.0136, 1.0052, 1.0011 and 1.00001 at thresholds 1, 2, 4 and 8.
 const double kDefaultPolygonThreshold = 4.0;
+
+// Measured by tests/test_triangle_quadrature.cpp (largest over 500 random
+// non-sliver triangles per distance, both cosines >= 0.2): point rule
+// C = 0.39-0.53 at d = 2-32 sizes; the 6-point rule C = 0.004-0.008.
+const double kPointErrorConstant = 0.55;
+const double kBandErrorConstant = 0.01;
+const double kMinExactRadius = 2.0;
+
+// Chosen by measurement: see the README's form-factor section and
+// experiments/closed_forms.sh.
+const double kDefaultNearTol = 1e-3;
+
+NearRadii nearRadii(const FormFactorOptions& o) {
+  if (o.threshold > 0.0) return {o.threshold, o.threshold};
+  const double band = std::sqrt(kPointErrorConstant / o.nearTol);
+  const double exact = std::max(kMinExactRadius, std::pow(kBandErrorConstant / o.nearTol, 0.2));
+  return exact >= band ? NearRadii{band, band} : NearRadii{exact, band};
+}
 
 FormFactorRule parseFormFactorRule(const std::string& name) {
   if (name == "point") return FormFactorRule::Point;
@@ -18,13 +38,20 @@ FormFactorRule parseFormFactorRule(const std::string& name) {
   throw InputError("--form-factor: '" + name + "' is not one of point, polygon");
 }
 
-FormFactorOptions parseFormFactorOptions(const std::string& rule, double threshold) {
+FormFactorOptions parseFormFactorOptions(const std::string& rule, double threshold,
+                                         double nearTol) {
   FormFactorOptions o;
   o.rule = parseFormFactorRule(rule);
-  if (!(threshold > 0.0)) {
-    throw InputError("--polygon-threshold must be > 0 source sizes (inf: every pair exact)");
+  if (!std::isnan(threshold) && threshold != 0.0) {
+    if (!(threshold > 0.0)) {
+      throw InputError("--polygon-threshold must be > 0 source sizes (inf: every pair exact)");
+    }
+    o.threshold = threshold;
   }
-  o.threshold = threshold;
+  if (!(nearTol > 0.0 && nearTol < 1.0)) {
+    throw InputError(fmt::format("--near-tol must be in (0, 1), got {}", nearTol));
+  }
+  o.nearTol = nearTol;
   return o;
 }
 

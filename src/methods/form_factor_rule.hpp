@@ -1,20 +1,27 @@
 #pragma once
-// Which form factor a run uses (issue 4; method.md, section 1):
+// Which form factor a run uses (issues 4 and 15; method.md, section 1):
 //
 //   point    Eq. (2), centre to centre, for every pair: the seed's rule, kept
 //            to reproduce it. It overestimates close facing pairs across
 //            concave edges (row sums up to 1.2-1.35 in a closed cube).
-//   polygon  the exact point-to-triangle factor (kernel/polygon_form_factor)
-//            for pairs closer than `threshold` source sizes, Eq. (2) beyond,
-//            where it converges to the exact factor as (size / distance)^2.
+//   polygon  (default) each pair gets the cheapest of three rules whose
+//            modelled relative error is below --near-tol EPS (issue 15):
+//              exact      the point-to-triangle closed form
+//                         (kernel/polygon_form_factor), closer than
+//                         NearRadii::exact source sizes, stored in setup;
+//              quadrature Eq. (2) over the source triangle's 6 Dunavant
+//                         points (kernel/triangle_quadrature), error
+//                         kBandErrorConstant (size / d)^5, up to
+//                         NearRadii::band sizes, evaluated on the fly;
+//              point      Eq. (2) beyond, error kPointErrorConstant (size / d)^2.
+//            With --polygon-threshold T instead (the rule of issue 4, kept
+//            for the experiments that reproduce it): exact below T sizes,
+//            point beyond, no band.
 //
-// `solve` defaults to polygon: at the default threshold its row sums stay
-// within about 1.5e-3 of 1 in closed rooms (the far pairs' point-rule
-// error; measured in tests/test_near_field.cpp and experiments/energy.sh),
-// so Jacobi converges for rho up to about 0.998 where the point rule needs
-// rho below 1/1.2 near concave edges; `threshold = inf` makes every pair
-// exact (row sums 1, any rho < 1). The cost is in the README. The
-// experiments that reproduce the seed say `point` in their files.
+// The receiver stays a point (its centre) in every rule: the exact rule
+// itself is from the centre, and with every pair exact the closed forms are
+// met to 0.001-0.04% (issue 15), so the receiver's own discretisation is not
+// what limits the accuracy.
 
 #include <string>
 
@@ -25,20 +32,42 @@ enum class FormFactorRule { Point, Polygon };
 FormFactorRule parseFormFactorRule(const std::string& name);  // "point" | "polygon"
 const char* formFactorRuleName(FormFactorRule rule);
 
-// The default threshold, in units of the source triangle's size (its
-// longest edge), chosen by measurement (tests/test_near_field.cpp and
-// the README): see kDefaultPolygonThreshold's comment in the .cpp.
+// The fixed threshold of issue 4, in source sizes (longest edge).
 extern const double kDefaultPolygonThreshold;
+// The default --near-tol, chosen by measurement (see the .cpp).
+extern const double kDefaultNearTol;
+// The error models' constants: the largest |rule - exact| / exact times
+// (d / size)^p measured over random triangles facing a receiver
+// (tests/test_triangle_quadrature.cpp asserts them).
+extern const double kPointErrorConstant;  // p = 2
+extern const double kBandErrorConstant;   // p = 5
+// Below this many sizes the exact rule is used at any tolerance: adjacent
+// and overlapping-in-projection triangles, where no smooth-kernel
+// quadrature is accurate.
+extern const double kMinExactRadius;
 
 struct FormFactorOptions {
   FormFactorRule rule = FormFactorRule::Polygon;
-  // Pairs with |c_i - c_j| < threshold * size_j use the closed form;
-  // infinity makes every pair exact (O(N^2) memory: for small tests).
-  double threshold = kDefaultPolygonThreshold;
+  // > 0: the fixed rule of issue 4 (exact below threshold source sizes,
+  // point beyond; infinity: every pair exact, O(N^2) memory). 0: the
+  // tolerance rule at nearTol.
+  double threshold = 0.0;
+  double nearTol = kDefaultNearTol;
 };
 
-// The options from their CLI spellings: an InputError naming
-// --form-factor or --polygon-threshold (which must be > 0; inf allowed).
-FormFactorOptions parseFormFactorOptions(const std::string& rule, double threshold);
+// The radii, in source sizes, of the rules at the options given: exact
+// below `exact`, quadrature in [exact, band), point beyond `band` (band ==
+// exact: no quadrature band).
+struct NearRadii {
+  double exact = 0.0;
+  double band = 0.0;
+};
+NearRadii nearRadii(const FormFactorOptions& options);
+
+// The options from their CLI spellings: an InputError naming --form-factor,
+// --polygon-threshold (> 0, inf allowed) or --near-tol (in (0, 1)).
+// threshold <= 0 or NaN means "not given".
+FormFactorOptions parseFormFactorOptions(const std::string& rule, double threshold,
+                                         double nearTol = kDefaultNearTol);
 
 }  // namespace radfmm

@@ -32,8 +32,7 @@ std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& optio
 std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const Patches& patches) {
   auto op = makePointRuleOperator(options, patches);
   if (options.formFactor.rule == FormFactorRule::Point) return op;
-  return withExactNearField(std::move(op),
-                            makeNearFieldCorrection(patches, options.formFactor.threshold));
+  return withNearField(std::move(op), patches, options.formFactor, options.precision);
 }
 
 }  // namespace radfmm

@@ -2,8 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <omp.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numeric>
 
@@ -13,6 +17,7 @@
 #include "core/timer.hpp"
 #include "kernel/form_factor.hpp"
 #include "kernel/polygon_form_factor.hpp"
+#include "methods/near_band.hpp"
 
 namespace radfmm {
 
@@ -92,10 +97,42 @@ FramePatch framePatch(const Patches& p, const KernelFrame& frame, Index i) {
   return f;
 }
 
+// Progress of a long setup on stderr (issue 14, part 7: `--polygon-threshold
+// inf` at N = 20,000 was silent for over a minute): nothing for the first
+// kQuietSeconds, then a line every kProgressSeconds with an estimate.
+constexpr double kQuietSeconds = 3.0;
+constexpr double kProgressSeconds = 5.0;
+
+class SetupProgress {
+ public:
+  explicit SetupProgress(Index total) : total_(total) {}
+  // Called by every thread after each row; only thread 0 reports.
+  void rowDone() {
+    const Index done = ++done_;
+    if (omp_get_thread_num() != 0 || (done & 63) != 0) return;
+    const double t = timer_.seconds();
+    if (t < kQuietSeconds || t < next_) return;
+    next_ = t + kProgressSeconds;
+    const double fraction = static_cast<double>(done) / static_cast<double>(total_);
+    std::fprintf(stderr, "near field: %.0f%% of %lld receivers after %.0f s, about %.0f s left\n",
+                 100 * fraction, static_cast<long long>(total_), t, t * (1 - fraction) / fraction);
+  }
+
+ private:
+  Index total_;
+  std::atomic<Index> done_{0};
+  Timer timer_;
+  double next_ = 0.0;
+};
+
 class ExactNearFieldOperator final : public GatherOperator {
  public:
-  ExactNearFieldOperator(std::unique_ptr<GatherOperator> inner, NearFieldCorrection correction)
-      : inner_(std::move(inner)), correction_(std::move(correction)) {}
+  ExactNearFieldOperator(std::unique_ptr<GatherOperator> inner, NearFieldCorrection correction,
+                         std::unique_ptr<NearBand> band, FormFactorOptions options)
+      : inner_(std::move(inner)),
+        correction_(std::move(correction)),
+        band_(std::move(band)),
+        options_(options) {}
 
   std::string name() const override { return inner_->name(); }
 
@@ -105,16 +142,33 @@ class ExactNearFieldOperator final : public GatherOperator {
     y.noalias() += correction_.c * x;
     stages_ = inner_->lastApplyStages();
     stages_.push_back({"near-exact", timer.seconds()});
+    if (band_) {
+      timer.restart();
+      band_->addTo(x, y);
+      stages_.push_back({"near-band", timer.seconds()});
+    }
   }
 
   std::vector<StageTime> lastApplyStages() const override { return stages_; }
 
-  std::size_t setupBytes() const override { return inner_->setupBytes() + correction_.bytes(); }
+  std::size_t setupBytes() const override {
+    return inner_->setupBytes() + correction_.bytes() + (band_ ? band_->bytes() : 0);
+  }
 
   nlohmann::json parameters() const override {
     nlohmann::json p = inner_->parameters();
     p["form_factor"] = formFactorRuleName(FormFactorRule::Polygon);
-    p["polygon_threshold"] = correction_.threshold;
+    if (options_.threshold > 0.0) {
+      p["polygon_threshold"] = correction_.threshold;
+    } else {
+      const NearRadii radii = nearRadii(options_);
+      p["near_tol"] = options_.nearTol;
+      p["near_exact_radius"] = radii.exact;
+      p["near_band_radius"] = radii.band;
+      p["near_band_pairs"] = band_ ? band_->pairs() : 0;
+      p["near_band_bytes"] = band_ ? band_->bytes() : 0;
+      p["near_band_setup_seconds"] = band_ ? band_->setupSeconds() : 0.0;
+    }
     p["near_pairs"] = correction_.candidatePairs;
     p["near_exact_pairs"] = correction_.pairs();
     p["near_exact_bytes"] = correction_.bytes();
@@ -125,6 +179,8 @@ class ExactNearFieldOperator final : public GatherOperator {
  private:
   std::unique_ptr<GatherOperator> inner_;
   NearFieldCorrection correction_;
+  std::unique_ptr<NearBand> band_;
+  FormFactorOptions options_;
   std::vector<StageTime> stages_;
 };
 
@@ -201,6 +257,7 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
 #pragma omp parallel for schedule(static)
   for (Index j = 0; j < patches.size(); ++j) inFrame[static_cast<size_t>(j)] = framePatch(patches, frame, j);
   std::vector<std::vector<std::pair<int, double>>> entries(static_cast<size_t>(count));
+  SetupProgress progress(count);
 #pragma omp parallel for schedule(dynamic, 64)
   for (Index r = 0; r < count; ++r) {
     const Index i = receivers[static_cast<size_t>(r)];
@@ -216,6 +273,7 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
       }
     });
     std::sort(row.begin(), row.end());
+    progress.rowDone();
   }
 
   // Assemble the compressed row-major matrix
@@ -242,7 +300,22 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
 
 std::unique_ptr<GatherOperator> withExactNearField(std::unique_ptr<GatherOperator> inner,
                                                    NearFieldCorrection correction) {
-  return std::make_unique<ExactNearFieldOperator>(std::move(inner), std::move(correction));
+  FormFactorOptions options;
+  options.threshold = correction.threshold;
+  return std::make_unique<ExactNearFieldOperator>(std::move(inner), std::move(correction), nullptr,
+                                                  options);
+}
+
+std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> inner,
+                                              const Patches& patches,
+                                              const FormFactorOptions& options,
+                                              Precision precision) {
+  const NearRadii radii = nearRadii(options);
+  NearFieldCorrection correction = makeNearFieldCorrection(patches, radii.exact);
+  std::unique_ptr<NearBand> band;
+  if (radii.band > radii.exact) band = makeNearBand(patches, radii.exact, radii.band, precision);
+  return std::make_unique<ExactNearFieldOperator>(std::move(inner), std::move(correction),
+                                                  std::move(band), options);
 }
 
 }  // namespace radfmm

@@ -18,6 +18,7 @@
 
 #include <Eigen/SparseCore>
 
+#include "methods/direct.hpp"
 #include "methods/form_factor_rule.hpp"
 #include "methods/gather_operator.hpp"
 #include "scene/patches.hpp"
@@ -46,5 +47,15 @@ Eigen::VectorXd triangleSizes(const Patches& patches);
 // `inner` (a point-rule operator) plus C x, timed as the stage "near-exact".
 std::unique_ptr<GatherOperator> withExactNearField(std::unique_ptr<GatherOperator> inner,
                                                    NearFieldCorrection correction);
+
+// `inner` (a point-rule operator) with the near field of `options` (rule
+// polygon): C over the exact radius of nearRadii(options), and with the
+// tolerance rule the quadrature band (methods/near_band) on the fly, timed
+// as "near-band". Every method gets the same two corrections, so a fast
+// method differs from direct only by its far-field approximation of Eq. (2).
+std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> inner,
+                                              const Patches& patches,
+                                              const FormFactorOptions& options,
+                                              Precision precision);
 
 }  // namespace radfmm

@@ -1,0 +1,160 @@
+// The tolerance rule of the near field (issue 15) against closed forms
+// nobody in the project wrote (reference-data.md; Howell's catalogue): at
+// the default --near-tol the direct method's form factors are within 0.1%
+// at <= 512 triangles per plate and do not grow with N, where issue 4's
+// fixed threshold grew to -0.29% (a small patch close over a large plate);
+// and the closed-cube furnace error falls with N.
+
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iostream>
+#include <limits>
+
+#include "methods/make_operator.hpp"
+#include "scene/generate.hpp"
+#include "scene/scene_file.hpp"
+#include "solver/jacobi.hpp"
+
+namespace radfmm {
+namespace {
+
+// Receiver (shape 0: rho 0.5, E 0) and emitter (shape 1: rho 0, E 1) in
+// one scene of about perPlate * (1 + emitter area / receiver area)
+// triangles, which the generator shares by area: about perPlate on the
+// receiver (experiments/closed_forms.sh builds the same scenes).
+Patches receiverAndEmitter(const std::string& receiver, const std::string& emitter,
+                           double areaRatio, Index perPlate) {
+  std::string e = emitter;
+  e.replace(e.find(R"("reflectance": [0.5, 0.5, 0.5])"), 30,
+            R"("reflectance": [0, 0, 0], "emission": [1, 1, 1])");
+  const std::string text = R"({"format": "radfmm-scene", "version": 1, "shapes": [)" + receiver +
+                           ", " + e + "]}";
+  const auto n = static_cast<Index>(std::lround(static_cast<double>(perPlate) * (1 + areaRatio)));
+  return generateScene(parseScene(text, "test", "."), n).patches;
+}
+
+// reference-data.md's measurement: after one Jacobi step R_i / rho_i is
+// sum_j F_ij over the emitter; its area-weighted mean over the receiver is
+// the receiver's form factor to the emitter.
+double measured(const Patches& p, const FormFactorOptions& ff) {
+  MethodOptions o;
+  o.precision = Precision::Double;
+  o.formFactor = ff;
+  auto op = makeOperator(o, p);
+  const JacobiResult r = solveJacobi(*op, p, {.iterations = 1});
+  double weighted = 0.0, area = 0.0;
+  for (Index i = 0; i < p.size(); ++i) {
+    if (p.shape[static_cast<size_t>(i)] != 0) continue;
+    weighted += p.area(i) * r.radiosity(i, 0) / 0.5;
+    area += p.area(i);
+  }
+  return weighted / area;
+}
+
+std::string quad(double x0, double y0, double z0, double ux, double uy, double uz, double vx,
+                 double vy, double vz) {
+  // Corners p, p + u, p + u + v, p + v: front normal u x v
+  return fmt::format(R"({{"type": "quad", "reflectance": [0.5, 0.5, 0.5],
+      "corners": [[{},{},{}], [{},{},{}], [{},{},{}], [{},{},{}]]}})",
+                     x0, y0, z0, x0 + ux, y0 + uy, z0 + uz, x0 + ux + vx, y0 + uy + vy,
+                     z0 + uz + vz, x0 + vx, y0 + vy, z0 + vz);
+}
+
+std::string disk(double r, double z, double nz) {
+  return fmt::format(R"({{"type": "disk", "reflectance": [0.5, 0.5, 0.5],
+      "center": [0,0,{}], "normal": [0,0,{}], "radius": {}}})",
+                     z, nz, r);
+}
+
+// Howell C-14: perpendicular rectangles with a common edge of length l,
+// receiver width w, emitter height h (W = w / l, H = h / l).
+double perpendicular(double l, double w, double h) {
+  const double W = w / l, H = h / l, s = std::sqrt(H * H + W * W);
+  const double a = (1 + W * W) * (1 + H * H) / (1 + W * W + H * H);
+  const double b = W * W * (1 + W * W + H * H) / ((1 + W * W) * (W * W + H * H));
+  const double c = H * H * (1 + H * H + W * W) / ((1 + H * H) * (H * H + W * W));
+  return (W * std::atan(1 / W) + H * std::atan(1 / H) - s * std::atan(1 / s) +
+          0.25 * (std::log(a) + W * W * std::log(b) + H * H * std::log(c))) /
+         (std::numbers::pi * W);
+}
+
+// Howell C-11 (reference-data.md): directly opposed rectangles a x b at c.
+double parallel(double a, double b, double c) {
+  const double X = a / c, Y = b / c;
+  return 2 / (std::numbers::pi * X * Y) *
+         (std::log(std::sqrt((1 + X * X) * (1 + Y * Y) / (1 + X * X + Y * Y))) +
+          X * std::sqrt(1 + Y * Y) * std::atan(X / std::sqrt(1 + Y * Y)) +
+          Y * std::sqrt(1 + X * X) * std::atan(Y / std::sqrt(1 + X * X)) - X * std::atan(X) -
+          Y * std::atan(Y));
+}
+
+// reference-data.md: coaxial disks r1 (from) and r2 (to) at distance h.
+double disks(double r1, double r2, double h) {
+  const double R1 = r1 / h, R2 = r2 / h, X = 1 + (1 + R2 * R2) / (R1 * R1);
+  return (X - std::sqrt(X * X - 4 * (R2 / R1) * (R2 / R1))) / 2;
+}
+
+TEST(NearTol, ClosedFormulasMatchTheCatalogue) {
+  // The formulas as coded against catalogue values (six digits: 5e-6 relative).
+  EXPECT_NEAR(parallel(1, 1, 1), 0.199825, 1e-6);
+  EXPECT_NEAR(parallel(1, 1.5, 0.5), 0.475576, 1e-6);
+  EXPECT_NEAR(disks(1, 1, 1), 0.381966, 1e-6);
+  EXPECT_NEAR(disks(0.1, 0.2, 0.5), 0.133931, 1e-6);
+  EXPECT_NEAR(perpendicular(1, 1, 1), 0.200044, 1e-6);  // Howell C-14, W = H = 1
+}
+
+struct Config {
+  const char* name;
+  std::string receiver, emitter;
+  double areaRatio;  // emitter area / receiver area
+  double exact;
+};
+
+std::vector<Config> configs() {
+  return {
+      {"perpendicular_1x1", quad(0, 0, 0, 1, 0, 0, 0, 1, 0), quad(0, 0, 0, 0, 1, 0, 0, 0, 1),
+       1, perpendicular(1, 1, 1)},
+      {"parallel_1x1_c1", quad(0, 0, 0, 1, 0, 0, 0, 1, 0), quad(0, 0, 1, 0, 1, 0, 1, 0, 0),
+       1, parallel(1, 1, 1)},
+      {"parallel_1x1.5_c0.5", quad(0, 0, 0, 1, 0, 0, 0, 1.5, 0),
+       quad(0, 0, 0.5, 0, 1.5, 0, 1, 0, 0), 1, parallel(1, 1.5, 0.5)},
+      {"disks_1_1_1", disk(1, 0, 1), disk(1, 1, -1), 1, disks(1, 1, 1)},
+      // A small patch close over a large plate: the distances are a few
+      // emitter sizes at every N
+      {"disk_0.5_under_1_at_0.25", disk(0.5, 0, 1), disk(1, 0.25, -1), 4, disks(0.5, 1, 0.25)},
+  };
+}
+
+TEST(NearTol, DefaultMeetsTheClosedFormsAndDoesNotGrowWithN) {
+  const FormFactorOptions point{FormFactorRule::Point, 0.0};
+  const FormFactorOptions threshold4{FormFactorRule::Polygon, 4.0};
+  const FormFactorOptions standard{};
+  for (const Config& c : configs()) {
+    std::vector<double> errors;
+    for (Index perPlate : {128, 512, 2048}) {
+      const Patches p = receiverAndEmitter(c.receiver, c.emitter, c.areaRatio, perPlate);
+      const double d = measured(p, standard) / c.exact - 1;
+      const double t = measured(p, threshold4) / c.exact - 1;
+      const double q = measured(p, point) / c.exact - 1;
+      std::cout << fmt::format("{} per plate {}: default {:+.4f}% threshold4 {:+.4f}% point {:+.4f}%\n",
+                               c.name, perPlate, 100 * d, 100 * t, 100 * q);
+      errors.push_back(std::abs(d));
+    }
+    // The goal: 0.1% by 512 triangles per plate (measured at 512: 0.010%,
+    // 0.039%, 0.082%, 0.038%, 0.008% in the order above; threshold 4 gave
+    // 0.027%, 0.079%, 0.164%, 0.025%, -0.079%)
+    EXPECT_LT(errors[1], 1e-3) << c.name;
+    EXPECT_LT(errors[2], 1e-3) << c.name;
+    // and falling with N, each 4x refinement: measured 2.5x to 13x (the
+    // midpoint rule over the receiver alone would give 4x); asserted: by
+    // at least 1/0.7 = 1.4x at every step.
+    EXPECT_LT(errors[1], 0.7 * errors[0]) << c.name;
+    EXPECT_LT(errors[2], 0.7 * errors[1]) << c.name;
+  }
+}
+
+}  // namespace
+}  // namespace radfmm

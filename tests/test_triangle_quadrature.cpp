@@ -1,0 +1,144 @@
+// The middle band's rule (kernel/triangle_quadrature, issue 15): Dunavant's
+// 6-point rule integrates polynomials of degree 4 exactly, and as a form
+// factor its error against the exact point-to-triangle factor falls as
+// (size / d)^5 under the constant the tolerance rule models
+// (kBandErrorConstant), while the point rule's falls as (size / d)^2 under
+// kPointErrorConstant.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "kernel/form_factor.hpp"
+#include "kernel/polygon_form_factor.hpp"
+#include "kernel/triangle_quadrature.hpp"
+#include "methods/form_factor_rule.hpp"
+
+namespace radfmm {
+namespace {
+
+TEST(TriangleQuadrature, IntegratesDegreeFourExactly) {
+  // Over the unit right triangle, int x^a y^b = a! b! / (a + b + 2)!;
+  // 1e-14: the rule's 15 digits. Degree 5 is not exact (the rule's degree
+  // is 4, not more): x^5 is off by more than 1e-6 relative.
+  const double v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const auto integrate = [&](int a, int b) {
+    double s = 0.0;
+    for (int k = 0; k < kBandPoints; ++k) {
+      double q[3];
+      bandPoint(v, k, q);
+      s += kBandRule[static_cast<size_t>(k)].w * std::pow(q[0], a) * std::pow(q[1], b);
+    }
+    return 0.5 * s;  // area 1/2
+  };
+  const auto factorial = [](int m) { return std::tgamma(m + 1.0); };
+  for (int a = 0; a <= 4; ++a) {
+    for (int b = 0; a + b <= 4; ++b) {
+      const double exact = factorial(a) * factorial(b) / factorial(a + b + 2);
+      EXPECT_NEAR(integrate(a, b), exact, 1e-14 * exact) << a << " " << b;
+    }
+  }
+  const double exact5 = factorial(5) / factorial(7);
+  EXPECT_GT(std::abs(integrate(5, 0) - exact5), 1e-6 * exact5);
+}
+
+// Largest and mean relative error of the point rule and the 6-point rule
+// against the exact factor, over random non-sliver triangles of size
+// (longest edge) 1 at distance d from a receiver at the origin facing +z,
+// both cosines >= 0.2 and the triangle wholly in front (fixed seed).
+struct Errors {
+  double pointMax = 0, pointMean = 0, bandMax = 0, bandMean = 0;
+};
+
+Errors errorsAt(double d) {
+  std::mt19937_64 rng(20261215);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double x[3] = {0, 0, 0}, n[3] = {0, 0, 1};
+  Errors e;
+  int count = 0;
+  while (count < 500) {
+    Eigen::Vector3d dir(u(rng), u(rng), u(rng)), m(u(rng), u(rng), u(rng));
+    if (dir.norm() > 1 || dir.norm() < 0.1 || m.norm() > 1 || m.norm() < 0.1) continue;
+    dir.normalize();
+    m.normalize();
+    if (dir.z() < 0.2 || -m.dot(dir) < 0.2) continue;
+    const Eigen::Vector3d t1 = m.unitOrthogonal(), t2 = m.cross(t1);
+    Eigen::Vector3d p[3];
+    for (auto& pk : p) {
+      const double a = u(rng) * 3.14159;
+      pk = std::cos(a) * t1 + std::sin(a) * t2;
+    }
+    if ((p[1] - p[0]).cross(p[2] - p[0]).dot(m) < 0) std::swap(p[1], p[2]);
+    const double size = std::max({(p[1] - p[0]).norm(), (p[2] - p[1]).norm(), (p[0] - p[2]).norm()});
+    const double area = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).norm() / (size * size);
+    if (area < 0.1) continue;  // no slivers
+    const Eigen::Vector3d mid = (p[0] + p[1] + p[2]) / 3, c = d * dir;
+    double v[9];
+    bool front = true;
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d q = c + (p[k] - mid) / size;
+      for (int a = 0; a < 3; ++a) v[3 * k + a] = q[a];
+      front = front && q.z() > 0;
+    }
+    if (!front) continue;
+    const double cc[3] = {c.x(), c.y(), c.z()}, mm[3] = {m.x(), m.y(), m.z()};
+    const double exact = polygonFormFactor(x, n, v);
+    const double point = std::abs(pointFormFactor(x, n, cc, mm, area) - exact) / exact;
+    const double band = std::abs(quadratureFormFactor(x, n, v, mm, area) - exact) / exact;
+    e.pointMax = std::max(e.pointMax, point);
+    e.bandMax = std::max(e.bandMax, band);
+    e.pointMean += point / 500;
+    e.bandMean += band / 500;
+    ++count;
+  }
+  return e;
+}
+
+TEST(TriangleQuadrature, ErrorsFallAsModelled) {
+  // The models' constants bound the measured largest errors at every d
+  // (measured: point 0.39-0.53 d^-2, band 0.004-0.008 d^-5); and the
+  // band's mean error falls by at least 2^4.5 per doubling of d (order 5,
+  // measured ratios about 32), the point rule's by 4 within 10% (order 2).
+  Errors previous;
+  for (double d : {2.0, 4.0, 8.0, 16.0}) {
+    const Errors e = errorsAt(d);
+    RecordProperty("point_C_d" + std::to_string(static_cast<int>(d)), std::to_string(e.pointMax * d * d));
+    RecordProperty("band_C_d" + std::to_string(static_cast<int>(d)), std::to_string(e.bandMax * std::pow(d, 5)));
+    EXPECT_LT(e.pointMax * d * d, kPointErrorConstant) << "d " << d;
+    EXPECT_LT(e.bandMax * std::pow(d, 5), kBandErrorConstant) << "d " << d;
+    if (d > 2.0) {
+      EXPECT_GT(previous.bandMean / e.bandMean, std::pow(2.0, 4.5)) << "d " << d;
+      EXPECT_NEAR(previous.pointMean / e.pointMean, 4.0, 0.4) << "d " << d;
+    }
+    previous = e;
+  }
+}
+
+TEST(TriangleQuadrature, RadiiFollowTheTolerance) {
+  // Point rule beyond sqrt(C_point / eps) sizes, the band below, exact
+  // below (C_band / eps)^(1/5) but never below kMinExactRadius; a
+  // tolerance so loose that the point rule is good at kMinExactRadius
+  // leaves no band.
+  FormFactorOptions o;
+  o.nearTol = 1e-3;
+  NearRadii r = nearRadii(o);
+  EXPECT_NEAR(r.band, std::sqrt(kPointErrorConstant / 1e-3), 1e-12);
+  EXPECT_EQ(r.exact, std::max(kMinExactRadius, std::pow(kBandErrorConstant / 1e-3, 0.2)));
+  o.nearTol = 1e-9;
+  r = nearRadii(o);
+  EXPECT_NEAR(r.exact, std::pow(kBandErrorConstant / 1e-9, 0.2), 1e-9);
+  o.nearTol = 0.5;
+  r = nearRadii(o);
+  EXPECT_EQ(r.exact, r.band);
+  o.threshold = 4.0;  // issue 4's rule: exact below 4 sizes, point beyond
+  r = nearRadii(o);
+  EXPECT_EQ(r.exact, 4.0);
+  EXPECT_EQ(r.band, 4.0);
+}
+
+}  // namespace
+}  // namespace radfmm
