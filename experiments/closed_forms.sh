@@ -111,7 +111,7 @@ for rule in point threshold4 default; do
   echo "closed_forms: cost on B N=$b_n $rule"
   # shellcheck disable=SC2046
   "$bin" solve -q --scene scenes/b.json --n "$b_n" --method direct $(rule_flags "$rule") \
-    --iterations 3 --metrics "$j"
+    --iterations 3 --out "${j%.json}.csv" --metrics "$j"
   echo "b,$(json .n "$j"),$rule,$(json '[.setup_seconds, (.apply_seconds|sort|.[length/2|floor]), (.parameters.near_exact_pairs // 0), (.parameters.near_band_pairs // 0)]|map(tostring)|join(",")' "$j"),$(prov "$j")" >> "$out/cost.csv"
 done
 

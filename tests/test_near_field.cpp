@@ -46,7 +46,10 @@ std::unique_ptr<GatherOperator> directOperator(const Patches& p, FormFactorOptio
 
 const FormFactorOptions kPoint{FormFactorRule::Point, 1.0};
 const FormFactorOptions kExact{FormFactorRule::Polygon, kEveryPair};
-const FormFactorOptions kDefault{};
+// Issue 4's fixed threshold (these tests measure it); the tolerance rule
+// of issue 15 (the default) is tested in tests/test_near_tol.cpp.
+const FormFactorOptions kDefault{FormFactorRule::Polygon, kDefaultPolygonThreshold};
+const FormFactorOptions kTolerance{};
 
 
 // The largest eigenvalue of F: its entries are non-negative, so power
@@ -63,9 +66,10 @@ double spectralRadius(GatherOperator& op, Index n) {
   return lambda;
 }
 
-TEST(ExactNearField, DefaultIsPolygon) {
-  EXPECT_EQ(kDefault.rule, FormFactorRule::Polygon);
-  EXPECT_EQ(kDefault.threshold, kDefaultPolygonThreshold);
+TEST(ExactNearField, DefaultIsPolygonByTolerance) {
+  EXPECT_EQ(kTolerance.rule, FormFactorRule::Polygon);
+  EXPECT_EQ(kTolerance.threshold, 0.0);
+  EXPECT_EQ(kTolerance.nearTol, kDefaultNearTol);
 }
 
 TEST(ExactNearField, EveryPairExactCubeRowSumsAreOne) {
@@ -229,17 +233,19 @@ TEST(ExactNearField, NearPairSearchMatchesABruteForceScan) {
 }
 
 TEST(ExactNearField, FastMethodsKeepTheirErrorAgainstDirectWithTheSameFormFactor) {
-  // C is added identically to the direct and the fast operator, so the fast
-  // method's error against direct is the same for both form factors (to
-  // rounding: 1e-12 of the field's size, double throughout). N = 6,144 and
+  // C (and with the tolerance rule the quadrature band) is added
+  // identically to the direct and the fast operator, so the fast method's
+  // error against direct is the same for every form factor (to rounding:
+  // 1e-12 of the field's size, double throughout): the fits approximate
+  // Eq. (2) alone. N = 6,144 and
   // K = 3 give 113 patches per face box, more than P = 80, so the far field
   // is approximated (with fewer, boxes switch to their exact shortcut).
   const Patches p = cube(6144, 0.5);
   const RgbField x = RgbField::Ones(p.size(), 3);
   for (const char* method : {"pre-fmm-s", "pre-fmm-r", "slfmm"}) {
-    RgbField difference[2];
+    RgbField difference[3];
     int k = 0;
-    for (const FormFactorOptions& ff : {kPoint, kDefault}) {
+    for (const FormFactorOptions& ff : {kPoint, kDefault, kTolerance}) {
       MethodOptions o;
       o.method = method;
       o.precision = Precision::Double;
@@ -252,6 +258,7 @@ TEST(ExactNearField, FastMethodsKeepTheirErrorAgainstDirectWithTheSameFormFactor
     }
     EXPECT_GT(difference[0].cwiseAbs().maxCoeff(), 1e-8) << method << ": a real approximation";
     EXPECT_LT((difference[1] - difference[0]).cwiseAbs().maxCoeff(), 1e-12) << method;
+    EXPECT_LT((difference[2] - difference[0]).cwiseAbs().maxCoeff(), 1e-12) << method;
   }
 }
 

@@ -13,6 +13,7 @@
 #include <iostream>
 #include <limits>
 
+#include "methods/direct.hpp"
 #include "methods/make_operator.hpp"
 #include "scene/generate.hpp"
 #include "scene/scene_file.hpp"
@@ -128,7 +129,7 @@ std::vector<Config> configs() {
   };
 }
 
-TEST(NearTol, DefaultMeetsTheClosedFormsAndDoesNotGrowWithN) {
+TEST(NearTol, DefaultMeetsTheClosedFormsAndFallsWithN) {
   const FormFactorOptions point{FormFactorRule::Point, 0.0};
   const FormFactorOptions threshold4{FormFactorRule::Polygon, 4.0};
   const FormFactorOptions standard{};
@@ -143,17 +144,98 @@ TEST(NearTol, DefaultMeetsTheClosedFormsAndDoesNotGrowWithN) {
                                c.name, perPlate, 100 * d, 100 * t, 100 * q);
       errors.push_back(std::abs(d));
     }
-    // The goal: 0.1% by 512 triangles per plate (measured at 512: 0.010%,
-    // 0.039%, 0.082%, 0.038%, 0.008% in the order above; threshold 4 gave
-    // 0.027%, 0.079%, 0.164%, 0.025%, -0.079%)
+    // The goal: 0.1% by 512 triangles per plate, and at 2,048. Measured at
+    // the default 1e-2, 128 / 512 / 2,048 per plate: perpendicular -0.039 /
+    // +0.003 / +0.008%; parallel 1x1 +0.154 / +0.079 / +0.020%; 1x1.5
+    // +0.395 / +0.060 / +0.042%; disks +0.126 / -0.020 / +0.002%; small
+    // disk +0.016 / -0.037 / -0.013% (threshold 4 at 512: +0.027, +0.079,
+    // +0.164, +0.025, -0.079%).
     EXPECT_LT(errors[1], 1e-3) << c.name;
     EXPECT_LT(errors[2], 1e-3) << c.name;
-    // and falling with N, each 4x refinement: measured 2.5x to 13x (the
-    // midpoint rule over the receiver alone would give 4x); asserted: by
-    // at least 1/0.7 = 1.4x at every step.
-    EXPECT_LT(errors[1], 0.7 * errors[0]) << c.name;
-    EXPECT_LT(errors[2], 0.7 * errors[1]) << c.name;
+    // Falling with N from 128 to 2,048 per plate (by 1.2x to 50x). Not step
+    // by step: at a fixed tolerance the band's error (up to near-tol per
+    // pair, either sign) is comparable to the receiver's discretisation
+    // error at 512, and the sum crosses zero (perpendicular, small disk).
+    EXPECT_LT(errors[2], errors[0]) << c.name;
   }
+}
+
+TEST(NearTol, BandMatchesTheScalarReference) {
+  // The vectorised band (methods/near_band: Morton blocks, skipped by
+  // reach, by the receiver's tangent plane and by coplanarity) against the
+  // scalar double loop over every pair (directGatherRows), at sampled
+  // receivers of a closed cube (planar blocks) inside which sits a sphere
+  // (curved blocks, facing out): the same sum to 1e-12 of the row (double;
+  // the block skips drop only pairs where both rules give 0 in a cube, and
+  // a sphere's blocks are not planar).
+  const Patches p = generateScene(parseScene(R"({"format": "radfmm-scene", "version": 1, "shapes": [
+      {"type": "box", "min": [-1, -1, -1], "max": [1, 1, 1], "inward": true,
+       "reflectance": [0.5, 0.5, 0.5], "emission": [1, 1, 1]},
+      {"type": "sphere", "center": [0.3, 0, 0], "radius": 0.4, "reflectance": [0.5, 0.5, 0.5]}]})",
+                                             "cube-sphere", "."),
+                                  4000)
+                          .patches;
+  RgbField x(p.size(), 3);
+  for (Index i = 0; i < p.size(); ++i) x.row(i) << 1.0 + 0.3 * std::sin(i), 0.5, 1.0;
+  MethodOptions o;
+  o.precision = Precision::Double;
+  RgbField y;
+  makeOperator(o, p)->apply(x, y);
+  std::vector<Index> rows;
+  for (Index i = 0; i < p.size(); i += 37) rows.push_back(i);
+  const RgbField reference = directGatherRows(p, rows, x, o.formFactor);
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const double scale = reference.row(static_cast<Index>(k)).cwiseAbs().maxCoeff();
+    EXPECT_LT((y.row(rows[k]) - reference.row(static_cast<Index>(k))).cwiseAbs().maxCoeff(),
+              1e-12 * scale + 1e-15)
+        << "row " << rows[k];
+  }
+}
+
+// A closed cube of side 1 seen from inside, E = 1 and rho = 0.5.
+Patches cube(Index n) {
+  return generateScene(parseScene(R"({"format": "radfmm-scene", "version": 1, "shapes": [
+      {"type": "box", "min": [0, 0, 0], "max": [1, 1, 1], "inward": true,
+       "reflectance": [0.5, 0.5, 0.5], "emission": [1, 1, 1]}]})",
+                                  "cube", "."),
+                       n)
+      .patches;
+}
+
+// The furnace's largest error over patches, as a fraction of the
+// reflected term, after 6 Jacobi steps (R = 1 + rho + ... + rho^6 exactly
+// when the row sums are 1).
+double furnaceError(const Patches& p, const FormFactorOptions& ff) {
+  MethodOptions o;
+  o.precision = Precision::Double;
+  o.formFactor = ff;
+  auto op = makeOperator(o, p);
+  const RgbField r = solveJacobi(*op, p, {.iterations = 6}).radiosity;
+  double expected = 0.0;
+  for (int m = 0; m <= 6; ++m) expected += std::pow(0.5, m);
+  return (r.array() - expected).abs().maxCoeff() / (expected - 1.0);
+}
+
+TEST(NearTol, CubeFurnace) {
+  // Default: measured 5.2e-5 at N = 768 and 4.95e-4 at 3,072 (threshold 4:
+  // 1.7e-3 and 1.8e-3; point: 0.3); the goal is 5e-4 at 3,072, asserted
+  // with 10% margin for other compilers' rounding. At a fixed tolerance
+  // the error does not fall with N (6.7e-4 at 6,912): the point rule's
+  // error across the edges beyond the band is scale-free. It falls when
+  // the tolerance is tightened: at 1e-3, 3.1e-7 / 2.5e-5 / 2.4e-4.
+  const FormFactorOptions standard{};
+  const FormFactorOptions threshold4{FormFactorRule::Polygon, 4.0};
+  const Patches small = cube(768), large = cube(3072);
+  const double e768 = furnaceError(small, standard), e3072 = furnaceError(large, standard);
+  RecordProperty("default_768", std::to_string(e768));
+  RecordProperty("default_3072", std::to_string(e3072));
+  EXPECT_LT(e3072, 5.5e-4);
+  EXPECT_LT(e3072, 0.5 * furnaceError(large, threshold4));
+  // A tighter tolerance, tighter furnace, at each N (the rule is error-controlled)
+  FormFactorOptions tight;
+  tight.nearTol = 1e-3;
+  EXPECT_LT(furnaceError(large, tight), 0.2 * e3072);
+  EXPECT_LT(furnaceError(small, tight), 0.2 * e768);
 }
 
 }  // namespace

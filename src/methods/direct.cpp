@@ -72,29 +72,33 @@ class DirectOperator final : public GatherOperator {
   std::vector<StageTime> stages_;
 };
 
-// The quadrature band's correction at `rows`, scalar and in double: the
-// reference for methods/near_band's vectorised traversal.
+// The quadrature band's correction (quadrature - point over the pairs
+// closer than `outer` source sizes) at `rows`, scalar and in double: the
+// reference for methods/near_band's vectorised traversal, with the band's
+// membership decided in the same kernel-frame arithmetic.
 RgbField bandRows(const Patches& patches, const std::vector<Index>& rows, const RgbField& x,
-                  const NearRadii& radii) {
-  const Eigen::VectorXd size = triangleSizes(patches);
+                  double outer) {
+  const KernelFrame frame = kernelFrame(patches);
+  const double inv = 1.0 / frame.scale;
+  const Eigen::VectorXd size = triangleSizes(patches) * inv;
+  const auto at = [&](Index i, int d) { return (patches.centre(i, d) - frame.origin[d]) * inv; };
   RgbField y = RgbField::Zero(static_cast<Index>(rows.size()), 3);
   const auto count = static_cast<Index>(rows.size());
 #pragma omp parallel for schedule(dynamic, 4)
   for (Index k = 0; k < count; ++k) {
     const Index i = rows[static_cast<size_t>(k)];
-    const double ci[3] = {patches.centre(i, 0), patches.centre(i, 1), patches.centre(i, 2)};
+    const double ci[3] = {at(i, 0), at(i, 1), at(i, 2)};
     const double ni[3] = {patches.normal(i, 0), patches.normal(i, 1), patches.normal(i, 2)};
     for (Index j = 0; j < patches.size(); ++j) {
-      const double cj[3] = {patches.centre(j, 0), patches.centre(j, 1), patches.centre(j, 2)};
-      const double r2 = (cj[0] - ci[0]) * (cj[0] - ci[0]) + (cj[1] - ci[1]) * (cj[1] - ci[1]) +
-                        (cj[2] - ci[2]) * (cj[2] - ci[2]);
-      const double inner = radii.exact * size(j), outer = radii.band * size(j);
-      if (!(r2 >= inner * inner && r2 < outer * outer)) continue;
+      const double cj[3] = {at(j, 0), at(j, 1), at(j, 2)};
+      const double dx = cj[0] - ci[0], dy = cj[1] - ci[1], dz = cj[2] - ci[2];
+      const double reach = outer * outer * size(j) * size(j);
+      if (!(dx * dx + dy * dy + dz * dz < reach)) continue;
       const double nj[3] = {patches.normal(j, 0), patches.normal(j, 1), patches.normal(j, 2)};
       double v[9];
-      for (int m = 0; m < 9; ++m) v[m] = patches.vertices(j, m);
-      const double g = quadratureFormFactor(ci, ni, v, nj, patches.area(j)) -
-                       pointFormFactor(ci, ni, cj, nj, patches.area(j));
+      for (int m = 0; m < 9; ++m) v[m] = (patches.vertices(j, m) - frame.origin[m % 3]) * inv;
+      const double area = patches.area(j) * inv * inv;
+      const double g = quadratureFormFactor(ci, ni, v, nj, area) - pointFormFactor(ci, ni, cj, nj, area);
       y.row(k) += g * x.row(j);
     }
   }
@@ -128,8 +132,12 @@ RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows
   }
   if (formFactor.rule == FormFactorRule::Polygon && !rows.empty()) {
     const NearRadii radii = nearRadii(formFactor);
-    y += makeNearFieldCorrection(patches, radii.exact, rows).c * x;
-    if (radii.band > radii.exact) y += bandRows(patches, rows, x, radii);
+    const bool withBand = radii.band > radii.exact;
+    y += makeNearFieldCorrection(patches, radii.exact, rows,
+                                 withBand ? NearBase::Quadrature : NearBase::Point)
+             .c *
+         x;
+    if (withBand) y += bandRows(patches, rows, x, radii.band);
   }
   return y;
 }

@@ -19,11 +19,20 @@ const double kDefaultPolygonThreshold = 4.0;
 // C = 0.39-0.53 at d = 2-32 sizes; the 6-point rule C = 0.004-0.008.
 const double kPointErrorConstant = 0.55;
 const double kBandErrorConstant = 0.01;
-const double kMinExactRadius = 2.0;
+// 2.1, not 2: a radius at which a regular grid has centre pairs (2 longest
+// edges is a diagonal neighbour's distance) puts pairs on the boundary
+// between C and the band, where rounding (world against kernel frame)
+// decides the side; no two centroids of a regular quad grid are 2.1
+// longest edges apart.
+const double kMinExactRadius = 2.1;
 
-// Chosen by measurement: see the README's form-factor section and
-// experiments/closed_forms.sh.
-const double kDefaultNearTol = 1e-3;
+// Chosen by measurement (tests/test_near_tol.cpp, experiments/closed_forms.sh,
+// direct on scene B at N = 20,000, one loaded run): at 1e-2 every closed
+// form is within 0.079% at 512 triangles per plate and the closed cube's
+// furnace within 0.049% at N = 3,072, for a direct apply 1.9x the point
+// rule's (8.3 million band pairs); 3e-3 gives 0.082% / 0.0035% for 2.9x,
+// 1e-3 0.082% / 0.0025% for 6.3x (120 million band pairs).
+const double kDefaultNearTol = 1e-2;
 
 NearRadii nearRadii(const FormFactorOptions& o) {
   if (o.threshold > 0.0) return {o.threshold, o.threshold};

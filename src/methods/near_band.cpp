@@ -21,9 +21,13 @@ namespace {
 constexpr Index kBandBlock = 32;
 constexpr Index kBlocksPerSuper = 32;
 // A block whose triangles share one plane to this (kernel-frame units, the
-// scene spans [-1, 1]) skips receivers on or behind that plane: every pair
-// there has cos_j <= 0 under both rules.
-constexpr double kPlanarTolerance = 1e-9;
+// scene spans [-1, 1]; normals to the same in radians) skips receivers on or
+// behind that plane: every pair there has cos_j <= 0 under both rules, or,
+// for a gently curved wall (scene B's left wall is 3.2 mm off planar over
+// 560 mm; its blocks of 32 deviate by ~1e-5), cos_j below 1e-4 / r, where
+// the band's correction, a fraction near-tol of a factor that small, is
+// far below rounding of the row sum.
+constexpr double kPlanarTolerance = 1e-4;
 
 // Spreads the low 10 bits of v to every third bit.
 std::uint32_t spread(std::uint32_t v) {

@@ -17,6 +17,7 @@
 #include "core/timer.hpp"
 #include "kernel/form_factor.hpp"
 #include "kernel/polygon_form_factor.hpp"
+#include "kernel/triangle_quadrature.hpp"
 #include "methods/near_band.hpp"
 
 namespace radfmm {
@@ -204,7 +205,7 @@ Eigen::VectorXd triangleSizes(const Patches& patches) {
 }
 
 NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double threshold,
-                                            const std::vector<Index>& rows) {
+                                            const std::vector<Index>& rows, NearBase base) {
   if (!(threshold > 0.0)) {
     throw InputError(fmt::format("--polygon-threshold must be > 0 (got {})", threshold));
   }
@@ -267,7 +268,9 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
     search.forEachNear(i, [&](Index j) {
       const FramePatch& pj = inFrame[static_cast<size_t>(j)];
       const double exact = polygonFormFactor(pi.c, pi.n, pj.v);
-      const double point = pointFormFactor(pi.c, pi.n, pj.c, pj.n, pj.area);
+      const double point = base == NearBase::Point
+                               ? pointFormFactor(pi.c, pi.n, pj.c, pj.n, pj.area)
+                               : quadratureFormFactor(pi.c, pi.n, pj.v, pj.n, pj.area);
       if (std::abs(exact - point) > kNegligibleCorrection) {
         row.emplace_back(static_cast<int>(j), exact - point);
       }
@@ -311,9 +314,16 @@ std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> in
                                               const FormFactorOptions& options,
                                               Precision precision) {
   const NearRadii radii = nearRadii(options);
-  NearFieldCorrection correction = makeNearFieldCorrection(patches, radii.exact);
+  // With a band, C is exact - quadrature and the band covers every pair
+  // closer than its outer radius: a pair is exact or quadrature whichever
+  // side of the inner radius rounding puts it (C's search runs in world
+  // coordinates, the band in the kernel frame and maybe float), never both
+  // or neither.
+  const bool withBand = radii.band > radii.exact;
+  NearFieldCorrection correction = makeNearFieldCorrection(
+      patches, radii.exact, {}, withBand ? NearBase::Quadrature : NearBase::Point);
   std::unique_ptr<NearBand> band;
-  if (radii.band > radii.exact) band = makeNearBand(patches, radii.exact, radii.band, precision);
+  if (withBand) band = makeNearBand(patches, 0.0, radii.band, precision);
   return std::make_unique<ExactNearFieldOperator>(std::move(inner), std::move(correction),
                                                   std::move(band), options);
 }

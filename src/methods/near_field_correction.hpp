@@ -35,11 +35,16 @@ struct NearFieldCorrection {
   std::size_t bytes() const;
 };
 
+// What C corrects: Eq. (2) (issue 4's rule), or the band's quadrature
+// (the tolerance rule, whose band runs under C: C_ij = exact - quadrature).
+enum class NearBase { Point, Quadrature };
+
 // C for receivers `rows` (all patches when empty), in the order given.
 // Throws InputError when the pairs would not fit in memory (threshold too
 // large for N), before allocating them.
 NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double threshold,
-                                            const std::vector<Index>& rows = {});
+                                            const std::vector<Index>& rows = {},
+                                            NearBase base = NearBase::Point);
 
 // The longest edge of each triangle: the "size" the threshold counts in. #N.
 Eigen::VectorXd triangleSizes(const Patches& patches);
