@@ -37,6 +37,8 @@ sed -i 's/^\([^&]*\)& pre-fmm-s &/\1\& pre-FMM S \&/; s/^\([^&]*\)& pre-fmm-r &/
 step "plot data, tables, numbers"
 "$here/data.sh" "$results" "$gen"
 "$here/tables.sh" "$results" "$gen"
+# experiments/closed_forms.sh writes its own two tables (issue 15)
+cp "$results/closed_forms/closed-forms-table.tex" "$results/closed_forms/near-tol-cost-table.tex" "$gen/"
 "$here/numbers.sh" "$results" "$gen" "$mode" "$build"
 
 # The seed's Figures 1-8, rendered from solves run there (radfmm render)

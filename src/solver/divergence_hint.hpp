@@ -10,8 +10,9 @@ inline constexpr const char* kSpectralRadiusAboveOneHint =
     "--form-factor point (Eq. 2 for every pair, method.md section 1) close pairs across concave "
     "edges are overestimated and row sums of F exceed 1 (inside a closed faceted sphere about "
     "1 + 2.65 / N). With --form-factor polygon the far pairs' point-rule error still leaves row "
-    "sums up to about 1 + 1.5e-3 at the default --polygon-threshold 4, so a reflectance near 1 "
-    "can still exceed it; --polygon-threshold inf makes every pair exact (row sums <= 1). "
-    "Lower the reflectance, or use the polygon rule with a larger threshold";
+    "sums up to about 1 + 5e-4 in a closed cube at the default --near-tol 1e-2 (1 + 1.5e-3 with "
+    "--polygon-threshold 4), so a reflectance near 1 can still exceed it; a smaller --near-tol "
+    "or --polygon-threshold inf (every pair exact, row sums <= 1) brings it to 1. "
+    "Lower the reflectance, or use the polygon rule with a smaller --near-tol";
 
 }  // namespace radfmm
