@@ -313,7 +313,8 @@ void addSolveCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--near-tol", args->nearTol,
                   "With --form-factor polygon: the relative error allowed per pair, in (0, 1); "
-                  "the closed forms' error is about this or below (README, form factor)")
+                  "a modelled bound per pair (the README's form-factor section has the closed "
+                  "forms' measured errors: 0.08% at most at the default, 512 triangles per plate)")
       ->capture_default_str();
   cmd->add_option("--polygon-threshold", args->polygonThreshold,
                   "With --form-factor polygon, instead of --near-tol (issue 4's rule): pairs with "
