@@ -20,12 +20,14 @@ DEB_PACKAGES := cmake make g++ git libeigen3-dev libopenmesh-dev libfmt-dev libc
                 nlohmann-json3-dev libbenchmark-dev libgtest-dev \
                 libbenchmark-tools python3-scipy libembree-dev libstb-dev
 
-.PHONY: help deps build test test-sanitize fuzz deps-fuzz bench bench-compare experiments deps-report clean
+.PHONY: help deps build test fault-check test-sanitize fuzz deps-fuzz bench bench-compare experiments deps-report clean
 
 help:
 	@echo "make deps         install missing Debian packages (apt-get; root or sudo)"
 	@echo "make build        configure and build (Release) into $(BUILD)/"
 	@echo "make test         build and run every test (CTest + GoogleTest)"
+	@echo "make fault-check  put each of a few deliberate faults into a copy of the tree, build, run the"
+	@echo "                   suite, and print which tests caught each (tools/fault_check.sh; minutes)"
 	@echo "make test-sanitize  the same under AddressSanitizer and UBSan, in $(SANITIZE_BUILD)/"
 	@echo "make fuzz         libFuzzer on the scene and mesh loaders (clang), FUZZ_SECONDS each, in $(FUZZ_BUILD)/"
 	@echo "make bench        run the Google Benchmark binary, JSON into results/bench/"
@@ -59,6 +61,13 @@ build: deps
 
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
+
+# make fault-check: does the suite catch a sign flip, a two-sided clamp, a
+# loop bound, a wrong cutoff? Each fault in tools/fault_check.sh goes into a
+# copy of the tree (.fault-check/), which is built and tested; a fault no
+# test catches fails the target. Not part of `make test` (a build per fault).
+fault-check: deps
+	tools/fault_check.sh
 
 # make test-sanitize: the whole suite built with ASan and UBSan (-O1 -g, with
 # assertions: Eigen's index checks and _GLIBCXX_ASSERTIONS), in its own build

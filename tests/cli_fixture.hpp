@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include "temp_dir.hpp"
 
 namespace radfmm::testing {
 
@@ -24,17 +25,14 @@ struct RunResult {
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
-    std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    std::replace(name.begin(), name.end(), '/', '_');  // parameterised tests
-    dir_ = fs::temp_directory_path() / ("radfmm_cli_" + name);
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = freshTestDir("radfmm_cli");
   }
   void TearDown() override { fs::remove_all(dir_); }
 
   // Runs `radfmm ARGS` with stdout and stderr captured in the test's folder.
-  RunResult run(const std::string& args) const {
-    const std::string cmd = std::string(RADFMM_BINARY) + " " + args + " > " +
+  // `prefix` goes before the binary (e.g. "env -u VAR").
+  RunResult run(const std::string& args, const std::string& prefix = "") const {
+    const std::string cmd = prefix + " " + std::string(RADFMM_BINARY) + " " + args + " > " +
                             (dir_ / "stdout").string() + " 2> " + (dir_ / "stderr").string();
     const int status = std::system(cmd.c_str());
     return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir_ / "stdout"),

@@ -84,6 +84,9 @@ TEST(BoxMethods, ResultsDoNotDependOnTheThreadCount) {
   // Each box's sums are made by one thread in a fixed order: bit-identical.
   const Patches& p = sceneB(3000);
   const RgbField x = unitField(p.size());
+  // Restored afterwards, whatever it was (OMP_NUM_THREADS, another test):
+  // later tests in this process must run with the count they expect
+  const int saved = omp_get_max_threads();
   for (BoxMethod m : kMethods) {
     BoxMethodOptions o;
     o.boxes = 5;
@@ -93,7 +96,8 @@ TEST(BoxMethods, ResultsDoNotDependOnTheThreadCount) {
     const RgbField two = applyOnce(*makeBoxMethod(m, p, o, Precision::Float), x);
     EXPECT_EQ((one - two).cwiseAbs().maxCoeff(), 0.0) << boxMethodName(m);
   }
-  omp_set_num_threads(omp_get_num_procs());
+  omp_set_num_threads(saved);
+  EXPECT_EQ(omp_get_max_threads(), saved);
 }
 
 }  // namespace
@@ -118,6 +122,14 @@ struct StrategyCase {
 // the fits. The icosa strategies' errors are the seed's artifacts (a plane
 // lighting itself for S-proxy icosa; wrong check normals near box edges for
 // R-check icosa): 3x to 300x those of the subset strategies.
+// What gtest prints for a case (the listing, failures): its settings, not
+// a hex dump of the struct.
+void PrintTo(const StrategyCase& c, std::ostream* os) {
+  *os << c.scene << " " << boxMethodName(c.method) << " s-proxy " << strategyName(c.sProxy)
+      << ", s-check " << strategyName(c.sCheck) << ", r-check " << strategyName(c.rCheck)
+      << ", max abs < " << c.maxAbsBound;
+}
+
 class StrategyAccuracy : public ::testing::TestWithParam<StrategyCase> {};
 
 RgbField solveThree(const Patches& p, GatherOperator& op) {

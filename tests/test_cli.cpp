@@ -118,6 +118,9 @@ struct BadRender {
   std::string expected;  // a piece of the message that names the problem
 };
 
+// What gtest prints for a case: its name and arguments, not a hex dump.
+void PrintTo(const BadRender& b, std::ostream* os) { *os << b.name << ": render " << b.args; }
+
 class CliRenderBad : public CliRender, public ::testing::WithParamInterface<BadRender> {};
 
 TEST_P(CliRenderBad, ExitsTwoNamingTheProblemAndWritesNothing) {

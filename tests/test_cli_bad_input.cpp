@@ -87,6 +87,11 @@ std::string replaceDir(std::string text, const std::string& dir) {
   return text;
 }
 
+// What gtest prints for a case: its name and arguments, not a hex dump.
+void PrintTo(const BadInput& b, std::ostream* os) {
+  *os << b.name << ": " << b.command << " " << b.args;
+}
+
 class CliBadInput : public Cli, public ::testing::WithParamInterface<BadInput> {};
 
 TEST_P(CliBadInput, OneMessageExitCodeNoOutput) {
@@ -216,7 +221,7 @@ INSTANTIATE_TEST_SUITE_P(
                  .sceneText = meshScene("part.obj"),
                  .files = {{"part.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n"}},
                  .expected = {"bad.json: shapes[0].file",
-                              "part.obj': OpenMesh added 1 of the 2 faces it declares"}},
+                              "part.obj': line 5: vertex index 9 is out of range (3 vertices so far)"}},
         BadInput{.name = "MeshTwoSidedTriangle",  // refinement split it into four faces on an edge
                  .sceneText = meshScene("part.obj"),
                  .files = {{"part.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 3 2\n"}},
@@ -375,9 +380,26 @@ TEST_F(Cli, PolygonMeshIsTriangulatedAndSaysSo) {
   EXPECT_TRUE(fs::exists(dir_ / "s.ply"));
 }
 
-// A mesh file without read permission; root reads every file, so the case
-// only exists for other users.
+// A mesh file that opens but whose reading fails: a link to /proc/self/mem,
+// a regular file whose first page (address 0) is never mapped, so read()
+// fails with EIO, as a failing disk would; for root (CI) as for anyone. An
+// ifstream once ended quietly there and passed on an empty file.
 TEST_F(Cli, UnreadableMeshFile) {
+  ASSERT_TRUE(fs::is_regular_file("/proc/self/mem")) << "needs Linux /proc";
+  fs::create_symlink("/proc/self/mem", dir_ / "part.obj");
+  const fs::path file = write("s.json", meshScene("part.obj"));
+  const RunResult r = run("scene --scene " + file.string() + " --n 2 --out " +
+                          (dir_ / "s.ply").string());
+  EXPECT_EQ(r.exitCode, kExitInput);
+  EXPECT_NE(r.err.find("shapes[0].file: mesh file"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("part.obj' cannot be read: Input/output error"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "s.ply"));
+}
+
+// Without read permission: root reads it anyway, so this case only exists
+// for other users (the one above covers root).
+TEST_F(Cli, MeshFileWithoutReadPermission) {
   if (::geteuid() == 0) GTEST_SKIP() << "root can read a file without read permission";
   const fs::path mesh = write("part.obj", kTriangleObj);
   fs::permissions(mesh, fs::perms::none);
@@ -385,8 +407,7 @@ TEST_F(Cli, UnreadableMeshFile) {
   const RunResult r = run("scene --scene " + file.string() + " --n 2 --out " +
                           (dir_ / "s.ply").string());
   EXPECT_EQ(r.exitCode, kExitInput);
-  EXPECT_NE(r.err.find("shapes[0].file: mesh file"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("part.obj' cannot be read"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("part.obj' cannot be read: Permission denied"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "s.ply"));
   fs::permissions(mesh, fs::perms::owner_all);
 }

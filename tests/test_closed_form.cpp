@@ -66,6 +66,11 @@ std::string disks(double r1, double r2, double h) {
       fmt::arg("r1", r1), fmt::arg("r2", r2), fmt::arg("h", h));
 }
 
+// What gtest prints for a case: its name and value, not a hex dump.
+void PrintTo(const ConvergenceCase& c, std::ostream* os) {
+  *os << c.name << " (F = " << c.exact << ")";
+}
+
 class ClosedForm : public ::testing::TestWithParam<ConvergenceCase> {};
 
 TEST_P(ClosedForm, PointRuleConvergesToTheCatalogueValue) {

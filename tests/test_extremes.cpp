@@ -313,15 +313,31 @@ TEST(Extremes, SliversOfAspectAMillion) {
   v.row(n + 1) << 2, 0, 0.5, 0, 1, 0.5, 2, 1, 0.5;
   const Patches p = makePatches(v, RgbField::Constant(n + 2, 3, 0.5), RgbField::Ones(n + 2, 3),
                                 std::vector<int>(n + 2, 0), {"slivers"});
+  Eigen::VectorXd pointSums;
   for (FormFactorRule rule : {FormFactorRule::Point, FormFactorRule::Polygon}) {
     MethodOptions o = options("direct");
     o.formFactor = {rule, std::numeric_limits<double>::infinity()};
     auto op = makeOperator(o, p);
     const Eigen::VectorXd s = rowSums(*op, p.size());
     EXPECT_TRUE(s.allFinite());
-    if (rule == FormFactorRule::Polygon) {
-      EXPECT_LE(s.maxCoeff(), 1.0 + 1e-12);
+    if (rule == FormFactorRule::Point) {
+      pointSums = s;
+      continue;
     }
+    EXPECT_LE(s.maxCoeff(), 1.0 + 1e-12);
+    // Not zero: each sliver's centre (a third of the way up, y ~ 33) sees
+    // the plate (at z = 0.5, y in [0, 1]) from about 33 away, where the
+    // plate is small and the point rule is accurate to its size over the
+    // distance squared (~1e-3): the exact factor must agree with it to 1%.
+    for (int k = 0; k < n; ++k) {
+      ASSERT_GT(pointSums(k), 0.0) << k;
+      EXPECT_NEAR(s(k), pointSums(k), 1e-2 * pointSums(k)) << "sliver " << k;
+    }
+    // The plate sees the slivers pass right under it (0.5 away): the exact
+    // factor of a sliver as a source is small (their area is 5e-7 each;
+    // measured row sum 6.9e-7) but not 0 (the point rule, from the far-off
+    // centres, is no reference there)
+    EXPECT_GT(s(n), 0.0);
   }
 }
 

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <numbers>
 
 #include "kernel/form_factor.hpp"
 #include "methods/direct.hpp"
@@ -13,7 +15,18 @@
 namespace radfmm {
 namespace {
 
-// Plain double loop over all pairs with the scalar reference kernel.
+// Eq. (2) of method.md written out here, independently of
+// kernel/form_factor.hpp (whose pointKernel the loop under test calls, so a
+// fault there must not cancel out): d = c_j - c_i,
+// F_ij = A_j max(0, n_i.d) max(0, -n_j.d) / (pi |d|^4), in plain double.
+double eq2FormFactor(const Vec3& ci, const Vec3& ni, const Vec3& cj, const Vec3& nj, double aj) {
+  const Vec3 d = cj - ci;
+  const double r2 = d.squaredNorm();
+  return aj * std::max(0.0, ni.dot(d)) * std::max(0.0, -nj.dot(d)) /
+         (std::numbers::pi * r2 * r2);
+}
+
+// Plain double loop over all pairs j != i with eq2FormFactor.
 RgbField referenceGather(const Patches& p, const RgbField& x) {
   RgbField y = RgbField::Zero(p.size(), 3);
   for (Index i = 0; i < p.size(); ++i) {
@@ -21,7 +34,7 @@ RgbField referenceGather(const Patches& p, const RgbField& x) {
     for (Index j = 0; j < p.size(); ++j) {
       if (j == i) continue;
       const Vec3 cj = p.centre.row(j).transpose(), nj = p.normal.row(j).transpose();
-      y.row(i) += pointFormFactor(ci.data(), ni.data(), cj.data(), nj.data(), p.area(j)) * x.row(j);
+      y.row(i) += eq2FormFactor(ci, ni, cj, nj, p.area(j)) * x.row(j);
     }
   }
   return y;

@@ -22,6 +22,7 @@
 #include "solver/bicgstab.hpp"
 #include "solver/jacobi.hpp"
 #include "test_dense_operator.hpp"
+#include "temp_dir.hpp"
 
 namespace radfmm {
 namespace {
@@ -388,11 +389,7 @@ struct CliRun {
 class SolveCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("radfmm_krylov_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    dir_ = testing::freshTestDir("radfmm_krylov");
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 

@@ -27,6 +27,7 @@
 #include "scene/generate.hpp"
 #include "scene/scene_file.hpp"
 #include "solver/jacobi.hpp"
+#include "temp_dir.hpp"
 
 namespace radfmm {
 namespace {
@@ -345,8 +346,7 @@ TEST(Render, BoxSurfaceViewsDrawTheSurfaceTheMethodsBuild) {
 class RadiosityFile : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / "radfmm_render_test";
-    fs::create_directories(dir_);
+    dir_ = testing::freshTestDir("radfmm_render_test");
   }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;

@@ -14,6 +14,7 @@
 #include "scene/generate.hpp"
 #include "scene/json_reader.hpp"
 #include "scene/scene_file.hpp"
+#include "temp_dir.hpp"
 
 namespace radfmm {
 namespace {
@@ -275,9 +276,7 @@ TEST(SceneFile, NonPositiveN) {
 }
 
 TEST(SceneFile, LoadNamesTheFile) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / "radfmm-test-scene-file-load";
-  std::filesystem::create_directories(dir);
+  const std::filesystem::path dir = testing::freshTestDir("radfmm-test-scene-file-load");
   const std::filesystem::path file = dir / "bad.json";
   std::ofstream(file) << sceneWith(R"({"type": "sphere", "center": [0, 0, 0], "radius": 1})");
   const std::string message = inputErrorOf([&] { loadScene(file); });

@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <functional>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -16,6 +19,7 @@
 #include "scene/resolution.hpp"
 #include "scene/scene_file.hpp"
 #include "scene/scene_mesh.hpp"
+#include "temp_dir.hpp"
 
 namespace radfmm {
 namespace {
@@ -32,11 +36,7 @@ class SceneMeshFiles : public ::testing::Test {
  protected:
   void SetUp() override {
     // One folder per test, so tests run in parallel do not share files
-    dir_ = std::filesystem::temp_directory_path() /
-           (std::string("radfmm-test-scene-mesh-") +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
+    dir_ = testing::freshTestDir("radfmm-test-scene-mesh");
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
@@ -291,6 +291,99 @@ TEST_F(SceneMeshFiles, ColouredMeshClampsAndRefusesBadTargets) {
             }).find("1 face colours given for 2 patches"),
             std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir_ / "r.ply"));
+}
+
+// Zero-area triangles: collinear corners (kept by OpenMesh) and a repeated
+// vertex (dropped by OpenMesh's importer) are left out and counted, with a
+// note; "strict": true refuses them. Real models carry such triangles (two
+// of 47 test models were refused for one each).
+TEST_F(SceneMeshFiles, ZeroAreaTrianglesAreDroppedAndCounted) {
+  write("part.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\n"
+        "f 1 2 3\nf 1 2 4\nf 1 1 3\n");  // good; collinear; repeated vertex
+  const SceneDescription scene = loadScene(meshScene("part.obj"));
+  const auto& mesh = std::get<MeshSpec>(scene.shapes[0].geometry);
+  ASSERT_EQ(mesh.faces.rows(), 1);
+  EXPECT_EQ(mesh.degenerateDropped, 2);
+  const GeneratedScene g = generateScene(scene, 16);
+  EXPECT_EQ(g.reached, 16);  // the one good triangle, s = 2
+  bool noted = false;
+  for (const std::string& m : g.messages) {
+    noted = noted || m == "shape 'part': dropped 2 zero-area triangles of 'part.obj' "
+                          "(\"strict\": true refuses them)";
+  }
+  EXPECT_TRUE(noted);
+  EXPECT_NE(inputErrorOf([&] { loadScene(meshScene("part.obj", R"(, "strict": true)")); })
+                .find("part.obj': triangle 1 has zero area (1 such; \"strict\": true refuses"),
+            std::string::npos);
+  // Only degenerate triangles: nothing left to load
+  write("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+  EXPECT_NE(inputErrorOf([&] { loadScene(meshScene("flat.obj")); })
+                .find("flat.obj' has no triangle of non-zero area"),
+            std::string::npos);
+}
+
+// Binary STL stores each triangle's corners by value; OpenMesh merges equal
+// positions, so a triangle with two equal corners has a repeated vertex and
+// is dropped by its reader: counted, not refused.
+TEST_F(SceneMeshFiles, StlTriangleWithTwoEqualCornersIsDropped) {
+  std::string stl(80, ' ');
+  const auto put32 = [&](std::uint32_t v) {
+    for (int k = 0; k < 4; ++k) stl.push_back(static_cast<char>((v >> (8 * k)) & 0xff));
+  };
+  const auto putFloat = [&](float f) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &f, 4);
+    put32(bits);
+  };
+  const float triangles[2][9] = {{0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 0, 0, 1, 0, 0, 1, 0, 0}};
+  put32(2);
+  for (const auto& t : triangles) {
+    for (int k = 0; k < 3; ++k) putFloat(k == 2 ? 1.0F : 0.0F);  // facet normal
+    for (float v : t) putFloat(v);
+    stl += std::string(2, '\0');  // attribute byte count
+  }
+  write("part.stl", stl);
+  const SceneDescription scene = loadScene(meshScene("part.stl"));
+  const auto& mesh = std::get<MeshSpec>(scene.shapes[0].geometry);
+  EXPECT_EQ(mesh.faces.rows(), 1);
+  EXPECT_EQ(mesh.degenerateDropped, 1);
+  EXPECT_NE(inputErrorOf([&] { loadScene(meshScene("part.stl", R"(, "strict": true)")); })
+                .find("1 of its 2 faces have a repeated vertex"),
+            std::string::npos);
+}
+
+// Three triangles on one edge (a "book") and a fourth whose winding
+// disagrees with its neighbour's: not a manifold, which radiosity does not
+// need. All four load; each refines by its own splits (4^s children, area
+// exact, winding kept).
+TEST_F(SceneMeshFiles, NonManifoldMeshLoadsAsSeparateTriangles) {
+  write("book.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 1 1 1\n"
+        "f 1 2 3\nf 2 1 4\nf 1 2 5\nf 2 3 6\n");
+  const SceneDescription scene = loadScene(meshScene("book.obj"));
+  const auto& mesh = std::get<MeshSpec>(scene.shapes[0].geometry);
+  ASSERT_EQ(mesh.faces.rows(), 4);
+  EXPECT_EQ(mesh.degenerateDropped, 0);
+  const double area = meshArea(mesh);
+  for (int s = 0; s <= 2; ++s) {
+    const SceneMesh refined = refineMesh(mesh, s);
+    ASSERT_EQ(static_cast<Index>(refined.n_faces()), 4 << (2 * s)) << "s = " << s;
+    double refinedArea = 0.0;
+    for (const auto face : refined.faces()) {
+      std::vector<Vec3> v;
+      for (const auto fv : face.vertices()) v.push_back(toVec3(refined.point(fv)));
+      refinedArea += 0.5 * (v[1] - v[0]).cross(v[2] - v[0]).norm();
+    }
+    // Midpoint splits keep every facet: the area to rounding
+    EXPECT_NEAR(refinedArea, area, 1e-14 * area) << "s = " << s;
+  }
+  const GeneratedScene g = generateScene(scene, 64);
+  EXPECT_EQ(g.reached, 64);
+  // Each child keeps its parent's normal and place: 16 patches per face,
+  // faces 0 and 1 facing +z, face 2 (the third on edge 1-2) facing -y
+  for (Index i = 0; i < 32; ++i) EXPECT_NEAR(g.patches.normal(i, 2), 1.0, 1e-12) << i;
+  for (Index i = 32; i < 48; ++i) EXPECT_NEAR(g.patches.normal(i, 1), -1.0, 1e-12) << i;
 }
 
 }  // namespace

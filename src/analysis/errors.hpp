@@ -1,6 +1,14 @@
 #pragma once
 // Error of a result against a reference (the seed's two figures, max abs and
 // mean abs error, plus relative L2), per colour channel and over all three.
+//
+// The one definition every command uses (`compare`, `render
+// --error-against`, the experiment runner): with e_ic = |R_ic - R*_ic| over
+// the N patches and the channels c of r, g, b,
+//   max_abs  = max over i, c of e_ic
+//   mean_abs = (1 / 3N) sum over i, c of e_ic   (per channel: (1 / N) sum_i e_ic)
+//   rel_l2   = |R - R*|_2 / |R*|_2 over all 3N entries (0 when both are zero)
+// Patches are not weighted by area: the seed's figures count triangles.
 
 #include <array>
 

@@ -43,7 +43,8 @@ void addCompareCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "compare",
       "Errors of RESULT against REFERENCE (two result CSVs of the same scene and N): max abs, "
-      "mean abs and relative L2, per channel and overall");
+      "mean abs (over patches, and over patches and channels for 'all'; not area-weighted) and "
+      "relative L2, per channel and overall; `render --error-against` prints the same");
   cmd->add_option("result", args->result, "Result CSV to judge")
       ->required()
       ->check(CLI::ExistingFile);

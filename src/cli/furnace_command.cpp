@@ -21,6 +21,9 @@ namespace radfmm::cli {
 
 namespace {
 
+// Mean row sum below which the scene is called open (see runFurnace).
+constexpr double kClosedMeanRowSum = 0.95;
+
 struct FurnaceArgs {
   std::string scene;
   long n = 0;
@@ -66,10 +69,18 @@ void runFurnace(const FurnaceArgs& args) {
   const GeneratedScene scene = loadAndGenerate(args.scene, args.n, args.quiet);
   const Patches& p = scene.patches;
   auto op = makeOperator(options, p);
+  if (!args.quiet) fmt::print(stderr, "operator {}{}\n", op->name(), boxCountNote(op->parameters()));
   const Eigen::VectorXd sums = rowSums(*op, p.size());
   const FurnaceResult f = furnace(*op, p, args.rho, args.iterations);
 
   const Index above = (sums.array() > 1.0).count();
+  // In a closed scene every row sum is 1 (exact form factor) and the
+  // furnace identity holds; in an open one light leaves, the furnace
+  // "error" measures the openness, not the operator. A closed room stays
+  // within ~1.5e-3 of 1 with the polygon rule and above 1 with the point
+  // rule (which overestimates near concave edges), so a mean below
+  // kClosedMeanRowSum says open with room to spare.
+  const bool closed = sums.mean() >= kClosedMeanRowSum;
   const nlohmann::json summary = {
       {"scene", {{"file", args.scene}, {"name", scene.sceneName}}},
       {"n", p.size()},
@@ -81,13 +92,16 @@ void runFurnace(const FurnaceArgs& args) {
                                 : 0.0},
       {"row_sums", statsJson(sums)},
       {"row_sums_above_1", above},
+      {"closed", closed},
       {"furnace",
        {{"rho", f.rho},
         {"iterations", f.iterations},
         {"expected", f.expected},
         {"reflected_error", statsJson(f.reflectedError)}}},
       {"provenance", provenanceJson()}};
-  if (!args.quiet) {
+  // The summary is the command's result: printed with --quiet too (which
+  // silences the scene report)
+  {
     fmt::print("row sums: min {:.6f}, mean {:.6f}, p99 {:.6f}, max {:.6f}; {} of {} above 1\n",
                sums.minCoeff(), sums.mean(), quantile(sums, 0.99), sums.maxCoeff(), above,
                p.size());
@@ -95,6 +109,14 @@ void runFurnace(const FurnaceArgs& args) {
                "mean {:.3e}, max {:.3e}\n",
                f.rho, f.iterations, f.expected, f.reflectedError.mean(),
                f.reflectedError.maxCoeff());
+    if (!closed) {
+      fmt::print("open scene: mean row sum {:.3f} < {}: light leaves it, so the furnace "
+                 "identity does not hold and its error above measures the openness, not the "
+                 "operator (close the scene, e.g. scenes/b_closed.json)\n",
+                 sums.mean(), kClosedMeanRowSum);
+      fmt::print(stderr, "radfmm: warning: {}: the scene is open (mean row sum {:.3f}): the "
+                 "furnace identity needs a closed scene\n", args.scene, sums.mean());
+    }
   }
   if (!args.out.empty()) {
     writeFileAtomically(args.out, [&](std::ostream& os) {
@@ -120,7 +142,9 @@ void addFurnaceCommand(CLI::App& app) {
       "furnace",
       "Energy checks of the operator on a scene's geometry (method.md, section 1): row sums "
       "sum_j F_ij (<= 1) and the furnace test (E = 1, one rho everywhere: after k steps "
-      "R = 1 + rho + ... + rho^k in a closed scene)");
+      "R = 1 + rho + ... + rho^k in a closed scene). A scene whose mean row sum is below 0.95 "
+      "is called open: the summary says so and a warning goes to stderr, exit status 0 (the "
+      "row sums are still the answer there)");
   cmd->add_option("--scene", args->scene, "Scene file (JSON); its rho and E are ignored")
       ->required()
       ->check(CLI::ExistingFile);
@@ -139,7 +163,8 @@ void addFurnaceCommand(CLI::App& app) {
   cmd->add_option("--out", args->out,
                   "Per-patch CSV: id, shape, centre, row_sum, furnace_r, furnace_reflected_error");
   cmd->add_option("--json", args->json, "Summary JSON (quantiles, provenance)");
-  cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
+  cmd->add_flag("--quiet,-q", args->quiet,
+                "Print only the summary (stdout), warnings and errors, not the scene report");
   cmd->callback([args] { runFurnace(*args); });
 }
 

@@ -4,7 +4,10 @@
 #include <fmt/core.h>
 
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 
 #include "cli/commands.hpp"
@@ -18,7 +21,22 @@ constexpr int kExitInput = 2;
 constexpr int kExitSolve = 3;
 constexpr int kExitInternal = 4;
 
+// OpenMP threads sleep rather than spin while they wait (OMP_WAIT_POLICY
+// passive) unless the user set a policy: on a shared machine spinning
+// threads take the cores the working ones need (the Makefile's comment has
+// the measurement). libgomp reads its environment in a constructor that
+// runs before main, so setenv alone comes too late: the binary re-executes
+// itself once with the variable set (checked by the CLI test
+// OmpWaitPolicyIsPassiveWhenUnset through OMP_DISPLAY_ENV).
+void preferPassiveOpenMpWaits(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+  ::setenv("OMP_WAIT_POLICY", "passive", 1);
+  ::execv("/proc/self/exe", argv);
+  // No /proc (or exec refused): run on with libgomp's default policy
+}
+
 int main(int argc, char** argv) {
+  preferPassiveOpenMpWaits(argv);
   CLI::App app{
       "radfmm: radiosity of diffuse triangle scenes (method.md, Eq. 1-6).\n"
       "Generate a scene's mesh, solve for every patch's radiosity by Jacobi iteration over\n"

@@ -14,6 +14,7 @@
 #include "cli/output_paths.hpp"
 #include "cli/scene_loading.hpp"
 #include "cli/surface_args.hpp"
+#include "analysis/errors.hpp"
 #include "core/error.hpp"
 #include "core/timer.hpp"
 #include "render/box_overlays.hpp"
@@ -156,6 +157,9 @@ void runRender(const RenderArgs& args) {
   if (!args.errorAgainst.empty()) {
     const RgbField reference = readRadiosityFor(args.errorAgainst, scene.patches, label);
     const Eigen::VectorXd error = patchError(value, reference);
+    // The statistics of analysis/errors.hpp, as `compare` prints them (the
+    // map shows each patch's largest channel, whose maximum is max_abs)
+    const ErrorReport stats = compareRadiosity(value, reference);
     ErrorScale scale;
     scale.max = args.errorMax > 0.0 ? args.errorMax : error.maxCoeff();
     if (!(scale.max > 0.0)) scale.max = 1.0;  // no error anywhere: any scale shows it
@@ -164,8 +168,9 @@ void runRender(const RenderArgs& args) {
     display = [scale](const Vec3& v) { return viridis(errorPosition(v.x(), scale)); };
     errorScale = scale;
     if (!args.quiet) {
-      fmt::print(stderr, "error against {}: largest {:.3e}, mean {:.3e}; map {} up to {:.3e}\n",
-                 args.errorAgainst, error.maxCoeff(), error.mean(),
+      fmt::print(stderr, "error against {}: max_abs {:.4e}, mean_abs {:.4e} (as `compare`); map {} "
+                 "up to {:.3e}\n",
+                 args.errorAgainst, stats.all.maxAbs, stats.all.meanAbs,
                  scale.decades > 0 ? fmt::format("log, {:g} decades", scale.decades) : "linear",
                  scale.max);
     }

@@ -2,6 +2,7 @@
 
 #include <fmt/core.h>
 
+#include "analysis/lighting_check.hpp"
 #include "core/error.hpp"
 #include "core/physical_memory.hpp"
 #include "core/timer.hpp"
@@ -52,7 +53,21 @@ GeneratedScene loadAndGenerate(const std::filesystem::path& sceneFile, long n, b
     }
     for (const auto& m : scene.messages) fmt::print(stderr, "  note: {}\n", m);
   }
+  // Printed with --quiet too: the run goes on, but its result is probably
+  // not what the user meant
+  for (const std::string& w :
+       lightingWarnings(checkLighting(scene.patches, static_cast<int>(scene.shapeNames.size())),
+                        scene.shapeNames)) {
+    fmt::print(stderr, "radfmm: warning: {}: {}\n", sceneFile.string(), w);
+  }
   return scene;
+}
+
+std::string boxCountNote(const nlohmann::json& parameters) {
+  if (!parameters.contains("boxes")) return "";
+  const bool chosen = parameters.value("boxes_chosen_by_cost_model", false);
+  return fmt::format(", K = {} ({})", parameters["boxes"].get<int>(),
+                     chosen ? "chosen by the cost model; --boxes K fixes it" : "--boxes");
 }
 
 }  // namespace radfmm::cli

@@ -228,7 +228,8 @@ void runSolve(const SolveArgs& args) {
   auto op = makeOperator(methodOptions, scene.patches);
   const double setupSeconds = setupTimer.seconds();
   if (!args.quiet) {
-    fmt::print(stderr, "setup {}: {:.3f} s, {:.1f} MB, {} threads\n", op->name(), setupSeconds,
+    fmt::print(stderr, "setup {}{}: {:.3f} s, {:.1f} MB, {} threads\n", op->name(),
+               boxCountNote(op->parameters()), setupSeconds,
                static_cast<double>(op->setupBytes()) / 1e6, omp_get_max_threads());
   }
 

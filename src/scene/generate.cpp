@@ -97,6 +97,13 @@ GeneratedScene generateScene(const SceneDescription& scene, Index n) {
                                      withThousands(n), percentOff(out.reached, n)));
   for (const ShapeSpec& shape : scene.shapes) {
     if (const auto* mesh = std::get_if<MeshSpec>(&shape.geometry);
+        mesh && mesh->degenerateDropped > 0) {
+      out.messages.push_back(fmt::format(
+          "shape '{}': dropped {} zero-area triangle{} of '{}' (\"strict\": true refuses them)",
+          shape.name, mesh->degenerateDropped, mesh->degenerateDropped == 1 ? "" : "s",
+          mesh->file.filename().string()));
+    }
+    if (const auto* mesh = std::get_if<MeshSpec>(&shape.geometry);
         mesh && mesh->polygonsTriangulated > 0) {
       out.messages.push_back(fmt::format(
           "shape '{}': triangulated {} of the {} faces of '{}' (polygons, as fans from their "

@@ -2,8 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
+#include <cerrno>
+#include <cstring>
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -55,6 +60,41 @@ class SilentOpenMesh {
   bool err_, log_, out_;
 };
 
+// The file's bytes into `bytes`, or what stopped the reading (strerror):
+// std::ifstream through istreambuf_iterator would end quietly at a read
+// error (EIO) and hand on a truncated file.
+std::string readWholeFile(const std::filesystem::path& file, std::string& bytes) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return std::strerror(errno);
+  char buffer[1 << 16];
+  std::string problem;
+  for (;;) {
+    const ssize_t got = ::read(fd, buffer, sizeof buffer);
+    if (got > 0) {
+      bytes.append(buffer, static_cast<std::size_t>(got));
+    } else if (got == 0) {
+      break;
+    } else if (errno != EINTR) {
+      problem = std::strerror(errno);
+      break;
+    }
+  }
+  ::close(fd);
+  return problem;
+}
+
+// Adds triangle (a, b, c); where OpenMesh refuses it (a third face on an
+// edge, opposite windings across an edge, a non-manifold corner) it is added
+// on copies of its three vertices, as OpenMesh's own importer does: radiosity
+// needs no connectivity, only the triangles, so a non-manifold mesh is a set
+// of separate triangles there, and each still refines by its own splits.
+void addSoupTriangle(SceneMesh& mesh, OpenMesh::VertexHandle a, OpenMesh::VertexHandle b,
+                     OpenMesh::VertexHandle c) {
+  if (mesh.add_face(a, b, c).is_valid()) return;
+  addTriangle(mesh, mesh.add_vertex(mesh.point(a)), mesh.add_vertex(mesh.point(b)),
+              mesh.add_vertex(mesh.point(c)));
+}
+
 SceneMesh baseMesh(const MeshSpec& spec) {
   SceneMesh mesh;
   std::vector<OpenMesh::VertexHandle> vs;
@@ -63,7 +103,7 @@ SceneMesh baseMesh(const MeshSpec& spec) {
     vs.push_back(mesh.add_vertex(toPoint(spec.vertices.row(v).transpose())));
   }
   for (Index f = 0; f < spec.faces.rows(); ++f) {
-    addTriangle(mesh, vs[spec.faces(f, 0)], vs[spec.faces(f, 1)], vs[spec.faces(f, 2)]);
+    addSoupTriangle(mesh, vs[spec.faces(f, 0)], vs[spec.faces(f, 1)], vs[spec.faces(f, 2)]);
   }
   return mesh;
 }
@@ -86,10 +126,10 @@ SceneMesh splitOnce(const SceneMesh& coarse) {
     for (const auto fv : face.vertices()) v[k++] = fv;
     const auto ab = midpoint(v[0], v[1]), bc = midpoint(v[1], v[2]), ca = midpoint(v[2], v[0]);
     // Vertex handles are equal in both meshes: fine copied coarse's in order
-    addTriangle(fine, v[0], ab, ca);
-    addTriangle(fine, ab, v[1], bc);
-    addTriangle(fine, ca, bc, v[2]);
-    addTriangle(fine, ab, bc, ca);
+    addSoupTriangle(fine, v[0], ab, ca);
+    addSoupTriangle(fine, ab, v[1], bc);
+    addSoupTriangle(fine, ca, bc, v[2]);
+    addSoupTriangle(fine, ab, bc, ca);
   }
   return fine;
 }
@@ -97,7 +137,7 @@ SceneMesh splitOnce(const SceneMesh& coarse) {
 }  // namespace
 
 MeshSpec readMeshFile(const std::filesystem::path& file, const Affine3x4& worldFromFile,
-                      const std::string& where) {
+                      const std::string& where, const MeshReadOptions& options) {
   const auto fail = [&](const std::string& problem) {
     throw InputError(fmt::format("{}: {}", where, problem));
   };
@@ -114,10 +154,9 @@ MeshSpec readMeshFile(const std::filesystem::path& file, const Affine3x4& worldF
   if (!std::filesystem::is_regular_file(file, ec)) {
     fail(fmt::format("mesh file '{}' is not a regular file", file.string()));
   }
-  std::ifstream in(file, std::ios::binary);
-  const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  if (!in.good() && !in.eof()) {
-    fail(fmt::format("mesh file '{}' cannot be read", file.string()));
+  std::string bytes;
+  if (const std::string problem = readWholeFile(file, bytes); !problem.empty()) {
+    fail(fmt::format("mesh file '{}' cannot be read: {}", file.string(), problem));
   }
 
   // What OpenMesh would skip silently or allocate blindly (mesh_file_check.hpp)
@@ -134,11 +173,11 @@ MeshSpec readMeshFile(const std::filesystem::path& file, const Affine3x4& worldF
     }
   }
   ScenePolyMesh poly;
-  OpenMesh::IO::Options options;
+  OpenMesh::IO::Options readOptions;
   bool read = false;
   {
     const SilentOpenMesh silent;
-    read = OpenMesh::IO::read_mesh(poly, file.string(), options);
+    read = OpenMesh::IO::read_mesh(poly, file.string(), readOptions);
   }
   if (!read) {
     fail(fmt::format("mesh file '{}' could not be read as {}", file.string(), ext.substr(1)));
@@ -149,13 +188,15 @@ MeshSpec readMeshFile(const std::filesystem::path& file, const Affine3x4& worldF
     fail(fmt::format("mesh file '{}': OpenMesh read {} of the {} vertices it declares",
                      file.string(), poly.n_vertices(), *declared.vertices));
   }
-  if (static_cast<Index>(poly.n_faces()) < declared.faces) {
-    fail(fmt::format(
-        "mesh file '{}': OpenMesh added {} of the {} faces it declares (the others have fewer "
-        "than 3 vertices, repeated vertices or vertex indices out of range)",
-        file.string(), poly.n_faces(), declared.faces));
+  // Out-of-range indices and short faces are refused before reading
+  // (mesh_file_check.hpp), so a face OpenMesh did not add has a repeated
+  // vertex (STL: two corners at one position, which its reader merges):
+  // zero area, dropped below with the other degenerate ones
+  const Index repeatedVertexFaces =
+      std::max<Index>(0, declared.faces - static_cast<Index>(poly.n_faces()));
+  if (poly.n_faces() == 0 && repeatedVertexFaces == 0) {
+    fail(fmt::format("mesh file '{}' has no faces", file.string()));
   }
-  if (poly.n_faces() == 0) fail(fmt::format("mesh file '{}' has no faces", file.string()));
 
   // Map the vertices to world coordinates
   MeshSpec spec;
@@ -182,6 +223,37 @@ MeshSpec readMeshFile(const std::filesystem::path& file, const Affine3x4& worldF
                                    : std::array{ring[0], ring[k], ring[k + 1]});
     }
   }
+  // Zero-area triangles (collinear or repeated corners) have no normal and
+  // receive nothing: dropped and counted, or refused with "strict"
+  const auto zeroArea = [&](const std::array<int, 3>& t) {
+    const Vec3 a = spec.vertices.row(t[0]).transpose(), b = spec.vertices.row(t[1]).transpose(),
+               c = spec.vertices.row(t[2]).transpose();
+    const double longest = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(),
+                                     (a - c).squaredNorm()});
+    // The same relative test as makePatches' (patches.hpp): area against
+    // the longest edge squared
+    return !((b - a).cross(c - a).norm() > kMeshDegenerateRelativeArea * longest);
+  };
+  std::vector<std::size_t> degenerate;
+  for (std::size_t f = 0; f < triangles.size(); ++f) {
+    if (zeroArea(triangles[f])) degenerate.push_back(f);
+  }
+  if (options.strict && (!degenerate.empty() || repeatedVertexFaces > 0)) {
+    fail(degenerate.empty()
+             ? fmt::format("mesh file '{}': {} of its {} faces have a repeated vertex (zero "
+                           "area; \"strict\": true refuses them)",
+                           file.string(), repeatedVertexFaces, declared.faces)
+             : fmt::format("mesh file '{}': triangle {} has zero area ({} such; \"strict\": "
+                           "true refuses them)",
+                           file.string(), degenerate.front(), degenerate.size()));
+  }
+  for (auto it = degenerate.rbegin(); it != degenerate.rend(); ++it) {
+    triangles.erase(triangles.begin() + static_cast<std::ptrdiff_t>(*it));
+  }
+  spec.degenerateDropped = static_cast<Index>(degenerate.size()) + repeatedVertexFaces;
+  if (triangles.empty()) {
+    fail(fmt::format("mesh file '{}' has no triangle of non-zero area", file.string()));
+  }
   spec.faces.resize(static_cast<Index>(triangles.size()), 3);
   for (std::size_t f = 0; f < triangles.size(); ++f) {
     for (int k = 0; k < 3; ++k) spec.faces(static_cast<Index>(f), k) = triangles[f][k];
@@ -200,13 +272,6 @@ MeshSpec readMeshFile(const std::filesystem::path& file, const Affine3x4& worldF
                        "two-sided sheet, give each side as its own mesh shape)",
                        file.string(), it->second, f));
     }
-  }
-  // A fan of a non-manifold polygon can be refused where the polygon was not
-  try {
-    const SilentOpenMesh silent;
-    baseMesh(spec);
-  } catch (const std::logic_error&) {
-    fail(fmt::format("mesh file '{}': its triangulation is not a manifold mesh", file.string()));
   }
   return spec;
 }

@@ -3,11 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -183,6 +185,17 @@ void checkFits(Index vertices, std::size_t vertexBytes, Index faces, std::size_t
   }
 }
 
+// An integer token's value; beyond long long, a value no mesh index reaches
+// (the range checks refuse it).
+long long indexValue(std::string_view s) {
+  const bool negative = !s.empty() && s[0] == '-';
+  if (!s.empty() && (s[0] == '+' || s[0] == '-')) s.remove_prefix(1);
+  long long value = 0;
+  const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
+  if (ec != std::errc() || end != s.data() + s.size()) value = std::numeric_limits<long long>::max();
+  return negative ? -value : value;
+}
+
 bool isInteger(std::string_view s) {
   if (!s.empty() && (s[0] == '+' || s[0] == '-')) s.remove_prefix(1);
   return !s.empty() && std::all_of(s.begin(), s.end(),
@@ -224,6 +237,15 @@ DeclaredMeshCounts checkObj(std::string_view bytes) {
           failAt(lines.number(), fmt::format("face corner '{}' is not v, v/t, v//n or v/t/n with "
                                              "non-zero integer indices",
                                              shown(words[k])));
+        }
+        // Out of range, OpenMesh drops the face; a face with repeated
+        // vertices it drops too, and that one mesh_file.cpp counts as
+        // degenerate, so the two must be told apart here
+        const std::string_view part = words[k].substr(0, words[k].find('/'));
+        const long long index = indexValue(part);
+        if (index > 0 ? index > *counts.vertices : -index > *counts.vertices) {
+          failAt(lines.number(), fmt::format("vertex index {} is out of range ({} vertices so far)",
+                                             index, *counts.vertices));
         }
       }
       ++counts.faces;
@@ -323,6 +345,12 @@ DeclaredMeshCounts checkOff(std::string_view bytes) {
     for (std::size_t k = 1; k <= static_cast<std::size_t>(count); ++k) {
       if (!isInteger(words[k])) {
         failAt(lines.number(), fmt::format("vertex index '{}' is not an integer", shown(words[k])));
+      }
+      // As for OBJ: told apart from the repeated vertices OpenMesh also drops
+      const long long index = indexValue(words[k]);
+      if (index < 0 || index >= vertices) {
+        failAt(lines.number(), fmt::format("vertex index {} is out of range (the file has {} "
+                                           "vertices)", index, vertices));
       }
     }
     checkNumbers(words, static_cast<std::size_t>(count) + 1, lines.number());

@@ -154,7 +154,7 @@ BoxSpec readBox(const JsonField& field) {
 
 MeshSpec readMesh(const JsonField& field, const std::string& sourceName,
                   const std::filesystem::path& baseDir) {
-  field.requireObject({"type", "name", "reflectance", "emission", "file", "transform"});
+  field.requireObject({"type", "name", "reflectance", "emission", "file", "transform", "strict"});
   const JsonField fileField = field.at("file");
   std::filesystem::path file = fileField.string();
   if (file.empty()) fileField.fail("must not be empty");
@@ -164,7 +164,10 @@ MeshSpec readMesh(const JsonField& field, const std::string& sourceName,
     worldFromFile = transform->matrix3x4();
     checkNonSingular(*transform, worldFromFile);
   }
-  return readMeshFile(file, worldFromFile, fmt::format("{}: {}", sourceName, fileField.path()));
+  MeshReadOptions options;
+  if (const auto strict = field.find("strict")) options.strict = strict->boolean();
+  return readMeshFile(file, worldFromFile, fmt::format("{}: {}", sourceName, fileField.path()),
+                      options);
 }
 
 ShapeSpec readShape(const JsonField& field, std::size_t index, const std::string& sourceName,

@@ -100,6 +100,7 @@ struct MeshSpec {
   Eigen::Matrix<int, Eigen::Dynamic, 3> faces;  // #F0 by 3, indices into vertices
   Index polygonsTriangulated = 0;               // faces of the file with > 3 vertices
   Index fileFaces = 0;                          // faces as stored in the file
+  Index degenerateDropped = 0;                  // zero-area faces left out (mesh_file.hpp)
 };
 
 using ShapeGeometry = std::variant<SphereSpec, QuadSpec, DiskSpec, BoxSpec, MeshSpec>;
