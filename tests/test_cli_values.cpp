@@ -99,9 +99,11 @@ TEST_F(Cli, SolveMatchesTheClosedFormOfPerpendicularSquares) {
   const auto file = write("s.json", scene(kFloor + "," + kWallLight + "," + kCeilingLightFacingAway));
   // The default rule (polygon) and the point rule, both against the closed
   // form. Tolerances: the polygon rule's error is the midpoint rule over
-  // the receivers, measured 2.3e-3 relative at N = 1,500 (bound 1%); the
-  // point rule overestimates near the common edge, measured +6.1% (bound:
-  // between 2% and 12%, so that it stays a distinct, checked number).
+  // the receivers, measured 2.7e-4 relative at N = 1,500 (bound 1%; a sign
+  // flip of the near-field correction, point - (exact - point), is off by
+  // about 7%); the point rule overestimates near the common edge, measured
+  // +3.6% (bound: between 2% and 6%, so that it stays a distinct, checked
+  // number).
   for (const char* rule : {"polygon", "point"}) {
     const fs::path out = dir_ / (std::string(rule) + ".csv");
     const RunResult r = run("solve -q --scene " + file.string() +
@@ -114,21 +116,22 @@ TEST_F(Cli, SolveMatchesTheClosedFormOfPerpendicularSquares) {
       EXPECT_NEAR(f, kPerpendicularSquares, 1e-2 * kPerpendicularSquares);
     } else {
       EXPECT_GT(f, 1.02 * kPerpendicularSquares);
-      EXPECT_LT(f, 1.12 * kPerpendicularSquares);
+      EXPECT_LT(f, 1.06 * kPerpendicularSquares);
     }
   }
 }
 
 TEST_F(Cli, ABoxMethodMatchesTheClosedFormToo) {
-  // SLFMM with its fitted far field and the polygon near field: within 2%
-  // (the far field adds its own error, measured 2.4e-3 relative here).
+  // SLFMM with its fitted far field and the polygon near field: within 1%
+  // (measured 2.7e-4 relative, as direct: at K = 3 the floor and the wall
+  // are near boxes almost everywhere).
   const auto file = write("s.json", scene(kFloor + "," + kWallLight + "," + kCeilingLightFacingAway));
   const fs::path out = dir_ / "r.csv";
   const RunResult r = run("solve --scene " + file.string() +
                           " --n 1500 --method slfmm --boxes 3 --out " + out.string());
   ASSERT_EQ(r.exitCode, 0) << r.err;
   EXPECT_NEAR(meanReflectorRadiosity(out) / 0.5, kPerpendicularSquares,
-              2e-2 * kPerpendicularSquares);
+              1e-2 * kPerpendicularSquares);
   // The K it used is in the first lines
   EXPECT_NE(r.err.find("setup slfmm, K = 3 (--boxes)"), std::string::npos) << r.err;
 }

@@ -13,6 +13,11 @@
 #include "scene/random_patches.hpp"
 
 namespace radfmm {
+
+// What gtest prints for a Precision parameter (found by argument-dependent
+// lookup, so in Precision's namespace): its name, not a byte dump.
+void PrintTo(Precision p, std::ostream* os) { *os << precisionName(p); }
+
 namespace {
 
 // Eq. (2) of method.md written out here, independently of

@@ -18,22 +18,27 @@ set -eu
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 WORK=${1:-$SRC/.fault-check}
 TREE=$WORK/tree
-BUILD=$WORK/build
+# The build inside the copy as build/, as in the tree itself: with
+# CCACHE_BASEDIR the compiler's paths are then the same relative ones and
+# the library's objects come from the cache (the tests' do not: they carry
+# the copy's RADFMM_SOURCE_DIR)
+BUILD=$TREE/build
 JOBS=${JOBS:-2}
 export CCACHE_BASEDIR=${CCACHE_BASEDIR:-/work}
 export OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-passive}
 
-# name|file|perl substitution (applied to the file as one string)
-FAULTS='near-field-sign|src/methods/near_field_correction.cpp|s/y\.noalias\(\) \+= correction_\.c \* x;/y.noalias() -= correction_.c * x;/
-two-sided-source-clamp|src/kernel/form_factor.hpp|s/const Real cb = b > Real\(0\) \? b : Real\(0\);/const Real cb = b > Real(0) ? b : -b;/
-two-sided-receiver-clamp|src/kernel/form_factor.hpp|s/const Real ca = a > Real\(0\) \? a : Real\(0\);/const Real ca = a > Real(0) ? a : -a;/
-box-neighbourhood-off-by-one|src/boxes/box_grid.cpp|s/for \(int dz = -1; dz <= 1; \+\+dz\)/for (int dz = -1; dz < 1; ++dz)/
+# name|file|perl substitution (applied to the file as one string); in the
+# order of their rebuild cost (a header many files include comes last)
+FAULTS='mean-error-per-patch|src/analysis/errors.cpp|s/s\.meanAbs = diff\.abs\(\)\.mean\(\);/s.meanAbs = diff.abs().rowwise().maxCoeff().mean();/
 pseudo-inverse-cutoff|src/surfaces/fit.cpp|s/const double threshold = cutoff \* stats\.sigmaMax;/const double threshold = 1e3 * cutoff * stats.sigmaMax;/
-mean-error-per-patch|src/analysis/errors.cpp|s/s\.meanAbs = diff\.abs\(\)\.mean\(\);/s.meanAbs = diff.abs().rowwise().maxCoeff().mean();/'
+box-neighbourhood-off-by-one|src/boxes/box_grid.cpp|s/for \(int dz = -1; dz <= 1; \+\+dz\)/for (int dz = -1; dz < 1; ++dz)/
+near-field-sign|src/methods/near_field_correction.cpp|s/y\.noalias\(\) \+= correction_\.c \* x;/y.noalias() -= correction_.c * x;/
+two-sided-source-clamp|src/kernel/form_factor.hpp|s/const Real cb = b > Real\(0\) \? b : Real\(0\);/const Real cb = b > Real(0) ? b : -b;/
+two-sided-receiver-clamp|src/kernel/form_factor.hpp|s/const Real ca = a > Real\(0\) \? a : Real\(0\);/const Real ca = a > Real(0) ? a : -a;/'
 
 echo "fault-check: copying $SRC into $TREE"
 rm -rf "$TREE"
-mkdir -p "$TREE" "$BUILD"
+mkdir -p "$TREE"
 (cd "$SRC" && git ls-files -co --exclude-standard -z | grep -zv '^\.fault-check/' |
    xargs -0 tar cf - --no-recursion) | (cd "$TREE" && tar xf -)
 # git_info.cmake asks git for the commit: the copy is no checkout, and git
