@@ -16,7 +16,7 @@ CMAKE_ARGS += -DRADFMM_PORTABLE=ON
 endif
 
 # The Debian 12 packages the build and tests need (OpenMP comes with g++).
-DEB_PACKAGES := cmake make g++ git libeigen3-dev libopenmesh-dev libfmt-dev libcli11-dev \
+DEB_PACKAGES := cmake make g++ git jq libeigen3-dev libopenmesh-dev libfmt-dev libcli11-dev \
                 nlohmann-json3-dev libbenchmark-dev libgtest-dev \
                 libbenchmark-tools python3-scipy libembree-dev libstb-dev
 

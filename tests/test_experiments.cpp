@@ -246,10 +246,16 @@ TEST(PowerLaw, WeightsFollowTheMeasuredSpread) {
   EXPECT_GT(even.exponent - 1.5, 0.04);  // 0.3 / (log 2 * ...) spread over the fit
   EXPECT_LT(std::abs(weighted.exponent - 1.5), 0.5 * (even.exponent - 1.5));
   // The standard error of a log-median from quartiles: IQR 1.349 sigma,
-  // 1.253 sigma / sqrt(n); floored at 1%
+  // 1.253 sigma / sqrt(n); floored at 1%; unknown (NaN) from one value
   EXPECT_NEAR(logMedianError(1.0, std::exp(1.349), 4), 1.253 / 2.0, 1e-12);
   EXPECT_DOUBLE_EQ(logMedianError(1.0, 1.0, 5), kMinLogError);
-  EXPECT_DOUBLE_EQ(logMedianError(1.0, 2.0, 1), kMinLogError);
+  EXPECT_TRUE(std::isnan(logMedianError(1.0, 2.0, 1)));
+  // A point of unknown spread weighs as the least certain known one, not as
+  // the most certain: the off point with NaN pulls as it does with 0.1.
+  const PowerLawFit unknown = fitPowerLaw(x, y, {0.01, 0.01, 0.01, 0.01, 0.1, NAN});
+  const PowerLawFit asLargest = fitPowerLaw(x, y, {0.01, 0.01, 0.01, 0.01, 0.1, 0.1});
+  EXPECT_DOUBLE_EQ(unknown.exponent, asLargest.exponent);
+  EXPECT_LT(std::abs(unknown.exponent - 1.5), 0.5 * (even.exponent - 1.5));
 }
 
 TEST(PowerLaw, RecoversAKnownExponent) {

@@ -78,8 +78,12 @@ TEST_F(Cli, FitExponentsDecidesAndWritesLocalExponents) {
   EXPECT_NEAR(b7, 1.5, 0.1);
   EXPECT_LT(std::abs(b7 - 1.5), h7);
   EXPECT_EQ(col("slfmm/7", "k_min"), "7");
-  // The jump: steeper than 4/3, or at least not consistent
-  EXPECT_NE(col("slfmm/auto", "verdict"), "consistent");
+  // The jump: fitted by hand on the same 6 points (equal spreads, so the
+  // weights are equal), b = 1.763 +- 0.398 (t = 2.776, 4 dof): the interval
+  // starts at 1.366, above 4/3, so the verdict is steeper
+  EXPECT_NEAR(std::stod(col("slfmm/auto", "exponent")), 1.763, 1e-3);
+  EXPECT_NEAR(std::stod(col("slfmm/auto", "ci95")), 0.398, 1e-3);
+  EXPECT_EQ(col("slfmm/auto", "verdict"), "steeper");
   EXPECT_EQ(col("slfmm/auto", "k_min"), "3");
   EXPECT_EQ(col("slfmm/auto", "k_max"), "5");
   // Local exponents: 7 per series; the jump's interval shows log 2 more

@@ -100,7 +100,8 @@ done
 plot "rowsums-b" "b" "" rowsums
 default_cutoff=$("$bin" solve --help | sed -n 's/.*--fit-cutoff FLOAT=\([^ ]*\).*/\1/p')
 plot "cutoff" "a" "default_cutoff=${default_cutoff:-1e-6}" cutoff
-[ -s "$gen/data/bench-history.gp" ] && plot "bench-history" "a" "" bench_history
+rm -f "$fig/bench-history.pdf"  # never a stale one: the report includes it if present
+if [ -s "$gen/data/bench-history.gp" ]; then plot "bench-history" "a" "" bench_history; fi
 
 step "LaTeX (paper/report.tex)"
 # max_print_line: TeX's log lines unwrapped, for the layout check below

@@ -31,6 +31,10 @@ skipping { next }
   next
 }
 
+# Underfull boxes pass, but their dumped contents (text like "[0, 1)")
+# would read as a page: skip them the same way.
+/^Underfull \\[hv]box / { skipping = 1; next }
+
 # TeX may report boxes within \hfuzz too (when \hbadness asks it to): the
 # limit is 1pt whatever the settings.
 /^Overfull \\[hv]box \([0-9.]+pt too / {

@@ -175,7 +175,8 @@ END {
         # narrower than DECIDED_WIDTH (consistent); otherwise undecided.
         b = eb[ek] + 0; ci = eci[ek] + 0; ex = eexp[ek] + 0
         verdict = (ek in everdict && everdict[ek] != "") ? everdict[ek] : \
-          (ex < b - ci ? "steeper" : ex > b + ci ? "shallower" : 2 * ci < DECIDED_WIDTH ? "consistent" : "undecided")
+          (ept[ek] + 0 < 6 ? "undecided" : ex < b - ci ? "steeper" : ex > b + ci ? "shallower" : \
+           2 * ci <= DECIDED_WIDTH ? "consistent" : "undecided")
         # A verdict column's own words, to the four used here
         verdict = verdict ~ /^steep/ ? "steeper" : verdict ~ /^shallow/ ? "shallower" : \
                   verdict ~ /^consist/ ? "consistent" : "undecided"
@@ -185,7 +186,9 @@ END {
           text = sprintf("$%.2f \\pm %.2f$ (consistent with %.2f", b, ci, ex)
         else
           text = sprintf("$%.2f \\pm %.2f$ (undecided", b, ci)
-        if (m != "direct" && ((s SUBSEP "direct") in eb) && b > eb[s SUBSEP "direct"] + 0)
+        # Steeper than direct only when the two intervals say so
+        if (m != "direct" && ((s SUBSEP "direct") in eb) && \
+            b - ci > eb[s SUBSEP "direct"] + eci[s SUBSEP "direct"])
           text = text sprintf(", and steeper than direct's %.2f", eb[s SUBSEP "direct"])
         text = text ")"
         verdicts[verdict]++
@@ -259,8 +262,8 @@ END {
 
   # What "undecided" means, said once
   nv = verdicts["consistent"] + verdicts["steeper"] + verdicts["shallower"] + verdicts["undecided"]
-  mac("VerdictNote", verdicts["undecided"] + 0 == 0 ? sprintf("Every one of the %d fits decides its verdict: its 95\\%% interval either excludes the expected exponent or holds it and is narrower than %.1f.", nv, DECIDED_WIDTH) : \
-    sprintf("A verdict is decided when the 95\\%% interval excludes the expected exponent (steeper, shallower) or holds it and is narrower than %.1f (consistent); %d of the %d fits are undecided: their interval holds the expected exponent but is wider than that.", DECIDED_WIDTH, verdicts["undecided"], nv))
+  mac("VerdictNote", verdicts["undecided"] + 0 == 0 ? sprintf("Every one of the %d fits of the cost model's $K$ decides its verdict: its 95\\%% interval either excludes the expected exponent or holds it and is narrower than %.1f.", nv, DECIDED_WIDTH) : \
+    sprintf("A verdict is decided when the 95\\%% interval excludes the expected exponent (steeper, shallower) or holds it and is narrower than %.1f (consistent); %d of the %d fits of the cost model's $K$ are undecided: their interval holds the expected exponent but is wider than that, or they rest on fewer than six sizes.", DECIDED_WIDTH, verdicts["undecided"], nv))
 
   # Pre-FMM S against 1/255 on both scenes, said once when it is the same
   mac("PreSUnderBoth", under["A"] == under["B"] ? under["A"] " on both scenes" : under["A"] " on scene A and " (under["B"] ~ /^stays/ ? "stays below it at every size" : under["B"]) " on scene B")

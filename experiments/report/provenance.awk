@@ -3,7 +3,8 @@
 # many runs each, the real time span of the runs, and, when make
 # experiments recorded when it started (STARTED in the environment, UTC
 # ISO time from load.txt), how many runs it made and how many it reused.
-# Rows without a date (direct times extrapolated, not run) are not runs.
+# Rows without a date, and extrapolated direct rows (they carry the date of
+# the measured run they scale), are not runs.
 
 function mac(name, value) { printf "\\newcommand{\\%s}{%s}\n", name, value }
 function when(d) { return substr(d, 1, 10) " " substr(d, 12, 5) }
@@ -11,7 +12,7 @@ function plural(n, one, many) { return n " " (n == 1 ? one : many) }
 
 {
   d = v("date")
-  if (d == "") next
+  if (d == "" || v("status") == "extrapolated" || v("extrapolated") == "1") next
   c = substr(v("commit"), 1, 12)
   runs++
   if (!(c in perCommit)) order[++nc] = c

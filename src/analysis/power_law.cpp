@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace radfmm {
@@ -18,7 +19,7 @@ double studentT975(int dof) {
 }
 
 double logMedianError(double q1, double q3, int n) {
-  if (n < 2 || !(q1 > 0.0) || !(q3 >= q1)) return kMinLogError;
+  if (n < 2 || !(q1 > 0.0) || !(q3 >= q1)) return std::numeric_limits<double>::quiet_NaN();
   const double sigma = (std::log(q3) - std::log(q1)) / 1.349;
   return std::max(kMinLogError, 1.253 * sigma / std::sqrt(static_cast<double>(n)));
 }
@@ -32,9 +33,16 @@ PowerLawFit fitPowerLaw(const std::vector<double>& x, const std::vector<double>&
     throw std::invalid_argument("fitPowerLaw: one log error per point");
   }
   std::vector<double> w(x.size(), 1.0);
-  for (size_t k = 0; k < logError.size(); ++k) {
-    const double s = std::max(kMinLogError, logError[k]);
-    w[k] = 1.0 / (s * s);
+  double largestKnown = 0.0;
+  for (double e : logError) {
+    if (!std::isnan(e)) largestKnown = std::max(largestKnown, e);
+  }
+  if (largestKnown > 0.0) {
+    for (size_t k = 0; k < logError.size(); ++k) {
+      const double e = std::isnan(logError[k]) ? largestKnown : logError[k];
+      const double s = std::max(kMinLogError, e);
+      w[k] = 1.0 / (s * s);
+    }
   }
   double sw = 0.0, mx = 0.0, my = 0.0;
   for (size_t k = 0; k < x.size(); ++k) {

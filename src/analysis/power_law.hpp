@@ -28,12 +28,15 @@ struct PowerLawFit {
 inline constexpr double kMinLogError = 0.01;
 
 // x: N, y: t, both > 0, at least 2 points. logError: the standard error of
-// each log y (empty: unweighted).
+// each log y (empty: unweighted); an unknown one (NaN) counts as the
+// series' largest known error, so the least-known point never weighs most
+// (all unknown: unweighted).
 PowerLawFit fitPowerLaw(const std::vector<double>& x, const std::vector<double>& y,
                         const std::vector<double>& logError = {});
 
 // The standard error of log(median) from the quartiles of n timed values
-// (see above); kMinLogError when n < 2 or the quartiles are missing.
+// (see above), at least kMinLogError; NaN (unknown) when n < 2 or the
+// quartiles are missing.
 double logMedianError(double q1, double q3, int n);
 
 // Two-sided 97.5% quantile of Student's t with `dof` degrees of freedom.

@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <optional>
 
@@ -17,17 +18,15 @@
 #include "core/atomic_file.hpp"
 #include "core/error.hpp"
 #include "io/csv_table.hpp"
+#include "methods/method_descriptor.hpp"
 
 namespace radfmm::cli {
 
 namespace {
 
-// method.md, section 4, and the seed: direct O(N^2), pre-FMM O(N^1.5),
-// SLFMM O(N^(4/3)).
+// method.md, section 4, and the seed (methods/method_descriptor.cpp).
 double expectedExponent(const std::string& method) {
-  if (method == "direct") return 2.0;
-  if (method == "slfmm") return 4.0 / 3.0;
-  return 1.5;
+  return methodDescriptor(method, "summary column method").expectedExponent;
 }
 
 struct FitArgs {
@@ -35,7 +34,7 @@ struct FitArgs {
 };
 
 struct Point {
-  double n = 0, t = 0, logError = kMinLogError;
+  double n = 0, t = 0, logError = std::numeric_limits<double>::quiet_NaN();  // NaN: unknown
   std::string k;
   bool operator<(const Point& o) const { return n < o.n; }
 };

@@ -19,6 +19,7 @@
 #include "core/atomic_file.hpp"
 #include "io/provenance_json.hpp"
 #include "io/result_csv.hpp"
+#include "methods/method_descriptor.hpp"
 #include "methods/make_operator.hpp"
 #include "solver/bicgstab.hpp"
 #include "solver/jacobi.hpp"
@@ -67,18 +68,13 @@ nlohmann::json sampledApplyErrorJson(GatherOperator& op, const Patches& patches,
 // a user who sets --boxes for --method direct believes it did something.
 void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
   const auto given = [&](const char* option) { return cmd.get_option(option)->count() > 0; };
-  const std::vector<std::string>& methods = methodNames();
-  if (std::find(methods.begin(), methods.end(), args.method) == methods.end()) {
-    throw InputError(
-        fmt::format("--method: '{}' is not one of {}", args.method, fmt::join(methods, ", ")));
-  }
-  if (args.method == "direct") {
+  if (!methodDescriptor(args.method).boxes) {
     for (const char* option : {"--boxes", "--proxies", "--checks", "--s-proxy", "--s-check",
                                "--r-proxy", "--r-check", "--radius", "--fit-cutoff"}) {
       if (given(option)) {
         throw InputError(fmt::format(
-            "{} applies to the box methods (pre-fmm-s, pre-fmm-r, slfmm), not to --method direct",
-            option));
+            "{} applies to the box methods (pre-fmm-s, pre-fmm-r, slfmm), not to --method {}",
+            option, args.method));
       }
     }
   }
@@ -243,8 +239,10 @@ void runSolve(const SolveArgs& args) {
   }
   if (op->parameters().value("direct_sum", false)) {
     // Said even with -q: the method named is not what ran
-    fmt::print(stderr, "{}: K = 1 (the cost model predicts every K > 1 costs more than the direct "
-                       "sum), so this is the direct sum\n", op->name());
+    const bool chosen = op->parameters().value("boxes_chosen_by_cost_model", false);
+    fmt::print(stderr, "{}: K = 1 ({}), so this is the direct sum\n", op->name(),
+               chosen ? "the cost model predicts every K > 1 costs more than the direct sum"
+                      : "--boxes 1");
   }
 
   // The solve, with a progress line per apply

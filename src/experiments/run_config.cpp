@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "methods/method_descriptor.hpp"
+
 namespace radfmm {
 
 nlohmann::json toJson(const RunConfig& c) {
@@ -16,20 +18,24 @@ nlohmann::json toJson(const RunConfig& c) {
                       {"threads", c.threads},
                       {"form_factor", formFactorRuleName(c.method.formFactor.rule)}};
   if (c.method.formFactor.rule == FormFactorRule::Polygon) {
+    // threshold 0: the tolerance rule (issue 15), whose tolerance is then part
+    // of the configuration
     j["polygon_threshold"] = c.method.formFactor.threshold;
+    if (!(c.method.formFactor.threshold > 0.0)) j["near_tol"] = c.method.formFactor.nearTol;
   }
-  if (m == "direct") return j;
+  const MethodDescriptor& d = methodDescriptor(m);
+  if (!d.boxes) return j;
   const BoxMethodOptions& b = c.method.box;
   j["boxes"] = b.boxes;
   j["proxies"] = b.surfaces.proxies;
   j["checks"] = b.surfaces.checks;
   j["radius"] = b.surfaces.radius;
   j["fit_cutoff"] = b.fitCutoff;
-  if (m != "pre-fmm-r") {
+  if (d.sExpansion) {
     j["s_proxy"] = strategyName(b.surfaces.sProxy);
     j["s_check"] = strategyName(b.surfaces.sCheck);
   }
-  if (m != "pre-fmm-s") {
+  if (d.rExpansion) {
     j["r_proxy"] = strategyName(b.surfaces.rProxy);
     j["r_check"] = strategyName(b.surfaces.rCheck);
   }
@@ -48,13 +54,15 @@ std::string configKey(const RunConfig& config) {
 
 std::string configLabel(const RunConfig& c) {
   std::string label = fmt::format("{} N={} {}", c.scene, c.n, c.method.method);
-  if (c.method.method != "direct") {
+  if (methodDescriptor(c.method.method).boxes) {
     const BoxMethodOptions& b = c.method.box;
     label += fmt::format(" P={} M={} K={}", b.surfaces.proxies, b.surfaces.checks,
                          b.boxes == 0 ? std::string("auto") : std::to_string(b.boxes));
   }
   if (c.method.formFactor.rule == FormFactorRule::Polygon) {
-    label += fmt::format(" polygon<{}", c.method.formFactor.threshold);
+    label += c.method.formFactor.threshold > 0.0
+                 ? fmt::format(" polygon<{}", c.method.formFactor.threshold)
+                 : fmt::format(" polygon tol={}", c.method.formFactor.nearTol);
   }
   if (c.threads > 0) label += fmt::format(" threads={}", c.threads);
   return label;

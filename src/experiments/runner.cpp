@@ -16,6 +16,7 @@
 #include "experiments/summary.hpp"
 #include "experiments/timing_stats.hpp"
 #include "io/provenance_json.hpp"
+#include "methods/method_descriptor.hpp"
 #include "scene/generate.hpp"
 #include "scene/scene_file.hpp"
 #include "solver/jacobi.hpp"
@@ -102,7 +103,7 @@ class Cache {
 void timeApplies(GatherOperator& op, const RgbField& x, int count, std::vector<double>& applies,
                  std::map<std::string, std::vector<double>>& stages,
                  std::vector<LoadSample>& load) {
-  RgbField y;
+  RgbField y = RgbField::Zero(x.rows(), 3);  // allocated and touched before the first timing
   for (int k = 0; k < count; ++k) {
     Timer timer;
     op.apply(x, y);
@@ -236,7 +237,7 @@ double expectedSeconds(const RunConfig& c, const std::vector<std::pair<const Run
   const auto* d = pick(true);
   if (d == nullptr) d = pick(false);
   if (d == nullptr) return 0.0;
-  const double b = c.method.method == "direct" ? 2.0 : 1.5;
+  const double b = methodDescriptor(c.method.method).reference ? 2.0 : 1.5;
   return d->second * std::pow(static_cast<double>(c.n) / d->first->n, b);
 }
 
@@ -259,7 +260,7 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
   std::vector<const RunConfig*> todo;
   std::vector<fs::path> files;
   for (const auto& c : configs) {
-    if (c.method.method == "direct" && c.n > spec.directMaxN) continue;
+    if (methodDescriptor(c.method.method).reference && c.n > spec.directMaxN) continue;
     const fs::path file = dir / "runs" / (configKey(c) + ".json");
     if (!options.force && reusable(file)) {
       ++report.reused;

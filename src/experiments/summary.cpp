@@ -6,6 +6,7 @@
 #include <map>
 
 #include "core/atomic_file.hpp"
+#include "methods/method_descriptor.hpp"
 
 namespace radfmm {
 
@@ -88,7 +89,7 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     long bestN = 0;
     for (size_t k = 0; k < configs.size(); ++k) {
       const RunConfig& d = configs[k];
-      if (d.method.method != "direct" || d.scene != c.scene || d.threads != c.threads ||
+      if (!methodDescriptor(d.method.method).reference || d.scene != c.scene || d.threads != c.threads ||
           d.method.precision != c.method.precision ||
           d.method.formFactor.rule != c.method.formFactor.rule ||
           d.method.formFactor.threshold != c.method.formFactor.threshold || d.n > spec.directMaxN ||
@@ -114,7 +115,7 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     };
     std::string n, boxes;
     col["extrapolated"] = "0";
-    if (c.method.method == "direct" && c.n > spec.directMaxN) {
+    if (methodDescriptor(c.method.method).reference && c.n > spec.directMaxN) {
       // Extrapolated from the measured throughput of the largest direct run
       n = std::to_string(reached.count({c.scene, c.n}) ? reached[{c.scene, c.n}] : c.n);
       col["status"] = "missing";
@@ -162,7 +163,7 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
           col["conv_rel_l2"] = value(v["all"], "rel_l2");
         }
       }
-      if (c.method.method != "direct") {
+      if (methodDescriptor(c.method.method).boxes) {
         col["direct_sum"] = r["parameters"].value("direct_sum", false) ? "1" : "0";
       }
       col["setup_bytes"] = value(r, "setup_bytes");

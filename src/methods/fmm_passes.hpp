@@ -88,18 +88,35 @@ void gatherRanges(const PointCloud<Real>& targets, Index r0, Index r1,
   }
 }
 
-// For every node in `targetNodes` (in parallel): its rows of `targets`
-// gather `compiled[node]` of `sources`, added into out (#target rows by 3).
+// Rows per parallel task of gatherList: a node's rows are split into tiles
+// so that few or uneven nodes (K = 1 is one node holding every patch) still
+// spread over the threads. A row's sum does not depend on the tiling.
+constexpr Index kTargetTile = 64;
+
+// For every node in `targetNodes` (in parallel, by tiles of its rows): its
+// rows of `targets` gather `compiled[node]` of `sources`, added into out
+// (#target rows by 3).
 template <typename Real>
 void gatherList(const PointCloud<Real>& targets, const NodeRows& targetRows,
                 std::span<const int> targetNodes, const PointCloud<Real>& sources,
                 const SourceWeights<Real>& w, const std::vector<Ranges>& compiled,
                 RgbField& out) {
-  const auto count = static_cast<int>(targetNodes.size());
+  struct Tile {
+    size_t node;
+    Index r0, r1;
+  };
+  std::vector<Tile> tiles;
+  for (int node : targetNodes) {
+    const auto t = static_cast<size_t>(node);
+    for (Index r0 = targetRows.begin[t]; r0 < targetRows.end[t]; r0 += kTargetTile) {
+      tiles.push_back({t, r0, std::min(targetRows.end[t], r0 + kTargetTile)});
+    }
+  }
+  const auto count = static_cast<Index>(tiles.size());
 #pragma omp parallel for schedule(dynamic, 1)
-  for (int k = 0; k < count; ++k) {
-    const auto t = static_cast<size_t>(targetNodes[static_cast<size_t>(k)]);
-    gatherRanges(targets, targetRows.begin[t], targetRows.end[t], sources, w, compiled[t], out);
+  for (Index k = 0; k < count; ++k) {
+    const Tile& tile = tiles[static_cast<size_t>(k)];
+    gatherRanges(targets, tile.r0, tile.r1, sources, w, compiled[tile.node], out);
   }
 }
 

@@ -4,12 +4,17 @@
 #include <fmt/ranges.h>
 
 #include "core/error.hpp"
+#include "methods/method_descriptor.hpp"
 #include "methods/near_field_correction.hpp"
 
 namespace radfmm {
 
 const std::vector<std::string>& methodNames() {
-  static const std::vector<std::string> names = {"direct", "pre-fmm-s", "pre-fmm-r", "slfmm"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v;
+    for (const auto& m : methodDescriptors()) v.emplace_back(m.name);
+    return v;
+  }();
   return names;
 }
 
@@ -17,7 +22,9 @@ namespace {
 
 std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& options,
                                                       const Patches& patches) {
-  if (options.method == "direct") return makeDirectOperator(patches, options.precision);
+  if (methodDescriptor(options.method).reference) {
+    return makeDirectOperator(patches, options.precision);
+  }
   for (BoxMethod m : {BoxMethod::PreFmmS, BoxMethod::PreFmmR, BoxMethod::Slfmm}) {
     if (options.method == boxMethodName(m)) {
       return makeBoxMethod(m, patches, options.box, options.precision);

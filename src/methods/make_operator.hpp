@@ -19,7 +19,7 @@ struct MethodOptions {
   FormFactorOptions formFactor;  // point rule everywhere, or exact near pairs (every method)
 };
 
-// The method names the CLI accepts.
+// The method names the CLI accepts (methods/method_descriptor.hpp, in its order).
 const std::vector<std::string>& methodNames();
 
 // Throws InputError for an unknown method (listing the known ones). With the
