@@ -12,7 +12,7 @@ function plural(n, one, many) { return n " " (n == 1 ? one : many) }
 
 {
   d = v("date")
-  if (d == "" || v("status") == "extrapolated" || v("extrapolated") == "1") next
+  if (d == "" || (has("status") && v("status") == "extrapolated") || (has("extrapolated") && v("extrapolated") == "1")) next
   c = substr(v("commit"), 1, 12)
   runs++
   if (!(c in perCommit)) order[++nc] = c

@@ -54,27 +54,25 @@ class Cache {
   // The direct method in double with the same iterations and form factor: the reference.
   const RgbField& reference(const std::string& name, long n, int iterations,
                             const FormFactorOptions& formFactor) {
-    const auto key = fmt::format("{}/{}/{}", iterations, formFactorRuleName(formFactor.rule),
-                                 formFactor.threshold);
-    auto it = reference_.find(key);
-    if (it == reference_.end()) {
-      const GeneratedScene& s = scene(name, n);
-      MethodOptions direct;
-      direct.precision = Precision::Double;
-      direct.formFactor = formFactor;
-      auto op = makeOperator(direct, s.patches);
-      it = reference_
-               .emplace(key, solveJacobi(*op, s.patches, {.iterations = iterations}).radiosity)
-               .first;
-    }
-    return it->second;
+    return solvedByDirect(name, n, formFactor, fmt::format("it{}", iterations),
+                          {.iterations = iterations});
   }
 
   // The direct method in double solved to `tolerance`: the converged reference.
   const RgbField& converged(const std::string& name, long n, double tolerance,
                             const FormFactorOptions& formFactor) {
-    const auto key = fmt::format("tol{}/{}/{}", tolerance, formFactorRuleName(formFactor.rule),
-                                 formFactor.threshold);
+    return solvedByDirect(name, n, formFactor, fmt::format("tol{}", tolerance),
+                          {.tolerance = tolerance, .maxIterations = kConvergedCap});
+  }
+
+ private:
+  // Direct in double on scene (name, n) with `formFactor`, solved by
+  // `solve`, kept under `how` and the form factor's rule, threshold and tolerance.
+  const RgbField& solvedByDirect(const std::string& name, long n,
+                                 const FormFactorOptions& formFactor, const std::string& how,
+                                 const JacobiOptions& solve) {
+    const auto key = fmt::format("{}/{}/{}/{}", how, formFactorRuleName(formFactor.rule),
+                                 formFactor.threshold, formFactor.nearTol);
     auto it = reference_.find(key);
     if (it == reference_.end()) {
       const GeneratedScene& s = scene(name, n);
@@ -82,11 +80,7 @@ class Cache {
       direct.precision = Precision::Double;
       direct.formFactor = formFactor;
       auto op = makeOperator(direct, s.patches);
-      it = reference_
-               .emplace(key, solveJacobi(*op, s.patches,
-                                         {.tolerance = tolerance, .maxIterations = kConvergedCap})
-                                 .radiosity)
-               .first;
+      it = reference_.emplace(key, solveJacobi(*op, s.patches, solve).radiosity).first;
     }
     return it->second;
   }
