@@ -99,6 +99,21 @@ void bandPairs(benchmark::State& state) {
                                                      benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// The outer 4-point rule on the same pairs (kernel/triangle_quadrature).
+void outerBandPairs(benchmark::State& state) {
+  const ClosePairs& p = closePairs();
+  for (auto _ : state) {
+    double sum = 0.0;
+    for (size_t j = 0; j < p.area.size(); ++j) {
+      sum += radfmm::outerQuadratureFormFactor(kReceiver, kUp, p.triangle[j].data(),
+                                               p.normal[j].data(), p.area[j]);
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  state.counters["pairs_per_s"] = benchmark::Counter(static_cast<double>(p.area.size()),
+                                                     benchmark::Counter::kIsIterationInvariantRate);
+}
+
 const radfmm::Patches& sceneB(radfmm::Index n) {
   static std::map<radfmm::Index, radfmm::Patches> cache;
   auto it = cache.find(n);
@@ -166,11 +181,16 @@ void directApplyB(benchmark::State& state) {
     op->apply(x, y);
     benchmark::DoNotOptimize(y.data());
   }
+  const auto params = op->parameters();
+  if (params.contains("near_band_pairs")) {
+    state.counters["band_pairs"] = params["near_band_pairs"].get<double>();
+  }
 }
 
 }  // namespace
 
 BENCHMARK(bandPairs);
+BENCHMARK(outerBandPairs);
 BENCHMARK(nearTolSetupB)->Arg(20000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(directApplyB)
     ->Args({20000, 0})

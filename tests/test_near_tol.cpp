@@ -177,18 +177,24 @@ TEST(NearTol, BandMatchesTheScalarReference) {
                           .patches;
   RgbField x(p.size(), 3);
   for (Index i = 0; i < p.size(); ++i) x.row(i) << 1.0 + 0.3 * std::sin(i), 0.5, 1.0;
-  MethodOptions o;
-  o.precision = Precision::Double;
-  RgbField y;
-  makeOperator(o, p)->apply(x, y);
+  // Both sub-bands: at the default the 6-point rule covers [0, 2.1) under
+  // C and the 4-point rule [2.1, 7.4); at 1e-3 the 6-point rule also runs
+  // in the band proper, [2.1, 2.66), and the 4-point rule in [2.66, 23.5).
   std::vector<Index> rows;
   for (Index i = 0; i < p.size(); i += 37) rows.push_back(i);
-  const RgbField reference = directGatherRows(p, rows, x, o.formFactor);
-  for (size_t k = 0; k < rows.size(); ++k) {
-    const double scale = reference.row(static_cast<Index>(k)).cwiseAbs().maxCoeff();
-    EXPECT_LT((y.row(rows[k]) - reference.row(static_cast<Index>(k))).cwiseAbs().maxCoeff(),
-              1e-12 * scale + 1e-15)
-        << "row " << rows[k];
+  for (double eps : {kDefaultNearTol, 1e-3}) {
+    MethodOptions o;
+    o.precision = Precision::Double;
+    o.formFactor.nearTol = eps;
+    RgbField y;
+    makeOperator(o, p)->apply(x, y);
+    const RgbField reference = directGatherRows(p, rows, x, o.formFactor);
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const double scale = reference.row(static_cast<Index>(k)).cwiseAbs().maxCoeff();
+      EXPECT_LT((y.row(rows[k]) - reference.row(static_cast<Index>(k))).cwiseAbs().maxCoeff(),
+                1e-12 * scale + 1e-15)
+          << "near-tol " << eps << " row " << rows[k];
+    }
   }
 }
 

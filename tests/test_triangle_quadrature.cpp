@@ -17,6 +17,7 @@
 #include "kernel/polygon_form_factor.hpp"
 #include "kernel/triangle_quadrature.hpp"
 #include "methods/form_factor_rule.hpp"
+#include "methods/near_band.hpp"
 
 namespace radfmm {
 namespace {
@@ -46,12 +47,36 @@ TEST(TriangleQuadrature, IntegratesDegreeFourExactly) {
   EXPECT_GT(std::abs(integrate(5, 0) - exact5), 1e-6 * exact5);
 }
 
+TEST(TriangleQuadrature, OuterRuleIntegratesDegreeThreeExactly) {
+  // The outer rule (centroid -27/48, three points 25/48): exact to 1e-14
+  // for degree <= 3, and not for x^4 (more than 1e-6 relative off).
+  const double v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const auto integrate = [&](int a, int b) {
+    double s = kOuterCentreWeight * std::pow(1.0 / 3, a) * std::pow(1.0 / 3, b);
+    for (int k = 0; k < kOuterPoints; ++k) {
+      double q[3];
+      outerPoint(v, k, q);
+      s += kOuterWeight * std::pow(q[0], a) * std::pow(q[1], b);
+    }
+    return 0.5 * s;
+  };
+  const auto factorial = [](int m) { return std::tgamma(m + 1.0); };
+  for (int a = 0; a <= 3; ++a) {
+    for (int b = 0; a + b <= 3; ++b) {
+      const double exact = factorial(a) * factorial(b) / factorial(a + b + 2);
+      EXPECT_NEAR(integrate(a, b), exact, 1e-14 * exact) << a << " " << b;
+    }
+  }
+  const double exact4 = factorial(4) / factorial(6);
+  EXPECT_GT(std::abs(integrate(4, 0) - exact4), 1e-6 * exact4);
+}
+
 // Largest and mean relative error of the point rule and the 6-point rule
 // against the exact factor, over random non-sliver triangles of size
 // (longest edge) 1 at distance d from a receiver at the origin facing +z,
 // both cosines >= 0.2 and the triangle wholly in front (fixed seed).
 struct Errors {
-  double pointMax = 0, pointMean = 0, bandMax = 0, bandMean = 0;
+  double pointMax = 0, pointMean = 0, bandMax = 0, bandMean = 0, outerMax = 0, outerMean = 0;
 };
 
 Errors errorsAt(double d) {
@@ -89,6 +114,9 @@ Errors errorsAt(double d) {
     const double exact = polygonFormFactor(x, n, v);
     const double point = std::abs(pointFormFactor(x, n, cc, mm, area) - exact) / exact;
     const double band = std::abs(quadratureFormFactor(x, n, v, mm, area) - exact) / exact;
+    const double outer = std::abs(outerQuadratureFormFactor(x, n, v, mm, area) - exact) / exact;
+    e.outerMax = std::max(e.outerMax, outer);
+    e.outerMean += outer / 500;
     e.pointMax = std::max(e.pointMax, point);
     e.bandMax = std::max(e.bandMax, band);
     e.pointMean += point / 500;
@@ -100,9 +128,11 @@ Errors errorsAt(double d) {
 
 TEST(TriangleQuadrature, ErrorsFallAsModelled) {
   // The models' constants bound the measured largest errors at every d
-  // (measured: point 0.39-0.53 d^-2, band 0.004-0.008 d^-5); and the
-  // band's mean error falls by at least 2^4.5 per doubling of d (order 5,
-  // measured ratios about 32), the point rule's by 4 within 10% (order 2).
+  // (measured: point 0.39-0.53 d^-2, band 0.004-0.008 d^-5, outer 4-point
+  // rule 0.061-0.070 d^-4); and the band's mean error falls by at least
+  // 2^4.5 per doubling of d (order 5, measured ratios about 32), the outer
+  // rule's by 2^3.5 (order 4, measured 15.5-16), the point rule's by 4
+  // within 10% (order 2).
   Errors previous;
   for (double d : {2.0, 4.0, 8.0, 16.0}) {
     const Errors e = errorsAt(d);
@@ -110,8 +140,11 @@ TEST(TriangleQuadrature, ErrorsFallAsModelled) {
     RecordProperty("band_C_d" + std::to_string(static_cast<int>(d)), std::to_string(e.bandMax * std::pow(d, 5)));
     EXPECT_LT(e.pointMax * d * d, kPointErrorConstant) << "d " << d;
     EXPECT_LT(e.bandMax * std::pow(d, 5), kBandErrorConstant) << "d " << d;
+    RecordProperty("outer_C_d" + std::to_string(static_cast<int>(d)), std::to_string(e.outerMax * std::pow(d, 4)));
+    EXPECT_LT(e.outerMax * std::pow(d, 4), kOuterErrorConstant) << "d " << d;
     if (d > 2.0) {
       EXPECT_GT(previous.bandMean / e.bandMean, std::pow(2.0, 4.5)) << "d " << d;
+      EXPECT_GT(previous.outerMean / e.outerMean, std::pow(2.0, 3.5)) << "d " << d;
       EXPECT_NEAR(previous.pointMean / e.pointMean, 4.0, 0.4) << "d " << d;
     }
     previous = e;

@@ -8,6 +8,7 @@
 #include "core/timer.hpp"
 #include "kernel/p2p.hpp"
 #include "kernel/triangle_quadrature.hpp"
+#include "methods/near_band.hpp"
 #include "methods/near_field_correction.hpp"
 
 namespace radfmm {
@@ -77,7 +78,7 @@ class DirectOperator final : public GatherOperator {
 // reference for methods/near_band's vectorised traversal, with the band's
 // membership decided in the same kernel-frame arithmetic.
 RgbField bandRows(const Patches& patches, const std::vector<Index>& rows, const RgbField& x,
-                  double outer) {
+                  double fine, double outer) {
   const KernelFrame frame = kernelFrame(patches);
   const double inv = 1.0 / frame.scale;
   const Eigen::VectorXd size = triangleSizes(patches) * inv;
@@ -98,7 +99,11 @@ RgbField bandRows(const Patches& patches, const std::vector<Index>& rows, const 
       double v[9];
       for (int m = 0; m < 9; ++m) v[m] = (patches.vertices(j, m) - frame.origin[m % 3]) * inv;
       const double area = patches.area(j) * inv * inv;
-      const double g = quadratureFormFactor(ci, ni, v, nj, area) - pointFormFactor(ci, ni, cj, nj, area);
+      const double fine2 = fine * fine * size(j) * size(j);
+      const double quad = dx * dx + dy * dy + dz * dz < fine2
+                              ? quadratureFormFactor(ci, ni, v, nj, area)
+                              : outerQuadratureFormFactor(ci, ni, v, nj, area);
+      const double g = quad - pointFormFactor(ci, ni, cj, nj, area);
       y.row(k) += g * x.row(j);
     }
   }
@@ -137,7 +142,7 @@ RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows
                                  withBand ? NearBase::Quadrature : NearBase::Point)
              .c *
          x;
-    if (withBand) y += bandRows(patches, rows, x, radii.band);
+    if (withBand) y += bandRows(patches, rows, x, nearFineRadius(formFactor), radii.band);
   }
   return y;
 }

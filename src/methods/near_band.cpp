@@ -80,7 +80,7 @@ struct Box {
 struct Block {
   Index begin = 0, end = 0;
   Box centres, vertices;
-  double maxOuter2 = 0, minInner2 = INFINITY;
+  double maxOuter2 = 0, minInner2 = INFINITY, maxFine2 = 0, minFine2 = INFINITY;
   bool planar = false;
   double plane[4] = {0, 0, 0, 0};  // n, n . x on the plane
 };
@@ -88,7 +88,7 @@ struct Block {
 template <typename Real>
 class NearBandImpl final : public NearBand {
  public:
-  NearBandImpl(const Patches& patches, double inner, double outer) {
+  NearBandImpl(const Patches& patches, double inner, double fine, double outer) {
     Timer timer;
     const Index n = patches.size();
     const KernelFrame frame = kernelFrame(patches);
@@ -109,8 +109,9 @@ class NearBandImpl final : public NearBand {
     for (Index s = 0; s < n; ++s) order_[static_cast<size_t>(s)] = static_cast<Index>(key[static_cast<size_t>(s)] & 0xffffffffu);
 
     const auto un = static_cast<size_t>(n);
-    for (auto* v : {&cx_, &cy_, &cz_, &nx_, &ny_, &nz_, &aop_, &inner2_, &outer2_}) v->resize(un);
+    for (auto* v : {&cx_, &cy_, &cz_, &nx_, &ny_, &nz_, &aop_, &inner2_, &fine2_, &outer2_}) v->resize(un);
     for (auto& q : q_) q.resize(un);
+    for (auto& q : o_) q.resize(un);
     const double areaFactor = std::numbers::inv_pi * inv * inv;
     std::vector<std::array<double, 9>> vert(un);
     for (Index s = 0; s < n; ++s) {
@@ -130,10 +131,16 @@ class NearBandImpl final : public NearBand {
       const double r = size(i);
       inner2_[k] = static_cast<Real>(inner * inner * r * r);
       outer2_[k] = static_cast<Real>(outer * outer * r * r);
+      fine2_[k] = static_cast<Real>(fine * fine * r * r);
       for (int p = 0; p < kBandPoints; ++p) {
         double q[3];
         bandPoint(v.data(), p, q);
         for (int d = 0; d < 3; ++d) q_[static_cast<size_t>(3 * p + d)][k] = static_cast<Real>(q[d]);
+      }
+      for (int p = 0; p < kOuterPoints; ++p) {
+        double q[3];
+        outerPoint(v.data(), p, q);
+        for (int d = 0; d < 3; ++d) o_[static_cast<size_t>(3 * p + d)][k] = static_cast<Real>(q[d]);
       }
     }
     // Blocks and superblocks
@@ -160,6 +167,8 @@ class NearBandImpl final : public NearBand {
         }
         b.maxOuter2 = std::max<double>(b.maxOuter2, outer2_[k]);
         b.minInner2 = std::min<double>(b.minInner2, inner2_[k]);
+        b.maxFine2 = std::max<double>(b.maxFine2, fine2_[k]);
+        b.minFine2 = std::min<double>(b.minFine2, fine2_[k]);
       }
       b.plane[0] = pn[0];
       b.plane[1] = pn[1];
@@ -208,11 +217,21 @@ class NearBandImpl final : public NearBand {
     for (Index s = 0; s < n; ++s) {
       double acc[3] = {0, 0, 0};
       forEachBlock(s, [&](const Block& b, const double p[3]) {
+        // The 6-point loop only where a pair may be closer than the fine
+        // radius, the 4-point loop only where one may be beyond it
         Real part[3];
-        blockGather(b, p, s, wr.data(), wg.data(), wb.data(), part);
-        acc[0] += part[0];
-        acc[1] += part[1];
-        acc[2] += part[2];
+        if (b.centres.near2(p) < b.maxFine2) {
+          blockGather(b, s, wr.data(), wg.data(), wb.data(), part);
+          acc[0] += part[0];
+          acc[1] += part[1];
+          acc[2] += part[2];
+        }
+        if (b.centres.far2(p) >= b.minFine2) {
+          outerGather(b, s, wr.data(), wg.data(), wb.data(), part);
+          acc[0] += part[0];
+          acc[1] += part[1];
+          acc[2] += part[2];
+        }
       });
       const Index i = order_[static_cast<size_t>(s)];
       y(i, 0) += acc[0];
@@ -223,7 +242,7 @@ class NearBandImpl final : public NearBand {
 
   Index pairs() const override { return pairs_; }
   std::size_t bytes() const override {
-    return order_.size() * (sizeof(Index) + (9 + 3 * kBandPoints) * sizeof(Real)) +
+    return order_.size() * (sizeof(Index) + (10 + 3 * kBandPoints + 3 * kOuterPoints) * sizeof(Real)) +
            blocks_.size() * sizeof(Block) + supers_.size() * sizeof(Super);
   }
   double setupSeconds() const override { return seconds_; }
@@ -258,14 +277,14 @@ class NearBandImpl final : public NearBand {
     }
   }
 
-  // The band's kernel over one block: (quadrature - point) where the pair
-  // is in the band, 0 elsewhere; branch-free so that it vectorises.
-  void blockGather(const Block& b, const double p[3], Index s, const Real* __restrict wr,
+  // The band's kernel over one block: (6-point quadrature - point) where
+  // the pair is in [inner, fine), 0 elsewhere; branch-free so that it
+  // vectorises.
+  void blockGather(const Block& b, Index s, const Real* __restrict wr,
                    const Real* __restrict wg, const Real* __restrict wb, Real out[3]) const {
     const auto k = static_cast<size_t>(s);
     const Real xi = cx_[k], yi = cy_[k], zi = cz_[k];
     const Real ni0 = nx_[k], ni1 = ny_[k], ni2 = nz_[k];
-    (void)p;
     const Real* __restrict sx = cx_.data();
     const Real* __restrict sy = cy_.data();
     const Real* __restrict sz = cz_.data();
@@ -273,7 +292,7 @@ class NearBandImpl final : public NearBand {
     const Real* __restrict sny = ny_.data();
     const Real* __restrict snz = nz_.data();
     const Real* __restrict lo2 = inner2_.data();
-    const Real* __restrict hi2 = outer2_.data();
+    const Real* __restrict hi2 = fine2_.data();
     const Real* q[3 * kBandPoints];
     for (int m = 0; m < 3 * kBandPoints; ++m) q[m] = q_[static_cast<size_t>(m)].data();
     constexpr Real w0 = static_cast<Real>(kBandRule[0].w), w3 = static_cast<Real>(kBandRule[3].w);
@@ -302,9 +321,60 @@ class NearBandImpl final : public NearBand {
     out[2] = accB;
   }
 
+  // The outer part: (4-point quadrature - point) where the pair is in
+  // [max(inner, fine), outer); the centroid's kernel serves both rules, so
+  // 4 evaluations a pair.
+  void outerGather(const Block& b, Index s, const Real* __restrict wr,
+                   const Real* __restrict wg, const Real* __restrict wb, Real out[3]) const {
+    const auto k = static_cast<size_t>(s);
+    const Real xi = cx_[k], yi = cy_[k], zi = cz_[k];
+    const Real ni0 = nx_[k], ni1 = ny_[k], ni2 = nz_[k];
+    const Real* __restrict sx = cx_.data();
+    const Real* __restrict sy = cy_.data();
+    const Real* __restrict sz = cz_.data();
+    const Real* __restrict snx = nx_.data();
+    const Real* __restrict sny = ny_.data();
+    const Real* __restrict snz = nz_.data();
+    const Real* __restrict lo2 = inner2_.data();
+    const Real* __restrict mid2 = fine2_.data();
+    const Real* __restrict hi2 = outer2_.data();
+    const Real* __restrict q0x = o_[0].data();
+    const Real* __restrict q0y = o_[1].data();
+    const Real* __restrict q0z = o_[2].data();
+    const Real* __restrict q1x = o_[3].data();
+    const Real* __restrict q1y = o_[4].data();
+    const Real* __restrict q1z = o_[5].data();
+    const Real* __restrict q2x = o_[6].data();
+    const Real* __restrict q2y = o_[7].data();
+    const Real* __restrict q2z = o_[8].data();
+    constexpr Real w = static_cast<Real>(kOuterWeight);
+    constexpr Real wc = static_cast<Real>(kOuterCentreWeight - 1.0);  // minus the point rule
+    Real accR = 0, accG = 0, accB = 0;
+#pragma omp simd reduction(+ : accR, accG, accB)
+    for (Index j = b.begin; j < b.end; ++j) {
+      const Real dx = sx[j] - xi, dy = sy[j] - yi, dz = sz[j] - zi;
+      const Real r2 = dx * dx + dy * dy + dz * dz;
+      const Real mj0 = snx[j], mj1 = sny[j], mj2 = snz[j];
+      const Real quad =
+          pointKernel(q0x[j] - xi, q0y[j] - yi, q0z[j] - zi, ni0, ni1, ni2, mj0, mj1, mj2) +
+          pointKernel(q1x[j] - xi, q1y[j] - yi, q1z[j] - zi, ni0, ni1, ni2, mj0, mj1, mj2) +
+          pointKernel(q2x[j] - xi, q2y[j] - yi, q2z[j] - zi, ni0, ni1, ni2, mj0, mj1, mj2);
+      const Real point = pointKernel(dx, dy, dz, ni0, ni1, ni2, mj0, mj1, mj2);
+      const Real g = w * quad + wc * point;
+      const Real band = (r2 >= lo2[j] && r2 >= mid2[j] && r2 < hi2[j]) ? g : Real(0);
+      accR += band * wr[j];
+      accG += band * wg[j];
+      accB += band * wb[j];
+    }
+    out[0] = accR;
+    out[1] = accG;
+    out[2] = accB;
+  }
+
   std::vector<Index> order_;  // sorted index -> patch
-  std::vector<Real> cx_, cy_, cz_, nx_, ny_, nz_, aop_, inner2_, outer2_;
-  std::array<std::vector<Real>, 3 * kBandPoints> q_;  // quadrature points, x y z per point
+  std::vector<Real> cx_, cy_, cz_, nx_, ny_, nz_, aop_, inner2_, fine2_, outer2_;
+  std::array<std::vector<Real>, 3 * kBandPoints> q_;   // 6-point rule, x y z per point
+  std::array<std::vector<Real>, 3 * kOuterPoints> o_;  // outer 4-point rule's 3 non-centroid points
   std::vector<Block> blocks_;
   std::vector<Super> supers_;
   Index pairs_ = 0;
@@ -313,10 +383,24 @@ class NearBandImpl final : public NearBand {
 
 }  // namespace
 
-std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double outer,
-                                       Precision precision) {
-  if (precision == Precision::Float) return std::make_unique<NearBandImpl<float>>(patches, inner, outer);
-  return std::make_unique<NearBandImpl<double>>(patches, inner, outer);
+// Measured by tests/test_triangle_quadrature.cpp (largest over 500 random
+// non-sliver triangles per distance, both cosines >= 0.2): C = 0.061-0.070
+// at d = 2-16 sizes (the 6-point rule's 0.006, the point rule's 0.43-0.46
+// on the same triangles).
+const double kOuterErrorConstant = 0.08;
+
+double nearFineRadius(const FormFactorOptions& options) {
+  const NearRadii radii = nearRadii(options);
+  if (options.threshold > 0.0 || radii.band <= radii.exact) return radii.band;
+  return std::clamp(std::pow(kOuterErrorConstant / options.nearTol, 0.25), radii.exact, radii.band);
+}
+
+std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double fine,
+                                       double outer, Precision precision) {
+  if (precision == Precision::Float) {
+    return std::make_unique<NearBandImpl<float>>(patches, inner, fine, outer);
+  }
+  return std::make_unique<NearBandImpl<double>>(patches, inner, fine, outer);
 }
 
 }  // namespace radfmm

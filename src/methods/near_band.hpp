@@ -4,13 +4,15 @@
 //   y_i += sum_{j in band(i)} (F_quad_ij - F_point_ij) x_j,
 //   band(i) = { j : inner * size_j <= |c_i - c_j| < outer * size_j },
 //
-// where F_quad is the source-triangle quadrature of kernel/triangle_quadrature
-// and F_point Eq. (2). Nothing per pair is stored: sources are sorted along
+// where F_quad is a source-triangle quadrature of kernel/triangle_quadrature
+// (the 6-point rule closer than fine * size_j, the 4-point outer rule
+// beyond) and F_point Eq. (2). Nothing per pair is stored: sources are sorted along
 // a Morton curve into blocks of kBandBlock with bounding boxes, a receiver
 // skips whole blocks that are out of reach, behind its tangent plane, or
 // coplanar-behind (a flat wall's own blocks), and the surviving blocks run a
-// vectorised loop of 1 + kBandPoints kernel evaluations per pair with the
-// band as a mask. The same correction is added to every method, so the
+// vectorised loop per rule (7 kernel evaluations a pair for the 6-point
+// rule, 4 for the outer rule; a block straddling the fine radius runs both)
+// with the band as a mask. The same correction is added to every method, so the
 // methods differ from direct only by their far-field approximation of
 // Eq. (2).
 
@@ -33,8 +35,21 @@ class NearBand {
   virtual double setupSeconds() const = 0;
 };
 
-// inner < outer, in source sizes (longest edges); inner may be 0.
-std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double outer,
-                                       Precision precision);
+// The outer rule's error model: the largest |rule - exact| / exact times
+// (d / size)^4 measured over random triangles facing a receiver
+// (tests/test_triangle_quadrature.cpp asserts it).
+extern const double kOuterErrorConstant;
+
+// The radius, in source sizes, beyond which the outer 4-point rule meets
+// options.nearTol: (kOuterErrorConstant / eps)^(1/4), clamped to
+// [NearRadii::exact, NearRadii::band] of nearRadii(options) (the 6-point
+// rule in [exact, fine), the 4-point rule in [fine, band)). At the default
+// 1e-2 it is the exact radius: the whole band uses the 4-point rule.
+double nearFineRadius(const FormFactorOptions& options);
+
+// inner <= fine <= outer, inner < outer, in source sizes (longest
+// edges); inner may be 0.
+std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double fine,
+                                       double outer, Precision precision);
 
 }  // namespace radfmm
