@@ -148,7 +148,8 @@ TEST(NearTol, DefaultMeetsTheClosedFormsAndFallsWithN) {
     // the default 1e-2, 128 / 512 / 2,048 per plate: perpendicular -0.039 /
     // +0.003 / +0.008%; parallel 1x1 +0.154 / +0.079 / +0.020%; 1x1.5
     // +0.395 / +0.060 / +0.042%; disks +0.126 / -0.020 / +0.002%; small
-    // disk +0.016 / -0.037 / -0.013% (threshold 4 at 512: +0.027, +0.079,
+    // disk +0.020 / -0.037 / -0.013% (+0.016 at 128 with the 6-point rule
+    // over the whole band) (threshold 4 at 512: +0.027, +0.079,
     // +0.164, +0.025, -0.079%).
     EXPECT_LT(errors[1], 1e-3) << c.name;
     EXPECT_LT(errors[2], 1e-3) << c.name;
@@ -223,7 +224,9 @@ double furnaceError(const Patches& p, const FormFactorOptions& ff) {
 }
 
 TEST(NearTol, CubeFurnace) {
-  // Default: measured 5.2e-5 at N = 768 and 4.95e-4 at 3,072 (threshold 4:
+  // Default: measured 7.0e-5 at N = 768 and 4.93e-4 at 3,072 with the
+  // 4-point outer rule over the band (5.2e-5 / 4.95e-4 with the 6-point
+  // rule throughout; threshold 4:
   // 1.7e-3 and 1.8e-3; point: 0.3); the goal is 5e-4 at 3,072, asserted
   // with 10% margin for other compilers' rounding. At a fixed tolerance
   // the error does not fall with N (6.7e-4 at 6,912): the point rule's

@@ -30,7 +30,9 @@ const double kMinExactRadius = 2.1;
 // direct on scene B at N = 20,000, one loaded run): at 1e-2 every closed
 // form is within 0.079% at 512 triangles per plate and the closed cube's
 // furnace within 0.049% at N = 3,072, for a direct apply 1.9x the point
-// rule's (8.3 million band pairs); 3e-3 gives 0.082% / 0.0035% for 2.9x,
+// rule's with the 6-point rule over the band (8.3 million band pairs) and
+// 1.6-1.7x with the 4-point outer rule of methods/near_band beyond the
+// exact radius (issue 15's target is 1.5x); 3e-3 gives 0.082% / 0.0035% for 2.9x,
 // 1e-3 0.082% / 0.0025% for 6.3x (120 million band pairs).
 const double kDefaultNearTol = 1e-2;
 
