@@ -148,7 +148,8 @@ TEST(NearTol, DefaultMeetsTheClosedFormsAndFallsWithN) {
     // the default 1e-2, 128 / 512 / 2,048 per plate: perpendicular -0.039 /
     // +0.003 / +0.008%; parallel 1x1 +0.154 / +0.079 / +0.020%; 1x1.5
     // +0.395 / +0.060 / +0.042%; disks +0.126 / -0.020 / +0.002%; small
-    // disk +0.016 / -0.037 / -0.013% (threshold 4 at 512: +0.027, +0.079,
+    // disk +0.020 / -0.037 / -0.013% (+0.016 at 128 with the 6-point rule
+    // over the whole band) (threshold 4 at 512: +0.027, +0.079,
     // +0.164, +0.025, -0.079%).
     EXPECT_LT(errors[1], 1e-3) << c.name;
     EXPECT_LT(errors[2], 1e-3) << c.name;
@@ -177,18 +178,24 @@ TEST(NearTol, BandMatchesTheScalarReference) {
                           .patches;
   RgbField x(p.size(), 3);
   for (Index i = 0; i < p.size(); ++i) x.row(i) << 1.0 + 0.3 * std::sin(i), 0.5, 1.0;
-  MethodOptions o;
-  o.precision = Precision::Double;
-  RgbField y;
-  makeOperator(o, p)->apply(x, y);
+  // Both sub-bands: at the default the 6-point rule covers [0, 2.1) under
+  // C and the 4-point rule [2.1, 7.4); at 1e-3 the 6-point rule also runs
+  // in the band proper, [2.1, 2.66), and the 4-point rule in [2.66, 23.5).
   std::vector<Index> rows;
   for (Index i = 0; i < p.size(); i += 37) rows.push_back(i);
-  const RgbField reference = directGatherRows(p, rows, x, o.formFactor);
-  for (size_t k = 0; k < rows.size(); ++k) {
-    const double scale = reference.row(static_cast<Index>(k)).cwiseAbs().maxCoeff();
-    EXPECT_LT((y.row(rows[k]) - reference.row(static_cast<Index>(k))).cwiseAbs().maxCoeff(),
-              1e-12 * scale + 1e-15)
-        << "row " << rows[k];
+  for (double eps : {kDefaultNearTol, 1e-3}) {
+    MethodOptions o;
+    o.precision = Precision::Double;
+    o.formFactor.nearTol = eps;
+    RgbField y;
+    makeOperator(o, p)->apply(x, y);
+    const RgbField reference = directGatherRows(p, rows, x, o.formFactor);
+    for (size_t k = 0; k < rows.size(); ++k) {
+      const double scale = reference.row(static_cast<Index>(k)).cwiseAbs().maxCoeff();
+      EXPECT_LT((y.row(rows[k]) - reference.row(static_cast<Index>(k))).cwiseAbs().maxCoeff(),
+                1e-12 * scale + 1e-15)
+          << "near-tol " << eps << " row " << rows[k];
+    }
   }
 }
 
@@ -217,7 +224,9 @@ double furnaceError(const Patches& p, const FormFactorOptions& ff) {
 }
 
 TEST(NearTol, CubeFurnace) {
-  // Default: measured 5.2e-5 at N = 768 and 4.95e-4 at 3,072 (threshold 4:
+  // Default: measured 7.0e-5 at N = 768 and 4.93e-4 at 3,072 with the
+  // 4-point outer rule over the band (5.2e-5 / 4.95e-4 with the 6-point
+  // rule throughout; threshold 4:
   // 1.7e-3 and 1.8e-3; point: 0.3); the goal is 5e-4 at 3,072, asserted
   // with 10% margin for other compilers' rounding. At a fixed tolerance
   // the error does not fall with N (6.7e-4 at 6,912): the point rule's
