@@ -9,9 +9,11 @@
 //              exact      the point-to-triangle closed form
 //                         (kernel/polygon_form_factor), closer than
 //                         NearRadii::exact source sizes, stored in setup;
-//              quadrature Eq. (2) over the source triangle's 6 Dunavant
-//                         points (kernel/triangle_quadrature), error
-//                         kBandErrorConstant (size / d)^5, up to
+//              quadrature Eq. (2) over the source triangle (kernel/
+//                         triangle_quadrature): Dunavant's 6 points, error
+//                         kBandErrorConstant (size / d)^5, inside the fine
+//                         radius (methods/near_band.hpp), Strang and Fix's
+//                         4 points, error (size / d)^4, beyond it, up to
 //                         NearRadii::band sizes, evaluated on the fly;
 //              point      Eq. (2) beyond, error kPointErrorConstant (size / d)^2.
 //            With --polygon-threshold T instead (the rule of issue 4, kept
