@@ -180,6 +180,11 @@ class BoxMethodOperator final : public GatherOperator {
                         rProxyCloud_.bytes();
     for (const auto& e : sExpansions_) bytes += sizeof(double) * e.proxyFromSources.size();
     for (const auto& e : rExpansions_) bytes += sizeof(double) * e.proxyFromCheck.size();
+    // The lists and their compiled ranges (the one-level V list has B^2 entries)
+    bytes += sizeof(int) * static_cast<std::size_t>(lists_.u.entries() + lists_.v.entries());
+    for (const auto* compiled : {&uSources_, &vSources_, &ownRProxies_}) {
+      for (const Ranges& r : *compiled) bytes += sizeof(Ranges::value_type) * r.size();
+    }
     return bytes;
   }
 
