@@ -211,8 +211,8 @@ bool reusable(const std::filesystem::path& file) {
 
 // The expected wall time of configuration c from the runs measured so far:
 // the measured run of the same method nearest in log N, scaled by (N/N0)^b
-// with the method's expected exponent (2 for direct, 1.5 for the box
-// methods); with no run of that method yet, the nearest run of any method.
+// with the method's expected exponent (methods/method_descriptor.hpp); with
+// no run of that method yet, the nearest run of any method.
 // Returns 0 before any run.
 double expectedSeconds(const RunConfig& c, const std::vector<std::pair<const RunConfig*, double>>& done) {
   const auto pick = [&](bool sameMethod) -> const std::pair<const RunConfig*, double>* {
@@ -231,7 +231,7 @@ double expectedSeconds(const RunConfig& c, const std::vector<std::pair<const Run
   const auto* d = pick(true);
   if (d == nullptr) d = pick(false);
   if (d == nullptr) return 0.0;
-  const double b = methodDescriptor(c.method.method).reference ? 2.0 : 1.5;
+  const double b = methodDescriptor(c.method.method).expectedExponent;
   return d->second * std::pow(static_cast<double>(c.n) / d->first->n, b);
 }
 
