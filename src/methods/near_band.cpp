@@ -18,8 +18,8 @@ namespace {
 // Sources per block (one vectorised loop) and blocks per superblock (one
 // reach test skips 1,024 sources): at N = 20,000 a receiver makes about 20
 // superblock and a few dozen block tests before any pair arithmetic.
-constexpr Index kBandBlock = 32;
-constexpr Index kBlocksPerSuper = 32;
+constexpr Index kBandBlock = 16;
+constexpr size_t kBlocksPerSuper = 64;
 // A block whose triangles share one plane to this (kernel-frame units, the
 // scene spans [-1, 1]; normals to the same in radians) skips receivers on or
 // behind that plane: every pair there has cos_j <= 0 under both rules, or,
@@ -77,13 +77,46 @@ struct Box {
   }
 };
 
+// The sources of one block in lanes (structure of arrays inside, array of
+// structures outside): a receiver's pass over a block is one fixed-length
+// vector loop whose addresses are offsets from one pointer, and whose
+// partial sums stay in per-lane accumulators until the receiver's last
+// block (a horizontal sum per block cost as much as the block's arithmetic).
+// Lanes past the last source are padding: far away, normals 0, masked out,
+// weight 0.
+template <typename Real>
+struct alignas(64) LaneBlock {
+  Real cx[kBandBlock], cy[kBandBlock], cz[kBandBlock];
+  Real nx[kBandBlock], ny[kBandBlock], nz[kBandBlock];
+  // Squared radii bounding the 6-point rule, [fineLo2, fineHi2), and the
+  // 4-point rule, [outerLo2, outerHi2)
+  Real fineLo2[kBandBlock], fineHi2[kBandBlock], outerLo2[kBandBlock], outerHi2[kBandBlock];
+  Real o[3 * kOuterPoints][kBandBlock];  // the outer rule's 3 non-centroid points, x y z
+};
+template <typename Real>
+struct alignas(64) FineBlock {
+  Real q[3 * kBandPoints][kBandBlock];  // the 6-point rule, x y z per point
+};
+template <typename Real>
+struct alignas(64) WeightBlock {
+  Real r[kBandBlock], g[kBandBlock], b[kBandBlock];
+};
+
+// What setup knows of a block to decide whether a receiver needs it.
 struct Block {
   Index begin = 0, end = 0;
   Box centres, vertices;
-  double maxOuter2 = 0, minInner2 = INFINITY, maxFine2 = 0, minFine2 = INFINITY;
+  double maxOuter2 = 0, minInner2 = INFINITY;
   bool planar = false;
   double plane[4] = {0, 0, 0, 0};  // n, n . x on the plane
 };
+
+// A receiver's visit of a block: the block's index and which loops run.
+constexpr std::uint32_t kFineLoop = 1, kOuterLoop = 2, kVisitShift = 2;
+// Setup decides per pair, in double, whether a block has pairs in a loop's
+// range; the loop decides again in Real. A pair this close (relative) to a
+// boundary counts for both sides in setup, so rounding never drops it.
+constexpr double kRangeSlack = 1e-4;
 
 template <typename Real>
 class NearBandImpl final : public NearBand {
@@ -108,40 +141,67 @@ class NearBandImpl final : public NearBand {
     order_.resize(static_cast<size_t>(n));
     for (Index s = 0; s < n; ++s) order_[static_cast<size_t>(s)] = static_cast<Index>(key[static_cast<size_t>(s)] & 0xffffffffu);
 
+    // Per source (sorted), in double for setup's decisions
     const auto un = static_cast<size_t>(n);
-    for (auto* v : {&cx_, &cy_, &cz_, &nx_, &ny_, &nz_, &aop_, &inner2_, &fine2_, &outer2_}) v->resize(un);
-    for (auto& q : q_) q.resize(un);
-    for (auto& q : o_) q.resize(un);
+    const Index nBlocks = (n + kBandBlock - 1) / kBandBlock;
+    lanes_.resize(static_cast<size_t>(nBlocks));
+    fineLanes_.resize(static_cast<size_t>(nBlocks));
+    aop_.resize(un);
+    std::vector<std::array<double, 3>> c(un);
+    std::vector<double> inner2(un), fine2(un), outer2(un);
     const double areaFactor = std::numbers::inv_pi * inv * inv;
     std::vector<std::array<double, 9>> vert(un);
     for (Index s = 0; s < n; ++s) {
       const Index i = order_[static_cast<size_t>(s)];
       const auto k = static_cast<size_t>(s);
       auto& v = vert[k];
-      for (int c = 0; c < 3; ++c) {
-        for (int d = 0; d < 3; ++d) v[static_cast<size_t>(3 * c + d)] = (patches.vertices(i, 3 * c + d) - frame.origin[d]) * inv;
+      for (int cc = 0; cc < 3; ++cc) {
+        for (int d = 0; d < 3; ++d) v[static_cast<size_t>(3 * cc + d)] = (patches.vertices(i, 3 * cc + d) - frame.origin[d]) * inv;
       }
-      cx_[k] = static_cast<Real>((patches.centre(i, 0) - frame.origin[0]) * inv);
-      cy_[k] = static_cast<Real>((patches.centre(i, 1) - frame.origin[1]) * inv);
-      cz_[k] = static_cast<Real>((patches.centre(i, 2) - frame.origin[2]) * inv);
-      nx_[k] = static_cast<Real>(patches.normal(i, 0));
-      ny_[k] = static_cast<Real>(patches.normal(i, 1));
-      nz_[k] = static_cast<Real>(patches.normal(i, 2));
+      LaneBlock<Real>& L = lanes_[k / kBandBlock];
+      FineBlock<Real>& F = fineLanes_[k / kBandBlock];
+      const auto l = k % kBandBlock;
+      L.cx[l] = static_cast<Real>((patches.centre(i, 0) - frame.origin[0]) * inv);
+      L.cy[l] = static_cast<Real>((patches.centre(i, 1) - frame.origin[1]) * inv);
+      L.cz[l] = static_cast<Real>((patches.centre(i, 2) - frame.origin[2]) * inv);
+      // Setup decides with the Real centres the loops use
+      c[k] = {static_cast<double>(L.cx[l]), static_cast<double>(L.cy[l]), static_cast<double>(L.cz[l])};
+      L.nx[l] = static_cast<Real>(patches.normal(i, 0));
+      L.ny[l] = static_cast<Real>(patches.normal(i, 1));
+      L.nz[l] = static_cast<Real>(patches.normal(i, 2));
       aop_[k] = static_cast<Real>(patches.area(i) * areaFactor);
       const double r = size(i);
-      inner2_[k] = static_cast<Real>(inner * inner * r * r);
-      outer2_[k] = static_cast<Real>(outer * outer * r * r);
-      fine2_[k] = static_cast<Real>(fine * fine * r * r);
+      inner2[k] = inner * inner * r * r;
+      outer2[k] = outer * outer * r * r;
+      fine2[k] = fine * fine * r * r;
+      L.fineLo2[l] = static_cast<Real>(inner2[k]);
+      L.fineHi2[l] = static_cast<Real>(fine2[k]);
+      L.outerLo2[l] = static_cast<Real>(std::max(inner2[k], fine2[k]));
+      L.outerHi2[l] = static_cast<Real>(outer2[k]);
       for (int p = 0; p < kBandPoints; ++p) {
         double q[3];
         bandPoint(v.data(), p, q);
-        for (int d = 0; d < 3; ++d) q_[static_cast<size_t>(3 * p + d)][k] = static_cast<Real>(q[d]);
+        for (int d = 0; d < 3; ++d) F.q[3 * p + d][l] = static_cast<Real>(q[d]);
       }
       for (int p = 0; p < kOuterPoints; ++p) {
         double q[3];
         outerPoint(v.data(), p, q);
-        for (int d = 0; d < 3; ++d) o_[static_cast<size_t>(3 * p + d)][k] = static_cast<Real>(q[d]);
+        for (int d = 0; d < 3; ++d) L.o[3 * p + d][l] = static_cast<Real>(q[d]);
       }
+    }
+    // Padding lanes: far from every receiver (the frame spans [-1, 1]),
+    // normals 0 (kernel 0) and both ranges empty
+    for (Index s = n; s < nBlocks * kBandBlock; ++s) {
+      const auto k = static_cast<size_t>(s);
+      LaneBlock<Real>& L = lanes_[k / kBandBlock];
+      FineBlock<Real>& F = fineLanes_[k / kBandBlock];
+      const auto l = k % kBandBlock;
+      L.cx[l] = L.cy[l] = L.cz[l] = Real(1e3);
+      L.nx[l] = L.ny[l] = L.nz[l] = Real(0);
+      L.fineLo2[l] = L.outerLo2[l] = Real(INFINITY);
+      L.fineHi2[l] = L.outerHi2[l] = Real(0);
+      for (auto& a : L.o) a[l] = Real(1e3);
+      for (auto& a : F.q) a[l] = Real(1e3);
     }
     // Blocks and superblocks
     for (Index b0 = 0; b0 < n; b0 += kBandBlock) {
@@ -150,25 +210,24 @@ class NearBandImpl final : public NearBand {
       b.end = std::min(n, b0 + kBandBlock);
       const Index first = order_[static_cast<size_t>(b0)];
       const double pn[3] = {patches.normal(first, 0), patches.normal(first, 1), patches.normal(first, 2)};
-      const double off = pn[0] * cx_[static_cast<size_t>(b0)] + pn[1] * cy_[static_cast<size_t>(b0)] + pn[2] * cz_[static_cast<size_t>(b0)];
+      const auto& c0 = c[static_cast<size_t>(b0)];
+      const double off = pn[0] * c0[0] + pn[1] * c0[1] + pn[2] * c0[2];
       b.planar = true;
       for (Index s = b.begin; s < b.end; ++s) {
         const auto k = static_cast<size_t>(s);
         const Index i = order_[k];
-        b.centres.add(cx_[k], cy_[k], cz_[k]);
+        b.centres.add(c[k][0], c[k][1], c[k][2]);
         const auto& v = vert[k];
-        for (int c = 0; c < 3; ++c) {
-          b.vertices.add(v[static_cast<size_t>(3 * c)], v[static_cast<size_t>(3 * c + 1)], v[static_cast<size_t>(3 * c + 2)]);
-          const double h = pn[0] * v[static_cast<size_t>(3 * c)] + pn[1] * v[static_cast<size_t>(3 * c + 1)] + pn[2] * v[static_cast<size_t>(3 * c + 2)] - off;
+        for (int cc = 0; cc < 3; ++cc) {
+          b.vertices.add(v[static_cast<size_t>(3 * cc)], v[static_cast<size_t>(3 * cc + 1)], v[static_cast<size_t>(3 * cc + 2)]);
+          const double h = pn[0] * v[static_cast<size_t>(3 * cc)] + pn[1] * v[static_cast<size_t>(3 * cc + 1)] + pn[2] * v[static_cast<size_t>(3 * cc + 2)] - off;
           if (std::abs(h) > kPlanarTolerance) b.planar = false;
         }
         for (int d = 0; d < 3; ++d) {
           if (std::abs(patches.normal(i, d) - pn[d]) > kPlanarTolerance) b.planar = false;
         }
-        b.maxOuter2 = std::max<double>(b.maxOuter2, outer2_[k]);
-        b.minInner2 = std::min<double>(b.minInner2, inner2_[k]);
-        b.maxFine2 = std::max<double>(b.maxFine2, fine2_[k]);
-        b.minFine2 = std::min<double>(b.minFine2, fine2_[k]);
+        b.maxOuter2 = std::max(b.maxOuter2, outer2[k]);
+        b.minInner2 = std::min(b.minInner2, inner2[k]);
       }
       b.plane[0] = pn[0];
       b.plane[1] = pn[1];
@@ -177,27 +236,51 @@ class NearBandImpl final : public NearBand {
       blocks_.push_back(b);
     }
     for (size_t b0 = 0; b0 < blocks_.size(); b0 += kBlocksPerSuper) {
-      Super s;
-      s.first = b0;
-      s.last = std::min(blocks_.size(), b0 + kBlocksPerSuper);
-      for (size_t b = s.first; b < s.last; ++b) {
-        s.centres.add(blocks_[b].centres);
-        s.maxOuter2 = std::max(s.maxOuter2, blocks_[b].maxOuter2);
+      Super sup;
+      sup.first = b0;
+      sup.last = std::min(blocks_.size(), b0 + kBlocksPerSuper);
+      for (size_t b = sup.first; b < sup.last; ++b) {
+        sup.centres.add(blocks_[b].centres);
+        sup.maxOuter2 = std::max(sup.maxOuter2, blocks_[b].maxOuter2);
       }
-      supers_.push_back(s);
+      supers_.push_back(sup);
     }
-    // Count the band's pairs once (the traversal of an apply, no arithmetic)
+    // Each receiver's visits (indices only; an apply does no traversal),
+    // and the band's pairs
+    std::vector<std::vector<std::uint32_t>> visits(un);
     Index count = 0;
+    const double lo = 1.0 - kRangeSlack, hi = 1.0 + kRangeSlack;
 #pragma omp parallel for schedule(dynamic, 64) reduction(+ : count)
     for (Index s = 0; s < n; ++s) {
-      forEachBlock(s, [&](const Block& b, const double p[3]) {
+      const auto& p = c[static_cast<size_t>(s)];
+      const double nr[3] = {patches.normal(order_[static_cast<size_t>(s)], 0),
+                            patches.normal(order_[static_cast<size_t>(s)], 1),
+                            patches.normal(order_[static_cast<size_t>(s)], 2)};
+      auto& mine = visits[static_cast<size_t>(s)];
+      forEachBlock(p.data(), nr, [&](size_t bi) {
+        const Block& b = blocks_[bi];
+        std::uint32_t loops = 0;
         for (Index j = b.begin; j < b.end; ++j) {
           const auto k = static_cast<size_t>(j);
-          const double dx = cx_[k] - p[0], dy = cy_[k] - p[1], dz = cz_[k] - p[2];
+          const double dx = c[k][0] - p[0], dy = c[k][1] - p[1], dz = c[k][2] - p[2];
           const double r2 = dx * dx + dy * dy + dz * dz;
-          if (r2 >= inner2_[k] && r2 < outer2_[k]) ++count;
+          if (r2 >= inner2[k] && r2 < outer2[k]) ++count;
+          const double outerLo2 = std::max(inner2[k], fine2[k]);
+          if (r2 >= lo * inner2[k] && r2 < hi * fine2[k]) loops |= kFineLoop;
+          if (r2 >= lo * outerLo2 && r2 < hi * outer2[k]) loops |= kOuterLoop;
         }
+        if (loops != 0) mine.push_back(static_cast<std::uint32_t>(bi) << kVisitShift | loops);
       });
+    }
+    first_.assign(un + 1, 0);
+    for (size_t s = 0; s < un; ++s) first_[s + 1] = first_[s] + visits[s].size();
+    visits_.resize(first_[un]);
+    for (size_t s = 0; s < un; ++s) std::copy(visits[s].begin(), visits[s].end(), visits_.begin() + static_cast<std::ptrdiff_t>(first_[s]));
+    recv_.resize(un);
+    for (size_t s = 0; s < un; ++s) {
+      const LaneBlock<Real>& L = lanes_[s / kBandBlock];
+      const auto l = s % kBandBlock;
+      recv_[s] = {L.cx[l], L.cy[l], L.cz[l], L.nx[l], L.ny[l], L.nz[l]};
     }
     pairs_ = count;
     seconds_ = timer.seconds();
@@ -205,45 +288,49 @@ class NearBandImpl final : public NearBand {
 
   void addTo(const RgbField& x, RgbField& y) const override {
     const Index n = static_cast<Index>(order_.size());
-    std::vector<Real> wr(static_cast<size_t>(n)), wg(static_cast<size_t>(n)), wb(static_cast<size_t>(n));
+    std::vector<WeightBlock<Real>> w(lanes_.size());
+    for (auto& b : w) {
+      std::fill(std::begin(b.r), std::end(b.r), Real(0));
+      std::fill(std::begin(b.g), std::end(b.g), Real(0));
+      std::fill(std::begin(b.b), std::end(b.b), Real(0));
+    }
     for (Index s = 0; s < n; ++s) {
       const auto k = static_cast<size_t>(s);
       const Index i = order_[k];
-      wr[k] = static_cast<Real>(aop_[k] * x(i, 0));
-      wg[k] = static_cast<Real>(aop_[k] * x(i, 1));
-      wb[k] = static_cast<Real>(aop_[k] * x(i, 2));
+      WeightBlock<Real>& b = w[k / kBandBlock];
+      const auto l = k % kBandBlock;
+      b.r[l] = static_cast<Real>(aop_[k] * x(i, 0));
+      b.g[l] = static_cast<Real>(aop_[k] * x(i, 1));
+      b.b[l] = static_cast<Real>(aop_[k] * x(i, 2));
     }
 #pragma omp parallel for schedule(dynamic, 64)
     for (Index s = 0; s < n; ++s) {
-      double acc[3] = {0, 0, 0};
-      forEachBlock(s, [&](const Block& b, const double p[3]) {
-        // The 6-point loop only where a pair may be closer than the fine
-        // radius, the 4-point loop only where one may be beyond it
-        Real part[3];
-        if (b.centres.near2(p) < b.maxFine2) {
-          blockGather(b, s, wr.data(), wg.data(), wb.data(), part);
-          acc[0] += part[0];
-          acc[1] += part[1];
-          acc[2] += part[2];
-        }
-        if (b.centres.far2(p) >= b.minFine2) {
-          outerGather(b, s, wr.data(), wg.data(), wb.data(), part);
-          acc[0] += part[0];
-          acc[1] += part[1];
-          acc[2] += part[2];
-        }
-      });
-      const Index i = order_[static_cast<size_t>(s)];
-      y(i, 0) += acc[0];
-      y(i, 1) += acc[1];
-      y(i, 2) += acc[2];
+      const auto k = static_cast<size_t>(s);
+      const Receiver& rc = recv_[k];
+      alignas(64) Real acc[3][kBandBlock] = {};
+      for (size_t v = first_[k]; v < first_[k + 1]; ++v) {
+        const std::uint32_t visit = visits_[v];
+        const size_t bi = visit >> kVisitShift;
+        if (visit & kFineLoop) fineGather(lanes_[bi], fineLanes_[bi], w[bi], rc, acc);
+        if (visit & kOuterLoop) outerGather(lanes_[bi], w[bi], rc, acc);
+      }
+      double sum[3] = {0, 0, 0};
+      for (int ch = 0; ch < 3; ++ch) {
+        for (Index l = 0; l < kBandBlock; ++l) sum[ch] += acc[ch][l];
+      }
+      const Index i = order_[k];
+      y(i, 0) += sum[0];
+      y(i, 1) += sum[1];
+      y(i, 2) += sum[2];
     }
   }
 
   Index pairs() const override { return pairs_; }
   std::size_t bytes() const override {
-    return order_.size() * (sizeof(Index) + (10 + 3 * kBandPoints + 3 * kOuterPoints) * sizeof(Real)) +
-           blocks_.size() * sizeof(Block) + supers_.size() * sizeof(Super);
+    return order_.size() * (sizeof(Index) + sizeof(Real) + sizeof(Receiver) + sizeof(size_t)) +
+           lanes_.size() * (sizeof(LaneBlock<Real>) + sizeof(FineBlock<Real>)) +
+           visits_.size() * sizeof(std::uint32_t) + blocks_.size() * sizeof(Block) +
+           supers_.size() * sizeof(Super);
   }
   double setupSeconds() const override { return seconds_; }
 
@@ -253,14 +340,14 @@ class NearBandImpl final : public NearBand {
     Box centres;
     double maxOuter2 = 0;
   };
+  struct Receiver {
+    Real x, y, z, nx, ny, nz;
+  };
 
-  // Calls visit(block, receiver point) for each block receiver s (sorted
-  // index) may have band pairs with.
+  // Calls visit(block index) for each block a receiver at p with normal nr
+  // may have band pairs with.
   template <typename Visit>
-  void forEachBlock(Index s, Visit&& visit) const {
-    const auto k = static_cast<size_t>(s);
-    const double p[3] = {cx_[k], cy_[k], cz_[k]};
-    const double nr[3] = {nx_[k], ny_[k], nz_[k]};
+  void forEachBlock(const double p[3], const double nr[3], Visit&& visit) const {
     for (const Super& sup : supers_) {
       if (sup.centres.near2(p) >= sup.maxOuter2) continue;
       for (size_t bi = sup.first; bi < sup.last; ++bi) {
@@ -272,7 +359,7 @@ class NearBandImpl final : public NearBand {
                             kPlanarTolerance) {
           continue;  // on or behind the block's plane: cos_j <= 0
         }
-        visit(b, p);
+        visit(bi);
       }
     }
   }
@@ -280,103 +367,67 @@ class NearBandImpl final : public NearBand {
   // The band's kernel over one block: (6-point quadrature - point) where
   // the pair is in [inner, fine), 0 elsewhere; branch-free so that it
   // vectorises.
-  void blockGather(const Block& b, Index s, const Real* __restrict wr,
-                   const Real* __restrict wg, const Real* __restrict wb, Real out[3]) const {
-    const auto k = static_cast<size_t>(s);
-    const Real xi = cx_[k], yi = cy_[k], zi = cz_[k];
-    const Real ni0 = nx_[k], ni1 = ny_[k], ni2 = nz_[k];
-    const Real* __restrict sx = cx_.data();
-    const Real* __restrict sy = cy_.data();
-    const Real* __restrict sz = cz_.data();
-    const Real* __restrict snx = nx_.data();
-    const Real* __restrict sny = ny_.data();
-    const Real* __restrict snz = nz_.data();
-    const Real* __restrict lo2 = inner2_.data();
-    const Real* __restrict hi2 = fine2_.data();
-    const Real* q[3 * kBandPoints];
-    for (int m = 0; m < 3 * kBandPoints; ++m) q[m] = q_[static_cast<size_t>(m)].data();
+  static void fineGather(const LaneBlock<Real>& b, const FineBlock<Real>& f,
+                         const WeightBlock<Real>& w, const Receiver& rc,
+                         Real (&acc)[3][kBandBlock]) {
+    const Real xi = rc.x, yi = rc.y, zi = rc.z, ni0 = rc.nx, ni1 = rc.ny, ni2 = rc.nz;
     constexpr Real w0 = static_cast<Real>(kBandRule[0].w), w3 = static_cast<Real>(kBandRule[3].w);
-    Real accR = 0, accG = 0, accB = 0;
-#pragma omp simd reduction(+ : accR, accG, accB)
-    for (Index j = b.begin; j < b.end; ++j) {
-      const Real dx = sx[j] - xi, dy = sy[j] - yi, dz = sz[j] - zi;
+#pragma omp simd aligned(acc : 64)
+    for (Index j = 0; j < kBandBlock; ++j) {
+      const Real dx = b.cx[j] - xi, dy = b.cy[j] - yi, dz = b.cz[j] - zi;
       const Real r2 = dx * dx + dy * dy + dz * dz;
-      const Real mj0 = snx[j], mj1 = sny[j], mj2 = snz[j];
+      const Real mj0 = b.nx[j], mj1 = b.ny[j], mj2 = b.nz[j];
       Real quadA = 0, quadB = 0;
       for (int m = 0; m < 3; ++m) {
-        quadA += pointKernel(q[3 * m][j] - xi, q[3 * m + 1][j] - yi, q[3 * m + 2][j] - zi, ni0,
-                             ni1, ni2, mj0, mj1, mj2);
-        quadB += pointKernel(q[9 + 3 * m][j] - xi, q[9 + 3 * m + 1][j] - yi,
-                             q[9 + 3 * m + 2][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2);
+        quadA += pointKernel(f.q[3 * m][j] - xi, f.q[3 * m + 1][j] - yi, f.q[3 * m + 2][j] - zi,
+                             ni0, ni1, ni2, mj0, mj1, mj2);
+        quadB += pointKernel(f.q[9 + 3 * m][j] - xi, f.q[9 + 3 * m + 1][j] - yi,
+                             f.q[9 + 3 * m + 2][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2);
       }
       const Real point = pointKernel(dx, dy, dz, ni0, ni1, ni2, mj0, mj1, mj2);
       const Real g = w0 * quadA + w3 * quadB - point;
-      const Real band = (r2 >= lo2[j] && r2 < hi2[j]) ? g : Real(0);
-      accR += band * wr[j];
-      accG += band * wg[j];
-      accB += band * wb[j];
+      const Real band = (r2 >= b.fineLo2[j] && r2 < b.fineHi2[j]) ? g : Real(0);
+      acc[0][j] += band * w.r[j];
+      acc[1][j] += band * w.g[j];
+      acc[2][j] += band * w.b[j];
     }
-    out[0] = accR;
-    out[1] = accG;
-    out[2] = accB;
   }
 
   // The outer part: (4-point quadrature - point) where the pair is in
   // [max(inner, fine), outer); the centroid's kernel serves both rules, so
   // 4 evaluations a pair.
-  void outerGather(const Block& b, Index s, const Real* __restrict wr,
-                   const Real* __restrict wg, const Real* __restrict wb, Real out[3]) const {
-    const auto k = static_cast<size_t>(s);
-    const Real xi = cx_[k], yi = cy_[k], zi = cz_[k];
-    const Real ni0 = nx_[k], ni1 = ny_[k], ni2 = nz_[k];
-    const Real* __restrict sx = cx_.data();
-    const Real* __restrict sy = cy_.data();
-    const Real* __restrict sz = cz_.data();
-    const Real* __restrict snx = nx_.data();
-    const Real* __restrict sny = ny_.data();
-    const Real* __restrict snz = nz_.data();
-    const Real* __restrict lo2 = inner2_.data();
-    const Real* __restrict mid2 = fine2_.data();
-    const Real* __restrict hi2 = outer2_.data();
-    const Real* __restrict q0x = o_[0].data();
-    const Real* __restrict q0y = o_[1].data();
-    const Real* __restrict q0z = o_[2].data();
-    const Real* __restrict q1x = o_[3].data();
-    const Real* __restrict q1y = o_[4].data();
-    const Real* __restrict q1z = o_[5].data();
-    const Real* __restrict q2x = o_[6].data();
-    const Real* __restrict q2y = o_[7].data();
-    const Real* __restrict q2z = o_[8].data();
-    constexpr Real w = static_cast<Real>(kOuterWeight);
+  static void outerGather(const LaneBlock<Real>& b, const WeightBlock<Real>& w,
+                          const Receiver& rc, Real (&acc)[3][kBandBlock]) {
+    const Real xi = rc.x, yi = rc.y, zi = rc.z, ni0 = rc.nx, ni1 = rc.ny, ni2 = rc.nz;
+    constexpr Real wq = static_cast<Real>(kOuterWeight);
     constexpr Real wc = static_cast<Real>(kOuterCentreWeight - 1.0);  // minus the point rule
-    Real accR = 0, accG = 0, accB = 0;
-#pragma omp simd reduction(+ : accR, accG, accB)
-    for (Index j = b.begin; j < b.end; ++j) {
-      const Real dx = sx[j] - xi, dy = sy[j] - yi, dz = sz[j] - zi;
+#pragma omp simd aligned(acc : 64)
+    for (Index j = 0; j < kBandBlock; ++j) {
+      const Real dx = b.cx[j] - xi, dy = b.cy[j] - yi, dz = b.cz[j] - zi;
       const Real r2 = dx * dx + dy * dy + dz * dz;
-      const Real mj0 = snx[j], mj1 = sny[j], mj2 = snz[j];
+      const Real mj0 = b.nx[j], mj1 = b.ny[j], mj2 = b.nz[j];
       const Real quad =
-          pointKernel(q0x[j] - xi, q0y[j] - yi, q0z[j] - zi, ni0, ni1, ni2, mj0, mj1, mj2) +
-          pointKernel(q1x[j] - xi, q1y[j] - yi, q1z[j] - zi, ni0, ni1, ni2, mj0, mj1, mj2) +
-          pointKernel(q2x[j] - xi, q2y[j] - yi, q2z[j] - zi, ni0, ni1, ni2, mj0, mj1, mj2);
+          pointKernel(b.o[0][j] - xi, b.o[1][j] - yi, b.o[2][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2) +
+          pointKernel(b.o[3][j] - xi, b.o[4][j] - yi, b.o[5][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2) +
+          pointKernel(b.o[6][j] - xi, b.o[7][j] - yi, b.o[8][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2);
       const Real point = pointKernel(dx, dy, dz, ni0, ni1, ni2, mj0, mj1, mj2);
-      const Real g = w * quad + wc * point;
-      const Real band = (r2 >= lo2[j] && r2 >= mid2[j] && r2 < hi2[j]) ? g : Real(0);
-      accR += band * wr[j];
-      accG += band * wg[j];
-      accB += band * wb[j];
+      const Real g = wq * quad + wc * point;
+      const Real band = (r2 >= b.outerLo2[j] && r2 < b.outerHi2[j]) ? g : Real(0);
+      acc[0][j] += band * w.r[j];
+      acc[1][j] += band * w.g[j];
+      acc[2][j] += band * w.b[j];
     }
-    out[0] = accR;
-    out[1] = accG;
-    out[2] = accB;
   }
 
   std::vector<Index> order_;  // sorted index -> patch
-  std::vector<Real> cx_, cy_, cz_, nx_, ny_, nz_, aop_, inner2_, fine2_, outer2_;
-  std::array<std::vector<Real>, 3 * kBandPoints> q_;   // 6-point rule, x y z per point
-  std::array<std::vector<Real>, 3 * kOuterPoints> o_;  // outer 4-point rule's 3 non-centroid points
+  std::vector<Real> aop_;     // A_j / (pi scale^2), sorted
+  std::vector<Receiver> recv_;
+  std::vector<LaneBlock<Real>> lanes_;
+  std::vector<FineBlock<Real>> fineLanes_;
   std::vector<Block> blocks_;
   std::vector<Super> supers_;
+  std::vector<size_t> first_;           // receiver s's visits: [first_[s], first_[s + 1])
+  std::vector<std::uint32_t> visits_;   // block << kVisitShift | loops
   Index pairs_ = 0;
   double seconds_ = 0;
 };
