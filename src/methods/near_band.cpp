@@ -15,16 +15,19 @@ namespace radfmm {
 
 namespace {
 
-// Sources per block (one vectorised loop) and blocks per superblock (one
-// reach test skips 1,024 sources): at N = 20,000 a receiver makes about 20
-// superblock and a few dozen block tests before any pair arithmetic.
+// Sources per block (one vectorised loop: one AVX-512 register of floats,
+// two of doubles) and blocks per superblock (one reach test skips 1,024
+// sources in setup). Blocks of 32 wasted half their lanes on pairs outside
+// the band (18.4 million lanes for 8.9 million pairs on scene B at N =
+// 20,000); with 16 and per-receiver visit lists a band apply there fell
+// from 83 to 22 ms (one loaded run; the point sum took 90-180 ms).
 constexpr Index kBandBlock = 16;
 constexpr size_t kBlocksPerSuper = 64;
 // A block whose triangles share one plane to this (kernel-frame units, the
 // scene spans [-1, 1]; normals to the same in radians) skips receivers on or
 // behind that plane: every pair there has cos_j <= 0 under both rules, or,
 // for a gently curved wall (scene B's left wall is 3.2 mm off planar over
-// 560 mm; its blocks of 32 deviate by ~1e-5), cos_j below 1e-4 / r, where
+// 560 mm; its blocks of 16 deviate by ~1e-5), cos_j below 1e-4 / r, where
 // the band's correction, a fraction near-tol of a factor that small, is
 // far below rounding of the row sum.
 constexpr double kPlanarTolerance = 1e-4;
@@ -64,6 +67,21 @@ struct Box {
       const double e = std::max(std::abs(lo[static_cast<size_t>(d)] - p[d]), std::abs(p[d] - hi[static_cast<size_t>(d)]));
       s += e * e;
     }
+    return s;
+  }
+  // Squared distance between the boxes.
+  double near2(const Box& b) const {
+    double s = 0;
+    for (size_t d = 0; d < 3; ++d) {
+      const double e = std::max({lo[d] - b.hi[d], 0.0, b.lo[d] - hi[d]});
+      s += e * e;
+    }
+    return s;
+  }
+  // Largest n . q - off over the box's corners q.
+  double aboveMax(const double n[3], double off) const {
+    double s = -off;
+    for (size_t d = 0; d < 3; ++d) s += std::max(n[d] * lo[d], n[d] * hi[d]);
     return s;
   }
   // Largest n . (q - p) over the box's corners q.
@@ -246,31 +264,61 @@ class NearBandImpl final : public NearBand {
       supers_.push_back(sup);
     }
     // Each receiver's visits (indices only; an apply does no traversal),
-    // and the band's pairs
+    // and the band's pairs. The per-pair tests in double, padded like the
+    // lanes (padding is in no range).
+    const auto padded = static_cast<size_t>(nBlocks * kBandBlock);
+    std::vector<double> px(padded, 1e3), py(padded, 1e3), pz(padded, 1e3);
+    std::vector<double> in2(padded, INFINITY), fi2(padded, 0.0), olo2(padded, INFINITY), ou2(padded, 0.0);
+    for (size_t k = 0; k < un; ++k) {
+      px[k] = c[k][0];
+      py[k] = c[k][1];
+      pz[k] = c[k][2];
+      in2[k] = inner2[k];
+      fi2[k] = fine2[k];
+      olo2[k] = std::max(inner2[k], fine2[k]);
+      ou2[k] = outer2[k];
+    }
     std::vector<std::vector<std::uint32_t>> visits(un);
     Index count = 0;
     const double lo = 1.0 - kRangeSlack, hi = 1.0 + kRangeSlack;
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : count)
-    for (Index s = 0; s < n; ++s) {
-      const auto& p = c[static_cast<size_t>(s)];
-      const double nr[3] = {patches.normal(order_[static_cast<size_t>(s)], 0),
-                            patches.normal(order_[static_cast<size_t>(s)], 1),
-                            patches.normal(order_[static_cast<size_t>(s)], 2)};
-      auto& mine = visits[static_cast<size_t>(s)];
-      forEachBlock(p.data(), nr, [&](size_t bi) {
-        const Block& b = blocks_[bi];
-        std::uint32_t loops = 0;
-        for (Index j = b.begin; j < b.end; ++j) {
-          const auto k = static_cast<size_t>(j);
-          const double dx = c[k][0] - p[0], dy = c[k][1] - p[1], dz = c[k][2] - p[2];
-          const double r2 = dx * dx + dy * dy + dz * dz;
-          if (r2 >= inner2[k] && r2 < outer2[k]) ++count;
-          const double outerLo2 = std::max(inner2[k], fine2[k]);
-          if (r2 >= lo * inner2[k] && r2 < hi * fine2[k]) loops |= kFineLoop;
-          if (r2 >= lo * outerLo2 && r2 < hi * outer2[k]) loops |= kOuterLoop;
+    // Receivers in tiles of kBandBlock (the blocks of sources, sorted the
+    // same way): a tile's candidate blocks once, box against box; each
+    // receiver tests only those.
+#pragma omp parallel for schedule(dynamic, 4) reduction(+ : count)
+    for (Index t = 0; t < nBlocks; ++t) {
+      std::vector<size_t> candidates;
+      tileCandidates(blocks_[static_cast<size_t>(t)].centres, candidates);
+      for (Index s = t * kBandBlock; s < std::min(n, (t + 1) * kBandBlock); ++s) {
+        const auto& p = c[static_cast<size_t>(s)];
+        const double nr[3] = {patches.normal(order_[static_cast<size_t>(s)], 0),
+                              patches.normal(order_[static_cast<size_t>(s)], 1),
+                              patches.normal(order_[static_cast<size_t>(s)], 2)};
+        auto& mine = visits[static_cast<size_t>(s)];
+        const double p0 = p[0], p1 = p[1], p2 = p[2];
+        for (size_t bi : candidates) {
+          if (!mayHavePairs(blocks_[bi], p.data(), nr)) continue;
+          int inBand = 0, inFine = 0, inOuter = 0;
+          const size_t j0 = bi * static_cast<size_t>(kBandBlock);
+          const double* __restrict bx = px.data() + j0;
+          const double* __restrict by = py.data() + j0;
+          const double* __restrict bz = pz.data() + j0;
+          const double* __restrict bin = in2.data() + j0;
+          const double* __restrict bfi = fi2.data() + j0;
+          const double* __restrict bol = olo2.data() + j0;
+          const double* __restrict bou = ou2.data() + j0;
+#pragma omp simd reduction(+ : inBand, inFine, inOuter)
+          for (size_t j = 0; j < static_cast<size_t>(kBandBlock); ++j) {
+            const double dx = bx[j] - p0, dy = by[j] - p1, dz = bz[j] - p2;
+            const double r2 = dx * dx + dy * dy + dz * dz;
+            inBand += (r2 >= bin[j]) & (r2 < bou[j]);
+            inFine += (r2 >= lo * bin[j]) & (r2 < hi * bfi[j]);
+            inOuter += (r2 >= lo * bol[j]) & (r2 < hi * bou[j]);
+          }
+          count += inBand;
+          const std::uint32_t loops = (inFine > 0 ? kFineLoop : 0u) | (inOuter > 0 ? kOuterLoop : 0u);
+          if (loops != 0) mine.push_back(static_cast<std::uint32_t>(bi) << kVisitShift | loops);
         }
-        if (loops != 0) mine.push_back(static_cast<std::uint32_t>(bi) << kVisitShift | loops);
-      });
+      }
     }
     first_.assign(un + 1, 0);
     for (size_t s = 0; s < un; ++s) first_[s + 1] = first_[s] + visits[s].size();
@@ -344,24 +392,29 @@ class NearBandImpl final : public NearBand {
     Real x, y, z, nx, ny, nz;
   };
 
-  // Calls visit(block index) for each block a receiver at p with normal nr
-  // may have band pairs with.
-  template <typename Visit>
-  void forEachBlock(const double p[3], const double nr[3], Visit&& visit) const {
+  // The blocks some receiver with a centre in `tile` may have band pairs
+  // with, into out.
+  void tileCandidates(const Box& tile, std::vector<size_t>& out) const {
+    out.clear();
     for (const Super& sup : supers_) {
-      if (sup.centres.near2(p) >= sup.maxOuter2) continue;
+      if (sup.centres.near2(tile) >= sup.maxOuter2) continue;
       for (size_t bi = sup.first; bi < sup.last; ++bi) {
         const Block& b = blocks_[bi];
-        if (b.centres.near2(p) >= b.maxOuter2) continue;       // all beyond the band
-        if (b.centres.far2(p) < b.minInner2) continue;         // all in the exact band
-        if (b.vertices.ahead(p, nr) <= 0.0) continue;          // behind the receiver
-        if (b.planar && b.plane[0] * p[0] + b.plane[1] * p[1] + b.plane[2] * p[2] - b.plane[3] <=
-                            kPlanarTolerance) {
-          continue;  // on or behind the block's plane: cos_j <= 0
-        }
-        visit(bi);
+        if (b.centres.near2(tile) >= b.maxOuter2) continue;  // all beyond the band
+        if (b.planar && tile.aboveMax(b.plane, b.plane[3]) <= kPlanarTolerance) continue;
+        out.push_back(bi);
       }
     }
+  }
+
+  // Whether a receiver at p with normal nr may have band pairs with b.
+  static bool mayHavePairs(const Block& b, const double p[3], const double nr[3]) {
+    if (b.centres.near2(p) >= b.maxOuter2) return false;  // all beyond the band
+    if (b.centres.far2(p) < b.minInner2) return false;    // all in the exact band
+    if (b.vertices.ahead(p, nr) <= 0.0) return false;     // behind the receiver
+    // On or behind the block's plane: cos_j <= 0
+    return !(b.planar && b.plane[0] * p[0] + b.plane[1] * p[1] + b.plane[2] * p[2] - b.plane[3] <=
+                             kPlanarTolerance);
   }
 
   // The band's kernel over one block: (6-point quadrature - point) where
