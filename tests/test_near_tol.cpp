@@ -224,14 +224,12 @@ double furnaceError(const Patches& p, const FormFactorOptions& ff) {
 }
 
 TEST(NearTol, CubeFurnace) {
-  // Default: measured 7.0e-5 at N = 768 and 4.93e-4 at 3,072 with the
-  // 4-point outer rule over the band (5.2e-5 / 4.95e-4 with the 6-point
-  // rule throughout; threshold 4:
+  // Default: measured 7.0e-5 at N = 768 and 4.9e-4 at 3,072 (threshold 4:
   // 1.7e-3 and 1.8e-3; point: 0.3); the goal is 5e-4 at 3,072, asserted
-  // with 10% margin for other compilers' rounding. At a fixed tolerance
-  // the error does not fall with N (6.7e-4 at 6,912): the point rule's
-  // error across the edges beyond the band is scale-free. It falls when
-  // the tolerance is tightened: at 1e-3, 3.1e-7 / 2.5e-5 / 2.4e-4.
+  // with 10% margin for other compilers' rounding. At 768 the band spans
+  // the whole cube, at 3,072 no longer (see CubeFurnaceFallsWithN for
+  // larger N). It falls when the tolerance is tightened: at 1e-3, 3.1e-7 /
+  // 2.5e-5.
   const FormFactorOptions standard{};
   const FormFactorOptions threshold4{FormFactorRule::Polygon, 4.0};
   const Patches small = cube(768), large = cube(3072);
@@ -245,6 +243,32 @@ TEST(NearTol, CubeFurnace) {
   tight.nearTol = 1e-3;
   EXPECT_LT(furnaceError(large, tight), 0.2 * e3072);
   EXPECT_LT(furnaceError(small, tight), 0.2 * e768);
+}
+
+TEST(NearTol, CubeFurnaceFallsWithN) {
+  // Issue 15, part 4: at the default the largest furnace error falls step
+  // by step once the band no longer spans a face's centre to its
+  // neighbours (N >= 6,912). Measured here with the band growing as
+  // size^(-1/3) (kBandGrowthExponent): 6.08e-4 / 3.89e-4 / 2.23e-4 at N =
+  // 6,912 / 12,288 / 27,648, steps of 0.64 and 0.57; with the band's radius
+  // fixed in sizes (exponent 0) 6.66e-4 / 4.83e-4 / 3.71e-4, steps of 0.73
+  // and 0.77, stalling towards the error of the ring of receivers a band's
+  // radius from the adjacent wall (the same configuration in units of
+  // sizes at every N). Asserted: every step below 0.7 and 3e-4 at 27,648
+  // (margins of 0.06-0.13 and 26% over the measured values; the fixed
+  // radius fails both, which the errors' N-dependence, not rounding,
+  // decides).
+  const FormFactorOptions standard{};
+  std::vector<double> errors;
+  for (Index n : {6912, 12288, 27648}) {
+    errors.push_back(furnaceError(cube(n), standard));
+    RecordProperty(fmt::format("default_{}", n), std::to_string(errors.back()));
+    std::cout << fmt::format("cube furnace N {}: largest error {:.3e}\n", n, errors.back());
+  }
+  EXPECT_LT(errors[1], 0.7 * errors[0]);
+  EXPECT_LT(errors[2], 0.7 * errors[1]);
+  EXPECT_LT(errors[2], 3e-4);
+  EXPECT_LT(errors[0], 7e-4);  // measured 6.1e-4: the bump past 3,072 stays bounded
 }
 
 }  // namespace

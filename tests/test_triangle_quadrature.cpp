@@ -171,6 +171,18 @@ TEST(TriangleQuadrature, RadiiFollowTheTolerance) {
   r = nearRadii(o);
   EXPECT_EQ(r.exact, 4.0);
   EXPECT_EQ(r.band, 4.0);
+  EXPECT_EQ(r.bandAt(1e-3 * kBandGrowthLength), 4.0);  // no growth without a band
+}
+
+TEST(TriangleQuadrature, BandGrowsForSmallSources) {
+  // The band's radius is `band` for sources of kBandGrowthLength or more
+  // and grows as size^(-1/3) below (issue 15, part 4): 8x smaller sources,
+  // twice the radius in sizes (to rounding of pow: 1e-12).
+  const NearRadii r = nearRadii(FormFactorOptions{});
+  EXPECT_EQ(r.bandAt(kBandGrowthLength), r.band);
+  EXPECT_EQ(r.bandAt(10 * kBandGrowthLength), r.band);
+  EXPECT_NEAR(r.bandAt(kBandGrowthLength / 8), 2 * r.band, 1e-12);
+  EXPECT_GT(r.bandAt(0.99 * kBandGrowthLength), r.band);
 }
 
 }  // namespace

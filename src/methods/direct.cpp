@@ -76,7 +76,7 @@ class DirectOperator final : public GatherOperator {
 // reference for methods/near_band's vectorised traversal, with the band's
 // membership decided in the same kernel-frame arithmetic.
 RgbField bandRows(const Patches& patches, const std::vector<Index>& rows, const RgbField& x,
-                  double fine, double outer) {
+                  double fine, const NearRadii& radii) {
   const KernelFrame frame = kernelFrame(patches);
   const double inv = 1.0 / frame.scale;
   const Eigen::VectorXd size = triangleSizes(patches) * inv;
@@ -91,6 +91,7 @@ RgbField bandRows(const Patches& patches, const std::vector<Index>& rows, const 
     for (Index j = 0; j < patches.size(); ++j) {
       const double cj[3] = {at(j, 0), at(j, 1), at(j, 2)};
       const double dx = cj[0] - ci[0], dy = cj[1] - ci[1], dz = cj[2] - ci[2];
+      const double outer = radii.bandAt(size(j));
       const double reach = outer * outer * size(j) * size(j);
       if (!(dx * dx + dy * dy + dz * dz < reach)) continue;
       const double nj[3] = {patches.normal(j, 0), patches.normal(j, 1), patches.normal(j, 2)};
@@ -140,7 +141,7 @@ RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows
                                  withBand ? NearBase::Quadrature : NearBase::Point)
              .c *
          x;
-    if (withBand) y += bandRows(patches, rows, x, nearFineRadius(formFactor), radii.band);
+    if (withBand) y += bandRows(patches, rows, x, nearFineRadius(formFactor), radii);
   }
   return y;
 }

@@ -36,11 +36,37 @@ const double kMinExactRadius = 2.1;
 // 1e-3 0.082% / 0.0025% for 6.3x (120 million band pairs).
 const double kDefaultNearTol = 1e-2;
 
+// Measured (closed cube furnace, direct, largest error over patches at
+// N = 3,072 / 6,912 / 12,288 / 27,648): with the band's radius fixed in
+// sizes 4.9e-4 / 6.7e-4 / 4.1e-4 / 3.7e-4: the largest error sits on the
+// ring of receivers whose distance to the adjacent wall is the band's
+// radius (0.2 of the side at 27,648), where the point rule meets a large
+// share of the row at its modelled error near-tol; that configuration is
+// the same in units of sizes at every N, so the error stalls. Growing the
+// radius as size^(-1/3) below kBandGrowthLength: 4.9e-4 / 6.1e-4 / 3.9e-4 /
+// 2.2e-4 (size^(-1/2): 4.9e-4 / 5.0e-4 / 3.6e-4 / 1.9e-4 for 3.2x the band
+// pairs of scene B at N = 20,000 instead of 2.2x). The rise from 3,072 to
+// 6,912 is the band ceasing to span a face's centre to its neighbours
+// (0.5 of the side); beyond, the error falls with N. 0.18 frame units is
+// a source's size in a closed cube of 3,072 triangles, so smaller scenes
+// keep the fixed radius.
+const double kBandGrowthLength = 0.18;
+const double kBandGrowthExponent = 1.0 / 3.0;
+
 NearRadii nearRadii(const FormFactorOptions& o) {
   if (o.threshold > 0.0) return {o.threshold, o.threshold};
   const double band = std::sqrt(kPointErrorConstant / o.nearTol);
   const double exact = std::max(kMinExactRadius, std::pow(kBandErrorConstant / o.nearTol, 0.2));
-  return exact >= band ? NearRadii{band, band} : NearRadii{exact, band};
+  if (exact >= band) return NearRadii{band, band};
+  NearRadii r{exact, band};
+  r.growthLength = kBandGrowthLength;
+  r.growthExponent = kBandGrowthExponent;
+  return r;
+}
+
+double NearRadii::bandAt(double size) const {
+  if (!(growthExponent > 0.0) || !(size < growthLength)) return band;
+  return band * std::pow(growthLength / size, growthExponent);
 }
 
 FormFactorRule parseFormFactorRule(const std::string& name) {

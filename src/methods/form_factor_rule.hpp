@@ -14,8 +14,13 @@
 //                         kBandErrorConstant (size / d)^5, inside the fine
 //                         radius (methods/near_band.hpp), Strang and Fix's
 //                         4 points, error (size / d)^4, beyond it, up to
-//                         NearRadii::band sizes, evaluated on the fly;
-//              point      Eq. (2) beyond, error kPointErrorConstant (size / d)^2.
+//                         NearRadii::bandAt(size) sizes, evaluated on the
+//                         fly;
+//              point      Eq. (2) beyond, error kPointErrorConstant (size / d)^2,
+//                         near-tol at NearRadii::band sizes for sources of
+//                         kBandGrowthLength or larger, tighter for smaller
+//                         ones (the band grows as size^(-1/3)), so that the
+//                         errors fall as the mesh is refined.
 //            With --polygon-threshold T instead (the rule of issue 4, kept
 //            for the experiments that reproduce it): exact below T sizes,
 //            point beyond, no band.
@@ -43,6 +48,15 @@ extern const double kDefaultNearTol;
 // (tests/test_triangle_quadrature.cpp asserts them).
 extern const double kPointErrorConstant;  // p = 2
 extern const double kBandErrorConstant;   // p = 5
+// The band's outer radius grows for sources smaller than
+// kBandGrowthLength (kernel-frame units: the scene's largest half-extent is
+// 1) as (kBandGrowthLength / size)^kBandGrowthExponent: the point rule's
+// modelled error at the band's edge is then near-tol * (size /
+// kBandGrowthLength)^(2/3), a tolerance that tightens as the mesh is
+// refined, so that errors fall with N instead of stalling (issue 15, part 4;
+// the .cpp has the measurements).
+extern const double kBandGrowthLength;
+extern const double kBandGrowthExponent;
 // Below this many sizes the exact rule is used at any tolerance: adjacent
 // and overlapping-in-projection triangles, where no smooth-kernel
 // quadrature is accurate.
@@ -58,11 +72,19 @@ struct FormFactorOptions {
 };
 
 // The radii, in source sizes, of the rules at the options given: exact
-// below `exact`, quadrature in [exact, band), point beyond `band` (band ==
+// below `exact`, quadrature in [exact, bandAt(size)), point beyond (band ==
 // exact: no quadrature band).
 struct NearRadii {
   double exact = 0.0;
   double band = 0.0;
+  // The band's radius grows for sources smaller than growthLength (kernel
+  // frame units): band * (growthLength / size)^growthExponent sizes
+  // (kBandGrowthLength, kBandGrowthExponent; 0 with --polygon-threshold).
+  double growthLength = 0.0;
+  double growthExponent = 0.0;
+  // The band's outer radius, in sizes, for a source of this size (kernel
+  // frame units): at least `band`.
+  double bandAt(double size) const;
 };
 NearRadii nearRadii(const FormFactorOptions& options);
 

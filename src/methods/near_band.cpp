@@ -125,6 +125,7 @@ struct Block {
   Index begin = 0, end = 0;
   Box centres, vertices;
   double maxOuter2 = 0, minInner2 = INFINITY;
+  double minOuter2 = INFINITY, maxOuterLo2 = 0;  // for blocks wholly in the 4-point range
   bool planar = false;
   double plane[4] = {0, 0, 0, 0};  // n, n . x on the plane
 };
@@ -139,7 +140,7 @@ constexpr double kRangeSlack = 1e-4;
 template <typename Real>
 class NearBandImpl final : public NearBand {
  public:
-  NearBandImpl(const Patches& patches, double inner, double fine, double outer) {
+  NearBandImpl(const Patches& patches, double inner, double fine, const NearRadii& radii) {
     Timer timer;
     const Index n = patches.size();
     const KernelFrame frame = kernelFrame(patches);
@@ -190,6 +191,7 @@ class NearBandImpl final : public NearBand {
       aop_[k] = static_cast<Real>(patches.area(i) * areaFactor);
       const double r = size(i);
       inner2[k] = inner * inner * r * r;
+      const double outer = radii.bandAt(r);
       outer2[k] = outer * outer * r * r;
       fine2[k] = fine * fine * r * r;
       L.fineLo2[l] = static_cast<Real>(inner2[k]);
@@ -246,6 +248,8 @@ class NearBandImpl final : public NearBand {
         }
         b.maxOuter2 = std::max(b.maxOuter2, outer2[k]);
         b.minInner2 = std::min(b.minInner2, inner2[k]);
+        b.minOuter2 = std::min(b.minOuter2, outer2[k]);
+        b.maxOuterLo2 = std::max(b.maxOuterLo2, std::max(inner2[k], fine2[k]));
       }
       b.plane[0] = pn[0];
       b.plane[1] = pn[1];
@@ -278,7 +282,8 @@ class NearBandImpl final : public NearBand {
       olo2[k] = std::max(inner2[k], fine2[k]);
       ou2[k] = outer2[k];
     }
-    std::vector<std::vector<std::uint32_t>> visits(un);
+    tileVisits_.resize(static_cast<size_t>(nBlocks));
+    visitEnd_.resize(un);
     Index count = 0;
     const double lo = 1.0 - kRangeSlack, hi = 1.0 + kRangeSlack;
     // Receivers in tiles of kBandBlock (the blocks of sources, sorted the
@@ -288,15 +293,26 @@ class NearBandImpl final : public NearBand {
     for (Index t = 0; t < nBlocks; ++t) {
       std::vector<size_t> candidates;
       tileCandidates(blocks_[static_cast<size_t>(t)].centres, candidates);
+      // Reserved for the most visits the tile can have: pages beyond its
+      // use are never touched (page faults cost more than the traversal)
+      auto& mine = tileVisits_[static_cast<size_t>(t)];
+      mine.reserve(candidates.size() * static_cast<size_t>(kBandBlock));
       for (Index s = t * kBandBlock; s < std::min(n, (t + 1) * kBandBlock); ++s) {
         const auto& p = c[static_cast<size_t>(s)];
         const double nr[3] = {patches.normal(order_[static_cast<size_t>(s)], 0),
                               patches.normal(order_[static_cast<size_t>(s)], 1),
                               patches.normal(order_[static_cast<size_t>(s)], 2)};
-        auto& mine = visits[static_cast<size_t>(s)];
         const double p0 = p[0], p1 = p[1], p2 = p[2];
         for (size_t bi : candidates) {
-          if (!mayHavePairs(blocks_[bi], p.data(), nr)) continue;
+          const Block& b = blocks_[bi];
+          if (!mayHavePairs(b, p.data(), nr)) continue;
+          // Wholly inside the 4-point range (most blocks of a wide band):
+          // no per-pair test
+          if (b.centres.near2(p.data()) >= hi * b.maxOuterLo2 && b.centres.far2(p.data()) < lo * b.minOuter2) {
+            count += b.end - b.begin;
+            mine.push_back(static_cast<std::uint32_t>(bi) << kVisitShift | kOuterLoop);
+            continue;
+          }
           int inBand = 0, inFine = 0, inOuter = 0;
           const size_t j0 = bi * static_cast<size_t>(kBandBlock);
           const double* __restrict bx = px.data() + j0;
@@ -318,12 +334,9 @@ class NearBandImpl final : public NearBand {
           const std::uint32_t loops = (inFine > 0 ? kFineLoop : 0u) | (inOuter > 0 ? kOuterLoop : 0u);
           if (loops != 0) mine.push_back(static_cast<std::uint32_t>(bi) << kVisitShift | loops);
         }
+        visitEnd_[static_cast<size_t>(s)] = static_cast<std::uint32_t>(mine.size());
       }
     }
-    first_.assign(un + 1, 0);
-    for (size_t s = 0; s < un; ++s) first_[s + 1] = first_[s] + visits[s].size();
-    visits_.resize(first_[un]);
-    for (size_t s = 0; s < un; ++s) std::copy(visits[s].begin(), visits[s].end(), visits_.begin() + static_cast<std::ptrdiff_t>(first_[s]));
     recv_.resize(un);
     for (size_t s = 0; s < un; ++s) {
       const LaneBlock<Real>& L = lanes_[s / kBandBlock];
@@ -356,8 +369,9 @@ class NearBandImpl final : public NearBand {
       const auto k = static_cast<size_t>(s);
       const Receiver& rc = recv_[k];
       alignas(64) Real acc[3][kBandBlock] = {};
-      for (size_t v = first_[k]; v < first_[k + 1]; ++v) {
-        const std::uint32_t visit = visits_[v];
+      const std::uint32_t* visits = tileVisits_[k / kBandBlock].data();
+      for (std::uint32_t v = k % kBandBlock == 0 ? 0 : visitEnd_[k - 1]; v < visitEnd_[k]; ++v) {
+        const std::uint32_t visit = visits[v];
         const size_t bi = visit >> kVisitShift;
         if (visit & kFineLoop) fineGather(lanes_[bi], fineLanes_[bi], w[bi], rc, acc);
         if (visit & kOuterLoop) outerGather(lanes_[bi], w[bi], rc, acc);
@@ -375,14 +389,19 @@ class NearBandImpl final : public NearBand {
 
   Index pairs() const override { return pairs_; }
   std::size_t bytes() const override {
-    return order_.size() * (sizeof(Index) + sizeof(Real) + sizeof(Receiver) + sizeof(size_t)) +
+    return order_.size() * (sizeof(Index) + sizeof(Real) + sizeof(Receiver) + sizeof(std::uint32_t)) +
            lanes_.size() * (sizeof(LaneBlock<Real>) + sizeof(FineBlock<Real>)) +
-           visits_.size() * sizeof(std::uint32_t) + blocks_.size() * sizeof(Block) +
+           visits() * sizeof(std::uint32_t) + blocks_.size() * sizeof(Block) +
            supers_.size() * sizeof(Super);
   }
   double setupSeconds() const override { return seconds_; }
 
  private:
+  std::size_t visits() const {
+    std::size_t v = 0;
+    for (const auto& t : tileVisits_) v += t.size();
+    return v;
+  }
   struct Super {
     size_t first = 0, last = 0;
     Box centres;
@@ -479,8 +498,11 @@ class NearBandImpl final : public NearBand {
   std::vector<FineBlock<Real>> fineLanes_;
   std::vector<Block> blocks_;
   std::vector<Super> supers_;
-  std::vector<size_t> first_;           // receiver s's visits: [first_[s], first_[s + 1])
-  std::vector<std::uint32_t> visits_;   // block << kVisitShift | loops
+  // Receiver s's visits (block << kVisitShift | loops) are entries
+  // [visitEnd_[s - 1], visitEnd_[s]) of its tile's list (from 0 for a
+  // tile's first receiver)
+  std::vector<std::vector<std::uint32_t>> tileVisits_;
+  std::vector<std::uint32_t> visitEnd_;
   Index pairs_ = 0;
   double seconds_ = 0;
 };
@@ -500,7 +522,7 @@ double nearFineRadius(const FormFactorOptions& options) {
 }
 
 std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double fine,
-                                       double outer, Precision precision) {
+                                       const NearRadii& outer, Precision precision) {
   if (precision == Precision::Float) {
     return std::make_unique<NearBandImpl<float>>(patches, inner, fine, outer);
   }

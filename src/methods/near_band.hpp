@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "methods/direct.hpp"
+#include "methods/form_factor_rule.hpp"
 #include "scene/patches.hpp"
 
 namespace radfmm {
@@ -50,6 +51,6 @@ double nearFineRadius(const FormFactorOptions& options);
 // inner <= fine <= outer, inner < outer, in source sizes (longest
 // edges); inner may be 0.
 std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double fine,
-                                       double outer, Precision precision);
+                                       const NearRadii& outer, Precision precision);
 
 }  // namespace radfmm
