@@ -20,7 +20,7 @@ out=$results/closed_forms
 rm -rf "$out"
 mkdir -p "$out/raw"
 if [ "$mode" = quick ]; then per_plate="128 512"; cube_n="768 3072"; b_n=3000
-else per_plate="128 512 2048"; cube_n="768 3072 6912"; b_n=20000; fi
+else per_plate="128 512 2048"; cube_n="768 3072 6912 12288 27648"; b_n=20000; fi
 # Every pair exact only where the O(N^2) pairs are cheap
 exact_max_n=3100
 json() { jq -r "$1" "$2"; }

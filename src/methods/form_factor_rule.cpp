@@ -27,13 +27,14 @@ const double kBandErrorConstant = 0.01;
 const double kMinExactRadius = 2.1;
 
 // Chosen by measurement (tests/test_near_tol.cpp, experiments/closed_forms.sh,
-// direct on scene B at N = 20,000, one loaded run): at 1e-2 every closed
+// direct on scene B at N = 20,000, loaded runs): at 1e-2 every closed
 // form is within 0.079% at 512 triangles per plate and the closed cube's
-// furnace within 0.049% at N = 3,072, for a direct apply 1.9x the point
-// rule's with the 6-point rule over the band (8.3 million band pairs) and
-// 1.6-1.7x with the 4-point outer rule of methods/near_band beyond the
-// exact radius (issue 15's target is 1.5x); 3e-3 gives 0.082% / 0.0035% for 2.9x,
-// 1e-3 0.082% / 0.0025% for 6.3x (120 million band pairs).
+// furnace within 0.049% at N = 3,072, for a direct apply about 1.3x the
+// point rule's with methods/near_band's per-receiver block lists and the
+// growing band (17.2 million band pairs; 2.0x on a quiet machine with the
+// first traversal and 8.9 million; issue 15's target is 1.5x). With that
+// first traversal 3e-3 gave 0.082% / 0.0035% for 2.9x, 1e-3 0.082% /
+// 0.0025% for 6.3x (120 million band pairs).
 const double kDefaultNearTol = 1e-2;
 
 // Measured (closed cube furnace, direct, largest error over patches at

@@ -2,17 +2,24 @@
 // The middle band of the near field (issue 15), evaluated on the fly:
 //
 //   y_i += sum_{j in band(i)} (F_quad_ij - F_point_ij) x_j,
-//   band(i) = { j : inner * size_j <= |c_i - c_j| < outer * size_j },
+//   band(i) = { j : inner * size_j <= |c_i - c_j| < outer(size_j) * size_j },
+//
+// with outer(size) = NearRadii::bandAt (growing for small sources),
 //
 // where F_quad is a source-triangle quadrature of kernel/triangle_quadrature
 // (the 6-point rule closer than fine * size_j, the 4-point outer rule
-// beyond) and F_point Eq. (2). Nothing per pair is stored: sources are sorted along
-// a Morton curve into blocks of kBandBlock with bounding boxes, a receiver
-// skips whole blocks that are out of reach, behind its tangent plane, or
-// coplanar-behind (a flat wall's own blocks), and the surviving blocks run a
-// vectorised loop per rule (7 kernel evaluations a pair for the 6-point
-// rule, 4 for the outer rule; a block straddling the fine radius runs both)
-// with the band as a mask. The same correction is added to every method, so the
+// beyond) and F_point Eq. (2). Nothing per pair is stored: sources are
+// sorted along a Morton curve into blocks of kBandBlock with bounding
+// boxes; setup lists, per receiver, the blocks that have pairs in the band
+// (skipping blocks out of reach, behind its tangent plane, or
+// coplanar-behind: a flat wall's own blocks), found per tile of receivers
+// box against box and then per receiver; an apply runs over each
+// receiver's list a fixed-length vectorised loop per rule (7 kernel
+// evaluations a pair for the 6-point rule, 4 for the outer rule; a block
+// with pairs on both sides of the fine radius runs both) with the band as
+// a mask, into per-lane sums reduced once per receiver. The lists are
+// indices (4 bytes a visit; 1.4 million visits for 17 million band pairs
+// on scene B at N = 20,000), not pairs. The same correction is added to every method, so the
 // methods differ from direct only by their far-field approximation of
 // Eq. (2).
 
@@ -48,8 +55,8 @@ extern const double kOuterErrorConstant;
 // 1e-2 it is the exact radius: the whole band uses the 4-point rule.
 double nearFineRadius(const FormFactorOptions& options);
 
-// inner <= fine <= outer, inner < outer, in source sizes (longest
-// edges); inner may be 0.
+// inner <= fine < outer.band, in source sizes (longest edges); inner may
+// be 0; each source's outer radius is outer.bandAt(its size).
 std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double fine,
                                        const NearRadii& outer, Precision precision);
 

@@ -140,7 +140,7 @@ class ExactNearFieldOperator final : public GatherOperator {
   void apply(const RgbField& x, RgbField& y) override {
     inner_->apply(x, y);
     Timer timer;
-    y.noalias() += correction_.c * x;
+    addCorrection(x, y);
     stages_ = inner_->lastApplyStages();
     stages_.push_back({"near-exact", timer.seconds()});
     if (band_) {
@@ -154,6 +154,30 @@ class ExactNearFieldOperator final : public GatherOperator {
 
   std::size_t setupBytes() const override {
     return inner_->setupBytes() + correction_.bytes() + (band_ ? band_->bytes() : 0);
+  }
+
+  // y += C x, rows in parallel on the apply's OpenMP team (Eigen's
+  // product took 0.4-19 ms for 148,153 entries on scene B at N = 20,000,
+  // depending on the machine's load, against about 1 ms for this loop).
+  void addCorrection(const RgbField& x, RgbField& y) const {
+    const auto& c = correction_.c;
+    const int* outer = c.outerIndexPtr();
+    const int* inner = c.innerIndexPtr();
+    const double* value = c.valuePtr();
+    const auto rows = static_cast<Index>(c.outerSize());
+#pragma omp parallel for schedule(dynamic, 256)
+    for (Index i = 0; i < rows; ++i) {
+      double r = 0, g = 0, b = 0;
+      for (int k = outer[i]; k < outer[i + 1]; ++k) {
+        const Index j = inner[k];
+        r += value[k] * x(j, 0);
+        g += value[k] * x(j, 1);
+        b += value[k] * x(j, 2);
+      }
+      y(i, 0) += r;
+      y(i, 1) += g;
+      y(i, 2) += b;
+    }
   }
 
   nlohmann::json parameters() const override {
