@@ -166,8 +166,11 @@ class NearBandImpl final : public NearBand {
     lanes_.resize(static_cast<size_t>(nBlocks));
     fineLanes_.resize(static_cast<size_t>(nBlocks));
     aop_.resize(un);
-    std::vector<std::array<double, 3>> c(un);
-    std::vector<double> inner2(un), fine2(un), outer2(un);
+    // In double, padded like the lanes (padding is in no range), once:
+    // every page touched costs a fault, more than the arithmetic here
+    const auto padded = static_cast<size_t>(nBlocks * kBandBlock);
+    std::vector<double> px(padded, 1e3), py(padded, 1e3), pz(padded, 1e3);
+    std::vector<double> in2(padded, INFINITY), fi2(padded, 0.0), olo2(padded, INFINITY), ou2(padded, 0.0);
     const double areaFactor = std::numbers::inv_pi * inv * inv;
     std::vector<std::array<double, 9>> vert(un);
     for (Index s = 0; s < n; ++s) {
@@ -184,20 +187,23 @@ class NearBandImpl final : public NearBand {
       L.cy[l] = static_cast<Real>((patches.centre(i, 1) - frame.origin[1]) * inv);
       L.cz[l] = static_cast<Real>((patches.centre(i, 2) - frame.origin[2]) * inv);
       // Setup decides with the Real centres the loops use
-      c[k] = {static_cast<double>(L.cx[l]), static_cast<double>(L.cy[l]), static_cast<double>(L.cz[l])};
+      px[k] = static_cast<double>(L.cx[l]);
+      py[k] = static_cast<double>(L.cy[l]);
+      pz[k] = static_cast<double>(L.cz[l]);
       L.nx[l] = static_cast<Real>(patches.normal(i, 0));
       L.ny[l] = static_cast<Real>(patches.normal(i, 1));
       L.nz[l] = static_cast<Real>(patches.normal(i, 2));
       aop_[k] = static_cast<Real>(patches.area(i) * areaFactor);
       const double r = size(i);
-      inner2[k] = inner * inner * r * r;
+      in2[k] = inner * inner * r * r;
       const double outer = radii.bandAt(r);
-      outer2[k] = outer * outer * r * r;
-      fine2[k] = fine * fine * r * r;
-      L.fineLo2[l] = static_cast<Real>(inner2[k]);
-      L.fineHi2[l] = static_cast<Real>(fine2[k]);
-      L.outerLo2[l] = static_cast<Real>(std::max(inner2[k], fine2[k]));
-      L.outerHi2[l] = static_cast<Real>(outer2[k]);
+      ou2[k] = outer * outer * r * r;
+      fi2[k] = fine * fine * r * r;
+      olo2[k] = std::max(in2[k], fi2[k]);
+      L.fineLo2[l] = static_cast<Real>(in2[k]);
+      L.fineHi2[l] = static_cast<Real>(fi2[k]);
+      L.outerLo2[l] = static_cast<Real>(olo2[k]);
+      L.outerHi2[l] = static_cast<Real>(ou2[k]);
       for (int p = 0; p < kBandPoints; ++p) {
         double q[3];
         bandPoint(v.data(), p, q);
@@ -230,13 +236,13 @@ class NearBandImpl final : public NearBand {
       b.end = std::min(n, b0 + kBandBlock);
       const Index first = order_[static_cast<size_t>(b0)];
       const double pn[3] = {patches.normal(first, 0), patches.normal(first, 1), patches.normal(first, 2)};
-      const auto& c0 = c[static_cast<size_t>(b0)];
-      const double off = pn[0] * c0[0] + pn[1] * c0[1] + pn[2] * c0[2];
+      const auto k0 = static_cast<size_t>(b0);
+      const double off = pn[0] * px[k0] + pn[1] * py[k0] + pn[2] * pz[k0];
       b.planar = true;
       for (Index s = b.begin; s < b.end; ++s) {
         const auto k = static_cast<size_t>(s);
         const Index i = order_[k];
-        b.centres.add(c[k][0], c[k][1], c[k][2]);
+        b.centres.add(px[k], py[k], pz[k]);
         const auto& v = vert[k];
         for (int cc = 0; cc < 3; ++cc) {
           b.vertices.add(v[static_cast<size_t>(3 * cc)], v[static_cast<size_t>(3 * cc + 1)], v[static_cast<size_t>(3 * cc + 2)]);
@@ -246,10 +252,10 @@ class NearBandImpl final : public NearBand {
         for (int d = 0; d < 3; ++d) {
           if (std::abs(patches.normal(i, d) - pn[d]) > kPlanarTolerance) b.planar = false;
         }
-        b.maxOuter2 = std::max(b.maxOuter2, outer2[k]);
-        b.minInner2 = std::min(b.minInner2, inner2[k]);
-        b.minOuter2 = std::min(b.minOuter2, outer2[k]);
-        b.maxOuterLo2 = std::max(b.maxOuterLo2, std::max(inner2[k], fine2[k]));
+        b.maxOuter2 = std::max(b.maxOuter2, ou2[k]);
+        b.minInner2 = std::min(b.minInner2, in2[k]);
+        b.minOuter2 = std::min(b.minOuter2, ou2[k]);
+        b.maxOuterLo2 = std::max(b.maxOuterLo2, olo2[k]);
       }
       b.plane[0] = pn[0];
       b.plane[1] = pn[1];
@@ -268,20 +274,7 @@ class NearBandImpl final : public NearBand {
       supers_.push_back(sup);
     }
     // Each receiver's visits (indices only; an apply does no traversal),
-    // and the band's pairs. The per-pair tests in double, padded like the
-    // lanes (padding is in no range).
-    const auto padded = static_cast<size_t>(nBlocks * kBandBlock);
-    std::vector<double> px(padded, 1e3), py(padded, 1e3), pz(padded, 1e3);
-    std::vector<double> in2(padded, INFINITY), fi2(padded, 0.0), olo2(padded, INFINITY), ou2(padded, 0.0);
-    for (size_t k = 0; k < un; ++k) {
-      px[k] = c[k][0];
-      py[k] = c[k][1];
-      pz[k] = c[k][2];
-      in2[k] = inner2[k];
-      fi2[k] = fine2[k];
-      olo2[k] = std::max(inner2[k], fine2[k]);
-      ou2[k] = outer2[k];
-    }
+    // and the band's pairs
     tileVisits_.resize(static_cast<size_t>(nBlocks));
     visitEnd_.resize(un);
     Index count = 0;
@@ -298,17 +291,19 @@ class NearBandImpl final : public NearBand {
       auto& mine = tileVisits_[static_cast<size_t>(t)];
       mine.reserve(candidates.size() * static_cast<size_t>(kBandBlock));
       for (Index s = t * kBandBlock; s < std::min(n, (t + 1) * kBandBlock); ++s) {
-        const auto& p = c[static_cast<size_t>(s)];
+        const auto k = static_cast<size_t>(s);
+        const std::array<double, 3> p = {px[k], py[k], pz[k]};
         const double nr[3] = {patches.normal(order_[static_cast<size_t>(s)], 0),
                               patches.normal(order_[static_cast<size_t>(s)], 1),
                               patches.normal(order_[static_cast<size_t>(s)], 2)};
         const double p0 = p[0], p1 = p[1], p2 = p[2];
         for (size_t bi : candidates) {
           const Block& b = blocks_[bi];
-          if (!mayHavePairs(b, p.data(), nr)) continue;
+          const double near2 = b.centres.near2(p.data()), far2 = b.centres.far2(p.data());
+          if (!mayHavePairs(b, near2, far2, p.data(), nr)) continue;
           // Wholly inside the 4-point range (most blocks of a wide band):
           // no per-pair test
-          if (b.centres.near2(p.data()) >= hi * b.maxOuterLo2 && b.centres.far2(p.data()) < lo * b.minOuter2) {
+          if (near2 >= hi * b.maxOuterLo2 && far2 < lo * b.minOuter2) {
             count += b.end - b.begin;
             mine.push_back(static_cast<std::uint32_t>(bi) << kVisitShift | kOuterLoop);
             continue;
@@ -426,10 +421,13 @@ class NearBandImpl final : public NearBand {
     }
   }
 
-  // Whether a receiver at p with normal nr may have band pairs with b.
-  static bool mayHavePairs(const Block& b, const double p[3], const double nr[3]) {
-    if (b.centres.near2(p) >= b.maxOuter2) return false;  // all beyond the band
-    if (b.centres.far2(p) < b.minInner2) return false;    // all in the exact band
+  // Whether a receiver at p with normal nr may have band pairs with b
+  // (near2, far2: squared distances from p to b's centre box and its
+  // farthest corner).
+  static bool mayHavePairs(const Block& b, double near2, double far2, const double p[3],
+                           const double nr[3]) {
+    if (near2 >= b.maxOuter2) return false;  // all beyond the band
+    if (far2 < b.minInner2) return false;    // all in the exact band
     if (b.vertices.ahead(p, nr) <= 0.0) return false;     // behind the receiver
     // On or behind the block's plane: cos_j <= 0
     return !(b.planar && b.plane[0] * p[0] + b.plane[1] * p[1] + b.plane[2] * p[2] - b.plane[3] <=
