@@ -1,7 +1,7 @@
 // The experiment runner and its inputs: experiment files expand into the
 // right configurations, runs are stored and reused by commit, one failing
 // configuration does not lose the others, every time carries its repeats
-// and quartiles, the summary extrapolates direct as (N / N0)^2, and the
+// and quartiles and, timed in rounds, their spread, the summary extrapolates direct as (N / N0)^2, and the
 // exponent fit recovers a known power law, weighs points by their spread,
 // picks its range and decides.
 
@@ -73,6 +73,9 @@ TEST(ExperimentFile, BadInputNamesTheField) {
                 .find("did you mean 'iterations'"),
             std::string::npos);
   EXPECT_NE(message(experiment(R"("scenes": ["a"], "n": [0], "methods": ["direct"])")).find("n[0]"),
+            std::string::npos);
+  EXPECT_NE(message(experiment(R"("scenes": ["a"], "n": [10], "methods": ["direct"], "timing_rounds": 0)"))
+                .find("timing_rounds: must be in [1, 20]"),
             std::string::npos);
 }
 
@@ -209,6 +212,92 @@ TEST(TimingStats, QuartilesAndLoad) {
   EXPECT_FALSE(loaded(samples, 4));
   // Unreadable samples do not count
   EXPECT_DOUBLE_EQ(otherRunnable({{NAN, 0}}), 0.0);
+}
+
+TEST(TimingStats, RoundsWidenTheIntervalToTheirSpread) {
+  // Three rounds whose applies agree within each round but not between
+  // them (the drift between passes over a sweep): medians 1, 1.5, 2.
+  const CombinedTiming c = combineRounds({{1.0, 1.0, 1.0}, {2.0, 2.0, 2.0}, {1.5, 1.5, 1.5}});
+  EXPECT_EQ(c.rounds, 3);
+  EXPECT_EQ(c.applies, 9);
+  EXPECT_DOUBLE_EQ(c.median, 1.5);
+  EXPECT_DOUBLE_EQ(c.lo, 1.0);
+  EXPECT_DOUBLE_EQ(c.hi, 2.0);
+  // Between rounds: sd of log(1, 1.5, 2) over sqrt(3), times 1.2 (a
+  // median's error over a mean's); the pooled quartiles 1 and 2 over 9
+  // applies give 1.253 * log(2) / 1.349 / 3 = 0.215, less than that.
+  const double m = (std::log(1.0) + std::log(1.5) + std::log(2.0)) / 3;
+  const double sd = std::sqrt((std::pow(std::log(1.0) - m, 2) + std::pow(std::log(1.5) - m, 2) +
+                               std::pow(std::log(2.0) - m, 2)) / 2);
+  EXPECT_NEAR(c.logError, 1.2 * sd / std::sqrt(3.0), 1e-12);
+  // The rounds' range inside the applies' quartiles: the quartiles stand.
+  const CombinedTiming w = combineRounds({{1.0, 2.0, 3.0, 4.0, 5.0}, {2.0, 3.0, 4.0}});
+  EXPECT_DOUBLE_EQ(w.median, 3.0);
+  EXPECT_DOUBLE_EQ(w.lo, 2.0);  // pooled 1,2,2,3,3,4,4,5: q1 = 2, q3 = 4
+  EXPECT_DOUBLE_EQ(w.hi, 4.0);
+  // One round: its quartiles and median; identical applies still get the 1% floor.
+  const CombinedTiming one = combineRounds({{5.0, 1.0, 4.0, 2.0, 3.0}});
+  EXPECT_DOUBLE_EQ(one.median, 3.0);
+  EXPECT_DOUBLE_EQ(one.lo, 2.0);
+  EXPECT_DOUBLE_EQ(one.hi, 4.0);
+  EXPECT_DOUBLE_EQ(combineRounds({{1.0, 1.0, 1.0}}).logError, kMinLogError);
+  EXPECT_THROW(combineRounds({}), std::invalid_argument);
+  EXPECT_THROW(combineRounds({{1.0}, {}}), std::invalid_argument);
+}
+
+TEST(TimingStats, EachRoundVisitsEveryItemInItsOwnOrder) {
+  const std::vector<size_t> first = roundOrder(8, 1), second = roundOrder(8, 2),
+                            third = roundOrder(8, 3);
+  EXPECT_EQ(first, (std::vector<size_t>{0, 1, 2, 3, 4, 5, 6, 7}));
+  EXPECT_EQ(second, (std::vector<size_t>{7, 6, 5, 4, 3, 2, 1, 0}));
+  // A permutation, neither ascending nor descending, and the same every time
+  std::vector<size_t> sorted = third;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(sorted, first);
+  EXPECT_NE(third, first);
+  EXPECT_NE(third, second);
+  EXPECT_EQ(third, roundOrder(8, 3));
+  EXPECT_NE(roundOrder(8, 5), third);
+}
+
+TEST(Runner, TimingRoundsAreStoredCombinedAndRequiredForReuse) {
+  const fs::path dir = tempDir("radfmm_runner_rounds_test");
+  fs::remove_all(dir);
+  const auto spec = [](int rounds) {
+    return parseExperiment(experiment(R"("scenes": ["a"], "n": [300, 500], "methods": ["direct", "slfmm"],
+                                         "direct_max_n": 1000, "timed_applies": 3, "timing_rounds": )" +
+                                      std::to_string(rounds)),
+                           "t.json");
+  };
+  const RunnerOptions options{.results = dir, .scenes = fs::path(RADFMM_SOURCE_DIR) / "scenes"};
+  const RunnerReport first = runExperiment(spec(2), options);
+  EXPECT_EQ(first.ran, 4);
+  EXPECT_EQ(first.failed, 0);
+  const CsvTable t = readCsvTable(first.summary);
+  ASSERT_EQ(t.rows.size(), 4u);
+  for (const auto& r : t.rows) {
+    EXPECT_EQ(r[t.column("status")], "ok");
+    EXPECT_EQ(r[t.column("timing_rounds")], "2");
+    // 3 timed applies in each round (or again 3 when a round was loaded)
+    EXPECT_EQ(r[t.column("timed_applies")], "6");
+    const double lo = std::stod(r[t.column("apply_lo_s")]),
+                 median = std::stod(r[t.column("apply_median_s")]),
+                 hi = std::stod(r[t.column("apply_hi_s")]),
+                 q1 = std::stod(r[t.column("apply_q1_s")]),
+                 q3 = std::stod(r[t.column("apply_q3_s")]);
+    EXPECT_LE(lo, q1);
+    EXPECT_LE(lo, median);
+    EXPECT_LE(median, hi);
+    EXPECT_GE(hi, q3);
+    EXPECT_GE(std::stod(r[t.column("apply_log_se")]), kMinLogError);
+  }
+  // Stored with both rounds: reused; asked for a third round: run again.
+  EXPECT_EQ(runExperiment(spec(2), options).reused, 4);
+  const RunnerReport third = runExperiment(spec(3), options);
+  EXPECT_EQ(third.reused, 0);
+  EXPECT_EQ(third.ran, 4);
+  EXPECT_EQ(readCsvTable(third.summary).rows[0][t.column("timing_rounds")], "3");
+  fs::remove_all(dir);
 }
 
 TEST(PowerLaw, FitRangeIsTheUpperHalfWithAtLeastSixSizes) {

@@ -1,17 +1,19 @@
 # Scaling summary -> the plots' point files (see data.sh); out = the folder.
 # A box method's series is the cost model's K (boxes 0, files without a
 # suffix, as direct's) or a fixed K (boxes 7: files kind7-...).
+# The bars: the reported interval (the timing rounds' range, widened to the
+# interquartile range), else the interquartile range, else the median itself
+function lo() { return v("apply_lo_s") != "" ? v("apply_lo_s") : v("apply_q1_s") != "" ? v("apply_q1_s") : v("apply_median_s") }
+function hi() { return v("apply_hi_s") != "" ? v("apply_hi_s") : v("apply_q3_s") != "" ? v("apply_q3_s") : v("apply_median_s") }
 {
   s = v("scene"); m = v("method"); n = v("n")
   suffix = (v("boxes") == "" || v("boxes") == "0") ? "" : v("boxes")
   if (v("status") == "extrapolated") {
-    print n, v("apply_median_s"), v("apply_q1_s"), v("apply_q3_s") > (out "/extrap" suffix "-" s "-" m ".dat")
+    print n, v("apply_median_s"), lo(), hi() > (out "/extrap" suffix "-" s "-" m ".dat")
     next
   }
   if (!ok()) next
-  # Unlike older summaries, the quartiles exist: without them the bars are the median
-  q1 = v("apply_q1_s") != "" ? v("apply_q1_s") : v("apply_median_s")
-  q3 = v("apply_q3_s") != "" ? v("apply_q3_s") : v("apply_median_s")
+  q1 = lo(); q3 = hi()
   print n, v("apply_median_s"), v("setup_s"), q1, q3, (v("k") != "" ? v("k") : "NaN") > (out "/time" suffix "-" s "-" m ".dat")
   # Log axes: an error of exactly zero is no point
   f = v("error_reference") == "sampled-apply" ? "errs" : "err"

@@ -56,7 +56,8 @@ void runFit(const FitArgs& args) {
     return static_cast<size_t>(it - t.header.begin());
   };
   const auto cQ1 = optional("apply_q1_s"), cQ3 = optional("apply_q3_s"),
-             cCount = optional("timed_applies"), cBoxes = optional("boxes"), cK = optional("k");
+             cCount = optional("timed_applies"), cBoxes = optional("boxes"), cK = optional("k"),
+             cLogSe = optional("apply_log_se");
   std::map<SeriesKey, std::vector<Point>> series;
   for (const auto& r : t.rows) {
     if (r[cStatus] != "ok" || r[cExtra] != "0" || r[cApply].empty()) continue;
@@ -65,7 +66,10 @@ void runFit(const FitArgs& args) {
     Point p;
     p.n = std::stod(r[cN]);
     p.t = std::stod(r[cApply]);
-    if (cQ1 && cQ3 && cCount && !r[*cQ1].empty() && !r[*cQ3].empty() && !r[*cCount].empty()) {
+    if (cLogSe && !r[*cLogSe].empty()) {
+      p.logError = std::stod(r[*cLogSe]);  // rounds' spread included (timing_stats.hpp)
+    } else if (cQ1 && cQ3 && cCount && !r[*cQ1].empty() && !r[*cQ3].empty() &&
+               !r[*cCount].empty()) {
       p.logError = logMedianError(std::stod(r[*cQ1]), std::stod(r[*cQ3]), std::stoi(r[*cCount]));
     }
     if (cK) p.k = r[*cK];
@@ -138,7 +142,8 @@ void addFitCommand(CLI::App& app) {
       fmt::format(
           "Timing exponents t ~ N^b per scene, method and K setting (the cost model's or a "
           "fixed K) from a scaling summary.csv: log-log least squares weighted by each point's "
-          "spread (its interquartile range) over the upper half of the measured N (at least "
+          "spread (apply_log_se: the spread of its timing rounds and applies, or, in older "
+          "summaries, its interquartile range) over the upper half of the measured N (at least "
           "{} sizes; fewer is 'undecided'), 95% interval from Student's t, and a verdict "
           "against the seed's exponent (direct 2, pre-FMM 1.5, SLFMM 4/3): steeper or "
           "shallower when the interval excludes it, consistent when it includes it and is at "

@@ -101,7 +101,8 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
   const nlohmann::json json = parseJsonText(text, sourceName);
   const JsonField root(json, "", sourceName);
   root.requireObject({"format", "version", "name", "description", "scenes", "n", "quick_n",
-                      "methods", "iterations", "repetitions", "timed_applies", "method_max_n",
+                      "methods", "iterations", "repetitions", "timed_applies", "timing_rounds",
+                      "method_max_n",
                       "threads", "direct_max_n", "sample_error", "converged_max_n",
                       "converged_tol", "parameters"});
   if (root.at("format").string() != "radfmm-experiment") {
@@ -136,6 +137,12 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
   if (auto t = root.find("timed_applies")) {
     spec.timedApplies = static_cast<int>(t->integer());
     if (spec.timedApplies < 1) t->fail("must be >= 1");
+  }
+  if (auto t = root.find("timing_rounds")) {
+    spec.timingRounds = static_cast<int>(t->integer());
+    if (spec.timingRounds < 1 || spec.timingRounds > kMaxTimingRounds) {
+      t->fail(fmt::format("must be in [1, {}]", kMaxTimingRounds));
+    }
   }
   if (auto c = root.find("converged_max_n")) spec.convergedMaxN = static_cast<long>(c->integer());
   if (auto c = root.find("converged_tol")) {

@@ -14,10 +14,15 @@
 //     "methods": ["direct", "slfmm"],
 //     "iterations": 3,                         fixed Jacobi steps, or a list of them
 //     "repetitions": 1,                        solves per configuration (apply times pooled)
-//     "timed_applies": 5,                      least timed applies after the warm-up one
-//                                              (QUICK=1: at most 3); more applies of the
-//                                              operator are timed after the solve if its
-//                                              iterations give fewer
+//     "timed_applies": 5,                      least timed applies after the warm-up one,
+//                                              per round (QUICK=1: at most 3); more applies
+//                                              of the operator are timed after the solve if
+//                                              its iterations give fewer
+//     "timing_rounds": 1,                      passes over the sweep that time every
+//                                              configuration, each in its own order and
+//                                              with a fresh setup; the first also solves
+//                                              and measures errors (QUICK=1: at most 2;
+//                                              experiments/timing_stats.hpp says why)
 //     "method_max_n": {"pre-fmm-r": 200000},   no configurations of a method above this N
 //     "converged_max_n": 20000,                up to this N, also the error of the method
 //                                              solved to "converged_tol" (1e-6) against
@@ -44,12 +49,16 @@
 
 namespace radfmm {
 
+inline constexpr int kMaxTimingRounds = 20;
+inline constexpr int kTimingRoundsQuick = 2;
+
 struct ExperimentSpec {
   std::string name, description;
   std::vector<RunConfig> configs;       // full run
   std::vector<RunConfig> quickConfigs;  // QUICK=1
   int repetitions = 1;
-  int timedApplies = 5;  // full mode; quick mode takes min(this, kTimedAppliesQuick)
+  int timedApplies = 5;  // per round, full mode; quick mode takes min(this, kTimedAppliesQuick)
+  int timingRounds = 1;  // full mode; quick mode takes min(this, kTimingRoundsQuick)
   long directMaxN = 100000;
   long convergedMaxN = 0;
   double convergedTol = 1e-6;

@@ -107,50 +107,113 @@ void timeApplies(GatherOperator& op, const RgbField& x, int count, std::vector<d
   }
 }
 
+// One timing round of a configuration (experiments/timing_stats.hpp).
+struct RoundTimes {
+  double setup = 0.0;
+  std::vector<double> applies;
+  std::map<std::string, std::vector<double>> stages;
+  std::vector<LoadSample> load;
+  LoadSample before, after;
+  bool remeasured = false;
+};
+
+// Tops the round up to `timedApplies` applies on x; measured while other
+// work held the cores, it is measured again once (and then flagged).
+void finishRound(GatherOperator& op, const RgbField& x, int timedApplies, RoundTimes& t) {
+  const int more = std::max(0, timedApplies - static_cast<int>(t.applies.size()));
+  timeApplies(op, x, more, t.applies, t.stages, t.load);
+  if (loaded(t.load, omp_get_num_procs())) {
+    t.remeasured = true;
+    t.applies.clear();
+    t.stages.clear();
+    t.load = {sampleLoad()};
+    timeApplies(op, x, timedApplies, t.applies, t.stages, t.load);
+  }
+  t.after = sampleLoad();
+  t.load.push_back(t.after);
+}
+
+nlohmann::json toJson(const RoundTimes& t) {
+  return {{"setup_seconds", t.setup},
+          {"apply_seconds", t.applies},
+          {"stages", t.stages},
+          {"load1_before", t.before.load1},
+          {"load1_after", t.after.load1},
+          {"other_runnable", otherRunnable(t.load)},
+          {"remeasured", t.remeasured},
+          {"loaded", loaded(t.load, omp_get_num_procs())}};
+}
+
+// The result's timing fields from its rounds (result["rounds"]): times,
+// intervals and stage medians over every round, the load of the worst.
+void combineTimings(nlohmann::json& result) {
+  const auto& rounds = result["rounds"];
+  std::vector<std::vector<double>> applies;
+  std::vector<double> setups;
+  std::map<std::string, std::vector<double>> stages;
+  double otherRunnable = 0.0;
+  bool remeasured = false, wasLoaded = false;
+  for (const auto& r : rounds) {
+    applies.push_back(r["apply_seconds"].get<std::vector<double>>());
+    setups.push_back(r["setup_seconds"].get<double>());
+    for (const auto& [name, v] : r["stages"].items()) {
+      for (double x : v) stages[name].push_back(x);
+    }
+    otherRunnable = std::max(otherRunnable, r["other_runnable"].get<double>());
+    remeasured = remeasured || r["remeasured"].get<bool>();
+    wasLoaded = wasLoaded || r["loaded"].get<bool>();
+  }
+  const CombinedTiming c = combineRounds(applies);
+  std::vector<double> pooled;
+  for (const auto& a : applies) pooled.insert(pooled.end(), a.begin(), a.end());
+  nlohmann::json stageMedians = nlohmann::json::object();
+  for (const auto& [name, v] : stages) stageMedians[name] = quartiles(v).median;
+  result["timing_rounds"] = c.rounds;
+  result["setup_seconds"] = quartiles(setups).median;
+  result["apply_seconds"] = pooled;
+  result["apply_median_seconds"] = c.median;
+  result["apply_q1_seconds"] = c.pooled.q1;
+  result["apply_q3_seconds"] = c.pooled.q3;
+  result["apply_lo_seconds"] = c.lo;
+  result["apply_hi_seconds"] = c.hi;
+  result["apply_log_error"] = c.logError;
+  result["stages"] = stageMedians;
+  result["load"] = {{"load1_before", rounds.front()["load1_before"]},
+                    {"load1_after", rounds.back()["load1_after"]},
+                    {"other_runnable", otherRunnable},
+                    {"cores", omp_get_num_procs()},
+                    {"remeasured", remeasured},
+                    {"loaded", wasLoaded}};
+}
+
+// The first round: setup, the solves (their applies timed after the first,
+// the warm-up), more applies to make `timedApplies`, and the errors.
 nlohmann::json runOne(const RunConfig& c, const ExperimentSpec& spec, int timedApplies,
                       Cache& cache) {
   const int threads = c.threads > 0 ? c.threads : omp_get_num_procs();
   omp_set_num_threads(threads);
   const GeneratedScene& scene = cache.scene(c.scene, c.n);
   const Patches& p = scene.patches;
-  const LoadSample before = sampleLoad();
-  std::vector<LoadSample> load = {before};
+  RoundTimes t;
+  t.before = sampleLoad();
+  t.load = {t.before};
 
   // Setup, then the solves. The first apply of the first solve is the
   // warm-up (caches, page faults, thread start): never timed.
   Timer setupTimer;
   auto op = makeOperator(c.method, p);
-  const double setup = setupTimer.seconds();
-  std::vector<double> applies;
-  std::map<std::string, std::vector<double>> stages;
+  t.setup = setupTimer.seconds();
   JacobiResult result;
   for (int rep = 0; rep < spec.repetitions; ++rep) {
     result = solveJacobi(*op, p, {.iterations = c.iterations});
     for (size_t k = rep == 0 ? 1 : 0; k < result.iterations.size(); ++k) {
       const auto& it = result.iterations[k];
-      applies.push_back(it.applySeconds);
-      for (const auto& s : it.stages) stages[s.name].push_back(s.seconds);
+      t.applies.push_back(it.applySeconds);
+      for (const auto& s : it.stages) t.stages[s.name].push_back(s.seconds);
     }
-    load.push_back(sampleLoad());
+    t.load.push_back(sampleLoad());
   }
-  // Enough timed applies: more of the operator on the solution
-  const int more = std::max(0, timedApplies - static_cast<int>(applies.size()));
-  timeApplies(*op, result.radiosity, more, applies, stages, load);
-  // Measured while other work held the cores: measured again once, then flagged
-  bool remeasured = false;
-  const int cores = omp_get_num_procs();
-  if (loaded(load, cores)) {
-    remeasured = true;
-    applies.clear();
-    stages.clear();
-    load = {sampleLoad()};
-    timeApplies(*op, result.radiosity, timedApplies, applies, stages, load);
-  }
-  const LoadSample after = sampleLoad();
-  load.push_back(after);
-  nlohmann::json stageMedians = nlohmann::json::object();
-  for (const auto& [name, v] : stages) stageMedians[name] = quartiles(v).median;
-  const Quartiles q = quartiles(applies);
+  finishRound(*op, result.radiosity, timedApplies, t);
 
   // Errors: end to end against direct where affordable, else one apply on samples
   nlohmann::json error;
@@ -177,33 +240,45 @@ nlohmann::json runOne(const RunConfig& c, const ExperimentSpec& spec, int timedA
     }
     converged["tolerance"] = spec.convergedTol;
   }
-  return {{"n_reached", p.size()},
-          {"setup_seconds", setup},
-          {"apply_seconds", applies},
-          {"apply_median_seconds", q.median},
-          {"apply_q1_seconds", q.q1},
-          {"apply_q3_seconds", q.q3},
-          {"stages", stageMedians},
-          {"load", {{"load1_before", before.load1},
-                    {"load1_after", after.load1},
-                    {"other_runnable", otherRunnable(load)},
-                    {"cores", cores},
-                    {"remeasured", remeasured},
-                    {"loaded", loaded(load, cores)}}},
-          {"error", error},
-          {"converged_error", converged},
-          {"parameters", op->parameters()},
-          {"setup_bytes", op->setupBytes()}};
+  nlohmann::json out = {{"n_reached", p.size()},
+                        {"rounds", nlohmann::json::array({toJson(t)})},
+                        {"error", error},
+                        {"converged_error", converged},
+                        {"parameters", op->parameters()},
+                        {"setup_bytes", op->setupBytes()}};
+  combineTimings(out);
+  return out;
 }
 
-bool reusable(const std::filesystem::path& file) {
+// A later timing round: a fresh setup, a warm-up apply and `timedApplies`
+// timed applies on the emission (the time of an apply does not depend on
+// its input's values).
+RoundTimes timeRound(const RunConfig& c, int timedApplies, Cache& cache) {
+  const int threads = c.threads > 0 ? c.threads : omp_get_num_procs();
+  omp_set_num_threads(threads);
+  const Patches& p = cache.scene(c.scene, c.n).patches;
+  RoundTimes t;
+  t.before = sampleLoad();
+  t.load = {t.before};
+  Timer setupTimer;
+  auto op = makeOperator(c.method, p);
+  t.setup = setupTimer.seconds();
+  RgbField y = RgbField::Zero(p.size(), 3);
+  op->apply(p.emission, y);  // the warm-up
+  finishRound(*op, p.emission, timedApplies, t);
+  return t;
+}
+
+// A stored run of this commit with every timing round the experiment asks for.
+bool reusable(const std::filesystem::path& file, int rounds) {
   std::ifstream in(file);
   if (!in) return false;
   try {
     const auto j = nlohmann::json::parse(in);
     const auto& prov = j.at("provenance");
     return j.at("status") == "ok" && prov.at("git_commit") == gitCommit() &&
-           prov.at("git_dirty") == gitDirty();
+           prov.at("git_dirty") == gitDirty() &&
+           j.at("result").value("timing_rounds", 1) == rounds;
   } catch (const std::exception&) {
     return false;  // unreadable: run again
   }
@@ -235,6 +310,13 @@ double expectedSeconds(const RunConfig& c, const std::vector<std::pair<const Run
   return d->second * std::pow(static_cast<double>(c.n) / d->first->n, b);
 }
 
+// The wall time of a later timing round of a configuration whose first
+// round gave `result`: its setup and timed applies, and the warm-up.
+double roundSeconds(const nlohmann::json& result, int timedApplies) {
+  return result["setup_seconds"].get<double>() +
+         (timedApplies + 1) * result["apply_median_seconds"].get<double>();
+}
+
 }  // namespace
 
 RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& options) {
@@ -244,6 +326,8 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
                                      : options.results / spec.name;
   const int timedApplies =
       options.quick ? std::min(spec.timedApplies, kTimedAppliesQuick) : spec.timedApplies;
+  const int rounds =
+      options.quick ? std::min(spec.timingRounds, kTimingRoundsQuick) : spec.timingRounds;
   fs::create_directories(dir / "runs");
   Cache cache(options.scenes);
   RunnerReport report;
@@ -256,27 +340,37 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
   for (const auto& c : configs) {
     if (methodDescriptor(c.method.method).reference && c.n > spec.directMaxN) continue;
     const fs::path file = dir / "runs" / (configKey(c) + ".json");
-    if (!options.force && reusable(file)) {
+    if (!options.force && reusable(file, rounds)) {
       ++report.reused;
       continue;
     }
     todo.push_back(&c);
     files.push_back(file);
   }
+  const auto write = [&](size_t k, const nlohmann::json& run) {
+    writeFileAtomically(files[k], [&](std::ostream& os) { os << run.dump(2) << "\n"; });
+  };
+
+  // Round 1: every configuration solved, timed and compared.
+  std::vector<nlohmann::json> runs(todo.size());
   std::vector<std::pair<const RunConfig*, double>> done;  // measured wall times
+  double wallDone = 0.0, timingDone = 0.0;  // of round 1, and the share a later round repeats
   for (size_t k = 0; k < todo.size(); ++k) {
     const RunConfig& c = *todo[k];
-    const fs::path& file = files[k];
     std::string eta;
     if (!done.empty()) {
       double left = 0.0;
       for (size_t j = k; j < todo.size(); ++j) left += expectedSeconds(*todo[j], done);
-      eta = fmt::format(", about {} left", clock(left));
+      // Later rounds repeat the setup and the timed applies only
+      const double later = (rounds - 1) * (timingDone + left * timingDone / wallDone);
+      eta = fmt::format(", about {} left", clock(left + later));
     }
-    fmt::print(stderr, "[{}/{}] {} (elapsed {}{})\n", k + 1, todo.size(), configLabel(c),
+    fmt::print(stderr, "[{}/{}] {}{} (elapsed {}{})\n", k + 1, todo.size(), configLabel(c),
+               rounds > 1 ? fmt::format(", round 1 of {}", rounds) : "",
                clock(total.seconds()), eta);
     Timer timer;
-    nlohmann::json run = {{"experiment", spec.name}, {"key", configKey(c)}, {"config", toJson(c)}};
+    nlohmann::json& run = runs[k];
+    run = {{"experiment", spec.name}, {"key", configKey(c)}, {"config", toJson(c)}};
     try {
       run["result"] = runOne(c, spec, timedApplies, cache);
       run["status"] = "ok";
@@ -291,9 +385,54 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
     }
     run["provenance"] = provenanceJson();
     run["wall_seconds"] = timer.seconds();
-    writeFileAtomically(file, [&](std::ostream& os) { os << run.dump(2) << "\n"; });
-    if (run["status"] == "ok") done.emplace_back(&c, timer.seconds());
+    write(k, run);
+    if (run["status"] == "ok") {
+      done.emplace_back(&c, timer.seconds());
+      wallDone += timer.seconds();
+      timingDone += roundSeconds(run["result"], timedApplies);
+    }
     ++report.ran;
+  }
+
+  // Rounds 2..: the same configurations timed again, each round in its own
+  // order of (scene, N) groups (so that scenes are generated once per group),
+  // the methods of a group reversed on even rounds.
+  std::vector<std::vector<size_t>> groups;
+  for (size_t k = 0; k < todo.size(); ++k) {
+    if (runs[k]["status"] != "ok") continue;
+    if (groups.empty() || todo[groups.back().front()]->scene != todo[k]->scene ||
+        todo[groups.back().front()]->n != todo[k]->n) {
+      groups.emplace_back();
+    }
+    groups.back().push_back(k);
+  }
+  double left = 0.0;
+  for (const auto& g : groups) {
+    for (size_t k : g) left += (rounds - 1) * roundSeconds(runs[k]["result"], timedApplies);
+  }
+  for (int round = 2; round <= rounds; ++round) {
+    size_t step = 0, steps = 0;
+    for (const auto& g : groups) steps += g.size();
+    for (size_t gi : roundOrder(groups.size(), round)) {
+      std::vector<size_t> members = groups[gi];
+      if (round % 2 == 0) std::reverse(members.begin(), members.end());
+      for (size_t k : members) {
+        nlohmann::json& run = runs[k];
+        const RunConfig& c = *todo[k];
+        fmt::print(stderr, "[{}/{}] {}, round {} of {} (elapsed {}, about {} left)\n", ++step,
+                   steps, configLabel(c), round, rounds, clock(total.seconds()), clock(std::max(0.0, left)));
+        left -= roundSeconds(run["result"], timedApplies);
+        try {
+          run["result"]["rounds"].push_back(toJson(timeRound(c, timedApplies, cache)));
+          combineTimings(run["result"]);
+        } catch (const std::exception& e) {
+          // The first round's results stand; the run is not reused, so it is timed again
+          run["result"]["rounds_failed"] = e.what();
+          fmt::print(stderr, "  FAILED in round {}: {}\n", round, e.what());
+        }
+        write(k, run);
+      }
+    }
   }
   report.summary = dir / "summary.csv";
   writeSummary(spec, configs, dir / "runs", report.summary);

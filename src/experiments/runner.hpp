@@ -5,8 +5,13 @@
 // RESULTS/NAME/runs/, then RESULTS/NAME/summary.csv with one row per
 // configuration, each carrying its configuration and provenance.
 //
+// With "timing_rounds" R > 1 the sweep is then timed R - 1 more times, each
+// round a pass over every configuration in its own order with a fresh setup
+// (experiments/timing_stats.hpp says why); each configuration's results file
+// holds every round, and its times and intervals combine them.
+//
 // A configuration whose results file exists for the same commit (and the
-// same dirty flag) is not rerun unless forced. One failing configuration is
+// same dirty flag, and every timing round) is not rerun unless forced. One failing configuration is
 // reported, recorded as failed, and does not stop the others.
 
 #include <filesystem>

@@ -14,6 +14,7 @@ namespace radfmm {
 const std::vector<std::string>& resultColumns() {
   static const std::vector<std::string> columns = {
       "status", "setup_s", "apply_median_s", "apply_q1_s", "apply_q3_s", "timed_applies",
+      "timing_rounds", "apply_lo_s", "apply_hi_s", "apply_log_se",
       "extrapolated", "error_reference", "max_abs", "mean_abs", "rel_l2", "conv_tol",
       "conv_iterations", "conv_max_abs", "conv_mean_abs", "conv_rel_l2", "direct_sum",
       "setup_bytes", "near_exact_s", "near_exact_pairs", "load1_before", "load1_after",
@@ -131,6 +132,10 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
         col["apply_median_s"] = scaled("apply_median_seconds");
         col["apply_q1_s"] = scaled("apply_q1_seconds");
         col["apply_q3_s"] = scaled("apply_q3_seconds");
+        col["apply_lo_s"] = scaled("apply_lo_seconds");
+        col["apply_hi_s"] = scaled("apply_hi_seconds");
+        col["apply_log_se"] = value(r, "apply_log_error");  // a scale leaves log errors alone
+        col["timing_rounds"] = value(r, "timing_rounds");
         provenance((*d)["provenance"]);
       }
     } else if (run.is_null()) {
@@ -149,6 +154,10 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
       col["apply_q1_s"] = value(r, "apply_q1_seconds");
       col["apply_q3_s"] = value(r, "apply_q3_seconds");
       col["timed_applies"] = r.contains("apply_seconds") ? std::to_string(r["apply_seconds"].size()) : "";
+      col["timing_rounds"] = value(r, "timing_rounds");
+      col["apply_lo_s"] = value(r, "apply_lo_seconds");
+      col["apply_hi_s"] = value(r, "apply_hi_seconds");
+      col["apply_log_se"] = value(r, "apply_log_error");
       col["error_reference"] = value(e, "reference");
       col["max_abs"] = value(e["all"], "max_abs");
       col["mean_abs"] = value(e["all"], "mean_abs");

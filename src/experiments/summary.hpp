@@ -10,9 +10,14 @@
 // extrapolated = 1 (never mixed silently with measurements); its quartiles
 // are scaled the same way.
 //
-// Times: apply_median_s is the median of the timed applies (timed_applies of
-// them, after one warm-up apply), apply_q1_s and apply_q3_s their
-// interquartile range (experiments/timing_stats.hpp). load1_before/after is
+// Times (experiments/timing_stats.hpp): timed_applies applies were timed in
+// all, over timing_rounds rounds, each after a warm-up apply; apply_median_s is
+// the median of the rounds' medians (one round: of the applies), apply_q1_s
+// and apply_q3_s the pooled applies' interquartile range, [apply_lo_s,
+// apply_hi_s] the reported interval (the rounds' range of medians widened to
+// hold the interquartile range) and apply_log_se the standard error of the
+// log time that the exponent fits weigh by. setup_s is the median over the
+// rounds. load1_before/after is
 // the 1-minute load average around the configuration, other_runnable the
 // mean count of other work's runnable tasks between its applies;
 // remeasured = 1: the applies were timed again because other work held

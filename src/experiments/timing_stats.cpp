@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <numeric>
+#include <random>
 #include <stdexcept>
+
+#include "analysis/power_law.hpp"
 
 namespace radfmm {
 
@@ -41,6 +45,49 @@ double otherRunnable(const std::vector<LoadSample>& samples) {
 
 bool loaded(const std::vector<LoadSample>& samples, int cores) {
   return otherRunnable(samples) > kLoadedFraction * cores;
+}
+
+CombinedTiming combineRounds(const std::vector<std::vector<double>>& rounds) {
+  if (rounds.empty()) throw std::invalid_argument("combineRounds: no rounds");
+  CombinedTiming c;
+  c.rounds = static_cast<int>(rounds.size());
+  std::vector<double> pooled, medians;
+  for (const auto& r : rounds) {
+    if (r.empty()) throw std::invalid_argument("combineRounds: a round with no applies");
+    pooled.insert(pooled.end(), r.begin(), r.end());
+    medians.push_back(quartiles(r).median);
+  }
+  c.applies = static_cast<int>(pooled.size());
+  c.pooled = quartiles(pooled);
+  c.median = c.rounds == 1 ? c.pooled.median : quartiles(medians).median;
+  const auto [lo, hi] = std::minmax_element(medians.begin(), medians.end());
+  c.lo = std::min(*lo, c.pooled.q1);
+  c.hi = std::max(*hi, c.pooled.q3);
+  double within = logMedianError(c.pooled.q1, c.pooled.q3, c.applies);
+  if (std::isnan(within)) within = kMinLogError;
+  double between = 0.0;
+  if (c.rounds >= 2) {
+    double mean = 0.0;
+    for (double m : medians) mean += std::log(m);
+    mean /= c.rounds;
+    double ss = 0.0;
+    for (double m : medians) ss += (std::log(m) - mean) * (std::log(m) - mean);
+    between = std::sqrt(ss / (c.rounds - 1) / c.rounds) * (c.rounds >= 3 ? 1.2 : 1.0);
+  }
+  c.logError = std::max({kMinLogError, within, between});
+  return c;
+}
+
+std::vector<size_t> roundOrder(size_t count, int round) {
+  std::vector<size_t> order(count);
+  std::iota(order.begin(), order.end(), size_t{0});
+  if (round >= 2 && round % 2 == 0) {
+    std::reverse(order.begin(), order.end());
+  } else if (round >= 3) {
+    std::mt19937 random(static_cast<unsigned>(round));
+    std::shuffle(order.begin(), order.end(), random);
+  }
+  return order;
 }
 
 }  // namespace radfmm

@@ -49,4 +49,35 @@ bool loaded(const std::vector<LoadSample>& samples, int cores);
 inline constexpr int kTimedAppliesFull = 5;
 inline constexpr int kTimedAppliesQuick = 3;
 
+// Timing rounds. Applies timed back to back agree to about 2%, but the same
+// configuration measured again minutes or hours later moves by about 15%
+// (results/scaling_rerun against results/scaling, one binary, a quiet
+// machine): the machine's state drifts on the scale of minutes, and a sweep
+// that runs its sizes in ascending order turns that drift into a bias of the
+// fitted exponents. So an experiment can time every configuration in
+// several rounds, each round a pass over the whole sweep in its own order
+// (roundOrder), with a fresh setup: the drift becomes a spread that each
+// configuration's interval shows, instead of a slope.
+//
+// A configuration's reported time is the median of its rounds' medians; its
+// interval [lo, hi] is the range of those medians widened to hold the pooled
+// applies' interquartile range; logError is the standard error of its log
+// time, the larger of the within-round estimate (logMedianError of the pooled
+// quartiles) and the between-round one, sd(log round medians) / sqrt(rounds)
+// (times 1.2 for three or more rounds: a median's standard error over a mean's
+// for a normal spread), floored at 1%.
+struct CombinedTiming {
+  double median = 0.0, lo = 0.0, hi = 0.0, logError = 0.0;
+  Quartiles pooled;  // of every timed apply of every round
+  int rounds = 0, applies = 0;
+};
+
+// rounds: each round's timed applies (at least one round, none empty).
+CombinedTiming combineRounds(const std::vector<std::vector<double>>& rounds);
+
+// The order in which round `round` (1-based) visits `count` items: round 1
+// as given, even rounds reversed, later odd rounds a shuffle fixed by the
+// round's number (the same on every run, so a sweep can be repeated).
+std::vector<size_t> roundOrder(size_t count, int round);
+
 }  // namespace radfmm
