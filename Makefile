@@ -20,7 +20,7 @@ DEB_PACKAGES := cmake make g++ git jq libeigen3-dev libopenmesh-dev libfmt-dev l
                 nlohmann-json3-dev libbenchmark-dev libgtest-dev \
                 libbenchmark-tools python3-scipy libembree-dev libstb-dev
 
-.PHONY: help deps build test fault-check test-sanitize fuzz deps-fuzz bench bench-compare experiments deps-report clean
+.PHONY: help deps build test fault-check test-sanitize fuzz deps-fuzz bench bench-compare experiments reproducibility deps-report clean
 
 help:
 	@echo "make deps         install missing Debian packages (apt-get; root or sudo)"
@@ -34,6 +34,8 @@ help:
 	@echo "make bench-compare BASE=REV  speed and accuracy of the working tree against REV; fails on a regression"
 	@echo "make experiments  run every experiment, make the figures and tables, build paper/report.pdf"
 	@echo "                   (QUICK=1: small sizes into results/quick/, minutes; FORCE=1: rerun everything)"
+	@echo "make reproducibility  run the scaling sweep a second time and compare it with results/scaling"
+	@echo "                   (each median inside the other run's interval? exponent intervals overlapping?)"
 	@echo "make deps-report  install missing Debian packages of the report (gnuplot, TeX Live)"
 	@echo "make clean        remove $(BUILD)/"
 
@@ -183,6 +185,11 @@ experiments: deps-report build
 	bash experiments/report/build.sh $(EXP_RESULTS) $(EXP_MODE) $(BUILD) || exit 1; \
 	echo "make experiments: $(EXP_MODE) mode done in $$(($$(date +%s) - start)) s (runs and report): paper/report.pdf"; \
 	if [ -n "$$failed" ]; then echo "make experiments: configurations failed in:$$failed (FAILED lines above)" >&2; exit 1; fi
+
+# make reproducibility: after make experiments, the scaling sweep again with
+# the same binary, compared with the first (experiments/reproducibility.sh).
+reproducibility: build
+	bash experiments/reproducibility.sh results $(BUILD)
 
 clean:
 	rm -rf $(BUILD) $(BUILD).configure.log $(SANITIZE_BUILD) $(SANITIZE_BUILD).configure.log \
