@@ -1,6 +1,6 @@
 # Time against N on log-log axes, one line per method, measured points
-# filled with error bars from the first to the third quartile of the timed
-# applies; direct's times extrapolated from its throughput (above the
+# filled with error bars over the reported interval (the timing rounds'
+# range widened to the applies' interquartile range: scaling_points.awk); direct's times extrapolated from its throughput (above the
 # experiment's direct_max_n) open and dashed, never joined to measurements.
 # col=2: time per iteration, with the fitted power lines of fit-exponents
 # over their fit ranges (dashed, exponent in the key); col=3: setup time.

@@ -83,6 +83,10 @@ x == "scaling" && v("method") != "direct" && defP == "" {
 }
 x == "scaling" && v("method") == "pre-fmm-r" && defRProxy == "" { defRProxy = v("r_proxy"); defRCheck = v("r_check") }
 x == "scaling" { scalingIts = v("iterations") }
+# Timing rounds (older summaries have none: one round)
+x == "scaling" && ok() && v("extrapolated") == "0" && scalingRounds == "" {
+  scalingRounds = has("timing_rounds") && v("timing_rounds") != "" ? v("timing_rounds") : 1
+}
 x == "ablation" { ablK = v("k"); ablP = v("proxies"); ablM = v("checks") }
 x == "tradeoff" {
   addList("P", v("proxies")); addList("K", v("boxes") == "0" ? "cost model" : v("boxes"))
@@ -143,6 +147,7 @@ END {
   mac("DefaultSProxy", orna(defSProxy)); mac("DefaultSCheck", orna(defSCheck))
   mac("DefaultRProxy", orna(defRProxy)); mac("DefaultRCheck", orna(defRCheck))
   mac("ScalingIterations", orna(scalingIts))
+  mac("ScalingRounds", orna(scalingRounds))
   mac("AblationK", orna(ablK)); mac("AblationP", orna(ablP)); mac("AblationM", orna(ablM))
   mac("TradePList", orna(list["P"])); mac("TradeKList", orna(list["K"]))
   mac("TradeRadiusList", orna(list["Radius"])); mac("TradeCutoffList", orna(list["Cutoff"]))
