@@ -3,8 +3,8 @@
 # suffix, as direct's) or a fixed K (boxes 7: files kind7-...).
 # The bars: the reported interval (the timing rounds' range, widened to the
 # interquartile range), else the interquartile range, else the median itself
-function lo() { return v("apply_lo_s") != "" ? v("apply_lo_s") : v("apply_q1_s") != "" ? v("apply_q1_s") : v("apply_median_s") }
-function hi() { return v("apply_hi_s") != "" ? v("apply_hi_s") : v("apply_q3_s") != "" ? v("apply_q3_s") : v("apply_median_s") }
+function lo() { return has("apply_lo_s") && v("apply_lo_s") != "" ? v("apply_lo_s") : v("apply_q1_s") != "" ? v("apply_q1_s") : v("apply_median_s") }
+function hi() { return has("apply_hi_s") && v("apply_hi_s") != "" ? v("apply_hi_s") : v("apply_q3_s") != "" ? v("apply_q3_s") : v("apply_median_s") }
 {
   s = v("scene"); m = v("method"); n = v("n")
   suffix = (v("boxes") == "" || v("boxes") == "0") ? "" : v("boxes")

@@ -419,7 +419,7 @@ table "$gen/reproducibility-table.tex" "$results/reproducibility/summary_exponen
 {
   k = v("boxes") == "" ? "--" : (v("boxes") == "auto" ? "model" : v("boxes"))
   row[++n] = sprintf("%s & %s & %s & %.2f $\\pm$ %.2f & %s & %.2f $\\pm$ %.2f & %s & %s \\\\", sname(v("scene")), \
-    mname(v("method")), k, v("exponent_1"), v("ci95_1"), v("verdict_1"), v("exponent_2"), v("ci95_2"), \
+    label(v("method")), k, v("exponent_1"), v("ci95_1"), v("verdict_1"), v("exponent_2"), v("ci95_2"), \
     v("verdict_2"), v("overlap") == "1" ? "yes" : "\\textbf{no}")
 }
 END {
@@ -439,7 +439,7 @@ table "$gen/reproducibility-numbers.tex" "$results/reproducibility/summary.csv" 
 { n++; a += v("second_in_first"); b += v("first_in_second"); r = v("log_ratio"); s += r; ss += r * r }
 END {
   printf "\\newcommand{\\ReproConfigs}{%d}\n\\newcommand{\\ReproSecondInFirst}{%d}\n\\newcommand{\\ReproFirstInSecond}{%d}\n", n, a, b
-  printf "\\newcommand{\\ReproLogRatioSd}{%.3f}\n", n > 0 ? sqrt(ss / n - (s / n) ^ 2) : 0
+  printf "\\newcommand{\\ReproLogRatioSd}{%.3f}\n", (n > 0 ? sqrt(ss / n - (s / n) ^ 2) : 0)
 }
 AWK
 fi
