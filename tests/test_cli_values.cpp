@@ -260,6 +260,48 @@ TEST_F(Cli, RunATinyExperiment) {
   EXPECT_NE(bad.exitCode, 0) << bad.err;
 }
 
+TEST_F(Cli, RunShardsMergeAndTheSummaryWaitsForAll) {
+  const auto file = write("t.json", R"({"format": "radfmm-experiment", "version": 1, "name": "t",
+      "scenes": ["a"], "n": [300, 400], "methods": ["direct", "slfmm"], "iterations": 2})");
+  const std::string base = "run " + file.string() + " --results " + (dir_ / "results").string() +
+                           " --scenes " + std::string(RADFMM_SOURCE_DIR) + "/scenes";
+  const fs::path summary = dir_ / "results" / "t" / "summary.csv";
+  // Bad shards: exit 2, one line naming the option, nothing run
+  for (const std::string bad : {"2/2", "0/0", "-1/3", "x", "1/", "1/2/3"}) {
+    const RunResult r = run(base + " --shard " + bad);
+    EXPECT_EQ(r.exitCode, 2) << bad << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("radfmm: error: --shard '" + bad + "'", 0), 0u) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "results" / "t")) << bad;
+  }
+  const RunResult both = run(base + " --shard 0/2 --summary-only");
+  EXPECT_EQ(both.exitCode, 2) << both.err;
+  EXPECT_NE(both.err.find("--shard and --summary-only exclude each other"), std::string::npos);
+  // Shard 0 of 2: half the configurations, no summary; --summary-only
+  // then fails naming a missing one
+  const RunResult first = run(base + " --shard 0/2");
+  ASSERT_EQ(first.exitCode, 0) << first.err;
+  EXPECT_NE(first.err.find("t shard 0/2: 2 run"), std::string::npos) << first.err;
+  EXPECT_FALSE(fs::exists(summary));
+  const RunResult early = run(base + " --summary-only");
+  EXPECT_EQ(early.exitCode, 3) << early.err;
+  EXPECT_NE(early.err.find("2 of 4 configurations have no run"), std::string::npos) << early.err;
+  EXPECT_NE(early.err.find("a N=300 slfmm"), std::string::npos) << early.err;
+  EXPECT_FALSE(fs::exists(summary));
+  // Shard 1 runs the other half, nothing twice; then the summary has every row
+  const RunResult second = run(base + " --shard 1/2");
+  ASSERT_EQ(second.exitCode, 0) << second.err;
+  EXPECT_NE(second.err.find("t shard 1/2: 2 run, 0 reused"), std::string::npos) << second.err;
+  const RunResult last = run(base + " --summary-only");
+  ASSERT_EQ(last.exitCode, 0) << last.err;
+  const std::string text = slurp(summary);
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 5) << text;
+  EXPECT_EQ(text.find(",missing,"), std::string::npos) << text;
+  EXPECT_EQ(text.find(",failed,"), std::string::npos) << text;
+  // Run whole again: every configuration reused
+  const RunResult again = run(base);
+  EXPECT_NE(again.err.find("0 run, 4 reused"), std::string::npos) << again.err;
+}
+
 TEST_F(Cli, OmpWaitPolicyIsPassiveWhenUnset) {
   // OMP_DISPLAY_ENV=verbose makes libgomp print its settings as it
   // initialises (before main), the binary re-executes itself with

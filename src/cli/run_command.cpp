@@ -12,8 +12,8 @@ namespace radfmm::cli {
 namespace {
 
 struct RunArgs {
-  std::string experiment;
-  bool force = false, quick = false;
+  std::string experiment, shard;
+  bool force = false, quick = false, summaryOnly = false;
   std::string results = "results", scenes = "scenes";
 };
 
@@ -34,11 +34,26 @@ void addRunCommand(CLI::App& app) {
                 "The experiment's quick sizes (quick_n), into RESULTS/quick/NAME");
   cmd->add_option("--results", args->results, "Results folder")->capture_default_str();
   cmd->add_option("--scenes", args->scenes, "Folder of the scene files")->capture_default_str();
-  cmd->callback([args] {
+  auto* shard = cmd->add_option(
+      "--shard", args->shard,
+      "I/N: run only shard I of N (0 <= I < N), the configurations whose index in the "
+      "experiment's order is I modulo N, into the same runs/ folder, and write no summary "
+      "(for job arrays: I = $SLURM_ARRAY_TASK_ID, N = $SLURM_ARRAY_TASK_COUNT)");
+  cmd->add_flag("--summary-only", args->summaryOnly,
+                "Run nothing: write summary.csv from the runs present, and fail naming the "
+                "configurations that have none (after every shard has run)");
+  cmd->callback([args, shard] {
+    // The shard is checked before the experiment file is read: no work on bad input
+    const Shard s = shard->count() == 0 ? Shard{} : parseShard(args->shard, "--shard");
+    if (shard->count() > 0 && args->summaryOnly) {
+      throw InputError("--shard and --summary-only exclude each other: run the shards, then "
+                       "--summary-only once");
+    }
     const ExperimentSpec spec = loadExperiment(args->experiment);
     const RunnerReport report =
-        runExperiment(spec, {.force = args->force, .quick = args->quick,
-                             .results = args->results, .scenes = args->scenes});
+        runExperiment(spec, {.force = args->force, .quick = args->quick, .shard = s,
+                             .summaryOnly = args->summaryOnly, .results = args->results,
+                             .scenes = args->scenes});
     if (report.failed > 0) {
       throw SolveError(fmt::format("{}: {} configuration(s) failed; see the FAILED lines above "
                                    "and their runs/*.json",

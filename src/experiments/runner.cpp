@@ -319,6 +319,25 @@ double roundSeconds(const nlohmann::json& result, int timedApplies) {
 
 }  // namespace
 
+Shard parseShard(const std::string& text, const std::string& option) {
+  const auto fail = [&](const std::string& why) -> Shard {
+    throw InputError(fmt::format("{} '{}': {}", option, text, why));
+  };
+  const size_t slash = text.find('/');
+  if (slash == std::string::npos) return fail("expected I/N, shard I of N counted from 0");
+  const auto number = [&](const std::string& part) -> long {
+    if (part.empty() || part.size() > 9 ||
+        part.find_first_not_of("0123456789") != std::string::npos) {
+      fail("I and N must be whole numbers, 0 <= I < N");
+    }
+    return std::stol(part);
+  };
+  const long index = number(text.substr(0, slash)), count = number(text.substr(slash + 1));
+  if (count < 1) return fail("N must be at least 1");
+  if (index >= count) return fail(fmt::format("I must be below N (shards 0 to {})", count - 1));
+  return {static_cast<int>(index), static_cast<int>(count)};
+}
+
 RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& options) {
   namespace fs = std::filesystem;
   const std::vector<RunConfig>& configs = options.quick ? spec.quickConfigs : spec.configs;
@@ -333,11 +352,42 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
   RunnerReport report;
   Timer total;
 
+  // Only the summary, from the runs present: all of them, or a failure naming the missing
+  if (options.summaryOnly) {
+    std::vector<std::string> missing;
+    for (const auto& c : configs) {
+      if (methodDescriptor(c.method.method).reference && c.n > spec.directMaxN) continue;
+      if (!fs::exists(dir / "runs" / (configKey(c) + ".json"))) {
+        missing.push_back(fmt::format("{} ({}.json)", configLabel(c), configKey(c)));
+      }
+    }
+    if (!missing.empty()) {
+      std::string names;
+      for (size_t k = 0; k < std::min<size_t>(missing.size(), 5); ++k) {
+        names += (k > 0 ? ", " : "") + missing[k];
+      }
+      throw SolveError(fmt::format("{}: {} of {} configurations have no run in {}: {}{} (run "
+                                   "their shards first)",
+                                   spec.name, missing.size(), configs.size(),
+                                   (dir / "runs").string(), names,
+                                   missing.size() > 5 ? ", ..." : ""));
+    }
+    report.summary = dir / "summary.csv";
+    writeSummary(spec, configs, dir / "runs", report.summary);
+    fmt::print(stderr, "{}: summary {}\n", spec.name, report.summary.string());
+    return report;
+  }
+
   // Direct runs above direct_max_n are not run: the summary extrapolates
-  // them. Runs stored for this commit are reused.
+  // them. Runs stored for this commit are reused. A shard takes its share
+  // of the canonical order.
   std::vector<const RunConfig*> todo;
   std::vector<fs::path> files;
-  for (const auto& c : configs) {
+  for (size_t index = 0; index < configs.size(); ++index) {
+    const RunConfig& c = configs[index];
+    if (static_cast<int>(index % static_cast<size_t>(options.shard.count)) != options.shard.index) {
+      continue;
+    }
     if (methodDescriptor(c.method.method).reference && c.n > spec.directMaxN) continue;
     const fs::path file = dir / "runs" / (configKey(c) + ".json");
     if (!options.force && reusable(file, rounds)) {
@@ -434,10 +484,18 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
       }
     }
   }
+  const std::string counts = fmt::format("{} run, {} reused, {} failed in {}", report.ran,
+                                         report.reused, report.failed, clock(total.seconds()));
+  if (options.shard.count > 1) {
+    // The other shards may still run: their summary is written once all have
+    fmt::print(stderr, "{} shard {}/{}: {}; no summary (--summary-only writes it once every "
+                       "shard has run)\n",
+               spec.name, options.shard.index, options.shard.count, counts);
+    return report;
+  }
   report.summary = dir / "summary.csv";
   writeSummary(spec, configs, dir / "runs", report.summary);
-  fmt::print(stderr, "{}: {} run, {} reused, {} failed in {}; summary {}\n", spec.name, report.ran,
-             report.reused, report.failed, clock(total.seconds()), report.summary.string());
+  fmt::print(stderr, "{}: {}; summary {}\n", spec.name, counts, report.summary.string());
   return report;
 }
 

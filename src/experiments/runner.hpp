@@ -20,16 +20,31 @@
 
 namespace radfmm {
 
+// Shards (issue 13): shard I of N runs the configurations whose index in
+// the experiment's canonical order (its expansion, ExperimentSpec::configs)
+// is I modulo N, into the same RESULTS/NAME/runs/ (one file per
+// configuration, so shards merge by construction), and writes no summary;
+// summaryOnly then writes summary.csv from the runs present, and fails,
+// naming them, if a configuration has no run.
+struct Shard {
+  int index = 0, count = 1;
+};
+
+// "I/N" with 0 <= I < N; InputError naming `option` otherwise.
+Shard parseShard(const std::string& text, const std::string& option);
+
 struct RunnerOptions {
   bool force = false;  // rerun configurations whose results exist
   bool quick = false;  // the experiment's quick sizes, into RESULTS/quick/NAME
+  Shard shard;
+  bool summaryOnly = false;
   std::filesystem::path results = "results";
   std::filesystem::path scenes = "scenes";
 };
 
 struct RunnerReport {
   int ran = 0, reused = 0, failed = 0;
-  std::filesystem::path summary;
+  std::filesystem::path summary;  // empty: none written (a shard of several)
 };
 
 RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& options);
