@@ -52,6 +52,11 @@ if(RADFMM_FUZZ)
   return()
 endif()
 find_package(OpenMP REQUIRED)
+# Sweeps sharded over ranks and direct split over ranks (libopenmpi-dev);
+# MPI_Init only under a launcher (parallel/mpi_session.hpp)
+# The C API from C++, without the deprecated C++ bindings
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI REQUIRED COMPONENTS CXX)
 # Rendering: Embree 3 for rays (libembree-dev), stb_image_write for PNG
 # (libstb-dev, header only: render/png_file.cpp holds its implementation).
 find_package(embree 3 REQUIRED)
@@ -76,6 +81,13 @@ add_custom_target(radfmm_git_info
 file(GLOB_RECURSE RADFMM_LIB_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_SOURCE_DIR}/src/*.cpp)
 list(FILTER RADFMM_LIB_SOURCES EXCLUDE REGEX ".*/src/cli/.*")
+list(FILTER RADFMM_LIB_SOURCES EXCLUDE REGEX ".*/src/parallel/.*")
+# MPI in a library of its own: only its sources include mpi.h and see MPI's
+# flags (its headers do not), everything links it
+file(GLOB RADFMM_MPI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/parallel/*.cpp)
+add_library(radfmm_mpi STATIC ${RADFMM_MPI_SOURCES})
+target_include_directories(radfmm_mpi PUBLIC ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(radfmm_mpi PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE MPI::MPI_CXX)
 add_library(radfmm_lib STATIC ${RADFMM_LIB_SOURCES}
   ${CMAKE_BINARY_DIR}/generated/build_info.cpp
   ${CMAKE_BINARY_DIR}/generated/git_info.cpp)
@@ -83,7 +95,7 @@ add_dependencies(radfmm_lib radfmm_git_info)
 target_include_directories(radfmm_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(radfmm_lib PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(radfmm_lib PUBLIC Eigen3::Eigen OpenMeshCore fmt::fmt
-  nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX embree)
+  nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX embree radfmm_mpi)
 
 file(GLOB RADFMM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.cpp)
 add_executable(radfmm ${RADFMM_CLI_SOURCES})
@@ -108,6 +120,11 @@ if(RADFMM_BUILD_TESTS)
   # load 6: 6.9 s active against 0.84 s passive for the same test).
   gtest_discover_tests(radfmm_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
+  # radfmm under mpirun (issue 13): 2-rank direct equals one process, a sweep
+  # over 2 ranks runs each configuration once
+  add_test(NAME mpi_ranks
+    COMMAND sh ${CMAKE_SOURCE_DIR}/tests/mpi/mpi_test.sh $<TARGET_FILE:radfmm> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(mpi_ranks PROPERTIES TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endif()
 
 if(RADFMM_BUILD_BENCH)

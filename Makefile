@@ -18,7 +18,8 @@ endif
 # The Debian 12 packages the build and tests need (OpenMP comes with g++).
 DEB_PACKAGES := cmake make g++ git jq libeigen3-dev libopenmesh-dev libfmt-dev libcli11-dev \
                 nlohmann-json3-dev libbenchmark-dev libgtest-dev \
-                libbenchmark-tools python3-scipy libembree-dev libstb-dev
+                libbenchmark-tools python3-scipy libembree-dev libstb-dev \
+                libopenmpi-dev openmpi-bin
 
 .PHONY: help deps build test fault-check test-sanitize fuzz deps-fuzz bench bench-compare experiments reproducibility deps-report clean
 

@@ -209,6 +209,8 @@ TEST(TimingStats, QuartilesAndLoad) {
   const std::vector<LoadSample> samples = {{1.0, 3}, {1.0, 2}};
   EXPECT_DOUBLE_EQ(otherRunnable(samples), 1.5);
   EXPECT_TRUE(loaded(samples, 2));
+  // One of those tasks this job's own (another MPI rank): 0.5 others, not more than half
+  EXPECT_FALSE(loaded(samples, 2, 1.0));
   EXPECT_FALSE(loaded(samples, 4));
   // Unreadable samples do not count
   EXPECT_DOUBLE_EQ(otherRunnable({{NAN, 0}}), 0.0);

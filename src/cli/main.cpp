@@ -13,6 +13,7 @@
 #include "cli/commands.hpp"
 #include "core/build_info.hpp"
 #include "core/error.hpp"
+#include "parallel/mpi_session.hpp"
 
 // Exit codes: 0 success, 1 usage error (CLI11), 2 bad input, 3 numerical
 // failure of the solve, 4 anything else.
@@ -37,13 +38,15 @@ void preferPassiveOpenMpWaits(char** argv) {
 
 int main(int argc, char** argv) {
   preferPassiveOpenMpWaits(argv);
+  // After the re-execution: MPI is initialised once, in the process that runs
+  const radfmm::MpiSession mpi(argc, argv);
   CLI::App app{
       "radfmm: radiosity of diffuse triangle scenes (method.md, Eq. 1-6).\n"
       "Generate a scene's mesh, solve for every patch's radiosity by Jacobi iteration over\n"
       "a gather operator (y = F x), compare results, and render them.\n"
       "Run `radfmm SUBCOMMAND --help`."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", radfmm::versionLine());
+  app.set_version_flag("--version", radfmm::versionLine() + "\nMPI: " + radfmm::mpiLibraryVersion());
   radfmm::cli::addSceneCommand(app);
   radfmm::cli::addSolveCommand(app);
   radfmm::cli::addCompareCommand(app);

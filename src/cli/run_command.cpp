@@ -6,6 +6,7 @@
 #include "cli/commands.hpp"
 #include "core/error.hpp"
 #include "experiments/runner.hpp"
+#include "parallel/mpi_session.hpp"
 
 namespace radfmm::cli {
 
@@ -44,16 +45,31 @@ void addRunCommand(CLI::App& app) {
                 "configurations that have none (after every shard has run)");
   cmd->callback([args, shard] {
     // The shard is checked before the experiment file is read: no work on bad input
-    const Shard s = shard->count() == 0 ? Shard{} : parseShard(args->shard, "--shard");
+    Shard s = shard->count() == 0 ? Shard{} : parseShard(args->shard, "--shard");
     if (shard->count() > 0 && args->summaryOnly) {
       throw InputError("--shard and --summary-only exclude each other: run the shards, then "
                        "--summary-only once");
     }
+    // Under mpirun the ranks are the shards, and rank 0 writes the summary
+    // once every rank has finished
+    const bool ranks = mpiSize() > 1 && !args->summaryOnly;
+    if (ranks && shard->count() > 0) {
+      throw InputError("--shard under mpirun: the MPI ranks are the shards already");
+    }
+    if (ranks) s = {mpiRank(), mpiSize()};
     const ExperimentSpec spec = loadExperiment(args->experiment);
-    const RunnerReport report =
-        runExperiment(spec, {.force = args->force, .quick = args->quick, .shard = s,
-                             .summaryOnly = args->summaryOnly, .results = args->results,
-                             .scenes = args->scenes});
+    RunnerOptions options{.force = args->force, .quick = args->quick, .shard = s,
+                          .summaryOnly = args->summaryOnly, .results = args->results,
+                          .scenes = args->scenes};
+    RunnerReport report = runExperiment(spec, options);
+    if (ranks) {
+      mpiBarrier();
+      if (mpiRank() == 0) {
+        options.shard = {};
+        options.summaryOnly = true;
+        runExperiment(spec, options);
+      }
+    }
     if (report.failed > 0) {
       throw SolveError(fmt::format("{}: {} configuration(s) failed; see the FAILED lines above "
                                    "and their runs/*.json",

@@ -21,6 +21,8 @@
 #include "io/result_csv.hpp"
 #include "methods/method_descriptor.hpp"
 #include "methods/make_operator.hpp"
+#include "parallel/distributed_rows.hpp"
+#include "parallel/mpi_session.hpp"
 #include "solver/bicgstab.hpp"
 #include "solver/jacobi.hpp"
 
@@ -179,7 +181,12 @@ nlohmann::json metricsJson(const SolveArgs& args, const GeneratedScene& scene,
   return j;
 }
 
-void runSolve(const SolveArgs& args) {
+void runSolve(SolveArgs args) {
+  // Under mpirun the ranks split direct's receivers (parallel/distributed_rows.hpp);
+  // rank 0 alone prints and writes the outputs
+  const bool ranks = mpiSize() > 1;
+  const bool writer = mpiRank() == 0;
+  if (!writer) args.quiet = true;
   // Validate everything before the work starts
   checkOutputPath(args.out, "--out");
   checkOutputPath(args.metrics, "--metrics");
@@ -225,13 +232,26 @@ void runSolve(const SolveArgs& args) {
       .channels = args.bicgstabChannels.empty() ? ChannelCoupling::Stacked
                                                 : parseChannelCoupling(args.bicgstabChannels)};
   if (args.sampleError < 0) throw InputError("--sample-error must be >= 0");
+  if (ranks && !methodDescriptor(args.method).reference) {
+    throw InputError(fmt::format("--method {}: only direct splits its receivers over MPI "
+                                 "ranks; run it as one process (or shard a sweep: radfmm run "
+                                 "--shard)",
+                                 args.method));
+  }
 
   const GeneratedScene scene = loadAndGenerate(args.scene, args.n, args.quiet);
 
   // Setup: everything before the first apply
   Timer setupTimer;
+  const std::vector<Index> starts = rowStarts(scene.patches.size(), mpiSize());
+  if (ranks) methodOptions.rows = {starts[mpiRank()], starts[mpiRank() + 1]};
   auto op = makeOperator(methodOptions, scene.patches);
+  if (ranks) op = distributeRows(std::move(op), starts);
   const double setupSeconds = setupTimer.seconds();
+  if (ranks && !args.quiet) {
+    fmt::print(stderr, "{} MPI ranks: each computes about {} of the {} receiver rows\n",
+               mpiSize(), scene.patches.size() / mpiSize(), scene.patches.size());
+  }
   if (!args.quiet) {
     fmt::print(stderr, "setup {}{}: {:.3f} s, {:.1f} MB, {} threads\n", op->name(),
                boxCountNote(op->parameters()), setupSeconds,
@@ -279,6 +299,7 @@ void runSolve(const SolveArgs& args) {
   }
 
   // Outputs
+  if (!writer) return;
   writeResultCsv(args.out, scene.patches, result.radiosity);
   if (!args.metrics.empty()) {
     auto metrics = metricsJson(args, scene, *op, setupSeconds, result);
@@ -371,7 +392,7 @@ void addSolveCommand(CLI::App& app) {
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->callback([args, cmd] {
     checkOptionsAgree(*cmd, *args);
-    runSolve(*args);
+    runSolve(*args);  // a copy: ranks other than 0 run it quiet
   });
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 
@@ -17,6 +18,7 @@
 #include "experiments/timing_stats.hpp"
 #include "io/provenance_json.hpp"
 #include "methods/method_descriptor.hpp"
+#include "parallel/mpi_session.hpp"
 #include "scene/generate.hpp"
 #include "scene/scene_file.hpp"
 #include "solver/jacobi.hpp"
@@ -107,6 +109,20 @@ void timeApplies(GatherOperator& op, const RgbField& x, int count, std::vector<d
   }
 }
 
+// Runnable tasks of this job's other ranks on this machine while this one
+// times (a sharded sweep under mpirun): Open MPI says how many ranks share
+// the node; each runs its OpenMP threads.
+double ownTasksElsewhere() {
+  const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
+  const int ranks = local != nullptr ? std::atoi(local) : mpiSize();
+  return std::max(0, ranks - 1) * static_cast<double>(omp_get_max_threads());
+}
+
+// Whether other work held the cores while these samples were taken.
+bool loadedByOthers(const std::vector<LoadSample>& load) {
+  return loaded(load, omp_get_num_procs(), ownTasksElsewhere());
+}
+
 // One timing round of a configuration (experiments/timing_stats.hpp).
 struct RoundTimes {
   double setup = 0.0;
@@ -122,7 +138,7 @@ struct RoundTimes {
 void finishRound(GatherOperator& op, const RgbField& x, int timedApplies, RoundTimes& t) {
   const int more = std::max(0, timedApplies - static_cast<int>(t.applies.size()));
   timeApplies(op, x, more, t.applies, t.stages, t.load);
-  if (loaded(t.load, omp_get_num_procs())) {
+  if (loadedByOthers(t.load)) {
     t.remeasured = true;
     t.applies.clear();
     t.stages.clear();
@@ -141,7 +157,7 @@ nlohmann::json toJson(const RoundTimes& t) {
           {"load1_after", t.after.load1},
           {"other_runnable", otherRunnable(t.load)},
           {"remeasured", t.remeasured},
-          {"loaded", loaded(t.load, omp_get_num_procs())}};
+          {"loaded", loadedByOthers(t.load)}};
 }
 
 // The result's timing fields from its rounds (result["rounds"]): times,
@@ -310,6 +326,17 @@ double expectedSeconds(const RunConfig& c, const std::vector<std::pair<const Run
   return d->second * std::pow(static_cast<double>(c.n) / d->first->n, b);
 }
 
+// The batch allocation this process runs in (Slurm's job, array task and
+// nodes), empty outside one.
+nlohmann::json allocation() {
+  nlohmann::json a = nlohmann::json::object();
+  for (const char* name : {"SLURM_JOB_ID", "SLURM_ARRAY_JOB_ID", "SLURM_ARRAY_TASK_ID",
+                           "SLURM_JOB_NODELIST", "SLURM_NTASKS", "SLURM_CPUS_PER_TASK"}) {
+    if (const char* v = std::getenv(name)) a[name] = v;
+  }
+  return a;
+}
+
 // The wall time of a later timing round of a configuration whose first
 // round gave `result`: its setup and timed applies, and the warm-up.
 double roundSeconds(const nlohmann::json& result, int timedApplies) {
@@ -434,6 +461,14 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
       fmt::print(stderr, "  FAILED: {}\n", e.what());
     }
     run["provenance"] = provenanceJson();
+    run["provenance"]["mpi_rank"] = mpiRank();
+    run["provenance"]["mpi_ranks"] = mpiSize();
+    if (const nlohmann::json a = allocation(); !a.empty()) run["provenance"]["allocation"] = a;
+    if (options.shard.count > 1) {
+      run["shard"] = {{"index", options.shard.index},
+                      {"count", options.shard.count},
+                      {"text", fmt::format("{}/{}", options.shard.index, options.shard.count)}};
+    }
     run["wall_seconds"] = timer.seconds();
     write(k, run);
     if (run["status"] == "ok") {

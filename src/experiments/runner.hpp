@@ -36,7 +36,7 @@ Shard parseShard(const std::string& text, const std::string& option);
 struct RunnerOptions {
   bool force = false;  // rerun configurations whose results exist
   bool quick = false;  // the experiment's quick sizes, into RESULTS/quick/NAME
-  Shard shard;
+  Shard shard = {};
   bool summaryOnly = false;
   std::filesystem::path results = "results";
   std::filesystem::path scenes = "scenes";

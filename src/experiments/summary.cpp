@@ -18,7 +18,8 @@ const std::vector<std::string>& resultColumns() {
       "extrapolated", "error_reference", "max_abs", "mean_abs", "rel_l2", "conv_tol",
       "conv_iterations", "conv_max_abs", "conv_mean_abs", "conv_rel_l2", "direct_sum",
       "setup_bytes", "near_exact_s", "near_exact_pairs", "load1_before", "load1_after",
-      "other_runnable", "remeasured", "loaded", "commit", "dirty", "date"};
+      "other_runnable", "remeasured", "loaded", "cpu", "other_cpu", "shard", "commit", "dirty",
+      "date"};
   return columns;
 }
 
@@ -85,11 +86,33 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
       reached[{configs[k].scene, configs[k].n}] = rows[k]["result"]["n_reached"].get<long>();
     }
   }
+  // The CPU of each run (shards may run on different machines): the most
+  // common one overall, and per (scene, n) among the runs there
+  const auto cpuOf = [&](size_t k) -> std::string {
+    if (rows[k].is_null() || rows[k].value("status", "") != "ok") return "";
+    return rows[k]["provenance"].value("cpu", "");
+  };
+  const auto mostCommon = [&](const auto& keep) {
+    std::map<std::string, int> count;
+    for (size_t k = 0; k < configs.size(); ++k) {
+      if (!cpuOf(k).empty() && keep(configs[k])) ++count[cpuOf(k)];
+    }
+    std::string best;
+    for (const auto& [cpu, n] : count) {
+      if (best.empty() || n > count[best]) best = cpu;
+    }
+    return best;
+  };
+  const std::string mainCpu = mostCommon([](const RunConfig&) { return true; });
+  // Direct is extrapolated only from a run on the CPU of the runs it is compared with
   const auto measuredDirect = [&](const RunConfig& c) -> const nlohmann::json* {
+    std::string cpu = mostCommon([&](const RunConfig& d) { return d.scene == c.scene && d.n == c.n; });
+    if (cpu.empty()) cpu = mainCpu;
     const nlohmann::json* best = nullptr;
     long bestN = 0;
     for (size_t k = 0; k < configs.size(); ++k) {
       const RunConfig& d = configs[k];
+      if (cpuOf(k) != cpu) continue;
       if (!methodDescriptor(d.method.method).reference || d.scene != c.scene || d.threads != c.threads ||
           d.method.precision != c.method.precision ||
           d.method.formFactor.rule != c.method.formFactor.rule ||
@@ -110,6 +133,8 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     const nlohmann::json& run = rows[k];
     std::map<std::string, std::string> col;  // result columns; absent ones stay empty
     const auto provenance = [&](const nlohmann::json& prov) {
+      col["cpu"] = value(prov, "cpu");
+      col["other_cpu"] = value(prov, "cpu") != mainCpu ? "1" : "0";
       col["commit"] = value(prov, "git_commit");
       col["dirty"] = value(prov, "git_dirty");
       col["date"] = value(prov, "date");
@@ -176,6 +201,7 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
         col["direct_sum"] = r["parameters"].value("direct_sum", false) ? "1" : "0";
       }
       col["setup_bytes"] = value(r, "setup_bytes");
+      if (run.contains("shard")) col["shard"] = value(run["shard"], "text");
       // The exact near field's own stage and stored pairs (polygon form factor)
       col["near_exact_s"] = r["stages"].contains("near-exact") ? value(r["stages"], "near-exact") : "";
       col["near_exact_pairs"] = value(r["parameters"], "near_exact_pairs");

@@ -26,6 +26,11 @@
 // the direct method in double after the same iterations, end to end;
 // "sampled-apply": one apply on sampled receivers, a different quantity);
 // conv_*: both solved to conv_tol (the update size), up to converged_max_n.
+// cpu: the CPU that ran it (provenance); other_cpu = 1 when that is not
+// the CPU of most of the summary's runs (shards on different machines: its
+// times do not compare), and an extrapolated direct time comes only from a
+// direct run on the CPU of the other runs at its N; shard: "I/N" when a
+// shard of a sharded run (or MPI rank I of N) ran it.
 // direct_sum = 1: the box method's cost model chose K = 1, so it ran the
 // direct sum (methods/box_count_rule.hpp).
 

@@ -43,8 +43,8 @@ double otherRunnable(const std::vector<LoadSample>& samples) {
   return count > 0 ? sum / count : 0.0;
 }
 
-bool loaded(const std::vector<LoadSample>& samples, int cores) {
-  return otherRunnable(samples) > kLoadedFraction * cores;
+bool loaded(const std::vector<LoadSample>& samples, int cores, double ownTasks) {
+  return otherRunnable(samples) - ownTasks > kLoadedFraction * cores;
 }
 
 CombinedTiming combineRounds(const std::vector<std::vector<double>>& rounds) {

@@ -42,8 +42,10 @@ inline constexpr double kLoadedFraction = 0.5;
 // Runnable tasks other than the sampling thread, averaged over the samples.
 double otherRunnable(const std::vector<LoadSample>& samples);
 
-// True when other work held more than kLoadedFraction of `cores` on average.
-bool loaded(const std::vector<LoadSample>& samples, int cores);
+// True when other work held more than kLoadedFraction of `cores` on average;
+// `ownTasks` runnable tasks are this job's own (its other MPI ranks on this
+// machine, one per rank and thread) and do not count as other work.
+bool loaded(const std::vector<LoadSample>& samples, int cores, double ownTasks = 0.0);
 
 // Least number of timed applies after the warm-up.
 inline constexpr int kTimedAppliesFull = 5;

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "core/error.hpp"
 #include "core/timer.hpp"
@@ -22,8 +23,14 @@ namespace {
 template <typename Real>
 class DirectOperator final : public GatherOperator {
  public:
-  explicit DirectOperator(const Patches& patches)
-      : cloud_(makePointCloud<Real>(patches, kernelFrame(patches))) {}
+  DirectOperator(const Patches& patches, RowRange rows)
+      : cloud_(makePointCloud<Real>(patches, kernelFrame(patches))),
+        begin_(rows.begin),
+        end_(rows.end < 0 ? patches.size() : rows.end) {
+    if (begin_ < 0 || begin_ > end_ || end_ > patches.size()) {
+      throw std::invalid_argument("DirectOperator: rows outside the patches");
+    }
+  }
 
   std::string name() const override { return "direct"; }
 
@@ -33,11 +40,12 @@ class DirectOperator final : public GatherOperator {
     // Fold A_j / pi into the source values once per apply.
     setWeights(cloud_, x, weights_);
     y.setZero(n, 3);
-    const Index tiles = (n + kReceiverTile - 1) / kReceiverTile;
+    // Only rows [begin_, end_) (all of them unless split over MPI ranks)
+    const Index tiles = (end_ - begin_ + kReceiverTile - 1) / kReceiverTile;
 #pragma omp parallel for schedule(dynamic, 4)
     for (Index t = 0; t < tiles; ++t) {
-      const Index i0 = t * kReceiverTile;
-      const Index i1 = std::min(n, i0 + kReceiverTile);
+      const Index i0 = begin_ + t * kReceiverTile;
+      const Index i1 = std::min(end_, i0 + kReceiverTile);
       for (Index j0 = 0; j0 < n; j0 += kSourceBlock) {
         const Index j1 = std::min(n, j0 + kSourceBlock);
         for (Index i = i0; i < i1; ++i) {
@@ -60,13 +68,17 @@ class DirectOperator final : public GatherOperator {
   }
 
   nlohmann::json parameters() const override {
-    return {{"precision", precisionName(sizeof(Real) == 4 ? Precision::Float : Precision::Double)},
-            {"source_block", kSourceBlock},
-            {"receiver_tile", kReceiverTile}};
+    nlohmann::json j = {
+        {"precision", precisionName(sizeof(Real) == 4 ? Precision::Float : Precision::Double)},
+        {"source_block", kSourceBlock},
+        {"receiver_tile", kReceiverTile}};
+    if (begin_ > 0 || end_ < cloud_.size()) j["rows"] = {begin_, end_};
+    return j;
   }
 
  private:
   PointCloud<Real> cloud_;
+  Index begin_, end_;
   SourceWeights<Real> weights_;
   std::vector<StageTime> stages_;
 };
@@ -145,9 +157,10 @@ RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows
   return y;
 }
 
-std::unique_ptr<GatherOperator> makeDirectOperator(const Patches& patches, Precision precision) {
-  if (precision == Precision::Float) return std::make_unique<DirectOperator<float>>(patches);
-  return std::make_unique<DirectOperator<double>>(patches);
+std::unique_ptr<GatherOperator> makeDirectOperator(const Patches& patches, Precision precision,
+                                                   RowRange rows) {
+  if (precision == Precision::Float) return std::make_unique<DirectOperator<float>>(patches, rows);
+  return std::make_unique<DirectOperator<double>>(patches, rows);
 }
 
 }  // namespace radfmm

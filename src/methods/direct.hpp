@@ -16,7 +16,15 @@ enum class Precision { Float, Double };
 Precision parsePrecision(const std::string& name);  // "float" | "double"
 const char* precisionName(Precision p);
 
-std::unique_ptr<GatherOperator> makeDirectOperator(const Patches& patches, Precision precision);
+// Receiver rows [begin, end) of a gather; end < 0: to the last patch.
+struct RowRange {
+  Index begin = 0, end = -1;
+};
+
+// rows: the receivers this operator computes (y is zero elsewhere): all of
+// them, or one MPI rank's share (parallel/distributed_rows.hpp).
+std::unique_ptr<GatherOperator> makeDirectOperator(const Patches& patches, Precision precision,
+                                                   RowRange rows = {});
 
 // (F x) at the patches `rows` only, by the direct sum in double: the exact
 // reference for one apply of a fast method on sampled receivers (as FMM

@@ -23,10 +23,15 @@ namespace {
 std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& options,
                                                       const Patches& patches) {
   if (methodDescriptor(options.method).reference) {
-    return makeDirectOperator(patches, options.precision);
+    return makeDirectOperator(patches, options.precision, options.rows);
   }
   for (BoxMethod m : {BoxMethod::PreFmmS, BoxMethod::PreFmmR, BoxMethod::Slfmm}) {
     if (options.method == boxMethodName(m)) {
+      if (options.rows.begin != 0 || options.rows.end >= 0) {
+        throw InputError(fmt::format("--method {} does not split its receivers over MPI ranks "
+                                     "(direct does): run it as one process",
+                                     options.method));
+      }
       return makeBoxMethod(m, patches, options.box, options.precision);
     }
   }

@@ -17,6 +17,7 @@ struct MethodOptions {
   Precision precision = Precision::Float;
   BoxMethodOptions box;  // pre-fmm-s, pre-fmm-r, slfmm
   FormFactorOptions formFactor;  // point rule everywhere, or exact near pairs (every method)
+  RowRange rows;  // the receivers computed (direct only: one MPI rank's share)
 };
 
 // The method names the CLI accepts (methods/method_descriptor.hpp, in its order).

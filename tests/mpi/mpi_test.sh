@@ -1,0 +1,65 @@
+#!/bin/sh
+# radfmm over MPI ranks (issue 13), run by CTest as `mpi_ranks`:
+#   tests/mpi/mpi_test.sh RADFMM SOURCE_DIR
+# 1. direct split over 2 ranks writes the same result file, byte for byte,
+#    as one process: each rank sums its rows in the same order (the rows are
+#    only exchanged), so not even float rounding may differ;
+# 2. `run` under 2 ranks runs every configuration exactly once, on the rank
+#    its index names, and rank 0 writes the complete summary;
+# 3. a method that does not split over ranks is refused with exit 2.
+# Runs as root where CI does (Open MPI asks for both variables then);
+# oversubscribed, so a 1-core machine runs 2 ranks too. Open MPI keeps
+# allocations until exit, which LeakSanitizer would report in the sanitizer
+# build: leaks are not checked in these processes (every other ASan check is).
+set -eu
+radfmm=$1
+src=$2
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export ASAN_OPTIONS="${ASAN_OPTIONS:-}${ASAN_OPTIONS:+:}detect_leaks=0"
+mpirun="mpirun --oversubscribe -np 2"
+dir=$(mktemp -d "${TMPDIR:-/tmp}/radfmm_mpi.XXXXXX")
+trap 'rm -rf "$dir"' EXIT
+fail() { echo "mpi_test: FAIL: $*" >&2; exit 1; }
+
+# 1. Direct over 2 ranks against one process (default polygon form factor)
+"$radfmm" solve --scene "$src/scenes/b.json" --n 1500 --method direct --iterations 3 \
+  --out "$dir/one.csv" -q
+$mpirun "$radfmm" solve --scene "$src/scenes/b.json" --n 1500 --method direct --iterations 3 \
+  --out "$dir/two.csv" --metrics "$dir/two.json" -q
+cmp -s "$dir/one.csv" "$dir/two.csv" || fail "2-rank direct differs from one process"
+grep -q '"ranks": 2' "$dir/two.json" || fail "metrics do not say 2 ranks"
+grep -q '"rank_apply_seconds"' "$dir/two.json" || fail "metrics have no per-rank times"
+echo "mpi_test: 2-rank direct equals one process byte for byte"
+
+# 2. A sweep under 2 ranks: each configuration once, rank 0 writes the summary
+cat > "$dir/t.json" <<'JSON'
+{"format": "radfmm-experiment", "version": 1, "name": "t", "scenes": ["a"],
+ "n": [300, 400, 500], "methods": ["direct", "slfmm"], "iterations": 2}
+JSON
+$mpirun "$radfmm" run "$dir/t.json" --results "$dir/results" --scenes "$src/scenes" 2> "$dir/run.err" \
+  || { cat "$dir/run.err" >&2; fail "mpirun radfmm run failed"; }
+summary=$dir/results/t/summary.csv
+[ -f "$summary" ] || fail "no summary"
+rows=$(($(wc -l < "$summary") - 1))
+[ "$rows" -eq 6 ] || fail "summary has $rows rows, expected 6"
+[ "$(ls "$dir/results/t/runs" | wc -l)" -eq 6 ] || fail "expected 6 run files"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+  $c["status"] != "ok" { print "not ok: " $0; bad = 1 }
+  { shard[$c["shard"]]++ }
+  END { if (shard["0/2"] != 3 || shard["1/2"] != 3) { print "shards: 0/2 " shard["0/2"] ", 1/2 " shard["1/2"]; bad = 1 }
+        exit bad }' "$summary" || fail "configurations not split 3 and 3 over the ranks"
+# Each configuration on the rank its index names (index modulo 2), once
+ranks=$(grep -h '"mpi_rank"' "$dir"/results/t/runs/*.json | sort | uniq -c | awk '{print $1}' | tr '\n' ' ')
+[ "$ranks" = "3 3 " ] || fail "runs per rank: $ranks"
+echo "mpi_test: 6 configurations over 2 ranks, 3 each, one summary"
+
+# 3. Not every method splits
+set +e
+$mpirun "$radfmm" solve --scene "$src/scenes/a.json" --n 300 --method slfmm --out "$dir/s.csv" \
+  > /dev/null 2> "$dir/slfmm.err"
+code=$?
+set -e
+[ "$code" -ne 0 ] || fail "slfmm over 2 ranks was not refused"
+grep -q "only direct splits its receivers over MPI ranks" "$dir/slfmm.err" || fail "no message"
+[ ! -e "$dir/s.csv" ] || fail "an output file was written"
+echo "mpi_test: slfmm over 2 ranks refused"
