@@ -21,12 +21,13 @@ DEB_PACKAGES := cmake make g++ git jq libeigen3-dev libopenmesh-dev libfmt-dev l
                 libbenchmark-tools python3-scipy libembree-dev libstb-dev \
                 libopenmpi-dev openmpi-bin
 
-.PHONY: help deps build test fault-check test-sanitize fuzz deps-fuzz bench bench-compare experiments reproducibility deps-report clean
+.PHONY: help deps build test test-cluster fault-check test-sanitize fuzz deps-fuzz bench bench-compare experiments reproducibility deps-report clean
 
 help:
 	@echo "make deps         install missing Debian packages (apt-get; root or sudo)"
 	@echo "make build        configure and build (Release) into $(BUILD)/"
 	@echo "make test         build and run every test (CTest + GoogleTest)"
+	@echo "make test-cluster the Slurm scripts of experiments/cluster/ on a one-node Slurm started here (minutes)"
 	@echo "make fault-check  put each of a few deliberate faults into a copy of the tree, build, run the"
 	@echo "                   suite, and print which tests caught each (tools/fault_check.sh; minutes)"
 	@echo "make test-sanitize  the same under AddressSanitizer and UBSan, in $(SANITIZE_BUILD)/"
@@ -186,6 +187,14 @@ experiments: deps-report build
 	bash experiments/report/build.sh $(EXP_RESULTS) $(EXP_MODE) $(BUILD) || exit 1; \
 	echo "make experiments: $(EXP_MODE) mode done in $$(($$(date +%s) - start)) s (runs and report): paper/report.pdf"; \
 	if [ -n "$$failed" ]; then echo "make experiments: configurations failed in:$$failed (FAILED lines above)" >&2; exit 1; fi
+
+# make test-cluster: experiments/cluster/'s job array, summary and MPI batch
+# scripts on a one-node Slurm started locally and stopped again
+# (tools/test_cluster.sh). Not part of `make test`: it starts daemons.
+CLUSTER_PACKAGES := slurm-wlm munge
+test-cluster: build
+	$(call install_missing,test-cluster,$(CLUSTER_PACKAGES))
+	sh tools/test_cluster.sh $(BUILD)
 
 # make reproducibility: after make experiments, the scaling sweep again with
 # the same binary, compared with the first (experiments/reproducibility.sh).
