@@ -112,5 +112,4 @@ OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 RADFMM_DIR=$src \
   > /dev/null || fail "sbatch direct-mpi.sbatch"
 wait_jobs 300
 cmp -s "$dir/one.csv" "$dir/two.csv" || fail "direct over 2 ranks under Slurm differs from one process"
-grep -q '"SLURM_JOB_ID"' "$dir/two.json" 2> /dev/null || true
 echo "test-cluster: direct over 2 MPI ranks in a Slurm allocation equals one process"
