@@ -133,7 +133,7 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     const nlohmann::json& run = rows[k];
     std::map<std::string, std::string> col;  // result columns; absent ones stay empty
     const auto provenance = [&](const nlohmann::json& prov) {
-      col["cpu"] = value(prov, "cpu");
+      col["cpu"] = replaceAll(value(prov, "cpu"), ",", ";");  // a CSV field
       col["other_cpu"] = value(prov, "cpu") != mainCpu ? "1" : "0";
       col["commit"] = value(prov, "git_commit");
       col["dirty"] = value(prov, "git_dirty");
