@@ -6,14 +6,15 @@
 #include "cli/commands.hpp"
 #include "core/error.hpp"
 #include "experiments/runner.hpp"
+#include "parallel/mpi_session.hpp"
 
 namespace radfmm::cli {
 
 namespace {
 
 struct RunArgs {
-  std::string experiment;
-  bool force = false, quick = false;
+  std::string experiment, shard;
+  bool force = false, quick = false, summaryOnly = false;
   std::string results = "results", scenes = "scenes";
 };
 
@@ -34,11 +35,41 @@ void addRunCommand(CLI::App& app) {
                 "The experiment's quick sizes (quick_n), into RESULTS/quick/NAME");
   cmd->add_option("--results", args->results, "Results folder")->capture_default_str();
   cmd->add_option("--scenes", args->scenes, "Folder of the scene files")->capture_default_str();
-  cmd->callback([args] {
+  auto* shard = cmd->add_option(
+      "--shard", args->shard,
+      "I/N: run only shard I of N (0 <= I < N), the configurations whose index in the "
+      "experiment's order is I modulo N, into the same runs/ folder, and write no summary "
+      "(for job arrays: I = $SLURM_ARRAY_TASK_ID, N = $SLURM_ARRAY_TASK_COUNT)");
+  cmd->add_flag("--summary-only", args->summaryOnly,
+                "Run nothing: write summary.csv from the runs present, and fail naming the "
+                "configurations that have none (after every shard has run)");
+  cmd->callback([args, shard] {
+    // The shard is checked before the experiment file is read: no work on bad input
+    Shard s = shard->count() == 0 ? Shard{} : parseShard(args->shard, "--shard");
+    if (shard->count() > 0 && args->summaryOnly) {
+      throw InputError("--shard and --summary-only exclude each other: run the shards, then "
+                       "--summary-only once");
+    }
+    // Under mpirun the ranks are the shards, and rank 0 writes the summary
+    // once every rank has finished
+    const bool ranks = mpiSize() > 1 && !args->summaryOnly;
+    if (ranks && shard->count() > 0) {
+      throw InputError("--shard under mpirun: the MPI ranks are the shards already");
+    }
+    if (ranks) s = {mpiRank(), mpiSize()};
     const ExperimentSpec spec = loadExperiment(args->experiment);
-    const RunnerReport report =
-        runExperiment(spec, {.force = args->force, .quick = args->quick,
-                             .results = args->results, .scenes = args->scenes});
+    RunnerOptions options{.force = args->force, .quick = args->quick, .shard = s,
+                          .summaryOnly = args->summaryOnly, .results = args->results,
+                          .scenes = args->scenes};
+    RunnerReport report = runExperiment(spec, options);
+    if (ranks) {
+      mpiBarrier();
+      if (mpiRank() == 0) {
+        options.shard = {};
+        options.summaryOnly = true;
+        runExperiment(spec, options);
+      }
+    }
     if (report.failed > 0) {
       throw SolveError(fmt::format("{}: {} configuration(s) failed; see the FAILED lines above "
                                    "and their runs/*.json",

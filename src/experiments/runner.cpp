@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 
@@ -17,6 +18,7 @@
 #include "experiments/timing_stats.hpp"
 #include "io/provenance_json.hpp"
 #include "methods/method_descriptor.hpp"
+#include "parallel/mpi_session.hpp"
 #include "scene/generate.hpp"
 #include "scene/scene_file.hpp"
 #include "solver/jacobi.hpp"
@@ -107,50 +109,127 @@ void timeApplies(GatherOperator& op, const RgbField& x, int count, std::vector<d
   }
 }
 
+// Runnable tasks of this job's other ranks on this machine while this one
+// times (a sharded sweep under mpirun): Open MPI says how many ranks share
+// the node; each runs its OpenMP threads.
+double ownTasksElsewhere() {
+  const char* local = std::getenv("OMPI_COMM_WORLD_LOCAL_SIZE");
+  const int ranks = local != nullptr ? std::atoi(local) : mpiSize();
+  return std::max(0, ranks - 1) * static_cast<double>(omp_get_max_threads());
+}
+
+// Whether other work held the cores while these samples were taken.
+bool loadedByOthers(const std::vector<LoadSample>& load) {
+  return loaded(load, omp_get_num_procs(), ownTasksElsewhere());
+}
+
+// One timing round of a configuration (experiments/timing_stats.hpp).
+struct RoundTimes {
+  double setup = 0.0;
+  std::vector<double> applies;
+  std::map<std::string, std::vector<double>> stages;
+  std::vector<LoadSample> load;
+  LoadSample before, after;
+  bool remeasured = false;
+};
+
+// Tops the round up to `timedApplies` applies on x; measured while other
+// work held the cores, it is measured again once (and then flagged).
+void finishRound(GatherOperator& op, const RgbField& x, int timedApplies, RoundTimes& t) {
+  const int more = std::max(0, timedApplies - static_cast<int>(t.applies.size()));
+  timeApplies(op, x, more, t.applies, t.stages, t.load);
+  if (loadedByOthers(t.load)) {
+    t.remeasured = true;
+    t.applies.clear();
+    t.stages.clear();
+    t.load = {sampleLoad()};
+    timeApplies(op, x, timedApplies, t.applies, t.stages, t.load);
+  }
+  t.after = sampleLoad();
+  t.load.push_back(t.after);
+}
+
+nlohmann::json toJson(const RoundTimes& t) {
+  return {{"setup_seconds", t.setup},
+          {"apply_seconds", t.applies},
+          {"stages", t.stages},
+          {"load1_before", t.before.load1},
+          {"load1_after", t.after.load1},
+          {"other_runnable", otherRunnable(t.load)},
+          {"remeasured", t.remeasured},
+          {"loaded", loadedByOthers(t.load)}};
+}
+
+// The result's timing fields from its rounds (result["rounds"]): times,
+// intervals and stage medians over every round, the load of the worst.
+void combineTimings(nlohmann::json& result) {
+  const auto& rounds = result["rounds"];
+  std::vector<std::vector<double>> applies;
+  std::vector<double> setups;
+  std::map<std::string, std::vector<double>> stages;
+  double otherRunnable = 0.0;
+  bool remeasured = false, wasLoaded = false;
+  for (const auto& r : rounds) {
+    applies.push_back(r["apply_seconds"].get<std::vector<double>>());
+    setups.push_back(r["setup_seconds"].get<double>());
+    for (const auto& [name, v] : r["stages"].items()) {
+      for (double x : v) stages[name].push_back(x);
+    }
+    otherRunnable = std::max(otherRunnable, r["other_runnable"].get<double>());
+    remeasured = remeasured || r["remeasured"].get<bool>();
+    wasLoaded = wasLoaded || r["loaded"].get<bool>();
+  }
+  const CombinedTiming c = combineRounds(applies);
+  std::vector<double> pooled;
+  for (const auto& a : applies) pooled.insert(pooled.end(), a.begin(), a.end());
+  nlohmann::json stageMedians = nlohmann::json::object();
+  for (const auto& [name, v] : stages) stageMedians[name] = quartiles(v).median;
+  result["timing_rounds"] = c.rounds;
+  result["setup_seconds"] = quartiles(setups).median;
+  result["apply_seconds"] = pooled;
+  result["apply_median_seconds"] = c.median;
+  result["apply_q1_seconds"] = c.pooled.q1;
+  result["apply_q3_seconds"] = c.pooled.q3;
+  result["apply_lo_seconds"] = c.lo;
+  result["apply_hi_seconds"] = c.hi;
+  result["apply_log_error"] = c.logError;
+  result["stages"] = stageMedians;
+  result["load"] = {{"load1_before", rounds.front()["load1_before"]},
+                    {"load1_after", rounds.back()["load1_after"]},
+                    {"other_runnable", otherRunnable},
+                    {"cores", omp_get_num_procs()},
+                    {"remeasured", remeasured},
+                    {"loaded", wasLoaded}};
+}
+
+// The first round: setup, the solves (their applies timed after the first,
+// the warm-up), more applies to make `timedApplies`, and the errors.
 nlohmann::json runOne(const RunConfig& c, const ExperimentSpec& spec, int timedApplies,
                       Cache& cache) {
   const int threads = c.threads > 0 ? c.threads : omp_get_num_procs();
   omp_set_num_threads(threads);
   const GeneratedScene& scene = cache.scene(c.scene, c.n);
   const Patches& p = scene.patches;
-  const LoadSample before = sampleLoad();
-  std::vector<LoadSample> load = {before};
+  RoundTimes t;
+  t.before = sampleLoad();
+  t.load = {t.before};
 
   // Setup, then the solves. The first apply of the first solve is the
   // warm-up (caches, page faults, thread start): never timed.
   Timer setupTimer;
   auto op = makeOperator(c.method, p);
-  const double setup = setupTimer.seconds();
-  std::vector<double> applies;
-  std::map<std::string, std::vector<double>> stages;
+  t.setup = setupTimer.seconds();
   JacobiResult result;
   for (int rep = 0; rep < spec.repetitions; ++rep) {
     result = solveJacobi(*op, p, {.iterations = c.iterations});
     for (size_t k = rep == 0 ? 1 : 0; k < result.iterations.size(); ++k) {
       const auto& it = result.iterations[k];
-      applies.push_back(it.applySeconds);
-      for (const auto& s : it.stages) stages[s.name].push_back(s.seconds);
+      t.applies.push_back(it.applySeconds);
+      for (const auto& s : it.stages) t.stages[s.name].push_back(s.seconds);
     }
-    load.push_back(sampleLoad());
+    t.load.push_back(sampleLoad());
   }
-  // Enough timed applies: more of the operator on the solution
-  const int more = std::max(0, timedApplies - static_cast<int>(applies.size()));
-  timeApplies(*op, result.radiosity, more, applies, stages, load);
-  // Measured while other work held the cores: measured again once, then flagged
-  bool remeasured = false;
-  const int cores = omp_get_num_procs();
-  if (loaded(load, cores)) {
-    remeasured = true;
-    applies.clear();
-    stages.clear();
-    load = {sampleLoad()};
-    timeApplies(*op, result.radiosity, timedApplies, applies, stages, load);
-  }
-  const LoadSample after = sampleLoad();
-  load.push_back(after);
-  nlohmann::json stageMedians = nlohmann::json::object();
-  for (const auto& [name, v] : stages) stageMedians[name] = quartiles(v).median;
-  const Quartiles q = quartiles(applies);
+  finishRound(*op, result.radiosity, timedApplies, t);
 
   // Errors: end to end against direct where affordable, else one apply on samples
   nlohmann::json error;
@@ -177,33 +256,45 @@ nlohmann::json runOne(const RunConfig& c, const ExperimentSpec& spec, int timedA
     }
     converged["tolerance"] = spec.convergedTol;
   }
-  return {{"n_reached", p.size()},
-          {"setup_seconds", setup},
-          {"apply_seconds", applies},
-          {"apply_median_seconds", q.median},
-          {"apply_q1_seconds", q.q1},
-          {"apply_q3_seconds", q.q3},
-          {"stages", stageMedians},
-          {"load", {{"load1_before", before.load1},
-                    {"load1_after", after.load1},
-                    {"other_runnable", otherRunnable(load)},
-                    {"cores", cores},
-                    {"remeasured", remeasured},
-                    {"loaded", loaded(load, cores)}}},
-          {"error", error},
-          {"converged_error", converged},
-          {"parameters", op->parameters()},
-          {"setup_bytes", op->setupBytes()}};
+  nlohmann::json out = {{"n_reached", p.size()},
+                        {"rounds", nlohmann::json::array({toJson(t)})},
+                        {"error", error},
+                        {"converged_error", converged},
+                        {"parameters", op->parameters()},
+                        {"setup_bytes", op->setupBytes()}};
+  combineTimings(out);
+  return out;
 }
 
-bool reusable(const std::filesystem::path& file) {
+// A later timing round: a fresh setup, a warm-up apply and `timedApplies`
+// timed applies on the emission (the time of an apply does not depend on
+// its input's values).
+RoundTimes timeRound(const RunConfig& c, int timedApplies, Cache& cache) {
+  const int threads = c.threads > 0 ? c.threads : omp_get_num_procs();
+  omp_set_num_threads(threads);
+  const Patches& p = cache.scene(c.scene, c.n).patches;
+  RoundTimes t;
+  t.before = sampleLoad();
+  t.load = {t.before};
+  Timer setupTimer;
+  auto op = makeOperator(c.method, p);
+  t.setup = setupTimer.seconds();
+  RgbField y = RgbField::Zero(p.size(), 3);
+  op->apply(p.emission, y);  // the warm-up
+  finishRound(*op, p.emission, timedApplies, t);
+  return t;
+}
+
+// A stored run of this commit with every timing round the experiment asks for.
+bool reusable(const std::filesystem::path& file, int rounds) {
   std::ifstream in(file);
   if (!in) return false;
   try {
     const auto j = nlohmann::json::parse(in);
     const auto& prov = j.at("provenance");
     return j.at("status") == "ok" && prov.at("git_commit") == gitCommit() &&
-           prov.at("git_dirty") == gitDirty();
+           prov.at("git_dirty") == gitDirty() &&
+           j.at("result").value("timing_rounds", 1) == rounds;
   } catch (const std::exception&) {
     return false;  // unreadable: run again
   }
@@ -235,7 +326,44 @@ double expectedSeconds(const RunConfig& c, const std::vector<std::pair<const Run
   return d->second * std::pow(static_cast<double>(c.n) / d->first->n, b);
 }
 
+// The batch allocation this process runs in (Slurm's job, array task and
+// nodes), empty outside one.
+nlohmann::json allocation() {
+  nlohmann::json a = nlohmann::json::object();
+  for (const char* name : {"SLURM_JOB_ID", "SLURM_ARRAY_JOB_ID", "SLURM_ARRAY_TASK_ID",
+                           "SLURM_JOB_NODELIST", "SLURM_NTASKS", "SLURM_CPUS_PER_TASK"}) {
+    if (const char* v = std::getenv(name)) a[name] = v;
+  }
+  return a;
+}
+
+// The wall time of a later timing round of a configuration whose first
+// round gave `result`: its setup and timed applies, and the warm-up.
+double roundSeconds(const nlohmann::json& result, int timedApplies) {
+  return result["setup_seconds"].get<double>() +
+         (timedApplies + 1) * result["apply_median_seconds"].get<double>();
+}
+
 }  // namespace
+
+Shard parseShard(const std::string& text, const std::string& option) {
+  const auto fail = [&](const std::string& why) -> Shard {
+    throw InputError(fmt::format("{} '{}': {}", option, text, why));
+  };
+  const size_t slash = text.find('/');
+  if (slash == std::string::npos) return fail("expected I/N, shard I of N counted from 0");
+  const auto number = [&](const std::string& part) -> long {
+    if (part.empty() || part.size() > 9 ||
+        part.find_first_not_of("0123456789") != std::string::npos) {
+      fail("I and N must be whole numbers, 0 <= I < N");
+    }
+    return std::stol(part);
+  };
+  const long index = number(text.substr(0, slash)), count = number(text.substr(slash + 1));
+  if (count < 1) return fail("N must be at least 1");
+  if (index >= count) return fail(fmt::format("I must be below N (shards 0 to {})", count - 1));
+  return {static_cast<int>(index), static_cast<int>(count)};
+}
 
 RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& options) {
   namespace fs = std::filesystem;
@@ -244,39 +372,82 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
                                      : options.results / spec.name;
   const int timedApplies =
       options.quick ? std::min(spec.timedApplies, kTimedAppliesQuick) : spec.timedApplies;
+  const int rounds =
+      options.quick ? std::min(spec.timingRounds, kTimingRoundsQuick) : spec.timingRounds;
   fs::create_directories(dir / "runs");
   Cache cache(options.scenes);
   RunnerReport report;
   Timer total;
 
+  // Only the summary, from the runs present: all of them, or a failure naming the missing
+  if (options.summaryOnly) {
+    std::vector<std::string> missing;
+    for (const auto& c : configs) {
+      if (methodDescriptor(c.method.method).reference && c.n > spec.directMaxN) continue;
+      if (!fs::exists(dir / "runs" / (configKey(c) + ".json"))) {
+        missing.push_back(fmt::format("{} ({}.json)", configLabel(c), configKey(c)));
+      }
+    }
+    if (!missing.empty()) {
+      std::string names;
+      for (size_t k = 0; k < std::min<size_t>(missing.size(), 5); ++k) {
+        names += (k > 0 ? ", " : "") + missing[k];
+      }
+      throw SolveError(fmt::format("{}: {} of {} configurations have no run in {}: {}{} (run "
+                                   "their shards first)",
+                                   spec.name, missing.size(), configs.size(),
+                                   (dir / "runs").string(), names,
+                                   missing.size() > 5 ? ", ..." : ""));
+    }
+    report.summary = dir / "summary.csv";
+    writeSummary(spec, configs, dir / "runs", report.summary);
+    fmt::print(stderr, "{}: summary {}\n", spec.name, report.summary.string());
+    return report;
+  }
+
   // Direct runs above direct_max_n are not run: the summary extrapolates
-  // them. Runs stored for this commit are reused.
+  // them. Runs stored for this commit are reused. A shard takes its share
+  // of the canonical order.
   std::vector<const RunConfig*> todo;
   std::vector<fs::path> files;
-  for (const auto& c : configs) {
+  for (size_t index = 0; index < configs.size(); ++index) {
+    const RunConfig& c = configs[index];
+    if (static_cast<int>(index % static_cast<size_t>(options.shard.count)) != options.shard.index) {
+      continue;
+    }
     if (methodDescriptor(c.method.method).reference && c.n > spec.directMaxN) continue;
     const fs::path file = dir / "runs" / (configKey(c) + ".json");
-    if (!options.force && reusable(file)) {
+    if (!options.force && reusable(file, rounds)) {
       ++report.reused;
       continue;
     }
     todo.push_back(&c);
     files.push_back(file);
   }
+  const auto write = [&](size_t k, const nlohmann::json& run) {
+    writeFileAtomically(files[k], [&](std::ostream& os) { os << run.dump(2) << "\n"; });
+  };
+
+  // Round 1: every configuration solved, timed and compared.
+  std::vector<nlohmann::json> runs(todo.size());
   std::vector<std::pair<const RunConfig*, double>> done;  // measured wall times
+  double wallDone = 0.0, timingDone = 0.0;  // of round 1, and the share a later round repeats
   for (size_t k = 0; k < todo.size(); ++k) {
     const RunConfig& c = *todo[k];
-    const fs::path& file = files[k];
     std::string eta;
     if (!done.empty()) {
       double left = 0.0;
       for (size_t j = k; j < todo.size(); ++j) left += expectedSeconds(*todo[j], done);
-      eta = fmt::format(", about {} left", clock(left));
+      // Later rounds repeat the setup and the timed applies only
+      const double later = (rounds - 1) * (timingDone + left * timingDone / wallDone);
+      eta = fmt::format(", about {} left", clock(left + later));
     }
-    fmt::print(stderr, "[{}/{}] {} (elapsed {}{})\n", k + 1, todo.size(), configLabel(c),
+    fmt::print(stderr, "[{}/{}] {}{} (elapsed {}{})\n", k + 1, todo.size(), configLabel(c),
+               rounds > 1 ? fmt::format(", round 1 of {}", rounds) : "",
                clock(total.seconds()), eta);
     Timer timer;
-    nlohmann::json run = {{"experiment", spec.name}, {"key", configKey(c)}, {"config", toJson(c)}};
+    nlohmann::json& run = runs[k];
+    run = {{"experiment", spec.name}, {"key", configKey(c)}, {"config", toJson(c)}};
     try {
       run["result"] = runOne(c, spec, timedApplies, cache);
       run["status"] = "ok";
@@ -290,15 +461,76 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
       fmt::print(stderr, "  FAILED: {}\n", e.what());
     }
     run["provenance"] = provenanceJson();
+    run["provenance"]["mpi_rank"] = mpiRank();
+    run["provenance"]["mpi_ranks"] = mpiSize();
+    if (const nlohmann::json a = allocation(); !a.empty()) run["provenance"]["allocation"] = a;
+    if (options.shard.count > 1) {
+      run["shard"] = {{"index", options.shard.index},
+                      {"count", options.shard.count},
+                      {"text", fmt::format("{}/{}", options.shard.index, options.shard.count)}};
+    }
     run["wall_seconds"] = timer.seconds();
-    writeFileAtomically(file, [&](std::ostream& os) { os << run.dump(2) << "\n"; });
-    if (run["status"] == "ok") done.emplace_back(&c, timer.seconds());
+    write(k, run);
+    if (run["status"] == "ok") {
+      done.emplace_back(&c, timer.seconds());
+      wallDone += timer.seconds();
+      timingDone += roundSeconds(run["result"], timedApplies);
+    }
     ++report.ran;
+  }
+
+  // Rounds 2..: the same configurations timed again, each round in its own
+  // order of (scene, N) groups (so that scenes are generated once per group),
+  // the methods of a group reversed on even rounds.
+  std::vector<std::vector<size_t>> groups;
+  for (size_t k = 0; k < todo.size(); ++k) {
+    if (runs[k]["status"] != "ok") continue;
+    if (groups.empty() || todo[groups.back().front()]->scene != todo[k]->scene ||
+        todo[groups.back().front()]->n != todo[k]->n) {
+      groups.emplace_back();
+    }
+    groups.back().push_back(k);
+  }
+  double left = 0.0;
+  for (const auto& g : groups) {
+    for (size_t k : g) left += (rounds - 1) * roundSeconds(runs[k]["result"], timedApplies);
+  }
+  for (int round = 2; round <= rounds; ++round) {
+    size_t step = 0, steps = 0;
+    for (const auto& g : groups) steps += g.size();
+    for (size_t gi : roundOrder(groups.size(), round)) {
+      std::vector<size_t> members = groups[gi];
+      if (round % 2 == 0) std::reverse(members.begin(), members.end());
+      for (size_t k : members) {
+        nlohmann::json& run = runs[k];
+        const RunConfig& c = *todo[k];
+        fmt::print(stderr, "[{}/{}] {}, round {} of {} (elapsed {}, about {} left)\n", ++step,
+                   steps, configLabel(c), round, rounds, clock(total.seconds()), clock(std::max(0.0, left)));
+        left -= roundSeconds(run["result"], timedApplies);
+        try {
+          run["result"]["rounds"].push_back(toJson(timeRound(c, timedApplies, cache)));
+          combineTimings(run["result"]);
+        } catch (const std::exception& e) {
+          // The first round's results stand; the run is not reused, so it is timed again
+          run["result"]["rounds_failed"] = e.what();
+          fmt::print(stderr, "  FAILED in round {}: {}\n", round, e.what());
+        }
+        write(k, run);
+      }
+    }
+  }
+  const std::string counts = fmt::format("{} run, {} reused, {} failed in {}", report.ran,
+                                         report.reused, report.failed, clock(total.seconds()));
+  if (options.shard.count > 1) {
+    // The other shards may still run: their summary is written once all have
+    fmt::print(stderr, "{} shard {}/{}: {}; no summary (--summary-only writes it once every "
+                       "shard has run)\n",
+               spec.name, options.shard.index, options.shard.count, counts);
+    return report;
   }
   report.summary = dir / "summary.csv";
   writeSummary(spec, configs, dir / "runs", report.summary);
-  fmt::print(stderr, "{}: {} run, {} reused, {} failed in {}; summary {}\n", spec.name, report.ran,
-             report.reused, report.failed, clock(total.seconds()), report.summary.string());
+  fmt::print(stderr, "{}: {}; summary {}\n", spec.name, counts, report.summary.string());
   return report;
 }
 
