@@ -1,11 +1,9 @@
 #pragma once
-// Rays against triangle meshes, by Embree 3 (Debian's libembree-dev): the
-// primary rays of the renderer now, the visibility term of the form factor
-// later (method.md, section 5). Geometry is held in float, as Embree does.
+// The renderer's primary rays: nearest hits against triangle meshes, on the
+// Embree scene of visibility/embree_scene (which the occlusion queries of
+// the visibility term share).
 
-#include <memory>
-
-#include "core/types.hpp"
+#include "visibility/embree_scene.hpp"
 
 namespace radfmm {
 
@@ -21,23 +19,20 @@ struct RayHit {
 class RayCaster {
  public:
   RayCaster();
-  ~RayCaster();
-  RayCaster(const RayCaster&) = delete;
-  RayCaster& operator=(const RayCaster&) = delete;
 
   // Adds a triangle mesh (both sides hit) and returns its geometry id, in
   // order from 0. vertices #V by 3; faces #F by 3, rows of vertices.
-  unsigned addMesh(const Vec3Field& vertices, const Eigen::Matrix<int, Eigen::Dynamic, 3>& faces);
+  unsigned addMesh(const Vec3Field& vertices, const Eigen::Matrix<int, Eigen::Dynamic, 3>& faces) {
+    return scene_.addMesh(vertices, faces);
+  }
   // Builds the acceleration structure; after it, intersect, and no addMesh.
-  void commit();
+  void commit() { scene_.commit(); }
   // The nearest hit along origin + t direction, t > 0; direction unit.
   // Thread-safe after commit.
   RayHit intersect(const Vec3& origin, const Vec3& direction) const;
 
  private:
-  struct Embree;
-  std::unique_ptr<Embree> embree_;
-  bool committed_ = false;
+  EmbreeScene scene_;
 };
 
 }  // namespace radfmm
