@@ -21,6 +21,8 @@
 #include "io/result_csv.hpp"
 #include "methods/method_descriptor.hpp"
 #include "methods/make_operator.hpp"
+#include "methods/visibility_correction.hpp"
+#include "visibility/pair_visibility.hpp"
 #include "solver/bicgstab.hpp"
 #include "solver/jacobi.hpp"
 
@@ -52,6 +54,8 @@ struct SolveArgs {
   SurfaceArgs surfaces;
   double fitCutoff = kDefaultFitCutoff;
   long sampleError = 0;
+  std::string visibility = "auto";  // methods/visibility_correction.hpp
+  long visibilitySamples = kDefaultVisibilitySamples;
 };
 
 // The error of one apply F R at the solution, on sampled receivers.
@@ -147,7 +151,7 @@ SolveOutcome fromBicgstab(BicgstabResult result, ChannelCoupling channels) {
 
 nlohmann::json metricsJson(const SolveArgs& args, const GeneratedScene& scene,
                            const GatherOperator& op, double setupSeconds,
-                           const SolveOutcome& result) {
+                           const SolveOutcome& result, const VisibilityDecision& visibility) {
   nlohmann::json j = {
       {"scene", {{"file", args.scene}, {"name", scene.sceneName}}},
       {"n_requested", scene.requested},
@@ -171,6 +175,7 @@ nlohmann::json metricsJson(const SolveArgs& args, const GeneratedScene& scene,
       {"setup_seconds", setupSeconds},
       {"apply_seconds", result.applySeconds},
       {"setup_bytes", op.setupBytes()},
+      {"visibility", visibility.json},
       {"peak_memory_bytes", peakMemoryBytes()},
       {"threads", omp_get_max_threads()},
       {"provenance", provenanceJson()},
@@ -225,13 +230,33 @@ void runSolve(const SolveArgs& args) {
       .channels = args.bicgstabChannels.empty() ? ChannelCoupling::Stacked
                                                 : parseChannelCoupling(args.bicgstabChannels)};
   if (args.sampleError < 0) throw InputError("--sample-error must be >= 0");
+  VisibilityOptions visibility;
+  visibility.mode = parseVisibilityMode(args.visibility);
+  checkVisibilitySamples(args.visibilitySamples);
+  visibility.samples = static_cast<int>(args.visibilitySamples);
 
   const GeneratedScene scene = loadAndGenerate(args.scene, args.n, args.quiet);
 
   // Setup: everything before the first apply
   Timer setupTimer;
   auto op = makeOperator(methodOptions, scene.patches);
+  visibility.shapeNames = scene.shapeNames;
+  VisibilityDecision decided;
+  op = withVisibility(std::move(op), args.method, scene.patches, methodOptions.formFactor,
+                      visibility, decided);
   const double setupSeconds = setupTimer.seconds();
+  if (!args.quiet || (!decided.rays && visibility.mode == VisibilityMode::Auto &&
+                      decided.why.find("IGNORED") != std::string::npos)) {
+    // Said even with -q when occlusion the audit found is ignored
+    fmt::print(stderr, "visibility {}{}\n", decided.why,
+               decided.rays ? fmt::format(": {} rays, {} of {} pairs occluded, {:.3f} s",
+                                          decided.json["rays"].get<long long>(),
+                                          decided.json["pairs_partial"].get<long long>() +
+                                              decided.json["pairs_hidden"].get<long long>(),
+                                          decided.json["pairs_tested"].get<long long>(),
+                                          decided.json["seconds"].get<double>())
+                            : std::string());
+  }
   if (!args.quiet) {
     fmt::print(stderr, "setup {}{}: {:.3f} s, {:.1f} MB, {} threads\n", op->name(),
                boxCountNote(op->parameters()), setupSeconds,
@@ -281,7 +306,7 @@ void runSolve(const SolveArgs& args) {
   // Outputs
   writeResultCsv(args.out, scene.patches, result.radiosity);
   if (!args.metrics.empty()) {
-    auto metrics = metricsJson(args, scene, *op, setupSeconds, result);
+    auto metrics = metricsJson(args, scene, *op, setupSeconds, result, decided);
     if (!sampled.is_null()) metrics["sampled_apply_error"] = sampled;
     writeFileAtomically(args.metrics, [&](std::ostream& os) { os << metrics.dump(2) << "\n"; });
   }
@@ -368,6 +393,17 @@ void addSolveCommand(CLI::App& app) {
                   "After solving, the error of one apply F R on this many receivers (fixed "
                   "seed) against the exact direct sum there, into the metrics: for N too large "
                   "for a direct solve");
+  cmd->add_option("--visibility", args->visibility,
+                  "Occlusion (method.md, section 5): none (ignored, the seed's model) | rays "
+                  "(F_ij V_ij, V the unoccluded fraction of k segments between the two triangles, "
+                  "by Embree; --method direct only so far) | auto (rays only for the shape pairs "
+                  "where the audit cannot prove that no occluder cuts a segment between facing "
+                  "patches; none if it proves all)")
+      ->capture_default_str();
+  cmd->add_option("--visibility-samples", args->visibilitySamples,
+                  "k, the segments (rays) per pair for V: a square, 1 (centroids) to 64 "
+                  "(stratified)")
+      ->capture_default_str();
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->callback([args, cmd] {
     checkOptionsAgree(*cmd, *args);

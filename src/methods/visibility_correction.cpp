@@ -1,0 +1,281 @@
+#include "methods/visibility_correction.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <limits>
+#include <optional>
+
+#include "core/error.hpp"
+#include "core/timer.hpp"
+#include "kernel/form_factor.hpp"
+#include "kernel/polygon_form_factor.hpp"
+#include "visibility/pair_visibility.hpp"
+
+namespace radfmm {
+
+namespace {
+
+struct PatchView {
+  const Patches& p;
+  void centre(Index i, double c[3]) const {
+    for (int d = 0; d < 3; ++d) c[d] = p.centre(i, d);
+  }
+  void normal(Index i, double n[3]) const {
+    for (int d = 0; d < 3; ++d) n[d] = p.normal(i, d);
+  }
+  void vertices(Index i, double v[9]) const {
+    for (int m = 0; m < 9; ++m) v[m] = p.vertices(i, m);
+  }
+  // Largest height of j's vertices over i's tangent plane.
+  double heightOver(Index i, Index j) const {
+    double h = -std::numeric_limits<double>::infinity();
+    for (int c = 0; c < 3; ++c) {
+      double s = 0.0;
+      for (int d = 0; d < 3; ++d) s += p.normal(i, d) * (p.vertices(j, 3 * c + d) - p.centre(i, d));
+      h = std::max(h, s);
+    }
+    return h;
+  }
+  double centreHeightOver(Index i, Index j) const {
+    double s = 0.0;
+    for (int d = 0; d < 3; ++d) s += p.normal(i, d) * (p.centre(j, d) - p.centre(i, d));
+    return s;
+  }
+};
+
+// F_ij of the run's rule (the header says which), in world units: the form
+// factor is dimensionless.
+double ruleFormFactor(const PatchView& v, FormFactorRule rule, Index i, Index j) {
+  double ci[3], ni[3];
+  v.centre(i, ci);
+  v.normal(i, ni);
+  if (rule == FormFactorRule::Point) {
+    double cj[3], nj[3];
+    v.centre(j, cj);
+    v.normal(j, nj);
+    return pointFormFactor(ci, ni, cj, nj, v.p.area(j));
+  }
+  double tj[9];
+  v.vertices(j, tj);
+  return polygonFormFactor(ci, ni, tj);
+}
+
+// Whether F_ij of the rule can be positive: Eq. (2) needs both centres in
+// front of each other; the exact factor needs c_i in front of T_j's plane
+// and some vertex of T_j in front of c_i's.
+bool mayExchange(const PatchView& v, FormFactorRule rule, Index i, Index j) {
+  if (rule == FormFactorRule::Point) {
+    return v.centreHeightOver(i, j) > 0.0 && v.centreHeightOver(j, i) > 0.0;
+  }
+  return v.centreHeightOver(j, i) > 0.0 && v.heightOver(i, j) > 0.0;
+}
+
+class VisibilityOperator final : public GatherOperator {
+ public:
+  VisibilityOperator(std::unique_ptr<GatherOperator> inner, VisibilityCorrection correction,
+                     nlohmann::json info)
+      : inner_(std::move(inner)), correction_(std::move(correction)), info_(std::move(info)) {}
+
+  std::string name() const override { return inner_->name(); }
+
+  void apply(const RgbField& x, RgbField& y) override {
+    inner_->apply(x, y);
+    Timer timer;
+    // No occluded pair: nothing added, so the result is the inner one bit for bit
+    if (correction_.c.nonZeros() > 0) y += correction_.c * x;
+    stages_ = inner_->lastApplyStages();
+    stages_.push_back({"visibility", timer.seconds()});
+  }
+
+  std::vector<StageTime> lastApplyStages() const override { return stages_; }
+
+  std::size_t setupBytes() const override {
+    return inner_->setupBytes() +
+           static_cast<std::size_t>(correction_.c.nonZeros()) * (sizeof(double) + sizeof(int)) +
+           static_cast<std::size_t>(correction_.c.rows() + 1) * sizeof(int);
+  }
+
+  nlohmann::json parameters() const override {
+    nlohmann::json p = inner_->parameters();
+    p["visibility"] = info_;
+    return p;
+  }
+
+ private:
+  std::unique_ptr<GatherOperator> inner_;
+  VisibilityCorrection correction_;
+  nlohmann::json info_;
+  std::vector<StageTime> stages_;
+};
+
+}  // namespace
+
+VisibilityMode parseVisibilityMode(const std::string& name) {
+  if (name == "none") return VisibilityMode::None;
+  if (name == "rays") return VisibilityMode::Rays;
+  if (name == "auto") return VisibilityMode::Auto;
+  throw InputError("--visibility: '" + name + "' is not one of none, rays, auto");
+}
+
+const char* visibilityModeName(VisibilityMode mode) {
+  switch (mode) {
+    case VisibilityMode::None: return "none";
+    case VisibilityMode::Rays: return "rays";
+    case VisibilityMode::Auto: return "auto";
+  }
+  return "?";
+}
+
+VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
+                                              const FormFactorOptions& formFactor, int samples,
+                                              const OcclusionAudit* audit) {
+  Timer timer;
+  VisibilityCorrection out;
+  const Index n = patches.size();
+  const OcclusionScene scene(patches);
+  const PairVisibility visibility(patches, scene, samples);
+  const PatchView view{patches};
+  const FormFactorRule rule = formFactor.rule;
+  std::vector<std::vector<Eigen::Triplet<double>>> parts(
+      static_cast<std::size_t>(omp_get_max_threads()));
+  long long rays = 0, tested = 0, partial = 0, hidden = 0;
+  int shapes = 0;
+  for (int s : patches.shape) shapes = std::max(shapes, s + 1);
+  std::vector<std::vector<long long>> byShapes(parts.size(),
+                                               std::vector<long long>(shapes * shapes, 0));
+#pragma omp parallel reduction(+ : rays, tested, partial, hidden)
+  {
+    auto& triplets = parts[static_cast<std::size_t>(omp_get_thread_num())];
+    auto& counts = byShapes[static_cast<std::size_t>(omp_get_thread_num())];
+    std::vector<SegmentQuery> queries;
+    std::vector<Index> partners;
+    std::vector<std::uint8_t> hit;
+#pragma omp for schedule(dynamic, 8)
+    for (Index i = 0; i < n; ++i) {
+      // Row i's pairs {i, j > i}, all traced as one batch
+      queries.clear();
+      partners.clear();
+      const int si = patches.shape[static_cast<std::size_t>(i)];
+      for (Index j = i + 1; j < n; ++j) {
+        const int sj = patches.shape[static_cast<std::size_t>(j)];
+        if (audit && !audit->needs(si, sj)) continue;
+        if (!mayExchange(view, rule, i, j) && !mayExchange(view, rule, j, i)) continue;
+        partners.push_back(j);
+        visibility.appendQueries(i, j, queries);
+      }
+      hit.resize(queries.size());
+      scene.occluded(queries, hit);
+      rays += static_cast<long long>(queries.size());
+      tested += static_cast<long long>(partners.size());
+      for (std::size_t m = 0; m < partners.size(); ++m) {
+        const double v = visibility.fraction(hit.data() + m * static_cast<std::size_t>(samples));
+        if (v >= 1.0) continue;
+        (v > 0.0 ? partial : hidden) += 1;
+        const Index j = partners[m];
+        const int sj = patches.shape[static_cast<std::size_t>(j)];
+        ++counts[static_cast<std::size_t>(std::min(si, sj) * shapes + std::max(si, sj))];
+        const double fij = ruleFormFactor(view, rule, i, j);
+        const double fji = ruleFormFactor(view, rule, j, i);
+        if (fij != 0.0) triplets.emplace_back(i, j, -(1.0 - v) * fij);
+        if (fji != 0.0) triplets.emplace_back(j, i, -(1.0 - v) * fji);
+      }
+    }
+  }
+  std::vector<Eigen::Triplet<double>> all;
+  for (auto& p : parts) all.insert(all.end(), p.begin(), p.end());
+  out.c.resize(n, n);
+  out.c.setFromTriplets(all.begin(), all.end());
+  out.shapes = shapes;
+  out.occludedByShapes.assign(static_cast<std::size_t>(shapes * shapes), 0);
+  for (const auto& counts : byShapes) {
+    for (std::size_t k = 0; k < counts.size(); ++k) out.occludedByShapes[k] += counts[k];
+  }
+  out.rays = rays;
+  out.pairsTested = tested;
+  out.pairsPartial = partial;
+  out.pairsHidden = hidden;
+  out.seconds = timer.seconds();
+  return out;
+}
+
+std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> inner,
+                                               const std::string& method, const Patches& patches,
+                                               const FormFactorOptions& formFactor,
+                                               const VisibilityOptions& options,
+                                               VisibilityDecision& decision) {
+  decision = {};
+  decision.json = {{"mode", visibilityModeName(options.mode)}, {"samples", options.samples}};
+  const bool supported = method == "direct";
+  if (options.mode == VisibilityMode::None) {
+    decision.why = "--visibility none: occlusion ignored";
+    decision.json["decision"] = "none";
+    decision.json["why"] = decision.why;
+    return inner;
+  }
+  if (options.mode == VisibilityMode::Rays && !supported) {
+    throw InputError(fmt::format(
+        "--visibility rays: only --method direct models occlusion so far (issue 12), not {}",
+        method));
+  }
+  std::optional<OcclusionAudit> audit;
+  if (options.mode == VisibilityMode::Auto) {
+    audit = auditOcclusion(patches, options.shapeNames);
+    nlohmann::json a = {{"shape_pairs_proved", audit->pairsProved},
+                        {"shape_pairs_needing_rays", audit->pairsNeeding},
+                        {"reasons", audit->reasons},
+                        {"seconds", audit->seconds}};
+    decision.json["audit"] = a;
+    if (!audit->anyNeedsRays()) {
+      decision.why = fmt::format(
+          "auto: none, proved for all {} shape pairs that no occluder can cut a segment between "
+          "facing patches",
+          audit->pairsProved);
+      decision.json["decision"] = "none";
+      decision.json["why"] = decision.why;
+      return inner;
+    }
+    if (!supported) {
+      decision.why = fmt::format(
+          "auto: {} of {} shape pairs may be occluded ({}), but --method {} has no visibility "
+          "yet: occlusion IGNORED",
+          audit->pairsNeeding, audit->pairsNeeding + audit->pairsProved, audit->reasons.front(),
+          method);
+      decision.json["decision"] = "none";
+      decision.json["why"] = decision.why;
+      return inner;
+    }
+  }
+  VisibilityCorrection c =
+      makeVisibilityCorrection(patches, formFactor, options.samples, audit ? &*audit : nullptr);
+  decision.rays = true;
+  decision.why =
+      audit ? fmt::format("auto: rays for {} of {} shape pairs ({}{})", audit->pairsNeeding,
+                          audit->pairsNeeding + audit->pairsProved, audit->reasons.front(),
+                          audit->reasons.size() > 1 ? ", ..." : "")
+            : std::string("--visibility rays: rays for every facing pair");
+  decision.json["decision"] = "rays";
+  decision.json["why"] = decision.why;
+  decision.json["rays"] = c.rays;
+  decision.json["pairs_tested"] = c.pairsTested;
+  decision.json["pairs_partial"] = c.pairsPartial;
+  decision.json["pairs_hidden"] = c.pairsHidden;
+  decision.json["stored_entries"] = c.c.nonZeros();
+  nlohmann::json by = nlohmann::json::array();
+  for (int s = 0; s < c.shapes; ++s) {
+    for (int t = s; t < c.shapes; ++t) {
+      const long long count = c.occludedByShapes[static_cast<std::size_t>(s * c.shapes + t)];
+      const auto name = [&](int k) {
+        return k < static_cast<int>(options.shapeNames.size())
+                   ? options.shapeNames[static_cast<std::size_t>(k)]
+                   : fmt::format("shape {}", k);
+      };
+      if (count > 0) by.push_back({{"shapes", {name(s), name(t)}}, {"occluded_pairs", count}});
+    }
+  }
+  decision.json["occluded_by_shape_pair"] = by;
+  decision.json["seconds"] = c.seconds;
+  return std::make_unique<VisibilityOperator>(std::move(inner), std::move(c), decision.json);
+}
+
+}  // namespace radfmm

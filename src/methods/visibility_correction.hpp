@@ -1,0 +1,82 @@
+#pragma once
+// Visibility as a correction on top of a method (issue 12, parts 3 and 5;
+// method.md, section 5): with occlusion F_ij becomes F_ij V_ij, so
+//
+//   F_vis x = F x + C x,   C_ij = -(1 - V_ij) F_ij,
+//
+// stored only for the pairs with V_ij < 1 (a sparse matrix built in setup:
+// rays do not depend on the radiosities). The method's vectorised pair loop
+// is untouched and the correction is one more term, as the exact near field
+// is (methods/near_field_correction.hpp). F_ij in C is the rule the run
+// uses: Eq. (2) with --form-factor point (then the result is exactly
+// F_ij V_ij), the exact point-to-triangle factor with polygon (which every
+// near rule meets within --near-tol, so a hidden pair leaves at most that
+// much of its F).
+//
+// --visibility none | rays | auto (default auto):
+//   none  ignore occlusion (the seed's model);
+//   rays  V for every facing pair (k rays each, --visibility-samples);
+//   auto  visibility/occlusion_audit first proves, shape pair by shape pair,
+//         where no occluder can cut a segment between facing patches; rays
+//         only for the pairs it cannot prove, none if it proves every pair.
+// Only the direct method models visibility so far: --visibility rays with a
+// box method is an InputError, and auto there warns and ignores occlusion.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/SparseCore>
+#include <nlohmann/json.hpp>
+
+#include "methods/form_factor_rule.hpp"
+#include "methods/gather_operator.hpp"
+#include "scene/patches.hpp"
+#include "visibility/occlusion_audit.hpp"
+
+namespace radfmm {
+
+enum class VisibilityMode { None, Rays, Auto };
+
+VisibilityMode parseVisibilityMode(const std::string& name);  // InputError naming --visibility
+const char* visibilityModeName(VisibilityMode mode);
+
+struct VisibilityOptions {
+  VisibilityMode mode = VisibilityMode::Auto;
+  int samples = 1;                      // k per pair; checkVisibilitySamples
+  std::vector<std::string> shapeNames;  // index = Patches::shape, for the audit's reasons
+};
+
+struct VisibilityCorrection {
+  Eigen::SparseMatrix<double, Eigen::RowMajor> c;  // N by N
+  long long rays = 0;         // segments traced
+  long long pairsTested = 0;  // unordered facing pairs given rays
+  long long pairsPartial = 0; // 0 < V < 1
+  long long pairsHidden = 0;  // V = 0
+  int shapes = 0;
+  std::vector<long long> occludedByShapes;  // #shapes^2, [s * shapes + t] for s <= t: pairs with V < 1
+  double seconds = 0.0;
+};
+
+// C over the facing pairs whose shapes `audit` says need rays (every pair
+// when audit is null), k = samples rays per pair.
+VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
+                                              const FormFactorOptions& formFactor, int samples,
+                                              const OcclusionAudit* audit);
+
+// What a run decided and why, for the first lines of `solve` and the metrics.
+struct VisibilityDecision {
+  bool rays = false;
+  std::string why;       // one line
+  nlohmann::json json;   // mode, decision, why, audit, rays, pairs, seconds
+};
+
+// `inner` with visibility as `options` and the method allow; decision is
+// filled in. method: the CLI name (only "direct" takes rays).
+std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> inner,
+                                               const std::string& method, const Patches& patches,
+                                               const FormFactorOptions& formFactor,
+                                               const VisibilityOptions& options,
+                                               VisibilityDecision& decision);
+
+}  // namespace radfmm

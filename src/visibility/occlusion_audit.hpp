@@ -1,0 +1,53 @@
+#pragma once
+// The audit behind --visibility auto (issue 12, part 5): for each pair of
+// shapes (s, t), can any shape cut a segment between a point of s and a
+// point of t that face each other? It proves "never" from the patches'
+// own triangles, by three facts:
+//
+//  1. A planar shape (all its vertices on one plane) cuts no segment that
+//     leaves it: the segment meets its plane only at its end.
+//  2. A convex shape seen from outside (every vertex behind every one of its
+//     triangles' planes: a sphere, a closed box) cuts no segment leaving one
+//     of its faces to the front; seen from inside (every vertex in front of
+//     every plane: a room), none whose far end lies inside it too.
+//  3. Any other shape o cuts no segment between s and t if a plane has o on
+//     one closed side and s and t on the other: both ends of a segment on
+//     the plane would put the whole segment in it, which two patches facing
+//     each other (strictly positive cosines, interior sample points) never
+//     do. The planes tried: the planar shapes' own planes, the direction
+//     from the segment between two shapes' centres to a third's (the
+//     capsule argument of scene A's README), centre differences and 64 fixed
+//     directions (a Fibonacci sphere); a plane not found means "may
+//     cut", never "cuts".
+//
+// Pairs that cannot face each other at all (t wholly behind planar s, or a
+// convex shape with itself) need nothing. The answer is per pair of shapes,
+// so visibility rays are cast only where the proof fails.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "scene/patches.hpp"
+
+namespace radfmm {
+
+struct OcclusionAudit {
+  int shapes = 0;
+  // #shapes x #shapes, symmetric: 1 where rays are needed.
+  std::vector<std::uint8_t> needsRays;
+  // For each pair needing rays, in order: "'light' may cut segments between
+  // 'ceiling' and 'floor'".
+  std::vector<std::string> reasons;
+  Index pairsProved = 0;   // shape pairs (s <= t) proved free of occlusion or not facing
+  Index pairsNeeding = 0;  // shape pairs (s <= t) needing rays
+  double seconds = 0.0;
+
+  bool anyNeedsRays() const { return pairsNeeding > 0; }
+  bool needs(int s, int t) const { return needsRays[static_cast<std::size_t>(s * shapes + t)] != 0; }
+};
+
+// shapeNames: index = Patches::shape value.
+OcclusionAudit auditOcclusion(const Patches& patches, const std::vector<std::string>& shapeNames);
+
+}  // namespace radfmm
