@@ -39,7 +39,9 @@ struct SegmentQuery {
   unsigned from = 0, to = 0;
 };
 
-// How a batch is handed to Embree (bench/bench_occlusion.cpp measures them).
+// How a batch is handed to Embree (bench/bench_occlusion.cpp measures them:
+// on scene C's random centroid pairs, one core, a stream traced 1.9-2.6x
+// the rays per second of single rays, packets of 16 1.6-2.1x, of 8 1.0-1.4x; the setup's rows 1.4-1.5x).
 enum class RayBatch { Single, Packet8, Packet16, Stream };
 
 class OcclusionScene {
@@ -55,7 +57,7 @@ class OcclusionScene {
   // out[k] = 1 if queries[k] is occluded, else 0. Thread-safe; each call
   // traces its batch on the calling thread.
   void occluded(std::span<const SegmentQuery> queries, std::span<std::uint8_t> out,
-                RayBatch batch = RayBatch::Single) const;
+                RayBatch batch = RayBatch::Stream) const;
 
   // The query from world points a (on patch from) and b (on patch to).
   SegmentQuery query(Index from, const Vec3& a, Index to, const Vec3& b) const;
