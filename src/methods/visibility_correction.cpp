@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <omp.h>
 
+#include <cmath>
 #include <limits>
 #include <optional>
 
@@ -83,7 +84,7 @@ class VisibilityOperator final : public GatherOperator {
     inner_->apply(x, y);
     Timer timer;
     // No occluded pair: nothing added, so the result is the inner one bit for bit
-    if (correction_.c.nonZeros() > 0) y += correction_.c * x;
+    if (correction_.c.nonZeros() > 0) correction_.c.addProduct(x, y);
     stages_ = inner_->lastApplyStages();
     stages_.push_back({"visibility", timer.seconds()});
   }
@@ -91,9 +92,7 @@ class VisibilityOperator final : public GatherOperator {
   std::vector<StageTime> lastApplyStages() const override { return stages_; }
 
   std::size_t setupBytes() const override {
-    return inner_->setupBytes() +
-           static_cast<std::size_t>(correction_.c.nonZeros()) * (sizeof(double) + sizeof(int)) +
-           static_cast<std::size_t>(correction_.c.rows() + 1) * sizeof(int);
+    return inner_->setupBytes() + correction_.c.bytes();
   }
 
   nlohmann::json parameters() const override {
@@ -127,6 +126,30 @@ const char* visibilityModeName(VisibilityMode mode) {
   return "?";
 }
 
+void CorrectionRows::addProduct(const RgbField& x, RgbField& y) const {
+  const Index n = static_cast<Index>(start.size()) - 1;
+  // x by rows, so that an entry reads its three channels from one cache line
+  std::vector<double> xr(static_cast<std::size_t>(3 * n));
+  for (Index j = 0; j < n; ++j) {
+    for (int c = 0; c < 3; ++c) xr[static_cast<std::size_t>(3 * j + c)] = x(j, c);
+  }
+#pragma omp parallel for schedule(dynamic, 64)
+  for (Index i = 0; i < n; ++i) {
+    double r = 0.0, g = 0.0, b = 0.0;
+    for (std::int64_t e = start[static_cast<std::size_t>(i)];
+         e < start[static_cast<std::size_t>(i) + 1]; ++e) {
+      const double v = value[static_cast<std::size_t>(e)];
+      const double* xj = &xr[static_cast<std::size_t>(3 * column[static_cast<std::size_t>(e)])];
+      r += v * xj[0];
+      g += v * xj[1];
+      b += v * xj[2];
+    }
+    y(i, 0) += r;
+    y(i, 1) += g;
+    y(i, 2) += b;
+  }
+}
+
 VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
                                               const FormFactorOptions& formFactor, int samples,
                                               const OcclusionAudit* audit) {
@@ -137,23 +160,26 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
   const PairVisibility visibility(patches, scene, samples);
   const PatchView view{patches};
   const FormFactorRule rule = formFactor.rule;
-  std::vector<std::vector<Eigen::Triplet<double>>> parts(
-      static_cast<std::size_t>(omp_get_max_threads()));
-  long long rays = 0, tested = 0, partial = 0, hidden = 0;
   int shapes = 0;
   for (int s : patches.shape) shapes = std::max(shapes, s + 1);
-  std::vector<std::vector<long long>> byShapes(parts.size(),
+
+  // Rays: V for the pairs {i, j > i} of each row i, kept where V < 1
+  struct Occluded {
+    int j;
+    std::uint8_t open;  // unoccluded segments of the k <= 64: V = open / k
+  };
+  std::vector<std::vector<Occluded>> upper(static_cast<std::size_t>(n));
+  std::vector<std::vector<long long>> byShapes(static_cast<std::size_t>(omp_get_max_threads()),
                                                std::vector<long long>(shapes * shapes, 0));
+  long long rays = 0, tested = 0, partial = 0, hidden = 0;
 #pragma omp parallel reduction(+ : rays, tested, partial, hidden)
   {
-    auto& triplets = parts[static_cast<std::size_t>(omp_get_thread_num())];
     auto& counts = byShapes[static_cast<std::size_t>(omp_get_thread_num())];
     std::vector<SegmentQuery> queries;
     std::vector<Index> partners;
     std::vector<std::uint8_t> hit;
 #pragma omp for schedule(dynamic, 8)
     for (Index i = 0; i < n; ++i) {
-      // Row i's pairs {i, j > i}, all traced as one batch
       queries.clear();
       partners.clear();
       const int si = patches.shape[static_cast<std::size_t>(i)];
@@ -168,6 +194,7 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
       scene.occluded(queries, hit);
       rays += static_cast<long long>(queries.size());
       tested += static_cast<long long>(partners.size());
+      auto& row = upper[static_cast<std::size_t>(i)];
       for (std::size_t m = 0; m < partners.size(); ++m) {
         const double v = visibility.fraction(hit.data() + m * static_cast<std::size_t>(samples));
         if (v >= 1.0) continue;
@@ -175,17 +202,52 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
         const Index j = partners[m];
         const int sj = patches.shape[static_cast<std::size_t>(j)];
         ++counts[static_cast<std::size_t>(std::min(si, sj) * shapes + std::max(si, sj))];
-        const double fij = ruleFormFactor(view, rule, i, j);
-        const double fji = ruleFormFactor(view, rule, j, i);
-        if (fij != 0.0) triplets.emplace_back(i, j, -(1.0 - v) * fij);
-        if (fji != 0.0) triplets.emplace_back(j, i, -(1.0 - v) * fji);
+        row.push_back({static_cast<int>(j), static_cast<std::uint8_t>(std::lround(v * samples))});
       }
     }
   }
-  std::vector<Eigen::Triplet<double>> all;
-  for (auto& p : parts) all.insert(all.end(), p.begin(), p.end());
-  out.c.resize(n, n);
-  out.c.setFromTriplets(all.begin(), all.end());
+
+  // C in compressed rows: row i holds (i, j) of its own list and (i, j < i)
+  // of row j's lists; the columns of a row come out in increasing order
+  CorrectionRows& c = out.c;
+  c.start.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (Index i = 0; i < n; ++i) {
+    for (const Occluded& o : upper[static_cast<std::size_t>(i)]) {
+      ++c.start[static_cast<std::size_t>(i) + 1];
+      ++c.start[static_cast<std::size_t>(o.j) + 1];
+    }
+  }
+  for (Index i = 0; i < n; ++i) c.start[static_cast<std::size_t>(i) + 1] += c.start[static_cast<std::size_t>(i)];
+  c.column.resize(static_cast<std::size_t>(c.start.back()));
+  c.value.resize(c.column.size());
+  std::vector<std::uint8_t> open(c.column.size());
+  std::vector<std::int64_t> fill(c.start.begin(), c.start.end() - 1);
+  for (Index j = 0; j < n; ++j) {  // the transposed entries first: their columns j < i
+    for (const Occluded& o : upper[static_cast<std::size_t>(j)]) {
+      const auto e = static_cast<std::size_t>(fill[static_cast<std::size_t>(o.j)]++);
+      c.column[e] = static_cast<int>(j);
+      open[e] = o.open;
+    }
+  }
+  for (Index i = 0; i < n; ++i) {
+    for (const Occluded& o : upper[static_cast<std::size_t>(i)]) {
+      const auto e = static_cast<std::size_t>(fill[static_cast<std::size_t>(i)]++);
+      c.column[e] = o.j;
+      open[e] = o.open;
+    }
+  }
+  upper = {};
+  // C_ij = -(1 - V_ij) F_ij, each row on its own thread
+#pragma omp parallel for schedule(dynamic, 16)
+  for (Index i = 0; i < n; ++i) {
+    for (std::int64_t e = c.start[static_cast<std::size_t>(i)];
+         e < c.start[static_cast<std::size_t>(i) + 1]; ++e) {
+      const auto k = static_cast<std::size_t>(e);
+      const double v = static_cast<double>(open[k]) / samples;  // as PairVisibility::fraction
+      c.value[k] = -(1.0 - v) * ruleFormFactor(view, rule, i, c.column[k]);
+    }
+  }
+
   out.shapes = shapes;
   out.occludedByShapes.assign(static_cast<std::size_t>(shapes * shapes), 0);
   for (const auto& counts : byShapes) {

@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/SparseCore>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 
 #include "methods/form_factor_rule.hpp"
@@ -47,8 +47,23 @@ struct VisibilityOptions {
   std::vector<std::string> shapeNames;  // index = Patches::shape, for the audit's reasons
 };
 
+// C in compressed rows: row i's entries are column[start[i] .. start[i+1]).
+struct CorrectionRows {
+  std::vector<std::int64_t> start;  // #N + 1
+  std::vector<int> column;
+  std::vector<double> value;
+
+  Index nonZeros() const { return static_cast<Index>(value.size()); }
+  std::size_t bytes() const {
+    return start.size() * sizeof(std::int64_t) + column.size() * sizeof(int) +
+           value.size() * sizeof(double);
+  }
+  // y += C x, x and y #N by 3; threaded over rows.
+  void addProduct(const RgbField& x, RgbField& y) const;
+};
+
 struct VisibilityCorrection {
-  Eigen::SparseMatrix<double, Eigen::RowMajor> c;  // N by N
+  CorrectionRows c;  // N by N
   long long rays = 0;         // segments traced
   long long pairsTested = 0;  // unordered facing pairs given rays
   long long pairsPartial = 0; // 0 < V < 1
