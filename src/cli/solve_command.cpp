@@ -232,6 +232,7 @@ void runSolve(const SolveArgs& args) {
   if (args.sampleError < 0) throw InputError("--sample-error must be >= 0");
   VisibilityOptions visibility;
   visibility.mode = parseVisibilityMode(args.visibility);
+  checkVisibilityMethod(visibility.mode, args.method);
   checkVisibilitySamples(args.visibilitySamples);
   visibility.samples = static_cast<int>(args.visibilitySamples);
 

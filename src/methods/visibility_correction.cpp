@@ -261,6 +261,14 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
   return out;
 }
 
+void checkVisibilityMethod(VisibilityMode mode, const std::string& method) {
+  if (mode == VisibilityMode::Rays && method != "direct") {
+    throw InputError(fmt::format(
+        "--visibility rays: only --method direct models occlusion so far (issue 12), not {}",
+        method));
+  }
+}
+
 std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> inner,
                                                const std::string& method, const Patches& patches,
                                                const FormFactorOptions& formFactor,
@@ -275,11 +283,7 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
     decision.json["why"] = decision.why;
     return inner;
   }
-  if (options.mode == VisibilityMode::Rays && !supported) {
-    throw InputError(fmt::format(
-        "--visibility rays: only --method direct models occlusion so far (issue 12), not {}",
-        method));
-  }
+  checkVisibilityMethod(options.mode, method);
   std::optional<OcclusionAudit> audit;
   if (options.mode == VisibilityMode::Auto) {
     audit = auditOcclusion(patches, options.shapeNames);

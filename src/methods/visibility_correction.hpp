@@ -79,6 +79,11 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
                                               const FormFactorOptions& formFactor, int samples,
                                               const OcclusionAudit* audit);
 
+// InputError naming --visibility when `method` (its CLI name) cannot take
+// `mode` (rays: only "direct" so far). withVisibility checks it too; callers
+// check it first to fail before any work.
+void checkVisibilityMethod(VisibilityMode mode, const std::string& method);
+
 // What a run decided and why, for the first lines of `solve` and the metrics.
 struct VisibilityDecision {
   bool rays = false;
