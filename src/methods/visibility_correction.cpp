@@ -11,6 +11,7 @@
 #include "core/timer.hpp"
 #include "kernel/form_factor.hpp"
 #include "kernel/polygon_form_factor.hpp"
+#include "methods/near_field_correction.hpp"
 #include "visibility/pair_visibility.hpp"
 
 namespace radfmm {
@@ -19,6 +20,8 @@ namespace {
 
 struct PatchView {
   const Patches& p;
+  Eigen::VectorXd sizes;  // longest edge (near_field_correction.hpp's triangleSizes)
+  double size(Index j) const { return sizes(j); }
   void centre(Index i, double c[3]) const {
     for (int d = 0; d < 3; ++d) c[d] = p.centre(i, d);
   }
@@ -45,15 +48,21 @@ struct PatchView {
   }
 };
 
-// F_ij of the run's rule (the header says which), in world units: the form
-// factor is dimensionless.
-double ruleFormFactor(const PatchView& v, FormFactorRule rule, Index i, Index j) {
-  double ci[3], ni[3];
+// F_ij of the run's rule, in world units (the form factor is
+// dimensionless): Eq. (2) with the point rule, and with polygon beyond the
+// rule's outer radius (NearRadii::band source sizes) too, as the methods
+// compute it there; the exact point-to-triangle factor inside it, which the
+// exact and quadrature rules meet within --near-tol.
+double ruleFormFactor(const PatchView& v, FormFactorRule rule, double pointBeyond2, Index i,
+                      Index j) {
+  double ci[3], ni[3], cj[3];
   v.centre(i, ci);
   v.normal(i, ni);
-  if (rule == FormFactorRule::Point) {
-    double cj[3], nj[3];
-    v.centre(j, cj);
+  v.centre(j, cj);
+  const double d2 = (cj[0] - ci[0]) * (cj[0] - ci[0]) + (cj[1] - ci[1]) * (cj[1] - ci[1]) +
+                    (cj[2] - ci[2]) * (cj[2] - ci[2]);
+  if (rule == FormFactorRule::Point || d2 >= pointBeyond2 * v.size(j) * v.size(j)) {
+    double nj[3];
     v.normal(j, nj);
     return pointFormFactor(ci, ni, cj, nj, v.p.area(j));
   }
@@ -158,7 +167,8 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
   const Index n = patches.size();
   const OcclusionScene scene(patches);
   const PairVisibility visibility(patches, scene, samples);
-  const PatchView view{patches};
+  const PatchView view{patches, triangleSizes(patches)};
+  const double band = formFactor.rule == FormFactorRule::Polygon ? nearRadii(formFactor).band : 0.0;
   const FormFactorRule rule = formFactor.rule;
   int shapes = 0;
   for (int s : patches.shape) shapes = std::max(shapes, s + 1);
@@ -244,7 +254,7 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
          e < c.start[static_cast<std::size_t>(i) + 1]; ++e) {
       const auto k = static_cast<std::size_t>(e);
       const double v = static_cast<double>(open[k]) / samples;  // as PairVisibility::fraction
-      c.value[k] = -(1.0 - v) * ruleFormFactor(view, rule, i, c.column[k]);
+      c.value[k] = -(1.0 - v) * ruleFormFactor(view, rule, band * band, i, c.column[k]);
     }
   }
 

@@ -8,10 +8,11 @@
 // rays do not depend on the radiosities). The method's vectorised pair loop
 // is untouched and the correction is one more term, as the exact near field
 // is (methods/near_field_correction.hpp). F_ij in C is the rule the run
-// uses: Eq. (2) with --form-factor point (then the result is exactly
-// F_ij V_ij), the exact point-to-triangle factor with polygon (which every
-// near rule meets within --near-tol, so a hidden pair leaves at most that
-// much of its F).
+// uses: Eq. (2) with --form-factor point and, with polygon, beyond the
+// rule's outer radius (then the result is exactly F_ij V_ij, up to float
+// against double), the exact point-to-triangle factor inside it (which the
+// near rules meet within --near-tol, so a hidden close pair keeps at most
+// that much of its F).
 //
 // --visibility none | rays | auto (default auto):
 //   none  ignore occlusion (the seed's model);
