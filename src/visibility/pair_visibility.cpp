@@ -10,9 +10,23 @@
 
 namespace radfmm {
 
-// Measured on scene C (tests/test_visibility_pairs.cpp prints the table,
-// the reply of issue 12 quotes it): see kDefaultVisibilitySamples below.
-const int kDefaultVisibilitySamples = 1;
+// Chosen by measurement (issue 12, part 2): scene C at N = 2,034, direct,
+// point rule, double, converged to 1e-6, each k against k = 64 (this
+// machine, loaded; setup seconds of the rays on 2 threads):
+//
+//   k    max abs   mean abs   rays     setup
+//   1    0.225     3.8e-3      1.4 M   0.17 s
+//   4    0.068     1.3e-3      5.7 M   0.40 s
+//   9    0.048     0.94e-3    12.8 M   0.50 s
+//   16   0.022     0.54e-3    22.7 M   0.70 s
+//   64   (reference)          91.0 M   2.54 s
+//
+// One centroid ray per pair darkens every patch whose centroid is hidden
+// though most of it is lit (floor triangles cut by a block's footprint,
+// ceiling triangles over the light's edge): 57/255 at worst. 16 costs 4x
+// the rays' time of 1 (the rays of one pair are coherent) and cuts the
+// worst error 10x, to 6/255.
+const int kDefaultVisibilitySamples = 16;
 const int kMaxVisibilitySamples = 64;
 
 namespace {
