@@ -53,8 +53,8 @@ TEST_F(CliVisibility, NothingInBetweenGivesNonesResultAndAutoProvesIt) {
   const auto m = nlohmann::json::parse(slurp(dir_ / "m.json"));
   EXPECT_GT(m["visibility"]["rays"].get<long long>(), 0);
   EXPECT_EQ(m["visibility"]["pairs_hidden"].get<long long>(), 0);
-  const RunResult autoRun =
-      solve(file.string(), "--metrics " + (dir_ / "a.json").string(), "auto.csv");
+  const RunResult autoRun = solve(
+      file.string(), "--visibility auto --metrics " + (dir_ / "a.json").string(), "auto.csv");
   ASSERT_EQ(autoRun.exitCode, 0) << autoRun.err;
   EXPECT_NE(autoRun.err.find("visibility auto: none, proved"), std::string::npos) << autoRun.err;
   EXPECT_EQ(slurp(dir_ / "none.csv"), slurp(dir_ / "auto.csv"));
@@ -62,22 +62,34 @@ TEST_F(CliVisibility, NothingInBetweenGivesNonesResultAndAutoProvesIt) {
   EXPECT_EQ(a["visibility"]["decision"], "none");
 }
 
+// The default is none (the solve command says why): no ray is cast.
+TEST_F(CliVisibility, DefaultIsNone) {
+  const RunResult c = solve(source("c"), "--metrics " + (dir_ / "c.json").string(), "c.csv");
+  ASSERT_EQ(c.exitCode, 0) << c.err;
+  const auto m = nlohmann::json::parse(slurp(dir_ / "c.json"));
+  EXPECT_EQ(m["visibility"]["mode"], "none");
+  EXPECT_EQ(m["visibility"]["decision"], "none");
+}
+
 // The shipped scenes: A proved free of occlusion (so auto's result is
 // none's), C needing rays, and the decision on the solve's first lines.
 TEST_F(CliVisibility, AutoDecidesNoneForAAndRaysForC) {
-  const RunResult a = solve(source("a"), "--metrics " + (dir_ / "a.json").string(), "a.csv");
+  const RunResult a =
+      solve(source("a"), "--visibility auto --metrics " + (dir_ / "a.json").string(), "a.csv");
   ASSERT_EQ(a.exitCode, 0) << a.err;
   ASSERT_EQ(solve(source("a"), "--visibility none", "a_none.csv").exitCode, 0);
   EXPECT_EQ(slurp(dir_ / "a.csv"), slurp(dir_ / "a_none.csv"));
   EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "a.json"))["visibility"]["decision"], "none");
-  const RunResult c = solve(source("c"), "--metrics " + (dir_ / "c.json").string(), "c.csv");
+  const RunResult c =
+      solve(source("c"), "--visibility auto --metrics " + (dir_ / "c.json").string(), "c.csv");
   ASSERT_EQ(c.exitCode, 0) << c.err;
   EXPECT_NE(c.err.find("visibility auto: rays for"), std::string::npos) << c.err;
   const auto m = nlohmann::json::parse(slurp(dir_ / "c.json"));
   EXPECT_EQ(m["visibility"]["decision"], "rays");
   EXPECT_GT(m["visibility"]["pairs_hidden"].get<long long>(), 0);
   // A box method cannot take the rays auto asks for: it says so, even with -q
-  const RunResult box = solve(source("c"), "--method pre-fmm-s --boxes 2 -q", "c_box.csv");
+  const RunResult box =
+      solve(source("c"), "--visibility auto --method pre-fmm-s --boxes 2 -q", "c_box.csv");
   ASSERT_EQ(box.exitCode, 0) << box.err;
   EXPECT_NE(box.err.find("occlusion IGNORED"), std::string::npos) << box.err;
 }

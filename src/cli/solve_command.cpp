@@ -54,7 +54,9 @@ struct SolveArgs {
   SurfaceArgs surfaces;
   double fitCutoff = kDefaultFitCutoff;
   long sampleError = 0;
-  std::string visibility = "auto";  // methods/visibility_correction.hpp
+  // none until the box methods model visibility and scene B is settled
+  // (methods/visibility_correction.hpp says why; issue 12)
+  std::string visibility = "none";
   long visibilitySamples = kDefaultVisibilitySamples;
 };
 

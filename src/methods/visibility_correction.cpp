@@ -288,7 +288,7 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
   decision.json = {{"mode", visibilityModeName(options.mode)}, {"samples", options.samples}};
   const bool supported = method == "direct";
   if (options.mode == VisibilityMode::None) {
-    decision.why = "--visibility none: occlusion ignored";
+    decision.why = "none: occlusion ignored (--visibility auto or rays models it)";
     decision.json["decision"] = "none";
     decision.json["why"] = decision.why;
     return inner;

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "core/timer.hpp"
+#include "visibility/support_tree.hpp"
 
 namespace radfmm {
 
@@ -23,6 +24,7 @@ constexpr int kFixedDirections = 64;
 struct ShapeGeometry {
   std::vector<Vec3> vertices;  // 3 per triangle, kernel frame
   std::vector<Vec3> normals;   // 1 per triangle
+  SupportTree support{{}};     // over the vertices
   Vec3 centre = Vec3::Zero();
   bool planar = false;
   Vec3 planeNormal = Vec3::Zero();
@@ -30,18 +32,13 @@ struct ShapeGeometry {
   bool convexOutward = false;  // every vertex behind every triangle's plane
   bool convexInward = false;   // every vertex in front of every triangle's plane
 
-  double maxAlong(const Vec3& u) const {
-    double m = -std::numeric_limits<double>::infinity();
-    for (const Vec3& v : vertices) m = std::max(m, u.dot(v));
-    return m;
-  }
-  double minAlong(const Vec3& u) const { return -maxAlong(-u); }
+  double maxAlong(const Vec3& u) const { return support.maxAlong(u); }
+  double minAlong(const Vec3& u) const { return -support.maxAlong(-u); }
   // Every vertex of `other` in front of (>= -tol) every triangle plane of this shape.
   bool containsInFront(const ShapeGeometry& other) const {
     for (std::size_t f = 0; f < normals.size(); ++f) {
-      const double a = normals[f].dot(vertices[3 * f]);
-      for (const Vec3& v : other.vertices) {
-        if (normals[f].dot(v) - a < -kTolerance) return false;
+      if (other.support.anyAbove(-normals[f], -normals[f].dot(vertices[3 * f]) + kTolerance)) {
+        return false;
       }
     }
     return true;
@@ -77,14 +74,13 @@ std::vector<ShapeGeometry> shapeGeometries(const Patches& patches, int shapes) {
       s.planeOffset = a;
     }
     // Convex from outside or from inside
+    s.support = SupportTree(s.vertices);
     bool out = true, in = true;
     for (std::size_t f = 0; f < s.normals.size() && (out || in); ++f) {
-      const double b = s.normals[f].dot(s.vertices[3 * f]);
-      for (const Vec3& v : s.vertices) {
-        const double h = s.normals[f].dot(v) - b;
-        out = out && h <= kTolerance;
-        in = in && h >= -kTolerance;
-      }
+      const Vec3& m = s.normals[f];
+      const double b = m.dot(s.vertices[3 * f]);
+      out = out && !s.support.anyAbove(m, b + kTolerance);
+      in = in && !s.support.anyAbove(-m, -b + kTolerance);
     }
     s.convexOutward = out && !s.planar;
     s.convexInward = in && !s.planar;
@@ -108,11 +104,8 @@ std::vector<Vec3> fixedDirections() {
 bool cannotFace(const ShapeGeometry& s, const ShapeGeometry& t, bool same) {
   if (same) return s.planar || s.convexOutward;
   const auto behind = [](const ShapeGeometry& plane, const ShapeGeometry& other) {
-    if (!plane.planar) return false;
-    for (const Vec3& v : other.vertices) {
-      if (plane.planeNormal.dot(v) - plane.planeOffset > kTolerance) return false;
-    }
-    return true;
+    return plane.planar &&
+           !other.support.anyAbove(plane.planeNormal, plane.planeOffset + kTolerance);
   };
   return behind(s, t) || behind(t, s);
 }
