@@ -1,7 +1,7 @@
 // The ray layer (issue 12, part 1) and pair visibility (part 2) on
 // hand-built geometry: a blocker between two triangles, no self-hits where
 // every segment leaves a plate of edge-sharing triangles, the same answers
-// at scales 1e-3 and 1e3, and V symmetric.
+// at scales 1e-3 and 1e3, V symmetric, and the audit's support tree.
 
 #include <gtest/gtest.h>
 
@@ -11,6 +11,7 @@
 #include "scene/scene_file.hpp"
 #include "visibility/occlusion_scene.hpp"
 #include "visibility/pair_visibility.hpp"
+#include "visibility/support_tree.hpp"
 
 namespace radfmm {
 namespace {
@@ -175,6 +176,31 @@ TEST(PairVisibility, StratifiedSamplesAreInsideAndAverageToTheCentroid) {
     EXPECT_NEAR(sv / k, 1.0 / 3.0, 1e-12);
   }
   EXPECT_THROW(stratifiedSamples(3), std::exception);
+}
+
+}  // namespace
+}  // namespace radfmm
+
+namespace radfmm {
+namespace {
+
+// The tree's pruning must never change an answer: against a scan of the
+// same points, exactly (the same products, the max of the same doubles).
+TEST(SupportTree, AnswersAsAScanDoes) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<Vec3> points;
+  for (int k = 0; k < 3000; ++k) points.emplace_back(g(rng), 0.1 * g(rng), 3.0 * g(rng));
+  const SupportTree tree(points);
+  for (int m = 0; m < 200; ++m) {
+    const Vec3 u(g(rng), g(rng), g(rng));
+    double scan = -std::numeric_limits<double>::infinity();
+    for (const Vec3& p : points) scan = std::max(scan, u.dot(p));
+    ASSERT_EQ(tree.maxAlong(u), scan);
+    EXPECT_TRUE(tree.anyAbove(u, scan - 1e-9));
+    EXPECT_FALSE(tree.anyAbove(u, scan));
+  }
+  EXPECT_EQ(SupportTree({}).maxAlong(Vec3::UnitX()), -std::numeric_limits<double>::infinity());
 }
 
 }  // namespace
