@@ -1,6 +1,7 @@
 #include "methods/visibility_correction.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <omp.h>
 
 #include <cmath>
@@ -300,6 +301,7 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
     nlohmann::json a = {{"shape_pairs_proved", audit->pairsProved},
                         {"shape_pairs_needing_rays", audit->pairsNeeding},
                         {"reasons", audit->reasons},
+                        {"occluders", audit->occluders},
                         {"seconds", audit->seconds}};
     decision.json["audit"] = a;
     if (!audit->anyNeedsRays()) {
@@ -313,10 +315,10 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
     }
     if (!supported) {
       decision.why = fmt::format(
-          "auto: {} of {} shape pairs may be occluded ({}), but --method {} has no visibility "
-          "yet: occlusion IGNORED",
-          audit->pairsNeeding, audit->pairsNeeding + audit->pairsProved, audit->reasons.front(),
-          method);
+          "auto: {} of {} shape pairs may be occluded (by '{}'), but --method {} has no "
+          "visibility yet: occlusion IGNORED",
+          audit->pairsNeeding, audit->pairsNeeding + audit->pairsProved,
+          fmt::join(audit->occluders, "', '"), method);
       decision.json["decision"] = "none";
       decision.json["why"] = decision.why;
       return inner;
@@ -326,9 +328,9 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
       makeVisibilityCorrection(patches, formFactor, options.samples, audit ? &*audit : nullptr);
   decision.rays = true;
   decision.why =
-      audit ? fmt::format("auto: rays for {} of {} shape pairs ({}{})", audit->pairsNeeding,
-                          audit->pairsNeeding + audit->pairsProved, audit->reasons.front(),
-                          audit->reasons.size() > 1 ? ", ..." : "")
+      audit ? fmt::format("auto: rays for {} of {} shape pairs (may occlude: '{}'; e.g. {})",
+                          audit->pairsNeeding, audit->pairsNeeding + audit->pairsProved,
+                          fmt::join(audit->occluders, "', '"), audit->reasons.front())
             : std::string("--visibility rays: rays for every facing pair");
   decision.json["decision"] = "rays";
   decision.json["why"] = decision.why;

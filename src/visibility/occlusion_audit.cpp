@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -161,6 +162,7 @@ OcclusionAudit auditOcclusion(const Patches& patches, const std::vector<std::str
     directions.push_back(-s.planeNormal);
   }
   std::vector<std::string> reason(static_cast<std::size_t>(n * n));
+  std::vector<int> cutBy(static_cast<std::size_t>(n * n), -1);
 #pragma omp parallel for schedule(dynamic, 1)
   for (int s = 0; s < n; ++s) {
     for (int t = s; t < n; ++t) {
@@ -171,6 +173,7 @@ OcclusionAudit auditOcclusion(const Patches& patches, const std::vector<std::str
         if (mayCut(g[static_cast<std::size_t>(o)], gs, gt, o == s, o == t, directions)) {
           audit.needsRays[static_cast<std::size_t>(s * n + t)] = 1;
           audit.needsRays[static_cast<std::size_t>(t * n + s)] = 1;
+          cutBy[static_cast<std::size_t>(s * n + t)] = o;
           reason[static_cast<std::size_t>(s * n + t)] = fmt::format(
               "'{}' may cut segments between '{}' and '{}'", shapeNames[static_cast<std::size_t>(o)],
               shapeNames[static_cast<std::size_t>(s)], shapeNames[static_cast<std::size_t>(t)]);
@@ -187,6 +190,11 @@ OcclusionAudit auditOcclusion(const Patches& patches, const std::vector<std::str
       } else {
         ++audit.pairsProved;
       }
+    }
+  }
+  for (int o = 0; o < n; ++o) {
+    if (std::find(cutBy.begin(), cutBy.end(), o) != cutBy.end()) {
+      audit.occluders.push_back(shapeNames[static_cast<std::size_t>(o)]);
     }
   }
   audit.seconds = timer.seconds();

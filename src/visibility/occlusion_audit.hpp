@@ -39,6 +39,8 @@ struct OcclusionAudit {
   // For each pair needing rays, in order: "'light' may cut segments between
   // 'ceiling' and 'floor'".
   std::vector<std::string> reasons;
+  // The shapes named first in some reason, in shape order: what may occlude.
+  std::vector<std::string> occluders;
   Index pairsProved = 0;   // shape pairs (s <= t) proved free of occlusion or not facing
   Index pairsNeeding = 0;  // shape pairs (s <= t) needing rays
   double seconds = 0.0;
