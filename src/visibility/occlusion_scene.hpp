@@ -39,9 +39,12 @@ struct SegmentQuery {
   unsigned from = 0, to = 0;
 };
 
-// How a batch is handed to Embree (bench/bench_occlusion.cpp measures them:
-// on scene C's random centroid pairs, one core, a stream traced 1.9-2.6x
-// the rays per second of single rays, packets of 16 1.6-2.1x, of 8 1.0-1.4x; the setup's rows 1.4-1.5x).
+// How a batch is handed to Embree (bench/bench_occlusion.cpp measures them).
+// Two runs on this shared 2-core machine, one core, scene C: random
+// centroid pairs at N = 5,048 and 100,294, a stream traced 1.4-3.1x the rays
+// per second of single rays (14.5 M/s at best), packets of 16 1.3-2.1x, of
+// 8 1.0-1.5x; the setup's rows (one receiver against the rest, coherent),
+// a stream 1.4-1.8x single rays (17.6 M/s at best). Streams are the default.
 enum class RayBatch { Single, Packet8, Packet16, Stream };
 
 class OcclusionScene {
