@@ -30,7 +30,7 @@ TEST_F(CliVisibility, BadValuesExitTwoNamingTheOption) {
   for (const std::string bad :
        {"--visibility ray", "--visibility ''", "--visibility-samples 0",
         "--visibility-samples 3", "--visibility-samples 100",
-        "--visibility rays --method slfmm"}) {
+        "--visibility rays --method slfmm", "--visibility-samples 4 --visibility none"}) {
     const RunResult r = solve(file.string(), bad);
     EXPECT_EQ(r.exitCode, kExitInput) << bad << ": " << r.err;
     const std::string option = bad.substr(0, bad.find(' '));

@@ -90,6 +90,9 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
                                    args.formFactor));
     }
   }
+  if (given("--visibility-samples") && args.visibility == "none") {
+    throw InputError("--visibility-samples applies to --visibility rays or auto, not none");
+  }
   if (given("--polygon-threshold") && given("--near-tol")) {
     throw InputError("--near-tol and --polygon-threshold are two rules for the near field: give one");
   }
