@@ -21,8 +21,10 @@
 #include "io/result_csv.hpp"
 #include "methods/method_descriptor.hpp"
 #include "methods/make_operator.hpp"
+#include "methods/visibility_correction.hpp"
 #include "parallel/distributed_rows.hpp"
 #include "parallel/mpi_session.hpp"
+#include "visibility/pair_visibility.hpp"
 #include "solver/bicgstab.hpp"
 #include "solver/jacobi.hpp"
 
@@ -54,6 +56,10 @@ struct SolveArgs {
   SurfaceArgs surfaces;
   double fitCutoff = kDefaultFitCutoff;
   long sampleError = 0;
+  // none until the box methods model visibility and scene B is settled
+  // (methods/visibility_correction.hpp says why; issue 12)
+  std::string visibility = "none";
+  long visibilitySamples = kDefaultVisibilitySamples;
 };
 
 // The error of one apply F R at the solution, on sampled receivers.
@@ -85,6 +91,9 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
       throw InputError(fmt::format("{} applies to --form-factor polygon, not {}", option,
                                    args.formFactor));
     }
+  }
+  if (given("--visibility-samples") && args.visibility == "none") {
+    throw InputError("--visibility-samples applies to --visibility rays or auto, not none");
   }
   if (given("--polygon-threshold") && given("--near-tol")) {
     throw InputError("--near-tol and --polygon-threshold are two rules for the near field: give one");
@@ -149,7 +158,7 @@ SolveOutcome fromBicgstab(BicgstabResult result, ChannelCoupling channels) {
 
 nlohmann::json metricsJson(const SolveArgs& args, const GeneratedScene& scene,
                            const GatherOperator& op, double setupSeconds,
-                           const SolveOutcome& result) {
+                           const SolveOutcome& result, const VisibilityDecision& visibility) {
   nlohmann::json j = {
       {"scene", {{"file", args.scene}, {"name", scene.sceneName}}},
       {"n_requested", scene.requested},
@@ -173,6 +182,7 @@ nlohmann::json metricsJson(const SolveArgs& args, const GeneratedScene& scene,
       {"setup_seconds", setupSeconds},
       {"apply_seconds", result.applySeconds},
       {"setup_bytes", op.setupBytes()},
+      {"visibility", visibility.json},
       {"peak_memory_bytes", peakMemoryBytes()},
       {"threads", omp_get_max_threads()},
       {"provenance", provenanceJson()},
@@ -238,6 +248,11 @@ void runSolve(SolveArgs args) {
                                  "--shard)",
                                  args.method));
   }
+  VisibilityOptions visibility;
+  visibility.mode = parseVisibilityMode(args.visibility);
+  checkVisibilityMethod(visibility.mode, args.method);
+  checkVisibilitySamples(args.visibilitySamples);
+  visibility.samples = static_cast<int>(args.visibilitySamples);
 
   const GeneratedScene scene = loadAndGenerate(args.scene, args.n, args.quiet);
 
@@ -246,11 +261,28 @@ void runSolve(SolveArgs args) {
   const std::vector<Index> starts = rowStarts(scene.patches.size(), mpiSize());
   if (ranks) methodOptions.rows = {starts[mpiRank()], starts[mpiRank() + 1]};
   auto op = makeOperator(methodOptions, scene.patches);
+  visibility.shapeNames = scene.shapeNames;
+  VisibilityDecision decided;
+  // The occlusion correction (every row) inside the rank's share, the exchange outside
+  op = withVisibility(std::move(op), args.method, scene.patches, methodOptions.formFactor,
+                      visibility, decided);
   if (ranks) op = distributeRows(std::move(op), starts);
   const double setupSeconds = setupTimer.seconds();
   if (ranks && !args.quiet) {
     fmt::print(stderr, "{} MPI ranks: each computes about {} of the {} receiver rows\n",
                mpiSize(), scene.patches.size() / mpiSize(), scene.patches.size());
+  }
+  if (!args.quiet || (writer && !decided.rays && visibility.mode == VisibilityMode::Auto &&
+                      decided.why.find("IGNORED") != std::string::npos)) {
+    // Said even with -q when occlusion the audit found is ignored
+    fmt::print(stderr, "visibility {}{}\n", decided.why,
+               decided.rays ? fmt::format(": {} rays, {} of {} pairs occluded, {:.3f} s",
+                                          decided.json["rays"].get<long long>(),
+                                          decided.json["pairs_partial"].get<long long>() +
+                                              decided.json["pairs_hidden"].get<long long>(),
+                                          decided.json["pairs_tested"].get<long long>(),
+                                          decided.json["seconds"].get<double>())
+                            : std::string());
   }
   if (!args.quiet) {
     fmt::print(stderr, "setup {}{}: {:.3f} s, {:.1f} MB, {} threads\n", op->name(),
@@ -302,7 +334,7 @@ void runSolve(SolveArgs args) {
   if (!writer) return;
   writeResultCsv(args.out, scene.patches, result.radiosity);
   if (!args.metrics.empty()) {
-    auto metrics = metricsJson(args, scene, *op, setupSeconds, result);
+    auto metrics = metricsJson(args, scene, *op, setupSeconds, result, decided);
     if (!sampled.is_null()) metrics["sampled_apply_error"] = sampled;
     writeFileAtomically(args.metrics, [&](std::ostream& os) { os << metrics.dump(2) << "\n"; });
   }
@@ -389,6 +421,17 @@ void addSolveCommand(CLI::App& app) {
                   "After solving, the error of one apply F R on this many receivers (fixed "
                   "seed) against the exact direct sum there, into the metrics: for N too large "
                   "for a direct solve");
+  cmd->add_option("--visibility", args->visibility,
+                  "Occlusion (method.md, section 5): none (ignored, the seed's model) | rays "
+                  "(F_ij V_ij, V the unoccluded fraction of k segments between the two triangles, "
+                  "by Embree; --method direct only so far) | auto (rays only for the shape pairs "
+                  "where the audit cannot prove that no occluder cuts a segment between facing "
+                  "patches; none if it proves all)")
+      ->capture_default_str();
+  cmd->add_option("--visibility-samples", args->visibilitySamples,
+                  "k, the segments (rays) per pair for V: a square, 1 (centroids) to 64 "
+                  "(stratified)")
+      ->capture_default_str();
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->callback([args, cmd] {
     checkOptionsAgree(*cmd, *args);

@@ -1,0 +1,359 @@
+#include "methods/visibility_correction.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <omp.h>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "core/error.hpp"
+#include "core/timer.hpp"
+#include "kernel/form_factor.hpp"
+#include "kernel/polygon_form_factor.hpp"
+#include "methods/near_field_correction.hpp"
+#include "visibility/pair_visibility.hpp"
+
+namespace radfmm {
+
+namespace {
+
+struct PatchView {
+  const Patches& p;
+  Eigen::VectorXd sizes;  // longest edge (near_field_correction.hpp's triangleSizes)
+  double size(Index j) const { return sizes(j); }
+  void centre(Index i, double c[3]) const {
+    for (int d = 0; d < 3; ++d) c[d] = p.centre(i, d);
+  }
+  void normal(Index i, double n[3]) const {
+    for (int d = 0; d < 3; ++d) n[d] = p.normal(i, d);
+  }
+  void vertices(Index i, double v[9]) const {
+    for (int m = 0; m < 9; ++m) v[m] = p.vertices(i, m);
+  }
+  // Largest height of j's vertices over i's tangent plane.
+  double heightOver(Index i, Index j) const {
+    double h = -std::numeric_limits<double>::infinity();
+    for (int c = 0; c < 3; ++c) {
+      double s = 0.0;
+      for (int d = 0; d < 3; ++d) s += p.normal(i, d) * (p.vertices(j, 3 * c + d) - p.centre(i, d));
+      h = std::max(h, s);
+    }
+    return h;
+  }
+  double centreHeightOver(Index i, Index j) const {
+    double s = 0.0;
+    for (int d = 0; d < 3; ++d) s += p.normal(i, d) * (p.centre(j, d) - p.centre(i, d));
+    return s;
+  }
+};
+
+// F_ij of the run's rule, in world units (the form factor is
+// dimensionless): Eq. (2) with the point rule, and with polygon beyond the
+// rule's outer radius (NearRadii::band source sizes) too, as the methods
+// compute it there; the exact point-to-triangle factor inside it, which the
+// exact and quadrature rules meet within --near-tol.
+double ruleFormFactor(const PatchView& v, FormFactorRule rule, double pointBeyond2, Index i,
+                      Index j) {
+  double ci[3], ni[3], cj[3];
+  v.centre(i, ci);
+  v.normal(i, ni);
+  v.centre(j, cj);
+  const double d2 = (cj[0] - ci[0]) * (cj[0] - ci[0]) + (cj[1] - ci[1]) * (cj[1] - ci[1]) +
+                    (cj[2] - ci[2]) * (cj[2] - ci[2]);
+  if (rule == FormFactorRule::Point || d2 >= pointBeyond2 * v.size(j) * v.size(j)) {
+    double nj[3];
+    v.normal(j, nj);
+    return pointFormFactor(ci, ni, cj, nj, v.p.area(j));
+  }
+  double tj[9];
+  v.vertices(j, tj);
+  return polygonFormFactor(ci, ni, tj);
+}
+
+// Whether F_ij of the rule can be positive: Eq. (2) needs both centres in
+// front of each other; the exact factor needs c_i in front of T_j's plane
+// and some vertex of T_j in front of c_i's.
+bool mayExchange(const PatchView& v, FormFactorRule rule, Index i, Index j) {
+  if (rule == FormFactorRule::Point) {
+    return v.centreHeightOver(i, j) > 0.0 && v.centreHeightOver(j, i) > 0.0;
+  }
+  return v.centreHeightOver(j, i) > 0.0 && v.heightOver(i, j) > 0.0;
+}
+
+class VisibilityOperator final : public GatherOperator {
+ public:
+  VisibilityOperator(std::unique_ptr<GatherOperator> inner, VisibilityCorrection correction,
+                     nlohmann::json info)
+      : inner_(std::move(inner)), correction_(std::move(correction)), info_(std::move(info)) {}
+
+  std::string name() const override { return inner_->name(); }
+
+  void apply(const RgbField& x, RgbField& y) override {
+    inner_->apply(x, y);
+    Timer timer;
+    // No occluded pair: nothing added, so the result is the inner one bit for bit
+    if (correction_.c.nonZeros() > 0) correction_.c.addProduct(x, y);
+    stages_ = inner_->lastApplyStages();
+    stages_.push_back({"visibility", timer.seconds()});
+  }
+
+  std::vector<StageTime> lastApplyStages() const override { return stages_; }
+
+  std::size_t setupBytes() const override {
+    return inner_->setupBytes() + correction_.c.bytes();
+  }
+
+  nlohmann::json parameters() const override {
+    nlohmann::json p = inner_->parameters();
+    p["visibility"] = info_;
+    return p;
+  }
+
+ private:
+  std::unique_ptr<GatherOperator> inner_;
+  VisibilityCorrection correction_;
+  nlohmann::json info_;
+  std::vector<StageTime> stages_;
+};
+
+}  // namespace
+
+VisibilityMode parseVisibilityMode(const std::string& name) {
+  if (name == "none") return VisibilityMode::None;
+  if (name == "rays") return VisibilityMode::Rays;
+  if (name == "auto") return VisibilityMode::Auto;
+  throw InputError("--visibility: '" + name + "' is not one of none, rays, auto");
+}
+
+const char* visibilityModeName(VisibilityMode mode) {
+  switch (mode) {
+    case VisibilityMode::None: return "none";
+    case VisibilityMode::Rays: return "rays";
+    case VisibilityMode::Auto: return "auto";
+  }
+  return "?";
+}
+
+void CorrectionRows::addProduct(const RgbField& x, RgbField& y) const {
+  const Index n = static_cast<Index>(start.size()) - 1;
+  // x by rows, so that an entry reads its three channels from one cache line
+  std::vector<double> xr(static_cast<std::size_t>(3 * n));
+  for (Index j = 0; j < n; ++j) {
+    for (int c = 0; c < 3; ++c) xr[static_cast<std::size_t>(3 * j + c)] = x(j, c);
+  }
+#pragma omp parallel for schedule(dynamic, 64)
+  for (Index i = 0; i < n; ++i) {
+    double r = 0.0, g = 0.0, b = 0.0;
+    for (std::int64_t e = start[static_cast<std::size_t>(i)];
+         e < start[static_cast<std::size_t>(i) + 1]; ++e) {
+      const double v = value[static_cast<std::size_t>(e)];
+      const double* xj = &xr[static_cast<std::size_t>(3 * column[static_cast<std::size_t>(e)])];
+      r += v * xj[0];
+      g += v * xj[1];
+      b += v * xj[2];
+    }
+    y(i, 0) += r;
+    y(i, 1) += g;
+    y(i, 2) += b;
+  }
+}
+
+VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
+                                              const FormFactorOptions& formFactor, int samples,
+                                              const OcclusionAudit* audit) {
+  Timer timer;
+  VisibilityCorrection out;
+  const Index n = patches.size();
+  const OcclusionScene scene(patches);
+  const PairVisibility visibility(patches, scene, samples);
+  const PatchView view{patches, triangleSizes(patches)};
+  const double band = formFactor.rule == FormFactorRule::Polygon ? nearRadii(formFactor).band : 0.0;
+  const FormFactorRule rule = formFactor.rule;
+  int shapes = 0;
+  for (int s : patches.shape) shapes = std::max(shapes, s + 1);
+
+  // Rays: V for the pairs {i, j > i} of each row i, kept where V < 1
+  struct Occluded {
+    int j;
+    std::uint8_t open;  // unoccluded segments of the k <= 64: V = open / k
+  };
+  std::vector<std::vector<Occluded>> upper(static_cast<std::size_t>(n));
+  std::vector<std::vector<long long>> byShapes(static_cast<std::size_t>(omp_get_max_threads()),
+                                               std::vector<long long>(shapes * shapes, 0));
+  long long rays = 0, tested = 0, partial = 0, hidden = 0;
+#pragma omp parallel reduction(+ : rays, tested, partial, hidden)
+  {
+    auto& counts = byShapes[static_cast<std::size_t>(omp_get_thread_num())];
+    std::vector<SegmentQuery> queries;
+    std::vector<Index> partners;
+    std::vector<std::uint8_t> hit;
+#pragma omp for schedule(dynamic, 8)
+    for (Index i = 0; i < n; ++i) {
+      queries.clear();
+      partners.clear();
+      const int si = patches.shape[static_cast<std::size_t>(i)];
+      for (Index j = i + 1; j < n; ++j) {
+        const int sj = patches.shape[static_cast<std::size_t>(j)];
+        if (audit && !audit->needs(si, sj)) continue;
+        if (!mayExchange(view, rule, i, j) && !mayExchange(view, rule, j, i)) continue;
+        partners.push_back(j);
+        visibility.appendQueries(i, j, queries);
+      }
+      hit.resize(queries.size());
+      scene.occluded(queries, hit);
+      rays += static_cast<long long>(queries.size());
+      tested += static_cast<long long>(partners.size());
+      auto& row = upper[static_cast<std::size_t>(i)];
+      for (std::size_t m = 0; m < partners.size(); ++m) {
+        const double v = visibility.fraction(hit.data() + m * static_cast<std::size_t>(samples));
+        if (v >= 1.0) continue;
+        (v > 0.0 ? partial : hidden) += 1;
+        const Index j = partners[m];
+        const int sj = patches.shape[static_cast<std::size_t>(j)];
+        ++counts[static_cast<std::size_t>(std::min(si, sj) * shapes + std::max(si, sj))];
+        row.push_back({static_cast<int>(j), static_cast<std::uint8_t>(std::lround(v * samples))});
+      }
+    }
+  }
+
+  // C in compressed rows: row i holds (i, j) of its own list and (i, j < i)
+  // of row j's lists; the columns of a row come out in increasing order
+  CorrectionRows& c = out.c;
+  c.start.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (Index i = 0; i < n; ++i) {
+    for (const Occluded& o : upper[static_cast<std::size_t>(i)]) {
+      ++c.start[static_cast<std::size_t>(i) + 1];
+      ++c.start[static_cast<std::size_t>(o.j) + 1];
+    }
+  }
+  for (Index i = 0; i < n; ++i) c.start[static_cast<std::size_t>(i) + 1] += c.start[static_cast<std::size_t>(i)];
+  c.column.resize(static_cast<std::size_t>(c.start.back()));
+  c.value.resize(c.column.size());
+  std::vector<std::uint8_t> open(c.column.size());
+  std::vector<std::int64_t> fill(c.start.begin(), c.start.end() - 1);
+  for (Index j = 0; j < n; ++j) {  // the transposed entries first: their columns j < i
+    for (const Occluded& o : upper[static_cast<std::size_t>(j)]) {
+      const auto e = static_cast<std::size_t>(fill[static_cast<std::size_t>(o.j)]++);
+      c.column[e] = static_cast<int>(j);
+      open[e] = o.open;
+    }
+  }
+  for (Index i = 0; i < n; ++i) {
+    for (const Occluded& o : upper[static_cast<std::size_t>(i)]) {
+      const auto e = static_cast<std::size_t>(fill[static_cast<std::size_t>(i)]++);
+      c.column[e] = o.j;
+      open[e] = o.open;
+    }
+  }
+  upper = {};
+  // C_ij = -(1 - V_ij) F_ij, each row on its own thread
+#pragma omp parallel for schedule(dynamic, 16)
+  for (Index i = 0; i < n; ++i) {
+    for (std::int64_t e = c.start[static_cast<std::size_t>(i)];
+         e < c.start[static_cast<std::size_t>(i) + 1]; ++e) {
+      const auto k = static_cast<std::size_t>(e);
+      const double v = static_cast<double>(open[k]) / samples;  // as PairVisibility::fraction
+      c.value[k] = -(1.0 - v) * ruleFormFactor(view, rule, band * band, i, c.column[k]);
+    }
+  }
+
+  out.shapes = shapes;
+  out.occludedByShapes.assign(static_cast<std::size_t>(shapes * shapes), 0);
+  for (const auto& counts : byShapes) {
+    for (std::size_t k = 0; k < counts.size(); ++k) out.occludedByShapes[k] += counts[k];
+  }
+  out.rays = rays;
+  out.pairsTested = tested;
+  out.pairsPartial = partial;
+  out.pairsHidden = hidden;
+  out.seconds = timer.seconds();
+  return out;
+}
+
+void checkVisibilityMethod(VisibilityMode mode, const std::string& method) {
+  if (mode == VisibilityMode::Rays && method != "direct") {
+    throw InputError(fmt::format(
+        "--visibility rays: only --method direct models occlusion so far (issue 12), not {}",
+        method));
+  }
+}
+
+std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> inner,
+                                               const std::string& method, const Patches& patches,
+                                               const FormFactorOptions& formFactor,
+                                               const VisibilityOptions& options,
+                                               VisibilityDecision& decision) {
+  decision = {};
+  decision.json = {{"mode", visibilityModeName(options.mode)}, {"samples", options.samples}};
+  const bool supported = method == "direct";
+  if (options.mode == VisibilityMode::None) {
+    decision.why = "none: occlusion ignored (--visibility auto or rays models it)";
+    decision.json["decision"] = "none";
+    decision.json["why"] = decision.why;
+    return inner;
+  }
+  checkVisibilityMethod(options.mode, method);
+  std::optional<OcclusionAudit> audit;
+  if (options.mode == VisibilityMode::Auto) {
+    audit = auditOcclusion(patches, options.shapeNames);
+    nlohmann::json a = {{"shape_pairs_proved", audit->pairsProved},
+                        {"shape_pairs_needing_rays", audit->pairsNeeding},
+                        {"reasons", audit->reasons},
+                        {"occluders", audit->occluders},
+                        {"seconds", audit->seconds}};
+    decision.json["audit"] = a;
+    if (!audit->anyNeedsRays()) {
+      decision.why = fmt::format(
+          "auto: none, proved for all {} shape pairs that no occluder can cut a segment between "
+          "facing patches",
+          audit->pairsProved);
+      decision.json["decision"] = "none";
+      decision.json["why"] = decision.why;
+      return inner;
+    }
+    if (!supported) {
+      decision.why = fmt::format(
+          "auto: {} of {} shape pairs may be occluded (by '{}'), but --method {} has no "
+          "visibility yet: occlusion IGNORED",
+          audit->pairsNeeding, audit->pairsNeeding + audit->pairsProved,
+          fmt::join(audit->occluders, "', '"), method);
+      decision.json["decision"] = "none";
+      decision.json["why"] = decision.why;
+      return inner;
+    }
+  }
+  VisibilityCorrection c =
+      makeVisibilityCorrection(patches, formFactor, options.samples, audit ? &*audit : nullptr);
+  decision.rays = true;
+  decision.why =
+      audit ? fmt::format("auto: rays for {} of {} shape pairs (may occlude: '{}'; e.g. {})",
+                          audit->pairsNeeding, audit->pairsNeeding + audit->pairsProved,
+                          fmt::join(audit->occluders, "', '"), audit->reasons.front())
+            : std::string("--visibility rays: rays for every facing pair");
+  decision.json["decision"] = "rays";
+  decision.json["why"] = decision.why;
+  decision.json["rays"] = c.rays;
+  decision.json["pairs_tested"] = c.pairsTested;
+  decision.json["pairs_partial"] = c.pairsPartial;
+  decision.json["pairs_hidden"] = c.pairsHidden;
+  decision.json["stored_entries"] = c.c.nonZeros();
+  nlohmann::json by = nlohmann::json::array();
+  for (int s = 0; s < c.shapes; ++s) {
+    for (int t = s; t < c.shapes; ++t) {
+      const long long count = c.occludedByShapes[static_cast<std::size_t>(s * c.shapes + t)];
+      const auto name = [&](int k) {
+        return k < static_cast<int>(options.shapeNames.size())
+                   ? options.shapeNames[static_cast<std::size_t>(k)]
+                   : fmt::format("shape {}", k);
+      };
+      if (count > 0) by.push_back({{"shapes", {name(s), name(t)}}, {"occluded_pairs", count}});
+    }
+  }
+  decision.json["occluded_by_shape_pair"] = by;
+  decision.json["seconds"] = c.seconds;
+  return std::make_unique<VisibilityOperator>(std::move(inner), std::move(c), decision.json);
+}
+
+}  // namespace radfmm
