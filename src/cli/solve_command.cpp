@@ -6,6 +6,7 @@
 #include <fmt/ranges.h>
 #include <omp.h>
 #include <algorithm>
+#include <cmath>
 
 #include <fstream>
 
@@ -51,6 +52,11 @@ struct SolveArgs {
   int boxes = 0;
   SurfaceArgs surfaces;
   double fitCutoff = kDefaultFitCutoff;
+  // mlfmm: read as numbers and checked here, so that 2.5 is an input error
+  // naming the option (exit 2) like 0, not a CLI11 conversion error
+  double leafSize = kDefaultLeafSize;
+  double order = kDefaultChebyshevOrder;
+  double theta = kDefaultTheta;
   long sampleError = 0;
 };
 
@@ -75,6 +81,13 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
         throw InputError(fmt::format(
             "{} applies to the box methods (pre-fmm-s, pre-fmm-r, slfmm), not to --method {}",
             option, args.method));
+      }
+    }
+  }
+  if (args.method != "mlfmm") {
+    for (const char* option : {"--leaf-size", "--order", "--theta"}) {
+      if (given(option)) {
+        throw InputError(fmt::format("{} applies to --method mlfmm, not to --method {}", option, args.method));
       }
     }
   }
@@ -195,6 +208,13 @@ void runSolve(const SolveArgs& args) {
   box.boxes = args.boxes;
   box.surfaces = toSurfaceOptions(args.surfaces);
   box.fitCutoff = args.fitCutoff;
+  for (const auto& [option, value] : {std::pair{"--leaf-size", args.leafSize}, {"--order", args.order}}) {
+    if (!(value == std::floor(value)) || std::abs(value) > 1e9) {
+      throw InputError(fmt::format("{} {}: must be an integer", option, value));
+    }
+  }
+  methodOptions.mlfmm = {static_cast<int>(args.leafSize), static_cast<int>(args.order), args.theta};
+  validate(methodOptions.mlfmm);
   if (args.boxes < 0) throw InputError("--boxes must be >= 1 (or 0: chosen from N)");
   if (!(args.fitCutoff >= 0.0 && args.fitCutoff < 1.0)) {
     throw InputError("--fit-cutoff must be in [0, 1)");
@@ -236,6 +256,9 @@ void runSolve(const SolveArgs& args) {
     fmt::print(stderr, "setup {}{}: {:.3f} s, {:.1f} MB, {} threads\n", op->name(),
                boxCountNote(op->parameters()), setupSeconds,
                static_cast<double>(op->setupBytes()) / 1e6, omp_get_max_threads());
+  }
+  if (const auto p = op->parameters(); !args.quiet && p.contains("summary")) {
+    fmt::print(stderr, "{}\n", p["summary"].get<std::string>());
   }
   if (op->parameters().value("direct_sum", false)) {
     // Said even with -q: the method named is not what ran
@@ -358,6 +381,22 @@ void addSolveCommand(CLI::App& app) {
                   "Fits, Eq. (9): singular values below this times the largest are dropped")
       ->capture_default_str()
       ->group(boxGroup);
+  const char* mlGroup = "mlfmm (issue 11: normal-split octree, clamp-aware admissibility)";
+  cmd->add_option("--leaf-size", args->leafSize,
+                  "A node is split while it holds more than this many patches (integer >= 1)")
+      ->capture_default_str()
+      ->group(mlGroup);
+  cmd->add_option("--order", args->order,
+                  fmt::format("Chebyshev points per axis of the far field's interpolation, p in "
+                              "[1, {}] (p^3 points per node; the error falls with p)",
+                              kMaxChebyshevOrder))
+      ->capture_default_str()
+      ->group(mlGroup);
+  cmd->add_option("--theta", args->theta,
+                  "Separation of far pairs, in (0, 1): sqrt(3) (h_T + h_S) <= theta |c_T - c_S| "
+                  "(smaller: fewer, more accurate far pairs)")
+      ->capture_default_str()
+      ->group(mlGroup);
   cmd->add_option("--out", args->out, "Per-patch result CSV (id, geometry, rho, E, R)")
       ->required();
   cmd->add_option("--metrics", args->metrics,

@@ -25,6 +25,7 @@ std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& optio
   if (methodDescriptor(options.method).reference) {
     return makeDirectOperator(patches, options.precision);
   }
+  if (options.method == "mlfmm") return makeMlfmm(patches, options.mlfmm, options.precision);
   for (BoxMethod m : {BoxMethod::PreFmmS, BoxMethod::PreFmmR, BoxMethod::Slfmm}) {
     if (options.method == boxMethodName(m)) {
       return makeBoxMethod(m, patches, options.box, options.precision);

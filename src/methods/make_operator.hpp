@@ -9,6 +9,7 @@
 #include "methods/box_methods.hpp"
 #include "methods/direct.hpp"
 #include "methods/form_factor_rule.hpp"
+#include "methods/mlfmm.hpp"
 
 namespace radfmm {
 
@@ -16,6 +17,7 @@ struct MethodOptions {
   std::string method = "direct";
   Precision precision = Precision::Float;
   BoxMethodOptions box;  // pre-fmm-s, pre-fmm-r, slfmm
+  MlfmmOptions mlfmm;    // mlfmm
   FormFactorOptions formFactor;  // point rule everywhere, or exact near pairs (every method)
 };
 

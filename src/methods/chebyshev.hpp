@@ -1,0 +1,62 @@
+#pragma once
+// Chebyshev interpolation in a cube, the basis of the black-box FMM (Fong and
+// Darve 2009) that mlfmm uses for the smooth kernel (10) of method.md,
+// section 5: T(d) = d d^T / (pi r^4) is not harmonic, so the KIFMM check
+// surface argument does not hold for it, while interpolation needs only
+// smoothness. With p Chebyshev points per axis, x_m = cos((2m + 1) pi / 2p),
+// the interpolating weight of point m at x in [-1, 1] is
+//
+//   S_p(x_m, x) = 1/p + (2/p) sum_{k=1}^{p-1} T_k(x_m) T_k(x),
+//
+// and in the cube the product of the three axes' weights (P = p^3 points,
+// point a = (ax p + ay) p + az).
+
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace radfmm {
+
+class ChebyshevBasis {
+ public:
+  explicit ChebyshevBasis(int p);  // 1 <= p
+
+  int order() const { return p_; }
+  int points() const { return p_ * p_ * p_; }
+  const std::vector<double>& nodes() const { return nodes_; }  // the p points in [-1, 1]
+
+  // out[m] = S_p(x_m, x) for m < p; x in [-1, 1] (no libm: a recurrence).
+  template <typename Real>
+  void weights(Real x, Real* out) const {
+    Real tPrev = 1, t = x;  // T_0(x), T_1(x)
+    for (int m = 0; m < p_; ++m) out[m] = Real(1) / Real(p_);
+    for (int k = 1; k < p_; ++k) {
+      for (int m = 0; m < p_; ++m) {
+        out[m] += Real(2) / Real(p_) * static_cast<Real>(tAtNode_[static_cast<size_t>(m * p_ + k)]) * t;
+      }
+      const Real next = 2 * x * t - tPrev;
+      tPrev = t;
+      t = next;
+    }
+  }
+
+  // The unit grid: coordinate d (0, 1, 2) of point a, in [-1, 1].
+  double unit(int a, int d) const { return unitGrid_[static_cast<size_t>(3 * a + d)]; }
+
+  // M2M of octant o (bit 2: +x half, bit 1: +y, bit 0: +z, as octree.cpp):
+  // (a, b) = S_a at the child's point b in the parent's frame, (xi_b + s) / 2
+  // with s = +-1 per axis: parent multipole += M2M(o) child multipole, child
+  // local += M2M(o)^T parent local. The same for every level and node (the
+  // weights are dimensionless), so computed once.
+  const Eigen::MatrixXd& childToParent(int octant) const { return childToParent_[static_cast<size_t>(octant)]; }
+
+ private:
+  int p_;
+  std::vector<double> nodes_;
+  std::vector<double> tAtNode_;   // T_k(x_m), m * p + k
+  std::vector<double> unitGrid_;  // 3 per point
+  std::array<Eigen::MatrixXd, 8> childToParent_;
+};
+
+}  // namespace radfmm

@@ -1,0 +1,45 @@
+#pragma once
+// The dual-tree traversal of mlfmm (issue 11, parts 4-5; method.md,
+// section 5): from every pair of normal-class roots, a pair of nodes
+// (target T, source S) is
+//
+//   dropped      when it is Zero (boxes/admissibility.hpp): exact and free
+//   far          when it is Facing and well separated: the cells' bounding
+//                spheres satisfy sqrt(3) (h_T + h_S) <= theta |c_T - c_S|;
+//                by the cheapest of M2L (P^2 tensor evaluations, P the
+//                interpolation points per node), M2P (T a leaf: |T| P), P2L
+//                (S a leaf: |S| P), or P2P (|T| |S| pairs, exact for it)
+//   direct (P2P) when both are leaves (Mixed, or Facing but near)
+//   refined      otherwise: the node with the larger cell is split (both
+//                when equal), and the children's pairs are classified anew
+//
+// Every patch pair (i, j) of the scene, i = j included, is in exactly one
+// dropped, far or direct node pair (the counts add up to N^2).
+
+#include "boxes/admissibility.hpp"
+#include "boxes/interaction_lists.hpp"
+#include "boxes/normal_split.hpp"
+
+namespace radfmm {
+
+// One evaluation of the tensor kernel (10) (3x3, three channels) costs
+// about twice the flops of one P2P pair of Eq. (2): the unit of the cost
+// choice between the far passes and P2P.
+constexpr double kTensorCostPerPair = 2.0;
+
+struct DualTreeLists {
+  InteractionList far;     // per target node: M2L source nodes, ascending
+  InteractionList m2p;     // per target leaf: sources whose multipole its patches gather
+  InteractionList p2l;     // per target node: source leaves whose patches its local gathers
+  InteractionList direct;  // per target leaf: P2P source nodes (any level), by patch row
+  // Patch pairs (receiver, source) in each class: they add up to N^2
+  Index zeroPairs = 0, farPairs = 0, directPairs = 0;  // farPairs: M2L, M2P and P2L
+  Index directMixedPairs = 0;  // of directPairs: those whose node pair was Mixed
+  Index nodePairsVisited = 0;
+};
+
+// tensorCost: kTensorCostPerPair, or what a test asks for.
+DualTreeLists dualTreeLists(const NormalSplitTree& split, const NodeBoxes& boxes, double theta,
+                            int interpolationPoints, double tensorCost = kTensorCostPerPair);
+
+}  // namespace radfmm

@@ -1,0 +1,505 @@
+#include "methods/mlfmm.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <algorithm>
+
+#include "boxes/admissibility.hpp"
+#include "boxes/normal_split.hpp"
+#include "core/error.hpp"
+#include "core/timer.hpp"
+#include "methods/box_layout.hpp"
+#include "methods/chebyshev.hpp"
+#include "methods/dual_tree.hpp"
+#include "methods/fmm_passes.hpp"
+#include "surfaces/surface.hpp"
+
+namespace radfmm {
+
+void validate(const MlfmmOptions& o) {
+  if (o.leafSize < 1) throw InputError(fmt::format("--leaf-size {}: must be an integer >= 1", o.leafSize));
+  if (o.order < 1 || o.order > kMaxChebyshevOrder) {
+    throw InputError(fmt::format("--order {}: must be an integer in [1, {}]", o.order, kMaxChebyshevOrder));
+  }
+  if (!(o.tensorCost > 0.0)) throw InputError("mlfmm tensor cost must be > 0");
+  if (!(o.theta > 0.0 && o.theta < 1.0)) {
+    throw InputError(fmt::format("--theta {}: must be in (0, 1)", o.theta));
+  }
+}
+
+namespace {
+
+size_t at(int i) { return static_cast<size_t>(i); }
+
+template <typename Real>
+class MlfmmOperator final : public GatherOperator {
+ public:
+  MlfmmOperator(const Patches& patches, const MlfmmOptions& options)
+      : options_((validate(options), options)), basis_(options.order), points_(basis_.points()) {
+    Timer timer;
+    const KernelFrame frame = kernelFrame(patches);
+    const Index n = patches.size();
+    Vec3Field centres(n, 3);
+    for (Index i = 0; i < n; ++i) centres.row(i) = frame.fromWorld(patches.centre.row(i).transpose()).transpose();
+    split_ = normalSplitTree(centres, patches.normal, options_.leafSize);
+    const BoxTree& t = split_.tree;
+    const NodeBoxes boxes = nodeBoxes(t, centres, patches.normal);
+    lists_ = dualTreeLists(split_, boxes, options_.theta, points_, options_.tensorCost);
+
+    // Patches in tree row order, as the pair loops read them
+    Surface s;
+    s.centre.resize(n, 3);
+    s.normal.resize(n, 3);
+    s.area.resize(n);
+    for (Index r = 0; r < n; ++r) {
+      const Index id = t.order[static_cast<size_t>(r)];
+      s.centre.row(r) = centres.row(id);
+      s.normal.row(r) = patches.normal.row(id);
+      s.area(r) = frame.areaFromWorld(patches.area(id));
+    }
+    cloud_ = toPointCloud<Real>(s);
+    patchRows_ = {t.patchBegin, t.patchEnd};
+    directSources_ = compileList(lists_.direct, patchRows_);
+    for (int leaf : t.leaves) {
+      if (!lists_.direct.of(leaf).empty()) directTargets_.push_back(leaf);
+    }
+    planFarField();
+    setupSeconds_ = timer.seconds();
+  }
+
+  std::string name() const override { return "mlfmm"; }
+
+  void apply(const RgbField& x, RgbField& y) override {
+    stages_.clear();
+    const Index n = cloud_.size();
+    const BoxTree& t = split_.tree;
+    Timer timer;
+    RgbField xs(n, 3);
+    for (Index r = 0; r < n; ++r) xs.row(r) = x.row(t.order[static_cast<size_t>(r)]);
+    setWeights(cloud_, xs, weights_);
+    RgbField ys = RgbField::Zero(n, 3);
+
+    gatherList(cloud_, patchRows_, directTargets_, cloud_, weights_, directSources_, ys);
+    lap("P2P", timer);
+    if (multipoleNodes_ > 0) {
+      p2m();
+      lap("P2M", timer);
+      m2m();
+      lap("M2M", timer);
+    }
+    if (localNodes_ > 0) {
+      m2l();
+      lap("M2L", timer);
+      p2l();
+      lap("P2L", timer);
+      l2l();
+      lap("L2L", timer);
+      l2p(ys);
+      lap("L2P", timer);
+    }
+    if (!m2pTargets_.empty()) {
+      m2p(ys);
+      lap("M2P", timer);
+    }
+    y.resize(n, 3);
+    for (Index r = 0; r < n; ++r) y.row(t.order[static_cast<size_t>(r)]) = ys.row(r);
+  }
+
+  std::vector<StageTime> lastApplyStages() const override { return stages_; }
+
+  std::size_t setupBytes() const override {
+    std::size_t bytes = cloud_.bytes() + sizeof(Real) * (multipoles_.size() + locals_.size());
+    bytes += sizeof(int) * static_cast<std::size_t>(lists_.far.entries() + lists_.m2p.entries() +
+                                                    lists_.p2l.entries() + lists_.direct.entries());
+    for (const Ranges& r : directSources_) bytes += sizeof(Ranges::value_type) * r.size();
+    return bytes;
+  }
+
+  nlohmann::json parameters() const override {
+    const BoxTree& t = split_.tree;
+    const double total = static_cast<double>(cloud_.size()) * static_cast<double>(cloud_.size());
+    const auto share = [&](Index pairs) { return total > 0 ? static_cast<double>(pairs) / total : 0.0; };
+    Index largestLeaf = 0;
+    for (int leaf : t.leaves) largestLeaf = std::max(largestLeaf, t.patchesIn(leaf));
+    nlohmann::json j = {
+        {"precision", sizeof(Real) == 4 ? "float" : "double"},
+        {"leaf_size", options_.leafSize},
+        {"order", options_.order},
+        {"interpolation_points", points_},
+        {"theta", options_.theta},
+        {"tree",
+         {{"normal_classes", split_.roots.size()},
+          {"levels", split_.depth + 1},
+          {"nodes", t.nodes()},
+          {"leaves", t.leaves.size()},
+          {"largest_leaf", largestLeaf}}},
+        {"lists",
+         {{"far_m2l_entries", lists_.far.entries()},
+          {"far_m2p_entries", lists_.m2p.entries()},
+          {"far_p2l_entries", lists_.p2l.entries()},
+          {"direct_p2p_entries", lists_.direct.entries()},
+          {"node_pairs_visited", lists_.nodePairsVisited},
+          {"multipole_nodes", multipoleNodes_},
+          {"local_nodes", localNodes_}}},
+        {"patch_pairs",
+         {{"zero", lists_.zeroPairs},
+          {"facing_far_field", lists_.farPairs},
+          {"direct", lists_.directPairs},
+          {"direct_mixed", lists_.directMixedPairs}}},
+        {"pair_shares",
+         {{"zero", share(lists_.zeroPairs)},
+          {"facing_far_field", share(lists_.farPairs)},
+          {"direct", share(lists_.directPairs)}}},
+        {"tree_setup_seconds", setupSeconds_},
+    };
+    j["summary"] = fmt::format(
+        "mlfmm tree: {} normal classes, {} levels, {} nodes, {} leaves (leaf size {}, largest {}); "
+        "lists: {} M2L, {} M2P, {} P2L, {} P2P entries; patch pairs: {:.2f}% zero, {:.2f}% facing far field "
+        "(order {}), {:.3f}% direct ({:.1f} per patch, {:.1f} of them mixed)",
+        split_.roots.size(), split_.depth + 1, t.nodes(), t.leaves.size(), options_.leafSize,
+        largestLeaf, lists_.far.entries(), lists_.m2p.entries(), lists_.p2l.entries(),
+        lists_.direct.entries(), 100 * share(lists_.zeroPairs),
+        100 * share(lists_.farPairs), options_.order, 100 * share(lists_.directPairs),
+        cloud_.size() ? static_cast<double>(lists_.directPairs) / static_cast<double>(cloud_.size()) : 0.0,
+        cloud_.size() ? static_cast<double>(lists_.directMixedPairs) / static_cast<double>(cloud_.size()) : 0.0);
+    return j;
+  }
+
+ private:
+  // Which nodes carry multipoles (the far sources and everything below
+  // them: M2M needs all children) and locals (the far targets and below:
+  // L2L pushes to the leaves), their storage slots, and the per-level work.
+  void planFarField() {
+    const BoxTree& t = split_.tree;
+    const int nodes = t.nodes();
+    std::vector<char> needM(at(nodes), 0), needL(at(nodes), 0);
+    for (int target = 0; target < nodes; ++target) {
+      const auto far = lists_.far.of(target), m2p = lists_.m2p.of(target), p2l = lists_.p2l.of(target);
+      if (!far.empty()) farTargets_.push_back(target);
+      if (!p2l.empty()) p2lTargets_.push_back(target);
+      if (!m2p.empty()) m2pTargets_.push_back(target);
+      if (!far.empty() || !p2l.empty()) needL[at(target)] = 1;
+      for (int s : far) needM[at(s)] = 1;
+      for (int s : m2p) needM[at(s)] = 1;
+    }
+    // Parents precede children in the forest (breadth first per class)
+    for (int node = 0; node < nodes; ++node) {
+      const int p = t.parent[at(node)];
+      if (p < 0) continue;
+      needM[at(node)] |= needM[at(p)];
+      needL[at(node)] |= needL[at(p)];
+    }
+    mSlot_.assign(at(nodes), -1);
+    lSlot_.assign(at(nodes), -1);
+    octant_.assign(at(nodes), 0);
+    m2mLevels_.assign(at(split_.depth) + 1, {});
+    l2lLevels_.assign(at(split_.depth) + 1, {});
+    for (int node = 0; node < nodes; ++node) {
+      const auto u = at(node);
+      const int p = t.parent[u];
+      if (p >= 0) {
+        for (int d = 0; d < 3; ++d) octant_[u] |= (t.centre[u][d] > t.centre[at(p)][d] ? 1 : 0) << (2 - d);
+      }
+      if (needM[u]) {
+        mSlot_[u] = multipoleNodes_++;
+        (t.isLeaf(node) ? p2mLeaves_ : m2mLevels_[at(t.level[u])]).push_back(node);
+      }
+      if (needL[u]) {
+        lSlot_[u] = localNodes_++;
+        if (p >= 0 && needL[at(p)]) l2lLevels_[at(t.level[u])].push_back(node);
+        if (t.isLeaf(node)) l2pLeaves_.push_back(node);
+      }
+    }
+    const auto block = static_cast<size_t>(9 * points_);
+    multipoles_.assign(block * static_cast<size_t>(multipoleNodes_), Real(0));
+    locals_.assign(block * static_cast<size_t>(localNodes_), Real(0));
+    for (int o = 0; o < 8; ++o) m2m_[at(o)] = basis_.childToParent(o).template cast<Real>();
+    for (int d = 0; d < 3; ++d) {
+      unit_[at(d)].resize(at(points_));
+      for (int a = 0; a < points_; ++a) unit_[at(d)][at(a)] = static_cast<Real>(basis_.unit(a, d));
+    }
+  }
+
+  Real* multipole(int node) { return multipoles_.data() + at(mSlot_[at(node)]) * at(9 * points_); }
+  Real* local(int node) { return locals_.data() + at(lSlot_[at(node)]) * at(9 * points_); }
+  using Block = Eigen::Map<Eigen::Matrix<Real, Eigen::Dynamic, 9>>;
+
+  // The three axes' interpolation weights of row r in node `node`'s cell.
+  void cellWeights(int node, Index r, Real* w) const {
+    const BoxTree& t = split_.tree;
+    const auto u = at(node);
+    const auto i = static_cast<size_t>(r);
+    const double inv = 1.0 / t.halfWidth[u];
+    const Real xyz[3] = {cloud_.x[i], cloud_.y[i], cloud_.z[i]};
+    for (int d = 0; d < 3; ++d) {
+      const Real xi = static_cast<Real>((static_cast<double>(xyz[d]) - t.centre[u][d]) * inv);
+      basis_.weights(std::clamp(xi, Real(-1), Real(1)), w + d * options_.order);
+    }
+  }
+
+  // P2M: M_a = sum_j S_a(c_j) (A_j / pi) x_j n_j, 3 channels x 3 components.
+  void p2m() {
+    const BoxTree& t = split_.tree;
+    const int p = options_.order, points = points_;
+    const auto count = static_cast<Index>(p2mLeaves_.size());
+#pragma omp parallel for schedule(dynamic, 4)
+    for (Index k = 0; k < count; ++k) {
+      const int leaf = p2mLeaves_[static_cast<size_t>(k)];
+      Real* m = multipole(leaf);
+      std::fill(m, m + 9 * points, Real(0));
+      Real w[3 * kMaxChebyshevOrder];
+      for (Index r = t.patchBegin[at(leaf)]; r < t.patchEnd[at(leaf)]; ++r) {
+        const auto i = static_cast<size_t>(r);
+        cellWeights(leaf, r, w);
+        const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
+        const Real c[3] = {weights_.r[i], weights_.g[i], weights_.b[i]};
+        Real q[9];
+        for (int ch = 0; ch < 3; ++ch) {
+          for (int d = 0; d < 3; ++d) q[3 * ch + d] = c[ch] * n[d];
+        }
+        for (int ax = 0; ax < p; ++ax) {
+          for (int ay = 0; ay < p; ++ay) {
+            const Real wxy = w[ax] * w[p + ay];
+            for (int az = 0; az < p; ++az) {
+              const Real s = wxy * w[2 * p + az];
+              const int a = (ax * p + ay) * p + az;
+              for (int comp = 0; comp < 9; ++comp) m[comp * points + a] += s * q[comp];
+            }
+          }
+        }
+      }
+    }
+  }
+
+  // M2M, finest inner level first: a parent's multipole from its children's.
+  void m2m() {
+    const BoxTree& t = split_.tree;
+    for (int level = split_.depth; level >= 0; --level) {
+      const auto& nodes = m2mLevels_[at(level)];
+      const auto count = static_cast<Index>(nodes.size());
+#pragma omp parallel for schedule(dynamic, 1)
+      for (Index k = 0; k < count; ++k) {
+        const int node = nodes[static_cast<size_t>(k)];
+        Block parent(multipole(node), points_, 9);
+        parent.setZero();
+        for (int c = t.childBegin[at(node)]; c < t.childEnd[at(node)]; ++c) {
+          parent.noalias() += m2m_[at(octant_[at(c)])] * Block(multipole(c), points_, 9);
+        }
+      }
+    }
+  }
+
+  // M2L: L_a += sum_b d (d . M_b) / r^4, d = y_b - x_a (source point minus
+  // target point), for every far pair, each target's sources in list order.
+  void m2l() {
+    std::fill(locals_.begin(), locals_.end(), Real(0));
+    const auto count = static_cast<Index>(farTargets_.size());
+#pragma omp parallel for schedule(dynamic, 1)
+    for (Index k = 0; k < count; ++k) {
+      const int target = farTargets_[static_cast<size_t>(k)];
+      for (int source : lists_.far.of(target)) m2lPair(target, source);
+    }
+  }
+
+  void m2lPair(int target, int source) {
+    const BoxTree& t = split_.tree;
+    const int points = points_;
+    const Real* __restrict m = multipole(source);
+    Real* __restrict l = local(target);
+    const Real* __restrict ux = unit_[0].data();
+    const Real* __restrict uy = unit_[1].data();
+    const Real* __restrict uz = unit_[2].data();
+    const Vec3 dc = t.centre[at(source)] - t.centre[at(target)];
+    const Real hs = static_cast<Real>(t.halfWidth[at(source)]);
+    const Real ht = static_cast<Real>(t.halfWidth[at(target)]);
+    for (int a = 0; a < points; ++a) {
+      const Real ox = static_cast<Real>(dc[0]) - ht * ux[a];
+      const Real oy = static_cast<Real>(dc[1]) - ht * uy[a];
+      const Real oz = static_cast<Real>(dc[2]) - ht * uz[a];
+      Real l0 = 0, l1 = 0, l2 = 0, l3 = 0, l4 = 0, l5 = 0, l6 = 0, l7 = 0, l8 = 0;
+#pragma omp simd reduction(+ : l0, l1, l2, l3, l4, l5, l6, l7, l8)
+      for (int b = 0; b < points; ++b) {
+        const Real dx = ox + hs * ux[b], dy = oy + hs * uy[b], dz = oz + hs * uz[b];
+        const Real r2 = dx * dx + dy * dy + dz * dz;
+        const Real inv = Real(1) / (r2 * r2);
+        const Real s0 = (dx * m[b] + dy * m[points + b] + dz * m[2 * points + b]) * inv;
+        const Real s1 = (dx * m[3 * points + b] + dy * m[4 * points + b] + dz * m[5 * points + b]) * inv;
+        const Real s2 = (dx * m[6 * points + b] + dy * m[7 * points + b] + dz * m[8 * points + b]) * inv;
+        l0 += dx * s0; l1 += dy * s0; l2 += dz * s0;
+        l3 += dx * s1; l4 += dy * s1; l5 += dz * s1;
+        l6 += dx * s2; l7 += dy * s2; l8 += dz * s2;
+      }
+      const Real sums[9] = {l0, l1, l2, l3, l4, l5, l6, l7, l8};
+      for (int comp = 0; comp < 9; ++comp) l[comp * points + a] += sums[comp];
+    }
+  }
+
+  // P2L: L_a += sum_j d (d . n_j) w_j / r^4, d = c_j - x_a, for the
+  // patches of every source leaf in the target's P2L list.
+  void p2l() {
+    const BoxTree& t = split_.tree;
+    const int points = points_;
+    const auto count = static_cast<Index>(p2lTargets_.size());
+#pragma omp parallel for schedule(dynamic, 1)
+    for (Index k = 0; k < count; ++k) {
+      const int target = p2lTargets_[static_cast<size_t>(k)];
+      Real* __restrict l = local(target);
+      const auto u = at(target);
+      const Real ht = static_cast<Real>(t.halfWidth[u]);
+      for (int source : lists_.p2l.of(target)) {
+        const Index j0 = t.patchBegin[at(source)], j1 = t.patchEnd[at(source)];
+        for (int a = 0; a < points; ++a) {
+          const Real xa = static_cast<Real>(t.centre[u][0]) + ht * unit_[0][at(a)];
+          const Real ya = static_cast<Real>(t.centre[u][1]) + ht * unit_[1][at(a)];
+          const Real za = static_cast<Real>(t.centre[u][2]) + ht * unit_[2][at(a)];
+          const Real* __restrict sx = cloud_.x.data();
+          const Real* __restrict sy = cloud_.y.data();
+          const Real* __restrict sz = cloud_.z.data();
+          const Real* __restrict snx = cloud_.nx.data();
+          const Real* __restrict sny = cloud_.ny.data();
+          const Real* __restrict snz = cloud_.nz.data();
+          const Real* __restrict wr = weights_.r.data();
+          const Real* __restrict wg = weights_.g.data();
+          const Real* __restrict wb = weights_.b.data();
+          Real l0 = 0, l1 = 0, l2 = 0, l3 = 0, l4 = 0, l5 = 0, l6 = 0, l7 = 0, l8 = 0;
+#pragma omp simd reduction(+ : l0, l1, l2, l3, l4, l5, l6, l7, l8)
+          for (Index j = j0; j < j1; ++j) {
+            const Real dx = sx[j] - xa, dy = sy[j] - ya, dz = sz[j] - za;
+            const Real r2 = dx * dx + dy * dy + dz * dz;
+            const Real nd = (dx * snx[j] + dy * sny[j] + dz * snz[j]) / (r2 * r2);
+            const Real s0 = nd * wr[j], s1 = nd * wg[j], s2 = nd * wb[j];
+            l0 += dx * s0; l1 += dy * s0; l2 += dz * s0;
+            l3 += dx * s1; l4 += dy * s1; l5 += dz * s1;
+            l6 += dx * s2; l7 += dy * s2; l8 += dz * s2;
+          }
+          const Real sums[9] = {l0, l1, l2, l3, l4, l5, l6, l7, l8};
+          for (int comp = 0; comp < 9; ++comp) l[comp * points + a] += sums[comp];
+        }
+      }
+    }
+  }
+
+  // M2P: y_i -= n_i . sum_b d (d . M_b) / r^4, d = y_b - c_i, for the
+  // multipoles of every source in the target leaf's M2P list.
+  void m2p(RgbField& ys) {
+    const BoxTree& t = split_.tree;
+    const int points = points_;
+    const Real* __restrict ux = unit_[0].data();
+    const Real* __restrict uy = unit_[1].data();
+    const Real* __restrict uz = unit_[2].data();
+    const auto count = static_cast<Index>(m2pTargets_.size());
+#pragma omp parallel for schedule(dynamic, 1)
+    for (Index k = 0; k < count; ++k) {
+      const int target = m2pTargets_[static_cast<size_t>(k)];
+      for (Index r = t.patchBegin[at(target)]; r < t.patchEnd[at(target)]; ++r) {
+        const auto i = static_cast<size_t>(r);
+        double acc[3] = {0, 0, 0};
+        for (int source : lists_.m2p.of(target)) {
+          const Real* __restrict m = multipole(source);
+          const auto u = at(source);
+          const Real hs = static_cast<Real>(t.halfWidth[u]);
+          const Real ox = static_cast<Real>(t.centre[u][0]) - cloud_.x[i];
+          const Real oy = static_cast<Real>(t.centre[u][1]) - cloud_.y[i];
+          const Real oz = static_cast<Real>(t.centre[u][2]) - cloud_.z[i];
+          const Real nx = cloud_.nx[i], ny = cloud_.ny[i], nz = cloud_.nz[i];
+          Real c0 = 0, c1 = 0, c2 = 0;
+#pragma omp simd reduction(+ : c0, c1, c2)
+          for (int b = 0; b < points; ++b) {
+            const Real dx = ox + hs * ux[b], dy = oy + hs * uy[b], dz = oz + hs * uz[b];
+            const Real r2 = dx * dx + dy * dy + dz * dz;
+            const Real nd = (nx * dx + ny * dy + nz * dz) / (r2 * r2);
+            c0 += nd * (dx * m[b] + dy * m[points + b] + dz * m[2 * points + b]);
+            c1 += nd * (dx * m[3 * points + b] + dy * m[4 * points + b] + dz * m[5 * points + b]);
+            c2 += nd * (dx * m[6 * points + b] + dy * m[7 * points + b] + dz * m[8 * points + b]);
+          }
+          acc[0] += c0;
+          acc[1] += c1;
+          acc[2] += c2;
+        }
+        for (int ch = 0; ch < 3; ++ch) ys(r, ch) -= acc[ch];
+      }
+    }
+  }
+
+  // L2L, coarsest level first: a child's local += its parent's, interpolated.
+  void l2l() {
+    const BoxTree& t = split_.tree;
+    for (int level = 1; level <= split_.depth; ++level) {
+      const auto& nodes = l2lLevels_[at(level)];
+      const auto count = static_cast<Index>(nodes.size());
+#pragma omp parallel for schedule(dynamic, 4)
+      for (Index k = 0; k < count; ++k) {
+        const int node = nodes[static_cast<size_t>(k)];
+        Block(local(node), points_, 9).noalias() +=
+            m2m_[at(octant_[at(node)])].transpose() * Block(local(t.parent[at(node)]), points_, 9);
+      }
+    }
+  }
+
+  // L2P: y_i -= n_i . sum_a S_a(c_i) L_a, per channel.
+  void l2p(RgbField& ys) {
+    const BoxTree& t = split_.tree;
+    const int p = options_.order, points = points_;
+    const auto count = static_cast<Index>(l2pLeaves_.size());
+#pragma omp parallel for schedule(dynamic, 4)
+    for (Index k = 0; k < count; ++k) {
+      const int leaf = l2pLeaves_[static_cast<size_t>(k)];
+      const Real* l = local(leaf);
+      Real w[3 * kMaxChebyshevOrder];
+      for (Index r = t.patchBegin[at(leaf)]; r < t.patchEnd[at(leaf)]; ++r) {
+        const auto i = static_cast<size_t>(r);
+        cellWeights(leaf, r, w);
+        Real v[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+        for (int ax = 0; ax < p; ++ax) {
+          for (int ay = 0; ay < p; ++ay) {
+            const Real wxy = w[ax] * w[p + ay];
+            for (int az = 0; az < p; ++az) {
+              const Real s = wxy * w[2 * p + az];
+              const int a = (ax * p + ay) * p + az;
+              for (int comp = 0; comp < 9; ++comp) v[comp] += s * l[comp * points + a];
+            }
+          }
+        }
+        const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
+        for (int ch = 0; ch < 3; ++ch) {
+          ys(r, ch) -= static_cast<double>(n[0] * v[3 * ch] + n[1] * v[3 * ch + 1] + n[2] * v[3 * ch + 2]);
+        }
+      }
+    }
+  }
+
+  void lap(const char* stage, Timer& timer) {
+    stages_.push_back({stage, timer.seconds()});
+    timer.restart();
+  }
+
+  MlfmmOptions options_;
+  ChebyshevBasis basis_;
+  int points_;
+  NormalSplitTree split_;
+  DualTreeLists lists_;
+  PointCloud<Real> cloud_;
+  SourceWeights<Real> weights_;
+  NodeRows patchRows_;
+  std::vector<Ranges> directSources_;
+  std::vector<int> directTargets_, farTargets_, p2lTargets_, m2pTargets_, p2mLeaves_, l2pLeaves_;
+  std::vector<std::vector<int>> m2mLevels_, l2lLevels_;  // inner nodes with multipoles; nodes taking their parent's local
+  std::vector<int> mSlot_, lSlot_, octant_;
+  int multipoleNodes_ = 0, localNodes_ = 0;
+  std::vector<Real> multipoles_, locals_;  // per slot: 9 columns (channel x component) of P points
+  std::array<Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>, 8> m2m_;
+  std::array<std::vector<Real>, 3> unit_;
+  double setupSeconds_ = 0.0;
+  std::vector<StageTime> stages_;
+};
+
+}  // namespace
+
+std::unique_ptr<GatherOperator> makeMlfmm(const Patches& patches, const MlfmmOptions& options,
+                                          Precision precision) {
+  if (precision == Precision::Float) return std::make_unique<MlfmmOperator<float>>(patches, options);
+  return std::make_unique<MlfmmOperator<double>>(patches, options);
+}
+
+}  // namespace radfmm

@@ -1,0 +1,47 @@
+#pragma once
+// mlfmm (issue 11, parts 4-5): a multi-level FMM over the normal-split
+// adaptive octree (boxes/normal_split.hpp), with clamp-aware admissibility
+// (boxes/admissibility.hpp) and a dual-tree traversal (methods/dual_tree.hpp):
+//
+//   zero pairs     dropped (exact)
+//   facing, far    the smooth kernel (10), F_ij = -A_j n_i^T T(d) n_j,
+//                  through Chebyshev interpolation (methods/chebyshev.hpp):
+//                  P2M (A_j x_j n_j onto each leaf's p^3 points), M2M, M2L
+//                  (the 3x3 tensor T between two nodes' points, evaluated on
+//                  the fly), L2L, L2P (contracted with n_i)
+//   the rest       P2P by Eq. (2) (kernel/p2p.hpp), at the leaves
+//
+// The near-field rules of methods/near_field_correction.hpp are added on
+// top by makeOperator, as for every method.
+
+#include <memory>
+
+#include "methods/direct.hpp"
+#include "methods/dual_tree.hpp"
+
+namespace radfmm {
+
+// Defaults chosen by measurement (README, "mlfmm"): leaf size and order
+// together set the time; order and theta the error.
+constexpr int kDefaultLeafSize = 64;
+constexpr int kDefaultChebyshevOrder = 5;
+constexpr int kMaxChebyshevOrder = 10;  // p^6 M2L evaluations per far pair: beyond 10 it is never cheaper
+constexpr double kDefaultTheta = 0.5;
+
+struct MlfmmOptions {
+  int leafSize = kDefaultLeafSize;
+  int order = kDefaultChebyshevOrder;  // Chebyshev points per axis
+  double theta = kDefaultTheta;        // separation: sqrt(3) (h_T + h_S) <= theta |c_T - c_S|
+  // Cost of one tensor evaluation in P2P pairs, for the choice between the
+  // far passes and P2P (dual_tree.hpp); tests set it near 0 to send every
+  // facing, separated pair through the far field at small N.
+  double tensorCost = kTensorCostPerPair;
+};
+
+// InputError naming the option (--leaf-size, --order, --theta) when out of range.
+void validate(const MlfmmOptions& options);
+
+std::unique_ptr<GatherOperator> makeMlfmm(const Patches& patches, const MlfmmOptions& options,
+                                          Precision precision);
+
+}  // namespace radfmm
