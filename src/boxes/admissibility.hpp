@@ -13,7 +13,11 @@
 // included, where any cone test with a positive half-angle leaves it
 // "mixed". The cone bound (axis a and chord c = max |n - a|:
 // n.d in a.D +- c |d|max) is intersected with it; it is the sharper of the
-// two for curved nodes.
+// two for curved nodes. A third bound keeps what the boxes lose, that a
+// patch's normal and centre belong together: with o_T the middle of T's
+// centre box, a = n_i.(c_j - o_T) - e_i, e_i = n_i.(c_i - o_T), whose range
+// over T is stored per node (on a sphere e_i is nearly constant, so a's
+// range is about the source box's alone, not both boxes').
 //
 //   Zero    a <= tau |d|max for every pair, or b <= tau |d|max: either clamp
 //           holds the kernel at 0 (tau = kZeroCosineTolerance), dropped
@@ -44,6 +48,7 @@ struct NodeBoxes {
   std::vector<Vec3> nlo, nhi;  // bounding box of the patch normals
   std::vector<Vec3> axis;      // unit mean normal (+z where the normals cancel)
   std::vector<double> chord;   // max |n - axis| over the node (2 where they cancel)
+  std::vector<double> eLo, eHi;  // range of n_i.(c_i - o) over the node, o = (lo + hi) / 2
 };
 
 // centres / normals: #N by 3 in patch id order (tree.order indexes them).
