@@ -238,10 +238,23 @@ class MlfmmOperator final : public GatherOperator {
     }
   }
 
+  // Visits every interpolation point a of a cell with its weight
+  // s = w_x[ax] w_y[ay] w_z[az] (w from cellWeights).
+  template <class Visit>
+  void forEachPoint(const Real* w, Visit visit) const {
+    const int p = options_.order;
+    for (int ax = 0; ax < p; ++ax) {
+      for (int ay = 0; ay < p; ++ay) {
+        const Real wxy = w[ax] * w[p + ay];
+        for (int az = 0; az < p; ++az) visit((ax * p + ay) * p + az, wxy * w[2 * p + az]);
+      }
+    }
+  }
+
   // P2M: M_a = sum_j S_a(c_j) (A_j / pi) x_j n_j, 3 channels x 3 components.
   void p2m() {
     const BoxTree& t = split_.tree;
-    const int p = options_.order, points = points_;
+    const int points = points_;
     const auto count = static_cast<Index>(p2mLeaves_.size());
 #pragma omp parallel for schedule(dynamic, 4)
     for (Index k = 0; k < count; ++k) {
@@ -258,16 +271,9 @@ class MlfmmOperator final : public GatherOperator {
         for (int ch = 0; ch < 3; ++ch) {
           for (int d = 0; d < 3; ++d) q[3 * ch + d] = c[ch] * n[d];
         }
-        for (int ax = 0; ax < p; ++ax) {
-          for (int ay = 0; ay < p; ++ay) {
-            const Real wxy = w[ax] * w[p + ay];
-            for (int az = 0; az < p; ++az) {
-              const Real s = wxy * w[2 * p + az];
-              const int a = (ax * p + ay) * p + az;
-              for (int comp = 0; comp < 9; ++comp) m[comp * points + a] += s * q[comp];
-            }
-          }
-        }
+        forEachPoint(w, [&](int a, Real s) {
+          for (int comp = 0; comp < 9; ++comp) m[comp * points + a] += s * q[comp];
+        });
       }
     }
   }
@@ -440,7 +446,7 @@ class MlfmmOperator final : public GatherOperator {
   // L2P: y_i -= n_i . sum_a S_a(c_i) L_a, per channel.
   void l2p(RgbField& ys) {
     const BoxTree& t = split_.tree;
-    const int p = options_.order, points = points_;
+    const int points = points_;
     const auto count = static_cast<Index>(l2pLeaves_.size());
 #pragma omp parallel for schedule(dynamic, 4)
     for (Index k = 0; k < count; ++k) {
@@ -451,16 +457,9 @@ class MlfmmOperator final : public GatherOperator {
         const auto i = static_cast<size_t>(r);
         cellWeights(leaf, r, w);
         Real v[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-        for (int ax = 0; ax < p; ++ax) {
-          for (int ay = 0; ay < p; ++ay) {
-            const Real wxy = w[ax] * w[p + ay];
-            for (int az = 0; az < p; ++az) {
-              const Real s = wxy * w[2 * p + az];
-              const int a = (ax * p + ay) * p + az;
-              for (int comp = 0; comp < 9; ++comp) v[comp] += s * l[comp * points + a];
-            }
-          }
-        }
+        forEachPoint(w, [&](int a, Real s) {
+          for (int comp = 0; comp < 9; ++comp) v[comp] += s * l[comp * points + a];
+        });
         const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
         for (int ch = 0; ch < 3; ++ch) {
           ys(r, ch) -= static_cast<double>(n[0] * v[3 * ch] + n[1] * v[3 * ch + 1] + n[2] * v[3 * ch + 2]);
