@@ -142,6 +142,26 @@ TEST(Mlfmm, OneAndTwoThreadsAgreeBitForBit) {
   EXPECT_EQ((one - two).cwiseAbs().maxCoeff(), 0.0);
 }
 
+TEST(Mlfmm, FloatAgreesWithDouble) {
+  // The same tree and lists in float and in double: the difference is
+  // float's rounding of the pair loops and of the far field's operators.
+  // Measured (this commit) on A and B at N = 3000: max |float - double|
+  // over the largest |y| 6.1e-7 (B), 3.9e-7 (A): float's 6e-8 unit
+  // roundoff grown by the sums (P2P sums in blocks, added in double). The
+  // bound, 3e-6, is five times the larger.
+  for (const char* file : {"b.json", "a.json"}) {
+    const Patches& p = scene(file, 3000);
+    const RgbField x = testField(p.size());
+    MlfmmOptions o;
+    o.leafSize = 16;
+    o.tensorCost = 1e-9;
+    const RgbField d = applyOnce(*makeMlfmm(p, o, Precision::Double), x);
+    const RgbField f = applyOnce(*makeMlfmm(p, o, Precision::Float), x);
+    const double rel = maxAbs(f, d) / d.cwiseAbs().maxCoeff();
+    EXPECT_LT(rel, 3e-6) << file;
+  }
+}
+
 TEST(Chebyshev, WeightsReproducePolynomialsBelowTheOrder) {
   // sum_m S(x_m, x) f(x_m) = f(x) for deg f < p: exact up to rounding (1e-13)
   for (int p : {1, 3, 5, 8}) {
