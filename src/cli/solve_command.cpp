@@ -384,12 +384,14 @@ void addSolveCommand(CLI::App& app) {
   const char* mlGroup = "mlfmm (issue 11: normal-split octree, clamp-aware admissibility)";
   cmd->add_option("--leaf-size", args->leafSize,
                   "A node is split while it holds more than this many patches (integer >= 1)")
+      ->type_name("INT")
       ->capture_default_str()
       ->group(mlGroup);
   cmd->add_option("--order", args->order,
                   fmt::format("Chebyshev points per axis of the far field's interpolation, p in "
                               "[1, {}] (p^3 points per node; the error falls with p)",
                               kMaxChebyshevOrder))
+      ->type_name("INT")
       ->capture_default_str()
       ->group(mlGroup);
   cmd->add_option("--theta", args->theta,
