@@ -113,8 +113,12 @@ TEST(Mlfmm, MatchesDirectOnScenesWithinTheMeasuredBound) {
     o.tensorCost = 1e-9;  // every facing, separated pair through the far field
     auto op = makeMlfmm(p, o, Precision::Double);
     const RgbField y = applyOnce(*op, x);
-    const double share = op->parameters()["pair_shares"]["facing_far_field"].get<double>();
+    const auto params = op->parameters();
+    const double share = params["pair_shares"]["facing_far_field"].get<double>();
     EXPECT_GT(share, c.minFarShare) << "the far field is exercised";
+    for (const char* pass : {"far_m2l_entries", "far_m2p_entries", "far_p2l_entries"}) {
+      EXPECT_GT(params["lists"][pass].get<Index>(), 0) << pass << ": each far pass is exercised";
+    }
     const double maxRel = maxAbs(y, direct) / direct.cwiseAbs().maxCoeff();
     const double l2 = relL2(y, direct);
     RecordProperty("max_rel", std::to_string(maxRel));
