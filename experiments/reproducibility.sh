@@ -9,7 +9,10 @@
 #   experiments/reproducibility.sh RESULTS BUILD     (make reproducibility)
 #
 # Writes RESULTS/reproducibility/summary.csv (one row per configuration),
-# summary_exponents.csv (one row per fitted series) and counts.txt.
+# summary_exponents.csv (one row per fitted series), counts.txt and
+# commit.txt (the first run's commit: the report shows the comparison only
+# while results/scaling is still that run). Nothing is left half-written: the
+# folder is emptied first and its files moved into place at the end.
 set -euo pipefail
 results=$1
 bin=$2/radfmm
@@ -19,16 +22,21 @@ first=$results/scaling/summary.csv
 "$bin" run "$here/scaling.json" --results "$results/rerun" --force
 second=$results/rerun/scaling/summary.csv
 out=$results/reproducibility
-mkdir -p "$out"
+rm -rf "$out"
+mkdir -p "$out/tmp"
 commits=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "commit") c = i; next } $c != "" { print $c }' "$first" "$second" | sort -u)
 if [ "$(echo "$commits" | wc -l)" -ne 1 ]; then
   echo "reproducibility: warning: the two runs come from different commits:" $commits >&2
 fi
-"$bin" fit-exponents "$first" --csv "$out/exponents_first.csv"
-"$bin" fit-exponents "$second" --csv "$out/exponents_second.csv"
+t=$out/tmp
+failed() { cat "$t/counts.txt" >&2; echo "reproducibility: comparison failed" >&2; exit 2; }
+"$bin" fit-exponents "$first" --csv "$t/exponents_first.csv"
+"$bin" fit-exponents "$second" --csv "$t/exponents_second.csv"
 awk -f "$here/report/csv.awk" -f "$here/report/compare_runs.awk" "$first" "$second" \
-  > "$out/summary.csv" 2> "$out/counts.txt"
+  > "$t/summary.csv" 2> "$t/counts.txt" || failed
 awk -f "$here/report/csv.awk" -f "$here/report/compare_fits.awk" \
-  "$out/exponents_first.csv" "$out/exponents_second.csv" > "$out/summary_exponents.csv" 2>> "$out/counts.txt"
-rm -f "$out/exponents_first.csv" "$out/exponents_second.csv"
+  "$t/exponents_first.csv" "$t/exponents_second.csv" > "$t/summary_exponents.csv" 2>> "$t/counts.txt" || failed
+echo "$commits" | head -1 > "$t/commit.txt"
+mv "$t/summary.csv" "$t/summary_exponents.csv" "$t/counts.txt" "$t/commit.txt" "$out/"
+rm -rf "$t"
 cat "$out/counts.txt"

@@ -260,6 +260,7 @@ TEST(TimingStats, EachRoundVisitsEveryItemInItsOwnOrder) {
   EXPECT_NE(third, second);
   EXPECT_EQ(third, roundOrder(8, 3));
   EXPECT_NE(roundOrder(8, 5), third);
+  EXPECT_NE(roundOrder(8, 4), second);  // not the reversed order again
 }
 
 TEST(Runner, TimingRoundsAreStoredCombinedAndRequiredForReuse) {
@@ -287,6 +288,8 @@ TEST(Runner, TimingRoundsAreStoredCombinedAndRequiredForReuse) {
                  hi = std::stod(r[t.column("apply_hi_s")]),
                  q1 = std::stod(r[t.column("apply_q1_s")]),
                  q3 = std::stod(r[t.column("apply_q3_s")]);
+    // True by construction of combineRounds: these catch the summary's
+    // columns mixed up, not the statistics (TimingStats tests check those)
     EXPECT_LE(lo, q1);
     EXPECT_LE(lo, median);
     EXPECT_LE(median, hi);

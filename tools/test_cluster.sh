@@ -12,6 +12,9 @@
 set -eu
 build=$(cd "$1" && pwd)
 src=$(cd "$(dirname "$0")/.." && pwd)
+[ "$(id -u)" -eq 0 ] || { echo "test-cluster: run as root (it starts slurmd and munged)" >&2; exit 2; }
+# The scripts call build/radfmm of RADFMM_DIR
+[ "$build" = "$src/build" ] || { echo "test-cluster: BUILD must be $src/build (the scripts run build/radfmm)" >&2; exit 2; }
 dir=$(mktemp -d "${TMPDIR:-/tmp}/radfmm_cluster.XXXXXX")
 export SLURM_CONF=$dir/slurm.conf
 started_munge=""
@@ -20,7 +23,7 @@ cleanup() {
   sleep 1
   [ -f "$dir/slurmd.pid" ] && kill "$(cat "$dir/slurmd.pid")" 2> /dev/null || true
   [ -f "$dir/slurmctld.pid" ] && kill "$(cat "$dir/slurmctld.pid")" 2> /dev/null || true
-  [ -n "$started_munge" ] && pkill -x munged || true
+  [ -n "$started_munge" ] && [ -f /run/munge/munged.pid ] && kill "$(cat /run/munge/munged.pid)" 2> /dev/null || true
   rm -rf "$dir"
 }
 trap cleanup EXIT
@@ -92,8 +95,6 @@ RADFMM_DIR=$src EXPERIMENT=$dir/t.json SHARDS=2 \
   RADFMM_RUN_ARGS="--results $dir/results --scenes $src/scenes" \
   sh "$src/experiments/cluster/submit-sweep.sh" --chdir="$dir" > "$dir/submit.out" 2>&1 \
   || fail "submit-sweep.sh: $(cat "$dir/submit.out")"
-# The scripts call build/radfmm of RADFMM_DIR: point it at this build
-[ "$build" = "$src/build" ] || fail "BUILD must be $src/build (the scripts run build/radfmm)"
 wait_jobs 300
 summary=$dir/results/t/summary.csv
 [ -f "$summary" ] || fail "the summary job wrote no summary"

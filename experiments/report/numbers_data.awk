@@ -86,6 +86,7 @@ x == "scaling" { scalingIts = v("iterations") }
 # Timing rounds (older summaries have none: one round)
 x == "scaling" && ok() && v("extrapolated") == "0" && scalingRounds == "" {
   scalingRounds = has("timing_rounds") && v("timing_rounds") != "" ? v("timing_rounds") : 1
+  scalingRoundApplies = v("timed_applies") != "" ? int(v("timed_applies") / scalingRounds + 0.5) : ""
 }
 x == "ablation" { ablK = v("k"); ablP = v("proxies"); ablM = v("checks") }
 x == "tradeoff" {
@@ -148,6 +149,7 @@ END {
   mac("DefaultRProxy", orna(defRProxy)); mac("DefaultRCheck", orna(defRCheck))
   mac("ScalingIterations", orna(scalingIts))
   mac("ScalingRounds", orna(scalingRounds))
+  mac("ScalingRoundApplies", orna(scalingRoundApplies))
   mac("AblationK", orna(ablK)); mac("AblationP", orna(ablP)); mac("AblationM", orna(ablM))
   mac("TradePList", orna(list["P"])); mac("TradeKList", orna(list["K"]))
   mac("TradeRadiusList", orna(list["Radius"])); mac("TradeCutoffList", orna(list["Cutoff"]))

@@ -414,7 +414,12 @@ AWK
 # Reproducibility (make reproducibility, when it has run): the exponents of
 # two runs of the scaling sweep side by side, and how many medians of each
 # run lie inside the other's interval.
-if [ -f "$results/reproducibility/summary_exponents.csv" ] && [ -f "$results/reproducibility/summary.csv" ]; then
+# Only while results/scaling is the run it compared (the same commit)
+scaling_commit=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "commit") c = i; next }
+  $c != "" { print $c; exit }' "$results/scaling/summary.csv")
+repro_commit=$(cat "$results/reproducibility/commit.txt" 2> /dev/null || true)
+if [ -f "$results/reproducibility/summary_exponents.csv" ] && [ -f "$results/reproducibility/summary.csv" ] &&
+   [ -n "$repro_commit" ] && [ "$repro_commit" = "$scaling_commit" ]; then
 table "$gen/reproducibility-table.tex" "$results/reproducibility/summary_exponents.csv" <<'AWK'
 {
   k = v("boxes") == "" ? "--" : (v("boxes") == "auto" ? "model" : v("boxes"))

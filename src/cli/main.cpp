@@ -36,6 +36,14 @@ void preferPassiveOpenMpWaits(char** argv) {
   // No /proc (or exec refused): run on with libgomp's default policy
 }
 
+// An error's exit code; under several MPI ranks the whole job ends with it
+// (the other ranks may be waiting for this one in a collective).
+int exitCode(int code) {
+  std::fflush(stderr);
+  radfmm::mpiAbortIfRanks(code);
+  return code;
+}
+
 int main(int argc, char** argv) {
   preferPassiveOpenMpWaits(argv);
   // After the re-execution: MPI is initialised once, in the process that runs
@@ -62,13 +70,13 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : kExitUsage;
   } catch (const radfmm::InputError& e) {
     fmt::print(stderr, "radfmm: error: {}\n", e.what());
-    return kExitInput;
+    return exitCode(kExitInput);
   } catch (const radfmm::SolveError& e) {
     fmt::print(stderr, "radfmm: solve failed: {}\n", e.what());
-    return kExitSolve;
+    return exitCode(kExitSolve);
   } catch (const std::exception& e) {
     fmt::print(stderr, "radfmm: internal error: {}\n", e.what());
-    return kExitInternal;
+    return exitCode(kExitInternal);
   }
   return 0;
 }

@@ -57,18 +57,34 @@ void addRunCommand(CLI::App& app) {
       throw InputError("--shard under mpirun: the MPI ranks are the shards already");
     }
     if (ranks) s = {mpiRank(), mpiSize()};
+    // --summary-only under mpirun: one writer
+    if (mpiSize() > 1 && args->summaryOnly && mpiRank() != 0) return;
     const ExperimentSpec spec = loadExperiment(args->experiment);
     RunnerOptions options{.force = args->force, .quick = args->quick, .shard = s,
                           .summaryOnly = args->summaryOnly, .results = args->results,
                           .scenes = args->scenes};
-    RunnerReport report = runExperiment(spec, options);
+    RunnerReport report;
+    std::string failure;  // a rank's sweep that failed as a whole
+    try {
+      report = runExperiment(spec, options);
+    } catch (const std::exception& e) {
+      if (!ranks) throw;
+      failure = e.what();
+    }
     if (ranks) {
+      // Every rank reaches the barrier, even one whose sweep failed; the
+      // second keeps a failing rank from ending the job (MPI_Abort in main)
+      // while rank 0 writes the summary
       mpiBarrier();
-      if (mpiRank() == 0) {
+      if (mpiRank() == 0 && failure.empty()) {
         options.shard = {};
         options.summaryOnly = true;
         runExperiment(spec, options);
       }
+      mpiBarrier();
+    }
+    if (!failure.empty()) {
+      throw SolveError(fmt::format("{} (MPI rank {} of {})", failure, mpiRank(), mpiSize()));
     }
     if (report.failed > 0) {
       throw SolveError(fmt::format("{}: {} configuration(s) failed; see the FAILED lines above "

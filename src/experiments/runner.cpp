@@ -27,6 +27,15 @@ namespace radfmm {
 
 namespace {
 
+// Threads of a configuration that names none: what OpenMP had when the
+// runner first ran (OMP_NUM_THREADS or the affinity mask, e.g. a Slurm
+// task's cores), not every core of the machine, so that shards side by side
+// do not oversubscribe it.
+int defaultThreads() {
+  static const int threads = omp_get_max_threads();
+  return threads;
+}
+
 // Jacobi steps allowed to reach the converged tolerance: the scenes here
 // need under 50 (experiments/converged.json); a cap keeps a diverging
 // method from running for hours.
@@ -206,7 +215,7 @@ void combineTimings(nlohmann::json& result) {
 // the warm-up), more applies to make `timedApplies`, and the errors.
 nlohmann::json runOne(const RunConfig& c, const ExperimentSpec& spec, int timedApplies,
                       Cache& cache) {
-  const int threads = c.threads > 0 ? c.threads : omp_get_num_procs();
+  const int threads = c.threads > 0 ? c.threads : defaultThreads();
   omp_set_num_threads(threads);
   const GeneratedScene& scene = cache.scene(c.scene, c.n);
   const Patches& p = scene.patches;
@@ -270,7 +279,7 @@ nlohmann::json runOne(const RunConfig& c, const ExperimentSpec& spec, int timedA
 // timed applies on the emission (the time of an apply does not depend on
 // its input's values).
 RoundTimes timeRound(const RunConfig& c, int timedApplies, Cache& cache) {
-  const int threads = c.threads > 0 ? c.threads : omp_get_num_procs();
+  const int threads = c.threads > 0 ? c.threads : defaultThreads();
   omp_set_num_threads(threads);
   const Patches& p = cache.scene(c.scene, c.n).patches;
   RoundTimes t;
@@ -374,7 +383,7 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
       options.quick ? std::min(spec.timedApplies, kTimedAppliesQuick) : spec.timedApplies;
   const int rounds =
       options.quick ? std::min(spec.timingRounds, kTimingRoundsQuick) : spec.timingRounds;
-  fs::create_directories(dir / "runs");
+  defaultThreads();  // read before any configuration sets its own
   Cache cache(options.scenes);
   RunnerReport report;
   Timer total;
@@ -382,8 +391,10 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
   // Only the summary, from the runs present: all of them, or a failure naming the missing
   if (options.summaryOnly) {
     std::vector<std::string> missing;
+    size_t expected = 0;
     for (const auto& c : configs) {
       if (methodDescriptor(c.method.method).reference && c.n > spec.directMaxN) continue;
+      ++expected;
       if (!fs::exists(dir / "runs" / (configKey(c) + ".json"))) {
         missing.push_back(fmt::format("{} ({}.json)", configLabel(c), configKey(c)));
       }
@@ -395,7 +406,7 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
       }
       throw SolveError(fmt::format("{}: {} of {} configurations have no run in {}: {}{} (run "
                                    "their shards first)",
-                                   spec.name, missing.size(), configs.size(),
+                                   spec.name, missing.size(), expected,
                                    (dir / "runs").string(), names,
                                    missing.size() > 5 ? ", ..." : ""));
     }
@@ -404,6 +415,7 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
     fmt::print(stderr, "{}: summary {}\n", spec.name, report.summary.string());
     return report;
   }
+  fs::create_directories(dir / "runs");
 
   // Direct runs above direct_max_n are not run: the summary extrapolates
   // them. Runs stored for this commit are reused. A shard takes its share

@@ -81,7 +81,7 @@ CombinedTiming combineRounds(const std::vector<std::vector<double>>& rounds) {
 std::vector<size_t> roundOrder(size_t count, int round) {
   std::vector<size_t> order(count);
   std::iota(order.begin(), order.end(), size_t{0});
-  if (round >= 2 && round % 2 == 0) {
+  if (round == 2) {
     std::reverse(order.begin(), order.end());
   } else if (round >= 3) {
     std::mt19937 random(static_cast<unsigned>(round));

@@ -78,8 +78,8 @@ struct CombinedTiming {
 CombinedTiming combineRounds(const std::vector<std::vector<double>>& rounds);
 
 // The order in which round `round` (1-based) visits `count` items: round 1
-// as given, even rounds reversed, later odd rounds a shuffle fixed by the
-// round's number (the same on every run, so a sweep can be repeated).
+// as given, round 2 reversed, later rounds a shuffle fixed by the round's
+// number (the same on every run, so a sweep can be repeated).
 std::vector<size_t> roundOrder(size_t count, int round);
 
 }  // namespace radfmm

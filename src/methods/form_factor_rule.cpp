@@ -39,7 +39,7 @@ const double kDefaultNearTol = 1e-2;
 
 // Measured (closed cube furnace, direct, largest error over patches at
 // N = 3,072 / 6,912 / 12,288 / 27,648): with the band's radius fixed in
-// sizes 4.9e-4 / 6.7e-4 / 4.1e-4 / 3.7e-4: the largest error sits on the
+// sizes 4.9e-4 / 6.7e-4 / 4.8e-4 / 3.7e-4: the largest error sits on the
 // ring of receivers whose distance to the adjacent wall is the band's
 // radius (0.2 of the side at 27,648), where the point rule meets a large
 // share of the row at its modelled error near-tol; that configuration is

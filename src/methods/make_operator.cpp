@@ -25,14 +25,16 @@ std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& optio
   if (methodDescriptor(options.method).reference) {
     return makeDirectOperator(patches, options.precision, options.rows);
   }
+  // Only direct computes a share of the receivers (one MPI rank's)
+  if (options.rows.begin != 0 || options.rows.end >= 0) {
+    methodDescriptor(options.method);  // an unknown name first
+    throw InputError(fmt::format("--method {} does not split its receivers over MPI ranks "
+                                 "(direct does): run it as one process",
+                                 options.method));
+  }
   if (options.method == "mlfmm") return makeMlfmm(patches, options.mlfmm, options.precision);
   for (BoxMethod m : {BoxMethod::PreFmmS, BoxMethod::PreFmmR, BoxMethod::Slfmm}) {
     if (options.method == boxMethodName(m)) {
-      if (options.rows.begin != 0 || options.rows.end >= 0) {
-        throw InputError(fmt::format("--method {} does not split its receivers over MPI ranks "
-                                     "(direct does): run it as one process",
-                                     options.method));
-      }
       return makeBoxMethod(m, patches, options.box, options.precision);
     }
   }

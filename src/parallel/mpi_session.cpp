@@ -24,8 +24,16 @@ bool launchedByMpi() {
 MpiSession::MpiSession(int& argc, char**& argv) {
   if (initialised) throw std::logic_error("MpiSession: one per process");
   if (!launchedByMpi()) return;
-  MPI_Init(&argc, &argv);
+  // OpenMP threads inside a rank; only the main thread calls MPI
+  int provided = MPI_THREAD_SINGLE;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
   initialised = true;
+  if (provided < MPI_THREAD_FUNNELED) {
+    MPI_Finalize();
+    initialised = false;
+    throw std::runtime_error("the MPI library cannot run alongside OpenMP threads "
+                             "(MPI_THREAD_FUNNELED not provided)");
+  }
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &size);
 }
@@ -43,6 +51,10 @@ int mpiSize() { return size; }
 
 void mpiBarrier() {
   if (initialised) MPI_Barrier(MPI_COMM_WORLD);
+}
+
+void mpiAbortIfRanks(int code) {
+  if (initialised && size > 1) MPI_Abort(MPI_COMM_WORLD, code);
 }
 
 std::string mpiLibraryVersion() {

@@ -29,6 +29,11 @@ int mpiSize();
 // Waits for every rank (nothing without MPI).
 void mpiBarrier();
 
+// Ends every rank of the job with `code` (MPI_Abort) when there are
+// several: an error on one rank must not leave the others waiting in a
+// collective. Returns without MPI.
+void mpiAbortIfRanks(int code);
+
 // The MPI library's own version line ("Open MPI v4.1.4, ..."), first line only.
 std::string mpiLibraryVersion();
 

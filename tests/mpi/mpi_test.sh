@@ -6,7 +6,8 @@
 #    only exchanged), so not even float rounding may differ;
 # 2. `run` under 2 ranks runs every configuration exactly once, on the rank
 #    its index names, and rank 0 writes the complete summary;
-# 3. a method that does not split over ranks is refused with exit 2.
+# 3. a method that does not split over ranks is refused with exit 2 (the
+#    job ends with the ranks' code: MPI_Abort in main).
 # Runs as root where CI does (Open MPI asks for both variables then);
 # oversubscribed, so a 1-core machine runs 2 ranks too. Open MPI keeps
 # allocations until exit, which LeakSanitizer would report in the sanitizer
@@ -16,6 +17,11 @@ radfmm=$1
 src=$2
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export ASAN_OPTIONS="${ASAN_OPTIONS:-}${ASAN_OPTIONS:+:}detect_leaks=0"
+# One machine: shared memory only. UCX (whose memory hooks have crashed
+# MPI_Init under ASan) stays unloaded, and no single-copy transport, which
+# containers often forbid (process_vm_readv)
+export OMPI_MCA_pml=ob1 OMPI_MCA_btl=self,vader OMPI_MCA_osc=^ucx
+export OMPI_MCA_btl_vader_single_copy_mechanism=none
 mpirun="mpirun --oversubscribe -np 2"
 dir=$(mktemp -d "${TMPDIR:-/tmp}/radfmm_mpi.XXXXXX")
 trap 'rm -rf "$dir"' EXIT
@@ -48,9 +54,14 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
   { shard[$c["shard"]]++ }
   END { if (shard["0/2"] != 3 || shard["1/2"] != 3) { print "shards: 0/2 " shard["0/2"] ", 1/2 " shard["1/2"]; bad = 1 }
         exit bad }' "$summary" || fail "configurations not split 3 and 3 over the ranks"
-# Each configuration on the rank its index names (index modulo 2), once
-ranks=$(grep -h '"mpi_rank"' "$dir"/results/t/runs/*.json | sort | uniq -c | awk '{print $1}' | tr '\n' ' ')
-[ "$ranks" = "3 3 " ] || fail "runs per rank: $ranks"
+# Each configuration on the rank its index names (index modulo 2): the
+# file's order is n (300, 400, 500) by method (direct, slfmm)
+for f in "$dir"/results/t/runs/*.json; do
+  jq -r '[((.config.n - 300) / 100 * 2 + (if .config.method == "slfmm" then 1 else 0 end)) % 2,
+          .provenance.mpi_rank] | map(tostring) | join(" ")' "$f"
+done > "$dir/ranks.txt"
+awk '$1 != $2 { bad = 1 } END { exit bad || NR != 6 }' "$dir/ranks.txt" \
+  || fail "configurations on the wrong rank (index mod 2, rank): $(tr '\n' ';' < "$dir/ranks.txt")"
 echo "mpi_test: 6 configurations over 2 ranks, 3 each, one summary"
 
 # 3. Not every method splits
@@ -59,7 +70,7 @@ $mpirun "$radfmm" solve --scene "$src/scenes/a.json" --n 300 --method slfmm --ou
   > /dev/null 2> "$dir/slfmm.err"
 code=$?
 set -e
-[ "$code" -ne 0 ] || fail "slfmm over 2 ranks was not refused"
+[ "$code" -eq 2 ] || fail "slfmm over 2 ranks: exit $code, expected 2 (bad input)"
 grep -q "only direct splits its receivers over MPI ranks" "$dir/slfmm.err" || fail "no message"
 [ ! -e "$dir/s.csv" ] || fail "an output file was written"
 echo "mpi_test: slfmm over 2 ranks refused"
