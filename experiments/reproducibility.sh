@@ -7,6 +7,7 @@
 # overlap?). Both runs should come from the same commit on a quiet machine.
 #
 #   experiments/reproducibility.sh RESULTS BUILD     (make reproducibility)
+#   COMPARE_ONLY=1 experiments/reproducibility.sh RESULTS BUILD   (compare again)
 #
 # Writes RESULTS/reproducibility/summary.csv (one row per configuration),
 # summary_exponents.csv (one row per fitted series), counts.txt and
@@ -19,12 +20,13 @@ bin=$2/radfmm
 here=$(cd "$(dirname "$0")" && pwd)
 first=$results/scaling/summary.csv
 [ -f "$first" ] || { echo "reproducibility: $first is missing: run make experiments first" >&2; exit 2; }
-"$bin" run "$here/scaling.json" --results "$results/rerun" --force
+# COMPARE_ONLY=1: compare the runs already there (no rerun)
+[ "${COMPARE_ONLY:-}" = 1 ] || "$bin" run "$here/scaling.json" --results "$results/rerun" --force
 second=$results/rerun/scaling/summary.csv
 out=$results/reproducibility
 rm -rf "$out"
 mkdir -p "$out/tmp"
-commits=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "commit") c = i; next } $c != "" { print $c }' "$first" "$second" | sort -u)
+commits=$(awk -F, 'FNR == 1 { for (i = 1; i <= NF; i++) if ($i == "commit") c = i; next } $c != "" { print $c }' "$first" "$second" | sort -u)
 if [ "$(echo "$commits" | wc -l)" -ne 1 ]; then
   echo "reproducibility: warning: the two runs come from different commits:" $commits >&2
 fi
