@@ -12,6 +12,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 
 #include "analysis/power_law.hpp"
 #include "core/error.hpp"
@@ -250,8 +251,13 @@ TEST(TimingStats, RoundsWidenTheIntervalToTheirSpread) {
 TEST(TimingStats, EachRoundVisitsEveryItemInItsOwnOrder) {
   const std::vector<size_t> first = roundOrder(8, 1), second = roundOrder(8, 2),
                             third = roundOrder(8, 3);
-  EXPECT_EQ(first, (std::vector<size_t>{0, 1, 2, 3, 4, 5, 6, 7}));
-  EXPECT_EQ(second, (std::vector<size_t>{7, 6, 5, 4, 3, 2, 1, 0}));
+  // Expected orders built without a braced list inside the macro: GCC 12's
+  // ASan build (make test-sanitize) crashed copying one there
+  std::vector<size_t> ascending(8);
+  std::iota(ascending.begin(), ascending.end(), size_t{0});
+  const std::vector<size_t> descending(ascending.rbegin(), ascending.rend());
+  EXPECT_EQ(first, ascending);
+  EXPECT_EQ(second, descending);
   // A permutation, neither ascending nor descending, and the same every time
   std::vector<size_t> sorted = third;
   std::sort(sorted.begin(), sorted.end());
