@@ -15,11 +15,12 @@ ifeq ($(PORTABLE),1)
 CMAKE_ARGS += -DRADFMM_PORTABLE=ON
 endif
 
-# The Debian 12 packages the build and tests need (OpenMP comes with g++).
+# The Debian 12 packages the build and tests need (OpenMP comes with g++;
+# Open MPI's mpirun looks for an ssh agent even for ranks on this machine).
 DEB_PACKAGES := cmake make g++ git jq libeigen3-dev libopenmesh-dev libfmt-dev libcli11-dev \
                 nlohmann-json3-dev libbenchmark-dev libgtest-dev \
                 libbenchmark-tools python3-scipy libembree-dev libstb-dev \
-                libopenmpi-dev openmpi-bin
+                libopenmpi-dev openmpi-bin openssh-client
 
 .PHONY: help deps build test test-cluster fault-check test-sanitize fuzz deps-fuzz bench bench-compare experiments reproducibility deps-report clean
 
