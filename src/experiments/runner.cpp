@@ -211,23 +211,35 @@ void combineTimings(nlohmann::json& result) {
                     {"loaded", wasLoaded}};
 }
 
+// Every round's start: the configuration's threads and scene, the load
+// before it, and its operator with the setup timed.
+struct RoundStart {
+  const Patches& patches;
+  RoundTimes times;
+  std::unique_ptr<GatherOperator> op;
+};
+
+RoundStart startRound(const RunConfig& c, Cache& cache) {
+  omp_set_num_threads(c.threads > 0 ? c.threads : defaultThreads());
+  RoundStart start{cache.scene(c.scene, c.n).patches, {}, nullptr};
+  start.times.before = sampleLoad();
+  start.times.load = {start.times.before};
+  Timer setupTimer;
+  start.op = makeOperator(c.method, start.patches);
+  start.times.setup = setupTimer.seconds();
+  return start;
+}
+
 // The first round: setup, the solves (their applies timed after the first,
 // the warm-up), more applies to make `timedApplies`, and the errors.
 nlohmann::json runOne(const RunConfig& c, const ExperimentSpec& spec, int timedApplies,
                       Cache& cache) {
-  const int threads = c.threads > 0 ? c.threads : defaultThreads();
-  omp_set_num_threads(threads);
-  const GeneratedScene& scene = cache.scene(c.scene, c.n);
-  const Patches& p = scene.patches;
-  RoundTimes t;
-  t.before = sampleLoad();
-  t.load = {t.before};
-
   // Setup, then the solves. The first apply of the first solve is the
   // warm-up (caches, page faults, thread start): never timed.
-  Timer setupTimer;
-  auto op = makeOperator(c.method, p);
-  t.setup = setupTimer.seconds();
+  RoundStart start = startRound(c, cache);
+  const Patches& p = start.patches;
+  RoundTimes& t = start.times;
+  const auto& op = start.op;
   JacobiResult result;
   for (int rep = 0; rep < spec.repetitions; ++rep) {
     result = solveJacobi(*op, p, {.iterations = c.iterations});
@@ -279,19 +291,12 @@ nlohmann::json runOne(const RunConfig& c, const ExperimentSpec& spec, int timedA
 // timed applies on the emission (the time of an apply does not depend on
 // its input's values).
 RoundTimes timeRound(const RunConfig& c, int timedApplies, Cache& cache) {
-  const int threads = c.threads > 0 ? c.threads : defaultThreads();
-  omp_set_num_threads(threads);
-  const Patches& p = cache.scene(c.scene, c.n).patches;
-  RoundTimes t;
-  t.before = sampleLoad();
-  t.load = {t.before};
-  Timer setupTimer;
-  auto op = makeOperator(c.method, p);
-  t.setup = setupTimer.seconds();
+  RoundStart start = startRound(c, cache);
+  const Patches& p = start.patches;
   RgbField y = RgbField::Zero(p.size(), 3);
-  op->apply(p.emission, y);  // the warm-up
-  finishRound(*op, p.emission, timedApplies, t);
-  return t;
+  start.op->apply(p.emission, y);  // the warm-up
+  finishRound(*start.op, p.emission, timedApplies, start.times);
+  return start.times;
 }
 
 // A stored run of this commit with every timing round the experiment asks for.
