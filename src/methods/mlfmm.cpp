@@ -346,6 +346,16 @@ class MlfmmOperator final : public GatherOperator {
   void p2l() {
     const BoxTree& t = split_.tree;
     const int points = points_;
+    // The sources, read by every target's loop
+    const Real* __restrict sx = cloud_.x.data();
+    const Real* __restrict sy = cloud_.y.data();
+    const Real* __restrict sz = cloud_.z.data();
+    const Real* __restrict snx = cloud_.nx.data();
+    const Real* __restrict sny = cloud_.ny.data();
+    const Real* __restrict snz = cloud_.nz.data();
+    const Real* __restrict wr = weights_.r.data();
+    const Real* __restrict wg = weights_.g.data();
+    const Real* __restrict wb = weights_.b.data();
     const auto count = static_cast<Index>(p2lTargets_.size());
 #pragma omp parallel for schedule(dynamic, 1)
     for (Index k = 0; k < count; ++k) {
@@ -359,15 +369,6 @@ class MlfmmOperator final : public GatherOperator {
           const Real xa = static_cast<Real>(t.centre[u][0]) + ht * unit_[0][at(a)];
           const Real ya = static_cast<Real>(t.centre[u][1]) + ht * unit_[1][at(a)];
           const Real za = static_cast<Real>(t.centre[u][2]) + ht * unit_[2][at(a)];
-          const Real* __restrict sx = cloud_.x.data();
-          const Real* __restrict sy = cloud_.y.data();
-          const Real* __restrict sz = cloud_.z.data();
-          const Real* __restrict snx = cloud_.nx.data();
-          const Real* __restrict sny = cloud_.ny.data();
-          const Real* __restrict snz = cloud_.nz.data();
-          const Real* __restrict wr = weights_.r.data();
-          const Real* __restrict wg = weights_.g.data();
-          const Real* __restrict wb = weights_.b.data();
           Real l0 = 0, l1 = 0, l2 = 0, l3 = 0, l4 = 0, l5 = 0, l6 = 0, l7 = 0, l8 = 0;
 #pragma omp simd reduction(+ : l0, l1, l2, l3, l4, l5, l6, l7, l8)
           for (Index j = j0; j < j1; ++j) {
