@@ -7,6 +7,7 @@
 #include <omp.h>
 
 #include <array>
+#include <chrono>
 #include <map>
 #include <cmath>
 #include <random>
@@ -114,6 +115,21 @@ void outerBandPairs(benchmark::State& state) {
                                                      benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// The moment rule on the same pairs (kernel/triangle_quadrature).
+void momentBandPairs(benchmark::State& state) {
+  const ClosePairs& p = closePairs();
+  for (auto _ : state) {
+    double sum = 0.0;
+    for (size_t j = 0; j < p.area.size(); ++j) {
+      sum += radfmm::momentFormFactor(kReceiver, kUp, p.triangle[j].data(), p.normal[j].data(),
+                                      p.area[j]);
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  state.counters["pairs_per_s"] = benchmark::Counter(static_cast<double>(p.area.size()),
+                                                     benchmark::Counter::kIsIterationInvariantRate);
+}
+
 const radfmm::Patches& sceneB(radfmm::Index n) {
   static std::map<radfmm::Index, radfmm::Patches> cache;
   auto it = cache.find(n);
@@ -187,10 +203,43 @@ void directApplyB(benchmark::State& state) {
   }
 }
 
+// Issue 15's cost target as one figure: each iteration applies the point
+// rule's operator and the default's, one after the other, on scene B
+// (direct, float), so that load on a shared machine falls on both alike;
+// the time reported is the default's, and the counters each rule's mean
+// and their ratio (the target: <= 1.5).
+void directApplyRatioB(benchmark::State& state) {
+  omp_set_num_threads(omp_get_num_procs());
+  const radfmm::Patches& p = sceneB(state.range(0));
+  radfmm::MethodOptions point, standard;
+  point.formFactor.rule = radfmm::FormFactorRule::Point;
+  auto pointOp = radfmm::makeOperator(point, p), defaultOp = radfmm::makeOperator(standard, p);
+  const radfmm::RgbField x = radfmm::RgbField::Ones(p.size(), 3);
+  radfmm::RgbField y;
+  double pointSeconds = 0.0, defaultSeconds = 0.0;
+  for (auto _ : state) {
+    auto t0 = std::chrono::steady_clock::now();
+    pointOp->apply(x, y);
+    benchmark::DoNotOptimize(y.data());
+    auto t1 = std::chrono::steady_clock::now();
+    defaultOp->apply(x, y);
+    benchmark::DoNotOptimize(y.data());
+    auto t2 = std::chrono::steady_clock::now();
+    pointSeconds += std::chrono::duration<double>(t1 - t0).count();
+    defaultSeconds += std::chrono::duration<double>(t2 - t1).count();
+    state.SetIterationTime(std::chrono::duration<double>(t2 - t1).count());
+  }
+  const auto iterations = static_cast<double>(state.iterations());
+  state.counters["point_ms"] = 1e3 * pointSeconds / iterations;
+  state.counters["default_ms"] = 1e3 * defaultSeconds / iterations;
+  state.counters["default_to_point"] = defaultSeconds / pointSeconds;
+}
+
 }  // namespace
 
 BENCHMARK(bandPairs);
 BENCHMARK(outerBandPairs);
+BENCHMARK(momentBandPairs);
 BENCHMARK(nearTolSetupB)->Arg(20000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(directApplyB)
     ->Args({20000, 0})
@@ -198,6 +247,7 @@ BENCHMARK(directApplyB)
     ->Args({20000, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+BENCHMARK(directApplyRatioB)->Arg(20000)->Unit(benchmark::kMillisecond)->UseManualTime();
 BENCHMARK(polygonPairs);
 BENCHMARK(pointPairs);
 BENCHMARK(nearFieldSetupB)->Arg(20000)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -247,28 +247,27 @@ TEST(NearTol, CubeFurnace) {
 
 TEST(NearTol, CubeFurnaceFallsWithN) {
   // Issue 15, part 4: at the default the largest furnace error falls step
-  // by step once the band no longer spans a face's centre to its
-  // neighbours (N >= 6,912). Measured here with the band growing as
-  // size^(-1/3) (kBandGrowthExponent): 6.08e-4 / 3.89e-4 / 2.23e-4 at N =
-  // 6,912 / 12,288 / 27,648, steps of 0.64 and 0.57; with the band's radius
-  // fixed in sizes (exponent 0) 6.66e-4 / 4.83e-4 / 3.71e-4, steps of 0.73
-  // and 0.77, stalling towards the error of the ring of receivers a band's
-  // radius from the adjacent wall (the same configuration in units of
-  // sizes at every N). Asserted: every step below 0.7 and 3e-4 at 27,648
-  // (margins of 0.06-0.13 and 26% over the measured values; the fixed
-  // radius fails both, which the errors' N-dependence, not rounding,
-  // decides).
+  // by step from N = 3,072 on. Measured with the band growing as
+  // size^(-2/3) (kBandGrowthExponent) and the moment rule in its outer part:
+  // 4.85e-4 / 3.68e-4 / 3.10e-4 / 1.64e-4 at N = 3,072 / 6,912 / 12,288 /
+  // 27,648, steps of 0.76, 0.84 and 0.53 (5.7e-5 at 768, where the band
+  // spans the whole cube). With size^(-1/3): 4.88e-4 / 6.08e-4 / 3.89e-4 /
+  // 2.23e-4, a rise of 1.25 where the band ceases to span a face's centre
+  // to its neighbours (half a side, past 3,072) and the ring of receivers a
+  // band's radius from the adjacent wall takes the point rule's error at
+  // the band's edge. Asserted: every step below 0.92 (margins of 0.08 over
+  // the largest measured step, 0.84, for other compilers' rounding; the
+  // size^(-1/3) band fails the first step by 0.33, which the band's radius
+  // decides, not rounding), and 2e-4 at 27,648 (22% over the measured).
   const FormFactorOptions standard{};
   std::vector<double> errors;
-  for (Index n : {6912, 12288, 27648}) {
+  for (Index n : {3072, 6912, 12288, 27648}) {
     errors.push_back(furnaceError(cube(n), standard));
     RecordProperty(fmt::format("default_{}", n), std::to_string(errors.back()));
     std::cout << fmt::format("cube furnace N {}: largest error {:.3e}\n", n, errors.back());
   }
-  EXPECT_LT(errors[1], 0.7 * errors[0]);
-  EXPECT_LT(errors[2], 0.7 * errors[1]);
-  EXPECT_LT(errors[2], 3e-4);
-  EXPECT_LT(errors[0], 7e-4);  // measured 6.1e-4: the bump past 3,072 stays bounded
+  for (size_t k = 1; k < errors.size(); ++k) EXPECT_LT(errors[k], 0.92 * errors[k - 1]) << "step " << k;
+  EXPECT_LT(errors[3], 2e-4);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <random>
 
 #include "kernel/form_factor.hpp"
@@ -71,12 +72,48 @@ TEST(TriangleQuadrature, OuterRuleIntegratesDegreeThreeExactly) {
   EXPECT_GT(std::abs(integrate(4, 0) - exact4), 1e-6 * exact4);
 }
 
+TEST(TriangleQuadrature, MomentCorrectionIsHalfTheHessianContracted) {
+  // 1/2 H : M with M = (1/12) sum_k w_k w_k^T (w_k = v_k - c) is
+  // (1/24) sum_k w_k^T H w_k, and w^T H w is the second difference
+  // (K(c + h w) - 2 K(c) + K(c - h w)) / h^2 to O(h^2): at h = 1e-3, 1e-5
+  // relative (the difference's rounding, 1e-16 / h^2 = 1e-10, is far
+  // below). A receiver at the origin facing +z, a tilted triangle at a few
+  // sizes in front of it.
+  const double v[9] = {0.3, -0.2, 2.0, 1.1, 0.4, 2.6, -0.1, 0.9, 2.3};
+  const Eigen::Vector3d a(v[0], v[1], v[2]), b(v[3], v[4], v[5]), cc(v[6], v[7], v[8]);
+  Eigen::Vector3d nj = (b - a).cross(cc - a).normalized();
+  if (nj.z() > 0) nj = -nj;  // facing the receiver (the winding is not what is tested)
+  const Eigen::Vector3d c = (a + b + cc) / 3;
+  const auto kernel = [&](const Eigen::Vector3d& y) {
+    return pointKernel(y.x(), y.y(), y.z(), 0.0, 0.0, 1.0, nj.x(), nj.y(), nj.z());
+  };
+  const double h = 1e-3;
+  double second = 0.0;
+  for (const Eigen::Vector3d& vk : {a, b, cc}) {
+    const Eigen::Vector3d w = vk - c;
+    second += (kernel(c + h * w) - 2 * kernel(c) + kernel(c - h * w)) / (h * h) / 24;
+  }
+  double m[6], trace;
+  secondMoment(v, m, trace);
+  const auto correction = [&](double z) {
+    return momentCorrection(c.x(), c.y(), z, 0.0, 0.0, 1.0, nj.x(), nj.y(), nj.z(), m[0], m[1], m[2],
+                            m[3], m[4], m[5], trace);
+  };
+  const double g = correction(c.z());
+  ASSERT_GT(kernel(c), 0.0);
+  EXPECT_NEAR(g, second, 1e-5 * std::abs(second));
+  EXPECT_GT(std::abs(g), 1e-4 * kernel(c));  // not trivially 0 here (measured 4.0e-4)
+  // Behind the receiver the point kernel is 0, and so is the correction
+  EXPECT_EQ(correction(-c.z()), 0.0);
+}
+
 // Largest and mean relative error of the point rule and the 6-point rule
 // against the exact factor, over random non-sliver triangles of size
 // (longest edge) 1 at distance d from a receiver at the origin facing +z,
 // both cosines >= 0.2 and the triangle wholly in front (fixed seed).
 struct Errors {
   double pointMax = 0, pointMean = 0, bandMax = 0, bandMean = 0, outerMax = 0, outerMean = 0;
+  double momentMax = 0, momentMean = 0;
 };
 
 Errors errorsAt(double d) {
@@ -115,6 +152,9 @@ Errors errorsAt(double d) {
     const double point = std::abs(pointFormFactor(x, n, cc, mm, area) - exact) / exact;
     const double band = std::abs(quadratureFormFactor(x, n, v, mm, area) - exact) / exact;
     const double outer = std::abs(outerQuadratureFormFactor(x, n, v, mm, area) - exact) / exact;
+    const double moment = std::abs(momentFormFactor(x, n, v, mm, area) - exact) / exact;
+    e.momentMax = std::max(e.momentMax, moment);
+    e.momentMean += moment / 500;
     e.outerMax = std::max(e.outerMax, outer);
     e.outerMean += outer / 500;
     e.pointMax = std::max(e.pointMax, point);
@@ -142,9 +182,14 @@ TEST(TriangleQuadrature, ErrorsFallAsModelled) {
     EXPECT_LT(e.bandMax * std::pow(d, 5), kBandErrorConstant) << "d " << d;
     RecordProperty("outer_C_d" + std::to_string(static_cast<int>(d)), std::to_string(e.outerMax * std::pow(d, 4)));
     EXPECT_LT(e.outerMax * std::pow(d, 4), kOuterErrorConstant) << "d " << d;
+    RecordProperty("moment_C_d" + std::to_string(static_cast<int>(d)), std::to_string(e.momentMax * std::pow(d, 3)));
+    std::cout << "d " << d << ": C point " << e.pointMax * d * d << " outer " << e.outerMax * std::pow(d, 4)
+              << " moment " << e.momentMax * std::pow(d, 3) << " (mean " << e.momentMean * std::pow(d, 3) << ")\n";
+    EXPECT_LT(e.momentMax * std::pow(d, 3), kMomentErrorConstant) << "d " << d;
     if (d > 2.0) {
       EXPECT_GT(previous.bandMean / e.bandMean, std::pow(2.0, 4.5)) << "d " << d;
       EXPECT_GT(previous.outerMean / e.outerMean, std::pow(2.0, 3.5)) << "d " << d;
+      EXPECT_GT(previous.momentMean / e.momentMean, std::pow(2.0, 2.5)) << "d " << d;
       EXPECT_NEAR(previous.pointMean / e.pointMean, 4.0, 0.4) << "d " << d;
     }
     previous = e;
@@ -176,12 +221,13 @@ TEST(TriangleQuadrature, RadiiFollowTheTolerance) {
 
 TEST(TriangleQuadrature, BandGrowsForSmallSources) {
   // The band's radius is `band` for sources of kBandGrowthLength or more
-  // and grows as size^(-1/3) below (issue 15, part 4): 8x smaller sources,
-  // twice the radius in sizes (to rounding of pow: 1e-12).
+  // and grows as size^(-kBandGrowthExponent) below (issue 15, part 4): 8x
+  // smaller sources, 8^exponent the radius in sizes (to rounding of pow:
+  // 1e-12).
   const NearRadii r = nearRadii(FormFactorOptions{});
   EXPECT_EQ(r.bandAt(kBandGrowthLength), r.band);
   EXPECT_EQ(r.bandAt(10 * kBandGrowthLength), r.band);
-  EXPECT_NEAR(r.bandAt(kBandGrowthLength / 8), 2 * r.band, 1e-12);
+  EXPECT_NEAR(r.bandAt(kBandGrowthLength / 8), std::pow(8.0, kBandGrowthExponent) * r.band, 1e-12);
   EXPECT_GT(r.bandAt(0.99 * kBandGrowthLength), r.band);
 }
 

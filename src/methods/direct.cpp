@@ -88,7 +88,7 @@ class DirectOperator final : public GatherOperator {
 // reference for methods/near_band's vectorised traversal, with the band's
 // membership decided in the same kernel-frame arithmetic.
 RgbField bandRows(const Patches& patches, const std::vector<Index>& rows, const RgbField& x,
-                  double fine, const NearRadii& radii) {
+                  double fine, double mid, const NearRadii& radii) {
   const KernelFrame frame = kernelFrame(patches);
   const double inv = 1.0 / frame.scale;
   const Eigen::VectorXd size = triangleSizes(patches) * inv;
@@ -110,10 +110,11 @@ RgbField bandRows(const Patches& patches, const std::vector<Index>& rows, const 
       double v[9];
       for (int m = 0; m < 9; ++m) v[m] = (patches.vertices(j, m) - frame.origin[m % 3]) * inv;
       const double area = patches.area(j) * inv * inv;
-      const double fine2 = fine * fine * size(j) * size(j);
-      const double quad = dx * dx + dy * dy + dz * dz < fine2
-                              ? quadratureFormFactor(ci, ni, v, nj, area)
-                              : outerQuadratureFormFactor(ci, ni, v, nj, area);
+      const double fine2 = fine * fine * size(j) * size(j), mid2 = mid * mid * size(j) * size(j);
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      const double quad = r2 < fine2  ? quadratureFormFactor(ci, ni, v, nj, area)
+                          : r2 < mid2 ? outerQuadratureFormFactor(ci, ni, v, nj, area)
+                                      : momentFormFactor(ci, ni, v, nj, area);
       const double g = quad - pointFormFactor(ci, ni, cj, nj, area);
       y.row(k) += g * x.row(j);
     }
@@ -153,7 +154,10 @@ RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows
                                  withBand ? NearBase::Quadrature : NearBase::Point)
              .c *
          x;
-    if (withBand) y += bandRows(patches, rows, x, nearFineRadius(formFactor), radii);
+    if (withBand) {
+      y += bandRows(patches, rows, x, nearFineRadius(formFactor), nearMomentRadius(formFactor),
+                    radii);
+    }
   }
   return y;
 }

@@ -52,7 +52,7 @@ const double kDefaultNearTol = 1e-2;
 // a source's size in a closed cube of 3,072 triangles, so smaller scenes
 // keep the fixed radius.
 const double kBandGrowthLength = 0.18;
-const double kBandGrowthExponent = 1.0 / 3.0;
+const double kBandGrowthExponent = 2.0 / 3.0;
 
 NearRadii nearRadii(const FormFactorOptions& o) {
   if (o.threshold > 0.0) return {o.threshold, o.threshold};

@@ -106,14 +106,23 @@ template <typename Real>
 struct alignas(64) LaneBlock {
   Real cx[kBandBlock], cy[kBandBlock], cz[kBandBlock];
   Real nx[kBandBlock], ny[kBandBlock], nz[kBandBlock];
-  // Squared radii bounding the 6-point rule, [fineLo2, fineHi2), and the
-  // 4-point rule, [outerLo2, outerHi2)
+  // Squared radii bounding the 6-point rule, [fineLo2, fineHi2), the
+  // 4-point rule, [outerLo2, outerHi2), and the moment rule, [outerHi2,
+  // momentHi2)
   Real fineLo2[kBandBlock], fineHi2[kBandBlock], outerLo2[kBandBlock], outerHi2[kBandBlock];
-  Real o[3 * kOuterPoints][kBandBlock];  // the outer rule's 3 non-centroid points, x y z
+  Real momentHi2[kBandBlock];
+  Real m[6][kBandBlock];  // the second moment (secondMoment; its trace is
+                          // summed in the loop: one array fewer to load)
 };
+// The quadrature points, apart: the moment rule's loop (most of a wide
+// band's pairs) reads only the lane block
 template <typename Real>
 struct alignas(64) FineBlock {
   Real q[3 * kBandPoints][kBandBlock];  // the 6-point rule, x y z per point
+};
+template <typename Real>
+struct alignas(64) OuterBlock {
+  Real o[3 * kOuterPoints][kBandBlock];  // the 4-point rule's 3 non-centroid points, x y z
 };
 template <typename Real>
 struct alignas(64) WeightBlock {
@@ -125,13 +134,13 @@ struct Block {
   Index begin = 0, end = 0;
   Box centres, vertices;
   double maxOuter2 = 0, minInner2 = INFINITY;
-  double minOuter2 = INFINITY, maxOuterLo2 = 0;  // for blocks wholly in the 4-point range
+  double minOuter2 = INFINITY, maxMomentLo2 = 0;  // for blocks wholly in the moment range
   bool planar = false;
   double plane[4] = {0, 0, 0, 0};  // n, n . x on the plane
 };
 
 // A receiver's visit of a block: the block's index and which loops run.
-constexpr std::uint32_t kFineLoop = 1, kOuterLoop = 2, kVisitShift = 2;
+constexpr std::uint32_t kFineLoop = 1, kOuterLoop = 2, kMomentLoop = 4, kVisitShift = 3;
 // Setup decides per pair, in double, whether a block has pairs in a loop's
 // range; the loop decides again in Real. A pair this close (relative) to a
 // boundary counts for both sides in setup, so rounding never drops it.
@@ -140,7 +149,8 @@ constexpr double kRangeSlack = 1e-4;
 template <typename Real>
 class NearBandImpl final : public NearBand {
  public:
-  NearBandImpl(const Patches& patches, double inner, double fine, const NearRadii& radii) {
+  NearBandImpl(const Patches& patches, double inner, double fine, double mid,
+               const NearRadii& radii) {
     Timer timer;
     const Index n = patches.size();
     const KernelFrame frame = kernelFrame(patches);
@@ -165,12 +175,14 @@ class NearBandImpl final : public NearBand {
     const Index nBlocks = (n + kBandBlock - 1) / kBandBlock;
     lanes_.resize(static_cast<size_t>(nBlocks));
     fineLanes_.resize(static_cast<size_t>(nBlocks));
+    outerLanes_.resize(static_cast<size_t>(nBlocks));
     aop_.resize(un);
     // In double, padded like the lanes (padding is in no range), once:
     // every page touched costs a fault, more than the arithmetic here
     const auto padded = static_cast<size_t>(nBlocks * kBandBlock);
     std::vector<double> px(padded, 1e3), py(padded, 1e3), pz(padded, 1e3);
-    std::vector<double> in2(padded, INFINITY), fi2(padded, 0.0), olo2(padded, INFINITY), ou2(padded, 0.0);
+    std::vector<double> in2(padded, INFINITY), fi2(padded, 0.0), olo2(padded, INFINITY),
+        mlo2(padded, INFINITY), ou2(padded, 0.0);
     const double areaFactor = std::numbers::inv_pi * inv * inv;
     std::vector<std::array<double, 9>> vert(un);
     for (Index s = 0; s < n; ++s) {
@@ -182,6 +194,7 @@ class NearBandImpl final : public NearBand {
       }
       LaneBlock<Real>& L = lanes_[k / kBandBlock];
       FineBlock<Real>& F = fineLanes_[k / kBandBlock];
+      OuterBlock<Real>& O = outerLanes_[k / kBandBlock];
       const auto l = k % kBandBlock;
       L.cx[l] = static_cast<Real>((patches.centre(i, 0) - frame.origin[0]) * inv);
       L.cy[l] = static_cast<Real>((patches.centre(i, 1) - frame.origin[1]) * inv);
@@ -199,11 +212,17 @@ class NearBandImpl final : public NearBand {
       const double outer = radii.bandAt(r);
       ou2[k] = outer * outer * r * r;
       fi2[k] = fine * fine * r * r;
+      // Contiguous: [in, fi) 6 points, [olo, mlo) 4 points, [mlo, ou) moments
       olo2[k] = std::max(in2[k], fi2[k]);
+      mlo2[k] = std::max(olo2[k], std::min(mid * mid * r * r, ou2[k]));
       L.fineLo2[l] = static_cast<Real>(in2[k]);
       L.fineHi2[l] = static_cast<Real>(fi2[k]);
       L.outerLo2[l] = static_cast<Real>(olo2[k]);
-      L.outerHi2[l] = static_cast<Real>(ou2[k]);
+      L.outerHi2[l] = static_cast<Real>(mlo2[k]);
+      L.momentHi2[l] = static_cast<Real>(ou2[k]);
+      double mm[6], trace;
+      secondMoment(v.data(), mm, trace);
+      for (size_t e = 0; e < 6; ++e) L.m[e][l] = static_cast<Real>(mm[e]);
       for (int p = 0; p < kBandPoints; ++p) {
         double q[3];
         bandPoint(v.data(), p, q);
@@ -212,7 +231,7 @@ class NearBandImpl final : public NearBand {
       for (int p = 0; p < kOuterPoints; ++p) {
         double q[3];
         outerPoint(v.data(), p, q);
-        for (int d = 0; d < 3; ++d) L.o[3 * p + d][l] = static_cast<Real>(q[d]);
+        for (int d = 0; d < 3; ++d) O.o[3 * p + d][l] = static_cast<Real>(q[d]);
       }
     }
     // Padding lanes: far from every receiver (the frame spans [-1, 1]),
@@ -221,12 +240,14 @@ class NearBandImpl final : public NearBand {
       const auto k = static_cast<size_t>(s);
       LaneBlock<Real>& L = lanes_[k / kBandBlock];
       FineBlock<Real>& F = fineLanes_[k / kBandBlock];
+      OuterBlock<Real>& O = outerLanes_[k / kBandBlock];
       const auto l = k % kBandBlock;
       L.cx[l] = L.cy[l] = L.cz[l] = Real(1e3);
       L.nx[l] = L.ny[l] = L.nz[l] = Real(0);
-      L.fineLo2[l] = L.outerLo2[l] = Real(INFINITY);
-      L.fineHi2[l] = L.outerHi2[l] = Real(0);
-      for (auto& a : L.o) a[l] = Real(1e3);
+      L.fineLo2[l] = L.outerLo2[l] = L.outerHi2[l] = Real(INFINITY);
+      L.fineHi2[l] = L.momentHi2[l] = Real(0);
+      for (auto& a : L.m) a[l] = Real(0);
+      for (auto& a : O.o) a[l] = Real(1e3);
       for (auto& a : F.q) a[l] = Real(1e3);
     }
     // Blocks and superblocks
@@ -255,7 +276,7 @@ class NearBandImpl final : public NearBand {
         b.maxOuter2 = std::max(b.maxOuter2, ou2[k]);
         b.minInner2 = std::min(b.minInner2, in2[k]);
         b.minOuter2 = std::min(b.minOuter2, ou2[k]);
-        b.maxOuterLo2 = std::max(b.maxOuterLo2, olo2[k]);
+        b.maxMomentLo2 = std::max(b.maxMomentLo2, mlo2[k]);
       }
       b.plane[0] = pn[0];
       b.plane[1] = pn[1];
@@ -301,14 +322,14 @@ class NearBandImpl final : public NearBand {
           const Block& b = blocks_[bi];
           const double near2 = b.centres.near2(p.data()), far2 = b.centres.far2(p.data());
           if (!mayHavePairs(b, near2, far2, p.data(), nr)) continue;
-          // Wholly inside the 4-point range (most blocks of a wide band):
+          // Wholly inside the moment range (most blocks of a wide band):
           // no per-pair test
-          if (near2 >= hi * b.maxOuterLo2 && far2 < lo * b.minOuter2) {
+          if (near2 >= hi * b.maxMomentLo2 && far2 < lo * b.minOuter2) {
             count += b.end - b.begin;
-            mine.push_back(static_cast<std::uint32_t>(bi) << kVisitShift | kOuterLoop);
+            mine.push_back(static_cast<std::uint32_t>(bi) << kVisitShift | kMomentLoop);
             continue;
           }
-          int inBand = 0, inFine = 0, inOuter = 0;
+          int inBand = 0, inFine = 0, inOuter = 0, inMoment = 0;
           const size_t j0 = bi * static_cast<size_t>(kBandBlock);
           const double* __restrict bx = px.data() + j0;
           const double* __restrict by = py.data() + j0;
@@ -316,17 +337,21 @@ class NearBandImpl final : public NearBand {
           const double* __restrict bin = in2.data() + j0;
           const double* __restrict bfi = fi2.data() + j0;
           const double* __restrict bol = olo2.data() + j0;
+          const double* __restrict bml = mlo2.data() + j0;
           const double* __restrict bou = ou2.data() + j0;
-#pragma omp simd reduction(+ : inBand, inFine, inOuter)
+#pragma omp simd reduction(+ : inBand, inFine, inOuter, inMoment)
           for (size_t j = 0; j < static_cast<size_t>(kBandBlock); ++j) {
             const double dx = bx[j] - p0, dy = by[j] - p1, dz = bz[j] - p2;
             const double r2 = dx * dx + dy * dy + dz * dz;
             inBand += (r2 >= bin[j]) & (r2 < bou[j]);
             inFine += (r2 >= lo * bin[j]) & (r2 < hi * bfi[j]);
-            inOuter += (r2 >= lo * bol[j]) & (r2 < hi * bou[j]);
+            inOuter += (r2 >= lo * bol[j]) & (r2 < hi * bml[j]);
+            inMoment += (r2 >= lo * bml[j]) & (r2 < hi * bou[j]);
           }
           count += inBand;
-          const std::uint32_t loops = (inFine > 0 ? kFineLoop : 0u) | (inOuter > 0 ? kOuterLoop : 0u);
+          const std::uint32_t loops = (inFine > 0 ? kFineLoop : 0u) |
+                                      (inOuter > 0 ? kOuterLoop : 0u) |
+                                      (inMoment > 0 ? kMomentLoop : 0u);
           if (loops != 0) mine.push_back(static_cast<std::uint32_t>(bi) << kVisitShift | loops);
         }
         visitEnd_[static_cast<size_t>(s)] = static_cast<std::uint32_t>(mine.size());
@@ -369,7 +394,8 @@ class NearBandImpl final : public NearBand {
         const std::uint32_t visit = visits[v];
         const size_t bi = visit >> kVisitShift;
         if (visit & kFineLoop) fineGather(lanes_[bi], fineLanes_[bi], w[bi], rc, acc);
-        if (visit & kOuterLoop) outerGather(lanes_[bi], w[bi], rc, acc);
+        if (visit & kOuterLoop) outerGather(lanes_[bi], outerLanes_[bi], w[bi], rc, acc);
+        if (visit & kMomentLoop) momentGather(lanes_[bi], w[bi], rc, acc);
       }
       double sum[3] = {0, 0, 0};
       for (int ch = 0; ch < 3; ++ch) {
@@ -385,7 +411,7 @@ class NearBandImpl final : public NearBand {
   Index pairs() const override { return pairs_; }
   std::size_t bytes() const override {
     return order_.size() * (sizeof(Index) + sizeof(Real) + sizeof(Receiver) + sizeof(std::uint32_t)) +
-           lanes_.size() * (sizeof(LaneBlock<Real>) + sizeof(FineBlock<Real>)) +
+           lanes_.size() * (sizeof(LaneBlock<Real>) + sizeof(FineBlock<Real>) + sizeof(OuterBlock<Real>)) +
            visits() * sizeof(std::uint32_t) + blocks_.size() * sizeof(Block) +
            supers_.size() * sizeof(Super);
   }
@@ -463,11 +489,12 @@ class NearBandImpl final : public NearBand {
     }
   }
 
-  // The outer part: (4-point quadrature - point) where the pair is in
-  // [max(inner, fine), outer); the centroid's kernel serves both rules, so
+  // The 4-point part: (4-point quadrature - point) where the pair is in
+  // [max(inner, fine), mid); the centroid's kernel serves both rules, so
   // 4 evaluations a pair.
-  static void outerGather(const LaneBlock<Real>& b, const WeightBlock<Real>& w,
-                          const Receiver& rc, Real (&acc)[3][kBandBlock]) {
+  static void outerGather(const LaneBlock<Real>& b, const OuterBlock<Real>& ob,
+                          const WeightBlock<Real>& w, const Receiver& rc,
+                          Real (&acc)[3][kBandBlock]) {
     const Real xi = rc.x, yi = rc.y, zi = rc.z, ni0 = rc.nx, ni1 = rc.ny, ni2 = rc.nz;
     constexpr Real wq = static_cast<Real>(kOuterWeight);
     constexpr Real wc = static_cast<Real>(kOuterCentreWeight - 1.0);  // minus the point rule
@@ -477,12 +504,32 @@ class NearBandImpl final : public NearBand {
       const Real r2 = dx * dx + dy * dy + dz * dz;
       const Real mj0 = b.nx[j], mj1 = b.ny[j], mj2 = b.nz[j];
       const Real quad =
-          pointKernel(b.o[0][j] - xi, b.o[1][j] - yi, b.o[2][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2) +
-          pointKernel(b.o[3][j] - xi, b.o[4][j] - yi, b.o[5][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2) +
-          pointKernel(b.o[6][j] - xi, b.o[7][j] - yi, b.o[8][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2);
+          pointKernel(ob.o[0][j] - xi, ob.o[1][j] - yi, ob.o[2][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2) +
+          pointKernel(ob.o[3][j] - xi, ob.o[4][j] - yi, ob.o[5][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2) +
+          pointKernel(ob.o[6][j] - xi, ob.o[7][j] - yi, ob.o[8][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2);
       const Real point = pointKernel(dx, dy, dz, ni0, ni1, ni2, mj0, mj1, mj2);
       const Real g = wq * quad + wc * point;
       const Real band = (r2 >= b.outerLo2[j] && r2 < b.outerHi2[j]) ? g : Real(0);
+      acc[0][j] += band * w.r[j];
+      acc[1][j] += band * w.g[j];
+      acc[2][j] += band * w.b[j];
+    }
+  }
+
+  // The moment part: (moment rule - point) = 1/2 H : M where the pair is
+  // in [mid, outer): one kernel's worth of arithmetic and a symmetric 3x3
+  // product a pair, one division.
+  static void momentGather(const LaneBlock<Real>& b, const WeightBlock<Real>& w,
+                           const Receiver& rc, Real (&acc)[3][kBandBlock]) {
+    const Real xi = rc.x, yi = rc.y, zi = rc.z, ni0 = rc.nx, ni1 = rc.ny, ni2 = rc.nz;
+#pragma omp simd aligned(acc : 64)
+    for (Index j = 0; j < kBandBlock; ++j) {
+      const Real dx = b.cx[j] - xi, dy = b.cy[j] - yi, dz = b.cz[j] - zi;
+      const Real r2 = dx * dx + dy * dy + dz * dz;
+      const Real g = momentCorrection(dx, dy, dz, ni0, ni1, ni2, b.nx[j], b.ny[j], b.nz[j],
+                                      b.m[0][j], b.m[1][j], b.m[2][j], b.m[3][j], b.m[4][j],
+                                      b.m[5][j], b.m[0][j] + b.m[3][j] + b.m[5][j]);
+      const Real band = (r2 >= b.outerHi2[j] && r2 < b.momentHi2[j]) ? g : Real(0);
       acc[0][j] += band * w.r[j];
       acc[1][j] += band * w.g[j];
       acc[2][j] += band * w.b[j];
@@ -494,6 +541,7 @@ class NearBandImpl final : public NearBand {
   std::vector<Receiver> recv_;
   std::vector<LaneBlock<Real>> lanes_;
   std::vector<FineBlock<Real>> fineLanes_;
+  std::vector<OuterBlock<Real>> outerLanes_;
   std::vector<Block> blocks_;
   std::vector<Super> supers_;
   // Receiver s's visits (block << kVisitShift | loops) are entries
@@ -513,18 +561,30 @@ class NearBandImpl final : public NearBand {
 // on the same triangles).
 const double kOuterErrorConstant = 0.08;
 
+// Measured by tests/test_triangle_quadrature.cpp (same triangles):
+// C = MOMENT_MEASURED at d = 2-16 sizes.
+const double kMomentErrorConstant = 0.14;
+
 double nearFineRadius(const FormFactorOptions& options) {
   const NearRadii radii = nearRadii(options);
   if (options.threshold > 0.0 || radii.band <= radii.exact) return radii.band;
   return std::clamp(std::pow(kOuterErrorConstant / options.nearTol, 0.25), radii.exact, radii.band);
 }
 
+double nearMomentRadius(const FormFactorOptions& options) {
+  const NearRadii radii = nearRadii(options);
+  const double fine = nearFineRadius(options);
+  if (options.threshold > 0.0 || radii.band <= radii.exact) return radii.band;
+  return std::clamp(std::pow(kMomentErrorConstant / options.nearTol, 1.0 / 3.0), fine,
+                    std::max(fine, radii.band));
+}
+
 std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double fine,
-                                       const NearRadii& outer, Precision precision) {
+                                       double mid, const NearRadii& outer, Precision precision) {
   if (precision == Precision::Float) {
-    return std::make_unique<NearBandImpl<float>>(patches, inner, fine, outer);
+    return std::make_unique<NearBandImpl<float>>(patches, inner, fine, mid, outer);
   }
-  return std::make_unique<NearBandImpl<double>>(patches, inner, fine, outer);
+  return std::make_unique<NearBandImpl<double>>(patches, inner, fine, mid, outer);
 }
 
 }  // namespace radfmm

@@ -48,6 +48,9 @@ class NearBand {
 // (tests/test_triangle_quadrature.cpp asserts it).
 extern const double kOuterErrorConstant;
 
+// The moment rule's error model: the same with (d / size)^3.
+extern const double kMomentErrorConstant;
+
 // The radius, in source sizes, beyond which the outer 4-point rule meets
 // options.nearTol: (kOuterErrorConstant / eps)^(1/4), clamped to
 // [NearRadii::exact, NearRadii::band] of nearRadii(options) (the 6-point
@@ -55,9 +58,15 @@ extern const double kOuterErrorConstant;
 // 1e-2 it is the exact radius: the whole band uses the 4-point rule.
 double nearFineRadius(const FormFactorOptions& options);
 
-// inner <= fine < outer.band, in source sizes (longest edges); inner may
-// be 0; each source's outer radius is outer.bandAt(its size).
+// The radius, in source sizes, beyond which the moment rule meets
+// options.nearTol: (kMomentErrorConstant / eps)^(1/3), clamped to
+// [nearFineRadius, NearRadii::band] (the 4-point rule in [fine, mid), the
+// moment rule in [mid, bandAt(size))).
+double nearMomentRadius(const FormFactorOptions& options);
+
+// inner <= fine <= mid < outer.band, in source sizes (longest edges); inner
+// may be 0; each source's outer radius is outer.bandAt(its size).
 std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double fine,
-                                       const NearRadii& outer, Precision precision);
+                                       double mid, const NearRadii& outer, Precision precision);
 
 }  // namespace radfmm

@@ -347,7 +347,10 @@ std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> in
   NearFieldCorrection correction = makeNearFieldCorrection(
       patches, radii.exact, {}, withBand ? NearBase::Quadrature : NearBase::Point);
   std::unique_ptr<NearBand> band;
-  if (withBand) band = makeNearBand(patches, 0.0, nearFineRadius(options), radii, precision);
+  if (withBand) {
+    band = makeNearBand(patches, 0.0, nearFineRadius(options), nearMomentRadius(options), radii,
+                        precision);
+  }
   return std::make_unique<ExactNearFieldOperator>(std::move(inner), std::move(correction),
                                                   std::move(band), options);
 }
