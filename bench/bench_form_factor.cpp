@@ -1,7 +1,9 @@
 // The exact near field's cost (issue 4): the closed-form point-to-triangle
 // factor's pair throughput beside the point rule's (both scalar, double,
-// on the same close pairs), and building and applying the near-field
-// correction of scene B (the closed form's pairs across the walls' edges).
+// on the same close pairs) beside the band's rules (6-point, 4-point,
+// moment), building and applying the near-field correction of scene B
+// (the closed form's pairs across the walls' edges), and a direct apply of
+// scene B with each rule (issue 15's cost target: directApplyRatioB).
 
 #include <benchmark/benchmark.h>
 #include <omp.h>

@@ -178,9 +178,11 @@ TEST(NearTol, BandMatchesTheScalarReference) {
                           .patches;
   RgbField x(p.size(), 3);
   for (Index i = 0; i < p.size(); ++i) x.row(i) << 1.0 + 0.3 * std::sin(i), 0.5, 1.0;
-  // Both sub-bands: at the default the 6-point rule covers [0, 2.1) under
-  // C and the 4-point rule [2.1, 7.4); at 1e-3 the 6-point rule also runs
-  // in the band proper, [2.1, 2.66), and the 4-point rule in [2.66, 23.5).
+  // Every sub-band: at the default the 6-point rule covers [0, 2.1) under
+  // C, the 4-point rule [2.1, 2.41) and the moment rule [2.41, 7.4 and
+  // more for small sources); at 1e-3 the 6-point rule also runs in the
+  // band proper, [2.1, 2.66), the 4-point rule in [2.66, 5.19) and the
+  // moment rule in [5.19, 23.5 and more).
   std::vector<Index> rows;
   for (Index i = 0; i < p.size(); i += 37) rows.push_back(i);
   for (double eps : {kDefaultNearTol, 1e-3}) {

@@ -169,10 +169,12 @@ Errors errorsAt(double d) {
 TEST(TriangleQuadrature, ErrorsFallAsModelled) {
   // The models' constants bound the measured largest errors at every d
   // (measured: point 0.39-0.53 d^-2, band 0.004-0.008 d^-5, outer 4-point
-  // rule 0.061-0.070 d^-4); and the band's mean error falls by at least
-  // 2^4.5 per doubling of d (order 5, measured ratios about 32), the outer
-  // rule's by 2^3.5 (order 4, measured 15.5-16), the point rule's by 4
-  // within 10% (order 2).
+  // rule 0.061-0.070 d^-4, moment rule 0.098-0.127 d^-3); and the band's
+  // mean error falls by at least 2^4.5 per doubling of d (order 5,
+  // measured ratios about 32), the outer rule's by 2^3.5 (order 4,
+  // measured 15.5-16), the moment rule's by 2^2.5 (order 3, measured
+  // about 8: mean 0.021 d^-3 at every d), the point rule's by 4 within 10%
+  // (order 2).
   Errors previous;
   for (double d : {2.0, 4.0, 8.0, 16.0}) {
     const Errors e = errorsAt(d);

@@ -48,9 +48,14 @@ const double kDefaultNearTol = 1e-2;
 // 2.2e-4 (size^(-1/2): 4.9e-4 / 5.0e-4 / 3.6e-4 / 1.9e-4 for 3.2x the band
 // pairs of scene B at N = 20,000 instead of 2.2x). The rise from 3,072 to
 // 6,912 is the band ceasing to span a face's centre to its neighbours
-// (0.5 of the side); beyond, the error falls with N. 0.18 frame units is
-// a source's size in a closed cube of 3,072 triangles, so smaller scenes
-// keep the fixed radius.
+// (0.5 of the side); beyond, the error falls with N. With the moment rule
+// in the band's outer part (methods/near_band), size^(-2/3): 4.85e-4 /
+// 3.68e-4 / 3.10e-4 / 1.64e-4, falling at every step (5.7e-5 at 768), for
+// a direct apply on scene B at N = 20,000 of 1.34-1.47x the point rule's
+// (loaded runs, bench directApplyRatioB; 1.27-1.31x with size^(-1/3));
+// L = 0.22 fell faster (3.7e-4 at 3,072, 1.4e-4 at 27,648) for 1.69x, over
+// issue 15's 1.5x. 0.18 frame units is a source's size in a closed cube of
+// 3,072 triangles, so smaller scenes keep the fixed radius.
 const double kBandGrowthLength = 0.18;
 const double kBandGrowthExponent = 2.0 / 3.0;
 

@@ -13,13 +13,16 @@
 //                         triangle_quadrature): Dunavant's 6 points, error
 //                         kBandErrorConstant (size / d)^5, inside the fine
 //                         radius (methods/near_band.hpp), Strang and Fix's
-//                         4 points, error (size / d)^4, beyond it, up to
+//                         4 points, error (size / d)^4, beyond it, and the
+//                         moment rule (the kernel's second-order Taylor
+//                         term over the triangle), error (size / d)^3,
+//                         beyond the moment radius, up to
 //                         NearRadii::bandAt(size) sizes, evaluated on the
 //                         fly;
 //              point      Eq. (2) beyond, error kPointErrorConstant (size / d)^2,
 //                         near-tol at NearRadii::band sizes for sources of
 //                         kBandGrowthLength or larger, tighter for smaller
-//                         ones (the band grows as size^(-1/3)), so that the
+//                         ones (the band grows as size^(-2/3)), so that the
 //                         errors fall as the mesh is refined.
 //            With --polygon-threshold T instead (the rule of issue 4, kept
 //            for the experiments that reproduce it): exact below T sizes,
@@ -52,7 +55,7 @@ extern const double kBandErrorConstant;   // p = 5
 // kBandGrowthLength (kernel-frame units: the scene's largest half-extent is
 // 1) as (kBandGrowthLength / size)^kBandGrowthExponent: the point rule's
 // modelled error at the band's edge is then near-tol * (size /
-// kBandGrowthLength)^(2/3), a tolerance that tightens as the mesh is
+// kBandGrowthLength)^(4/3), a tolerance that tightens as the mesh is
 // refined, so that errors fall with N instead of stalling (issue 15, part 4;
 // the .cpp has the measurements).
 extern const double kBandGrowthLength;

@@ -6,17 +6,18 @@
 //
 // with outer(size) = NearRadii::bandAt (growing for small sources),
 //
-// where F_quad is a source-triangle quadrature of kernel/triangle_quadrature
+// where F_quad is a source-triangle rule of kernel/triangle_quadrature
 // (the 6-point rule closer than fine * size_j, the 4-point outer rule
-// beyond) and F_point Eq. (2). Nothing per pair is stored: sources are
+// closer than mid * size_j, the moment rule beyond) and F_point Eq. (2). Nothing per pair is stored: sources are
 // sorted along a Morton curve into blocks of kBandBlock with bounding
 // boxes; setup lists, per receiver, the blocks that have pairs in the band
 // (skipping blocks out of reach, behind its tangent plane, or
 // coplanar-behind: a flat wall's own blocks), found per tile of receivers
 // box against box and then per receiver; an apply runs over each
 // receiver's list a fixed-length vectorised loop per rule (7 kernel
-// evaluations a pair for the 6-point rule, 4 for the outer rule; a block
-// with pairs on both sides of the fine radius runs both) with the band as
+// evaluations a pair for the 6-point rule, 4 for the outer rule, one and a
+// 3x3 product for the moment rule; a block with pairs on both sides of a
+// radius runs both loops) with the band as
 // a mask, into per-lane sums reduced once per receiver. The lists are
 // indices (4 bytes a visit; 1.4 million visits for 17 million band pairs
 // on scene B at N = 20,000), not pairs. The same correction is added to every method, so the
