@@ -30,7 +30,8 @@ TEST_F(CliVisibility, BadValuesExitTwoNamingTheOption) {
   for (const std::string bad :
        {"--visibility ray", "--visibility ''", "--visibility-samples 0",
         "--visibility-samples 3", "--visibility-samples 100",
-        "--visibility rays --method slfmm", "--visibility-samples 4 --visibility none"}) {
+        "--visibility rays --method mlfmm", "--visibility-samples 4 --visibility none",
+        "--visibility-memory -1 --visibility rays", "--visibility-memory 1 --visibility none"}) {
     const RunResult r = solve(file.string(), bad);
     EXPECT_EQ(r.exitCode, kExitInput) << bad << ": " << r.err;
     const std::string option = bad.substr(0, bad.find(' '));
@@ -87,11 +88,30 @@ TEST_F(CliVisibility, AutoDecidesNoneForAAndRaysForC) {
   const auto m = nlohmann::json::parse(slurp(dir_ / "c.json"));
   EXPECT_EQ(m["visibility"]["decision"], "rays");
   EXPECT_GT(m["visibility"]["pairs_hidden"].get<long long>(), 0);
-  // A box method cannot take the rays auto asks for: it says so, even with -q
-  const RunResult box =
-      solve(source("c"), "--visibility auto --method pre-fmm-s --boxes 2 -q", "c_box.csv");
+  // mlfmm cannot take the rays auto asks for yet: it says so, even with -q
+  const RunResult ml = solve(source("c"), "--visibility auto --method mlfmm -q", "c_ml.csv");
+  ASSERT_EQ(ml.exitCode, 0) << ml.err;
+  EXPECT_NE(ml.err.find("occlusion IGNORED"), std::string::npos) << ml.err;
+}
+
+// A box method takes them: its far field is classified, and the solve's
+// first lines and the metrics give each class's share and the rays.
+TEST_F(CliVisibility, BoxMethodClassifiesItsFarFieldOnC) {
+  const RunResult box = solve(source("c"),
+                              "--visibility auto --method slfmm --boxes 4 --metrics " +
+                                  (dir_ / "box.json").string(),
+                              "c_box.csv");
   ASSERT_EQ(box.exitCode, 0) << box.err;
-  EXPECT_NE(box.err.find("occlusion IGNORED"), std::string::npos) << box.err;
+  EXPECT_NE(box.err.find("visibility far field: "), std::string::npos) << box.err;
+  const auto m = nlohmann::json::parse(slurp(dir_ / "box.json"));
+  EXPECT_EQ(m["visibility"]["decision"], "rays");
+  const auto& far = m["visibility"]["far_field"];
+  EXPECT_GT(far["interactions"].get<long long>(), 0);
+  // Every far pair in exactly one class: the shares add up to 1 (to rounding)
+  EXPECT_NEAR(far["share_visible"].get<double>() + far["share_hidden"].get<double>() +
+                  far["share_partial"].get<double>(),
+              1.0, 1e-12);
+  EXPECT_GT(far["rays"].get<long long>(), 0);
 }
 
 }  // namespace

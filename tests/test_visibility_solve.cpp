@@ -12,34 +12,13 @@
 #include "scene/generate.hpp"
 #include "scene/scene_file.hpp"
 #include "visibility/occlusion_audit.hpp"
+#include "square_plates.hpp"
 
 namespace radfmm {
 namespace {
 
-using Triangles = Eigen::Matrix<double, Eigen::Dynamic, 9>;
-
-// An m x m grid on the square [x0, x0 + side]^2 at height z, facing +z
-// (up) or -z, as shape `shape`.
-void addSquare(std::vector<std::array<double, 9>>& out, std::vector<int>& shapes, int shape,
-               int m, double x0, double side, double z, bool up) {
-  const double h = side / m;
-  for (int a = 0; a < m; ++a) {
-    for (int b = 0; b < m; ++b) {
-      const double x = x0 + a * h, y = x0 + b * h;
-      const std::array<std::array<double, 3>, 4> c{
-          {{x, y, z}, {x + h, y, z}, {x + h, y + h, z}, {x, y + h, z}}};
-      for (const auto& tri : {std::array<int, 3>{0, 1, 2}, std::array<int, 3>{0, 2, 3}}) {
-        std::array<double, 9> t{};
-        const int order[3] = {tri[0], up ? tri[1] : tri[2], up ? tri[2] : tri[1]};
-        for (int k = 0; k < 3; ++k) {
-          for (int d = 0; d < 3; ++d) t[3 * k + d] = c[order[k]][d];
-        }
-        out.push_back(t);
-        shapes.push_back(shape);
-      }
-    }
-  }
-}
+using testing::addSquare;
+using testing::Triangles;
 
 // Receiver plate [0, 1]^2 at z = 0 facing up (shape 0); emitter [-1.5,
 // 2.5]^2 at z = 2 facing down (shape 1); with `blocker`, the square
@@ -50,15 +29,7 @@ Patches plates(int mReceiver, int mSource, int mBlocker, bool blocker) {
   addSquare(t, shape, 0, mReceiver, 0.0, 1.0, 0.0, true);
   addSquare(t, shape, 1, mSource, -1.5, 4.0, 2.0, false);
   if (blocker) addSquare(t, shape, 2, mBlocker, 0.25, 0.5, 1.0, true);
-  const Index n = static_cast<Index>(t.size());
-  Triangles v(n, 9);
-  RgbField emission = RgbField::Zero(n, 3);
-  for (Index i = 0; i < n; ++i) {
-    for (int m = 0; m < 9; ++m) v(i, m) = t[static_cast<std::size_t>(i)][static_cast<std::size_t>(m)];
-    if (shape[static_cast<std::size_t>(i)] == 1) emission.row(i).setOnes();
-  }
-  return makePatches(v, RgbField::Constant(n, 3, 0.5), emission, shape,
-                     {"receiver", "emitter", "blocker"});
+  return testing::platePatches(t, shape, 1, {"receiver", "emitter", "blocker"});
 }
 
 // The exact factor from point x (normal +z) to the square [a, b]^2 at z = 2
@@ -257,7 +228,7 @@ TEST(VisibilityOptions, BadInputNamesTheOption) {
   v.mode = VisibilityMode::Rays;
   v.shapeNames = {"receiver", "emitter", "blocker"};
   try {
-    withVisibility(makeDirectOperator(p, Precision::Double), "slfmm", p, pointRule(), v, d);
+    withVisibility(makeDirectOperator(p, Precision::Double), "mlfmm", p, pointRule(), v, d);
     FAIL() << "no error";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find("--visibility rays"), std::string::npos) << e.what();

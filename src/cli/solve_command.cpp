@@ -62,10 +62,11 @@ struct SolveArgs {
   double order = kDefaultChebyshevOrder;
   double theta = kDefaultTheta;
   long sampleError = 0;
-  // none until the box methods model visibility and scene B is settled
-  // (methods/visibility_correction.hpp says why; issue 12)
+  // none until scene B is settled (methods/visibility_correction.hpp says
+  // why; issue 12)
   std::string visibility = "none";
   long visibilitySamples = kDefaultVisibilitySamples;
+  double visibilityMemory = 0.0;  // GiB; 0: half the machine's memory
 };
 
 // The error of one apply F R at the solution, on sampled receivers.
@@ -105,8 +106,10 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
                                    args.formFactor));
     }
   }
-  if (given("--visibility-samples") && args.visibility == "none") {
-    throw InputError("--visibility-samples applies to --visibility rays or auto, not none");
+  for (const char* option : {"--visibility-samples", "--visibility-memory"}) {
+    if (given(option) && args.visibility == "none") {
+      throw InputError(fmt::format("{} applies to --visibility rays or auto, not none", option));
+    }
   }
   if (given("--polygon-threshold") && given("--near-tol")) {
     throw InputError("--near-tol and --polygon-threshold are two rules for the near field: give one");
@@ -273,6 +276,12 @@ void runSolve(SolveArgs args) {
   checkVisibilityMethod(visibility.mode, args.method);
   checkVisibilitySamples(args.visibilitySamples);
   visibility.samples = static_cast<int>(args.visibilitySamples);
+  if (!(args.visibilityMemory >= 0.0) || !std::isfinite(args.visibilityMemory)) {
+    throw InputError(fmt::format("--visibility-memory {}: must be a size in GiB > 0 (0: half "
+                                 "the machine's memory)",
+                                 args.visibilityMemory));
+  }
+  visibility.memoryBytes = args.visibilityMemory * static_cast<double>(1 << 30);
 
   const GeneratedScene scene = loadAndGenerate(args.scene, args.n, args.quiet);
 
@@ -303,6 +312,13 @@ void runSolve(SolveArgs args) {
                                           decided.json["pairs_tested"].get<long long>(),
                                           decided.json["seconds"].get<double>())
                             : std::string());
+    if (!args.quiet && decided.json.contains("far_field")) {
+      fmt::print(stderr, "visibility {} ({:.3f} s); near field: {} of {} box pairs culled\n",
+                 decided.json["far_field"]["summary"].get<std::string>(),
+                 decided.json["far_field"]["seconds"].get<double>(),
+                 decided.json["near_group_pairs_culled"].get<long long>(),
+                 decided.json["near_group_pairs"].get<long long>());
+    }
   }
   if (!args.quiet) {
     fmt::print(stderr, "setup {}{}: {:.3f} s, {:.1f} MB, {} threads\n", op->name(),
@@ -465,13 +481,18 @@ void addSolveCommand(CLI::App& app) {
   cmd->add_option("--visibility", args->visibility,
                   "Occlusion (method.md, section 5): none (ignored, the seed's model) | rays "
                   "(F_ij V_ij, V the unoccluded fraction of k segments between the two triangles, "
-                  "by Embree; --method direct only so far) | auto (rays only for the shape pairs "
+                  "by Embree; direct and the box methods, whose far box pairs are classified "
+                  "visible, hidden or partial first; not mlfmm yet) | auto (rays only for the shape pairs "
                   "where the audit cannot prove that no occluder cuts a segment between facing "
                   "patches; none if it proves all)")
       ->capture_default_str();
   cmd->add_option("--visibility-samples", args->visibilitySamples,
                   "k, the segments (rays) per pair for V: a square, 1 (centroids) to 64 "
                   "(stratified)")
+      ->capture_default_str();
+  cmd->add_option("--visibility-memory", args->visibilityMemory,
+                  "GiB the stored V values may take (about 34 bytes per occluded pair); beyond "
+                  "it the setup stops with an error. 0: half the machine's memory")
       ->capture_default_str();
   cmd->add_flag("--quiet,-q", args->quiet, "Print nothing but errors");
   cmd->callback([args, cmd] {

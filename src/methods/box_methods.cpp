@@ -13,6 +13,7 @@
 #include "methods/box_count_rule.hpp"
 #include "methods/box_layout.hpp"
 #include "methods/expansions.hpp"
+#include "methods/far_field_occlusion.hpp"
 #include "methods/fmm_passes.hpp"
 
 namespace radfmm {
@@ -85,7 +86,7 @@ nlohmann::json fitSummary(const std::vector<FitStats>& fits, Index exact) {
 }
 
 template <typename Real>
-class BoxMethodOperator final : public GatherOperator {
+class BoxMethodOperator final : public GatherOperator, public FarFieldOcclusion {
  public:
   BoxMethodOperator(BoxMethod method, const Patches& patches, const BoxMethodOptions& options)
       : method_(method), options_(options) {
@@ -117,10 +118,7 @@ class BoxMethodOperator final : public GatherOperator {
     if (usesS()) buildS();
     if (usesR()) buildR();
 
-    // Each list compiled against the cloud its pass reads
-    uSources_ = compileList(lists_.u, patchRows_);
-    if (method_ == BoxMethod::PreFmmR && !directSum_) vSources_ = compileList(lists_.v, patchRows_);
-    if (usesS()) vSources_ = compileList(lists_.v, sRows_);
+    compileLists();
   }
 
   std::string name() const override { return boxMethodName(method_); }
@@ -175,6 +173,88 @@ class BoxMethodOperator final : public GatherOperator {
 
   std::vector<StageTime> lastApplyStages() const override { return stages_; }
 
+  // The groups are the boxes, by patch id (grid.order, grid.begin).
+  PatchGroups groupsForVisibility() const override {
+    return {layout_.grid.order, layout_.grid.begin};
+  }
+
+  // Each far pair of boxes (V lists, symmetric in the one-level tree) is
+  // classified once: a hidden pair leaves both boxes' V lists (its
+  // expansions are no longer gathered: contribution 0); a partial one
+  // moves to both U lists, so P2P sums its pairs by Eq. (2) and the
+  // visibility correction scales them by V_ij, as in the near field.
+  FarFieldOcclusionResult occludeFarField(const FarFieldClassifier& classifier) override {
+    Timer timer;
+    FarFieldOcclusionResult out;
+    const int boxes = layout_.boxes();
+    const auto boxOf = [](int node) { return node - 1; };  // oneLevelTree: leaf l is node l + 1
+    std::vector<std::pair<int, int>> far;
+    for (int b = 0; b < boxes; ++b) {
+      const int node = tree_.leaves[static_cast<size_t>(b)];
+      for (int s : lists_.u.of(node)) {
+        if (boxOf(s) >= b) out.direct.pairs.emplace_back(b, boxOf(s));
+      }
+      for (int s : lists_.v.of(node)) {
+        if (boxOf(s) > b) far.emplace_back(b, boxOf(s));
+      }
+    }
+    std::vector<FarClass> classes(far.size(), FarClass::Visible);
+    const auto count = static_cast<Index>(far.size());
+    FarClassCounts counts;
+#pragma omp parallel
+    {
+      FarClassCounts mine;
+#pragma omp for schedule(dynamic, 64)
+      for (Index k = 0; k < count; ++k) {
+        const auto [a, b] = far[static_cast<size_t>(k)];
+        classes[static_cast<size_t>(k)] = classifier.classify(a, b, mine);
+      }
+#pragma omp critical
+      counts += mine;
+    }
+    // The lists again: V without the hidden and partial pairs, U with the partial
+    std::vector<std::vector<int>> dropped(static_cast<size_t>(boxes)), refined(static_cast<size_t>(boxes));
+    for (size_t k = 0; k < far.size(); ++k) {
+      if (classes[k] == FarClass::Visible) continue;
+      const auto [a, b] = far[k];
+      auto& to = classes[k] == FarClass::Hidden ? dropped : refined;
+      to[static_cast<size_t>(a)].push_back(b);
+      to[static_cast<size_t>(b)].push_back(a);
+      if (classes[k] == FarClass::Partial) out.direct.pairs.emplace_back(a, b);
+    }
+    InteractionLists lists;
+    lists.u.begin.assign(1, 0);
+    lists.v.begin.assign(1, 0);
+    for (int node = 0; node < tree_.nodes(); ++node) {
+      const int b = tree_.leafIndex[static_cast<size_t>(node)];
+      if (node != 0 && b >= 0) {
+        auto& moved = refined[static_cast<size_t>(b)];
+        auto& gone = dropped[static_cast<size_t>(b)];
+        std::sort(moved.begin(), moved.end());
+        std::sort(gone.begin(), gone.end());
+        const std::span<const int> near = lists_.u.of(node);
+        std::vector<int> u(near.begin(), near.end());
+        for (int s : moved) u.push_back(s + 1);
+        std::sort(u.begin(), u.end());
+        lists.u.source.insert(lists.u.source.end(), u.begin(), u.end());
+        for (int s : lists_.v.of(node)) {
+          if (!std::binary_search(moved.begin(), moved.end(), boxOf(s)) &&
+              !std::binary_search(gone.begin(), gone.end(), boxOf(s))) {
+            lists.v.source.push_back(s);
+          }
+        }
+      }
+      lists.u.begin.push_back(lists.u.entries());
+      lists.v.begin.push_back(lists.v.entries());
+    }
+    lists_ = std::move(lists);
+    compileLists();
+    out.far = counts;
+    out.seconds = timer.seconds();
+    farVisibility_ = farClassJson(out.far, out.seconds);
+    return out;
+  }
+
   std::size_t setupBytes() const override {
     std::size_t bytes = layout_.sorted.bytes() + sCloud_.bytes() + rCheckCloud_.bytes() +
                         rProxyCloud_.bytes();
@@ -202,6 +282,7 @@ class BoxMethodOperator final : public GatherOperator {
         {"radius_over_half_width", s.radius},
         {"fit_cutoff", options_.fitCutoff},
     };
+    if (!farVisibility_.is_null()) j["far_visibility"] = farVisibility_;
     if (usesS()) {
       j["s_proxy"] = strategyName(s.sProxy);
       j["s_check"] = strategyName(s.sCheck);
@@ -286,6 +367,13 @@ class BoxMethodOperator final : public GatherOperator {
                ownRProxies_, ys);
   }
 
+  // Each list compiled against the cloud its pass reads
+  void compileLists() {
+    uSources_ = compileList(lists_.u, patchRows_);
+    if (method_ == BoxMethod::PreFmmR && !directSum_) vSources_ = compileList(lists_.v, patchRows_);
+    if (usesS()) vSources_ = compileList(lists_.v, sRows_);
+  }
+
   bool usesS() const { return !directSum_ && method_ != BoxMethod::PreFmmR; }
   bool usesR() const { return !directSum_ && method_ != BoxMethod::PreFmmS; }
 
@@ -367,6 +455,7 @@ class BoxMethodOperator final : public GatherOperator {
   PointCloud<Real> sCloud_, rCheckCloud_, rProxyCloud_;
   SourceWeights<Real> patchWeights_, sWeights_, rWeights_;
   std::vector<StageTime> stages_;
+  nlohmann::json farVisibility_;  // the far field's classes once occludeFarField ran
 };
 
 }  // namespace

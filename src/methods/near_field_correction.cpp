@@ -14,6 +14,7 @@
 #include "boxes/box_grid.hpp"
 #include "core/error.hpp"
 #include "core/physical_memory.hpp"
+#include "methods/far_field_occlusion.hpp"
 #include "core/timer.hpp"
 #include "kernel/form_factor.hpp"
 #include "kernel/polygon_form_factor.hpp"
@@ -126,7 +127,7 @@ class SetupProgress {
   double next_ = 0.0;
 };
 
-class ExactNearFieldOperator final : public GatherOperator {
+class ExactNearFieldOperator final : public GatherOperator, public OperatorWrapper {
  public:
   ExactNearFieldOperator(std::unique_ptr<GatherOperator> inner, NearFieldCorrection correction,
                          std::unique_ptr<NearBand> band, FormFactorOptions options)
@@ -151,6 +152,8 @@ class ExactNearFieldOperator final : public GatherOperator {
   }
 
   std::vector<StageTime> lastApplyStages() const override { return stages_; }
+
+  GatherOperator& wrapped() override { return *inner_; }
 
   std::size_t setupBytes() const override {
     return inner_->setupBytes() + correction_.bytes() + (band_ ? band_->bytes() : 0);

@@ -4,11 +4,14 @@
 #include <fmt/ranges.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <optional>
 
 #include "core/error.hpp"
+#include "core/physical_memory.hpp"
 #include "core/timer.hpp"
 #include "kernel/form_factor.hpp"
 #include "kernel/polygon_form_factor.hpp"
@@ -160,13 +163,74 @@ void CorrectionRows::addProduct(const RgbField& x, RgbField& y) const {
   }
 }
 
+nlohmann::json farClassJson(const FarClassCounts& c, double seconds) {
+  const auto share = [&](long long k) {
+    return c.interactions > 0 ? static_cast<double>(k) / static_cast<double>(c.interactions) : 0.0;
+  };
+  return {{"interactions", c.interactions},
+          {"culled", c.culled},
+          {"visible_by_rays", c.visible},
+          {"hidden", c.hidden},
+          {"partial", c.partial},
+          {"share_visible", share(c.culled + c.visible)},
+          {"share_culled", share(c.culled)},
+          {"share_hidden", share(c.hidden)},
+          {"share_partial", share(c.partial)},
+          {"rays", c.rays},
+          {"seconds", seconds}};
+}
+
+namespace {
+
+// Per patch, the patches of its group pairs that need rays (a fast
+// method's near field and refined far field, the culled group pairs left
+// out): partner groups of each group, both ways.
+struct BlockPartners {
+  std::vector<int> groupOf;                // #N, -1 outside every group
+  std::vector<std::vector<int>> partners;  // per group
+  long long pairs = 0, culled = 0;
+};
+
+BlockPartners blockPartners(const BlockPairSource& source, Index n) {
+  BlockPartners out;
+  const FarFieldClassifier& c = *source.classifier;
+  out.groupOf.assign(static_cast<std::size_t>(n), -1);
+  for (int g = 0; g < c.groups(); ++g) {
+    for (Index i : c.group(g)) out.groupOf[static_cast<std::size_t>(i)] = g;
+  }
+  const auto& pairs = source.blocks->pairs;
+  std::vector<std::uint8_t> culled(pairs.size());
+  const auto count = static_cast<Index>(pairs.size());
+#pragma omp parallel for schedule(dynamic, 64)
+  for (Index k = 0; k < count; ++k) {
+    const auto [a, b] = pairs[static_cast<std::size_t>(k)];
+    culled[static_cast<std::size_t>(k)] = c.culled(a, b) ? 1 : 0;
+  }
+  out.partners.resize(static_cast<std::size_t>(c.groups()));
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    ++out.pairs;
+    if (culled[k]) {
+      ++out.culled;
+      continue;
+    }
+    const auto [a, b] = pairs[k];
+    out.partners[static_cast<std::size_t>(a)].push_back(b);
+    if (a != b) out.partners[static_cast<std::size_t>(b)].push_back(a);
+  }
+  return out;
+}
+
+}  // namespace
+
 VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
                                               const FormFactorOptions& formFactor, int samples,
-                                              const OcclusionAudit* audit) {
+                                              const OcclusionAudit* audit,
+                                              const BlockPairSource* source, double memoryBytes) {
   Timer timer;
   VisibilityCorrection out;
   const Index n = patches.size();
-  const OcclusionScene scene(patches);
+  std::optional<OcclusionScene> ownScene;
+  const OcclusionScene& scene = source ? source->classifier->scene() : ownScene.emplace(patches);
   const PairVisibility visibility(patches, scene, samples);
   const PatchView view{patches, triangleSizes(patches)};
   const double band = formFactor.rule == FormFactorRule::Polygon ? nearRadii(formFactor).band : 0.0;
@@ -183,6 +247,12 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
   std::vector<std::vector<long long>> byShapes(static_cast<std::size_t>(omp_get_max_threads()),
                                                std::vector<long long>(shapes * shapes, 0));
   long long rays = 0, tested = 0, partial = 0, hidden = 0;
+  const BlockPartners blocks = source ? blockPartners(*source, n) : BlockPartners{};
+  // The memory guard: stop every thread once the occluded pairs exceed it
+  const double budget =
+      memoryBytes > 0.0 ? memoryBytes : kVisibilityMemoryShare * physicalMemoryBytes();
+  std::atomic<long long> occludedSoFar{0};
+  std::atomic<bool> overBudget{false};
 #pragma omp parallel reduction(+ : rays, tested, partial, hidden)
   {
     auto& counts = byShapes[static_cast<std::size_t>(omp_get_thread_num())];
@@ -191,15 +261,25 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
     std::vector<std::uint8_t> hit;
 #pragma omp for schedule(dynamic, 8)
     for (Index i = 0; i < n; ++i) {
+      if (overBudget.load(std::memory_order_relaxed)) continue;
       queries.clear();
       partners.clear();
       const int si = patches.shape[static_cast<std::size_t>(i)];
-      for (Index j = i + 1; j < n; ++j) {
+      const auto consider = [&](Index j) {
         const int sj = patches.shape[static_cast<std::size_t>(j)];
-        if (audit && !audit->needs(si, sj)) continue;
-        if (!mayExchange(view, rule, i, j) && !mayExchange(view, rule, j, i)) continue;
+        if (audit && !audit->needs(si, sj)) return;
+        if (!mayExchange(view, rule, i, j) && !mayExchange(view, rule, j, i)) return;
         partners.push_back(j);
         visibility.appendQueries(i, j, queries);
+      };
+      if (!source) {
+        for (Index j = i + 1; j < n; ++j) consider(j);
+      } else if (const int g = blocks.groupOf[static_cast<std::size_t>(i)]; g >= 0) {
+        for (int h : blocks.partners[static_cast<std::size_t>(g)]) {
+          for (Index j : source->classifier->group(h)) {
+            if (j > i) consider(j);
+          }
+        }
       }
       hit.resize(queries.size());
       scene.occluded(queries, hit);
@@ -215,7 +295,20 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
         ++counts[static_cast<std::size_t>(std::min(si, sj) * shapes + std::max(si, sj))];
         row.push_back({static_cast<int>(j), static_cast<std::uint8_t>(std::lround(v * samples))});
       }
+      // A group's patches need not be in id order: keep each row ascending
+      if (source) {
+        std::sort(row.begin(), row.end(), [](const Occluded& a, const Occluded& b) { return a.j < b.j; });
+      }
+      const long long so = occludedSoFar += static_cast<long long>(row.size());
+      if (static_cast<double>(so) * kCorrectionBytesPerPair > budget) overBudget = true;
     }
+  }
+  if (overBudget) {
+    throw InputError(fmt::format(
+        "--visibility-memory: the occluded pairs' V values would need more than {:.2f} GiB "
+        "(over {} pairs found before stopping); raise --visibility-memory (GiB), lower "
+        "--visibility-samples, or use a box method (its far field stores no per-pair V)",
+        budget / (1 << 30), occludedSoFar.load()));
   }
 
   // C in compressed rows: row i holds (i, j) of its own list and (i, j < i)
@@ -268,17 +361,50 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
   out.pairsTested = tested;
   out.pairsPartial = partial;
   out.pairsHidden = hidden;
+  out.blockPairs = blocks.pairs;
+  out.blockPairsCulled = blocks.culled;
   out.seconds = timer.seconds();
   return out;
 }
 
+bool methodModelsVisibility(const std::string& method) {
+  return method == "direct" || method == "pre-fmm-s" || method == "pre-fmm-r" || method == "slfmm";
+}
+
 void checkVisibilityMethod(VisibilityMode mode, const std::string& method) {
-  if (mode == VisibilityMode::Rays && method != "direct") {
+  if (mode == VisibilityMode::Rays && !methodModelsVisibility(method)) {
     throw InputError(fmt::format(
-        "--visibility rays: only --method direct models occlusion so far (issue 12), not {}",
+        "--visibility rays: --method {} does not model occlusion yet (direct, pre-fmm-s, "
+        "pre-fmm-r and slfmm do; issue 12)",
         method));
   }
 }
+
+namespace {
+
+// The shapes' names, one per shape value (the audit counts shapes by them).
+std::vector<std::string> allShapeNames(const Patches& patches, std::vector<std::string> names) {
+  int shapes = 0;
+  for (int s : patches.shape) shapes = std::max(shapes, s + 1);
+  for (int k = static_cast<int>(names.size()); k < shapes; ++k) {
+    names.push_back(fmt::format("shape {}", k));
+  }
+  return names;
+}
+
+std::string farSummary(const FarClassCounts& c) {
+  const auto pct = [&](long long k) {
+    return c.interactions > 0 ? 100.0 * static_cast<double>(k) / static_cast<double>(c.interactions)
+                              : 0.0;
+  };
+  return fmt::format(
+      "far field: {} box pairs, {:.1f}% visible ({:.1f}% culled, no ray), {:.1f}% hidden "
+      "(dropped), {:.1f}% partial (pair by pair), {} rays",
+      c.interactions, pct(c.culled + c.visible), pct(c.culled), pct(c.hidden), pct(c.partial),
+      c.rays);
+}
+
+}  // namespace
 
 std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> inner,
                                                const std::string& method, const Patches& patches,
@@ -287,7 +413,8 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
                                                VisibilityDecision& decision) {
   decision = {};
   decision.json = {{"mode", visibilityModeName(options.mode)}, {"samples", options.samples}};
-  const bool supported = method == "direct";
+  FarFieldOcclusion* far = farFieldOcclusionOf(*inner);
+  const bool supported = methodModelsVisibility(method) && (method == "direct" || far);
   if (options.mode == VisibilityMode::None) {
     decision.why = "none: occlusion ignored (--visibility auto or rays models it)";
     decision.json["decision"] = "none";
@@ -295,15 +422,19 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
     return inner;
   }
   checkVisibilityMethod(options.mode, method);
+  const std::vector<std::string> names = allShapeNames(patches, options.shapeNames);
   std::optional<OcclusionAudit> audit;
-  if (options.mode == VisibilityMode::Auto) {
-    audit = auditOcclusion(patches, options.shapeNames);
+  // The fast methods' culling needs the audit's proofs under rays too
+  if (options.mode == VisibilityMode::Auto || far) {
+    audit = auditOcclusion(patches, names);
     nlohmann::json a = {{"shape_pairs_proved", audit->pairsProved},
                         {"shape_pairs_needing_rays", audit->pairsNeeding},
                         {"reasons", audit->reasons},
                         {"occluders", audit->occluders},
                         {"seconds", audit->seconds}};
     decision.json["audit"] = a;
+  }
+  if (options.mode == VisibilityMode::Auto) {
     if (!audit->anyNeedsRays()) {
       decision.why = fmt::format(
           "auto: none, proved for all {} shape pairs that no occluder can cut a segment between "
@@ -324,14 +455,40 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
       return inner;
     }
   }
-  VisibilityCorrection c =
-      makeVisibilityCorrection(patches, formFactor, options.samples, audit ? &*audit : nullptr);
+  if (!supported) {  // rays, a method that passed the name check without a far-field seam
+    throw InputError(fmt::format("--visibility rays: --method {} has no far-field visibility",
+                                 method));
+  }
+  VisibilityCorrection c;
+  if (far) {
+    // The far field classified once, then per-pair V where the method sums pair by pair
+    const OcclusionScene scene(patches);
+    const PatchGroups groups = far->groupsForVisibility();
+    const FarFieldClassifier classifier(patches, scene, *audit, groups.ids, groups.begin);
+    const FarFieldOcclusionResult r = far->occludeFarField(classifier);
+    const BlockPairSource source{&classifier, &r.direct};
+    c = makeVisibilityCorrection(patches, formFactor, options.samples, &*audit, &source,
+                                 options.memoryBytes);
+    decision.json["far_field"] = farClassJson(r.far, r.seconds);
+    decision.json["near_group_pairs"] = c.blockPairs;
+    decision.json["near_group_pairs_culled"] = c.blockPairsCulled;
+    decision.json["near_rays"] = c.rays;  // "rays" below: near and far
+    decision.json["far_field"]["summary"] = farSummary(r.far);
+    c.rays += r.far.rays;
+    c.seconds += r.seconds;
+  } else {
+    c = makeVisibilityCorrection(patches, formFactor, options.samples,
+                                 options.mode == VisibilityMode::Auto ? &*audit : nullptr,
+                                 nullptr, options.memoryBytes);
+  }
   decision.rays = true;
   decision.why =
-      audit ? fmt::format("auto: rays for {} of {} shape pairs (may occlude: '{}'; e.g. {})",
-                          audit->pairsNeeding, audit->pairsNeeding + audit->pairsProved,
-                          fmt::join(audit->occluders, "', '"), audit->reasons.front())
-            : std::string("--visibility rays: rays for every facing pair");
+      options.mode == VisibilityMode::Auto
+          ? fmt::format("auto: rays for {} of {} shape pairs (may occlude: '{}'; e.g. {})",
+                        audit->pairsNeeding, audit->pairsNeeding + audit->pairsProved,
+                        fmt::join(audit->occluders, "', '"), audit->reasons.front())
+          : std::string(far ? "--visibility rays: rays for the facing pairs the audit cannot clear"
+                            : "--visibility rays: rays for every facing pair");
   decision.json["decision"] = "rays";
   decision.json["why"] = decision.why;
   decision.json["rays"] = c.rays;
@@ -344,9 +501,8 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
     for (int t = s; t < c.shapes; ++t) {
       const long long count = c.occludedByShapes[static_cast<std::size_t>(s * c.shapes + t)];
       const auto name = [&](int k) {
-        return k < static_cast<int>(options.shapeNames.size())
-                   ? options.shapeNames[static_cast<std::size_t>(k)]
-                   : fmt::format("shape {}", k);
+        return k < static_cast<int>(names.size()) ? names[static_cast<std::size_t>(k)]
+                                                  : fmt::format("shape {}", k);
       };
       if (count > 0) by.push_back({{"shapes", {name(s), name(t)}}, {"occluded_pairs", count}});
     }

@@ -24,8 +24,14 @@
 //   auto  visibility/occlusion_audit first proves, shape pair by shape pair,
 //         where no occluder can cut a segment between facing patches; rays
 //         only for the pairs it cannot prove, none if it proves every pair.
-// Only the direct method models visibility so far: --visibility rays with a
-// box method is an InputError, and auto there warns and ignores occlusion.
+// The direct method casts rays for its pairs; the single-level box methods
+// (pre-fmm-s, pre-fmm-r, slfmm) classify their far box pairs first
+// (methods/far_field_occlusion.hpp, visibility/far_field_classifier.hpp:
+// culling, then rays; hidden pairs dropped, partial ones summed pair by
+// pair) and cast per-pair rays only in their near field and refined pairs.
+// They always use the audit's proofs for the culling, also under rays.
+// mlfmm does not model visibility yet: --visibility rays with it is an
+// InputError, and auto there warns and ignores occlusion.
 
 #include <memory>
 #include <string>
@@ -34,6 +40,7 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 
+#include "methods/far_field_occlusion.hpp"
 #include "methods/form_factor_rule.hpp"
 #include "methods/gather_operator.hpp"
 #include "scene/patches.hpp"
@@ -46,10 +53,18 @@ enum class VisibilityMode { None, Rays, Auto };
 VisibilityMode parseVisibilityMode(const std::string& name);  // InputError naming --visibility
 const char* visibilityModeName(VisibilityMode mode);
 
+// The default memory budget of the stored V values, as a share of the
+// machine's memory (the solve needs the rest).
+inline constexpr double kVisibilityMemoryShare = 0.5;
+
 struct VisibilityOptions {
   VisibilityMode mode = VisibilityMode::Auto;
   int samples = 1;                      // k per pair; checkVisibilitySamples
   std::vector<std::string> shapeNames;  // index = Patches::shape, for the audit's reasons
+  // Bytes the stored correction may take (--visibility-memory); 0: the
+  // kVisibilityMemoryShare of the machine's memory. Beyond it the setup
+  // stops with an InputError naming the option.
+  double memoryBytes = 0.0;
 };
 
 // C in compressed rows: row i's entries are column[start[i] .. start[i+1]).
@@ -73,20 +88,41 @@ struct VisibilityCorrection {
   long long pairsTested = 0;  // unordered facing pairs given rays
   long long pairsPartial = 0; // 0 < V < 1
   long long pairsHidden = 0;  // V = 0
+  long long blockPairs = 0;   // group pairs summed pair by pair (fast methods; 0 for direct)
+  long long blockPairsCulled = 0;  // of those, proved free of occlusion: no ray
   int shapes = 0;
   std::vector<long long> occludedByShapes;  // #shapes^2, [s * shapes + t] for s <= t: pairs with V < 1
   double seconds = 0.0;
 };
 
+// Where a fast method's pairs come from: the patch pairs of `blocks`
+// (its near field and refined far field), over the classifier's groups;
+// the group pairs the classifier culls need no ray.
+struct BlockPairSource {
+  const FarFieldClassifier* classifier = nullptr;
+  const PairBlocks* blocks = nullptr;
+};
+
+// The bytes C takes per occluded pair while built and kept (two entries of
+// column and value, the rays' record, the entries' k-counts).
+inline constexpr double kCorrectionBytesPerPair = 2 * (4 + 8 + 1) + 8;
+
 // C over the facing pairs whose shapes `audit` says need rays (every pair
-// when audit is null), k = samples rays per pair.
+// when audit is null), k = samples rays per pair; only the pairs of
+// `source` when given. Throws InputError naming --visibility-memory as soon
+// as the occluded pairs found would take more than memoryBytes.
 VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
                                               const FormFactorOptions& formFactor, int samples,
-                                              const OcclusionAudit* audit);
+                                              const OcclusionAudit* audit,
+                                              const BlockPairSource* source = nullptr,
+                                              double memoryBytes = 0.0);
 
-// InputError naming --visibility when `method` (its CLI name) cannot take
-// `mode` (rays: only "direct" so far). withVisibility checks it too; callers
-// check it first to fail before any work.
+// Whether `method` (its CLI name) models visibility: direct and the box methods.
+bool methodModelsVisibility(const std::string& method);
+
+// InputError naming --visibility when `method` cannot take `mode` (rays:
+// methodModelsVisibility). withVisibility checks it too; callers check it
+// first to fail before any work.
 void checkVisibilityMethod(VisibilityMode mode, const std::string& method);
 
 // What a run decided and why, for the first lines of `solve` and the metrics.
@@ -97,7 +133,8 @@ struct VisibilityDecision {
 };
 
 // `inner` with visibility as `options` and the method allow; decision is
-// filled in. method: the CLI name (only "direct" takes rays).
+// filled in. method: the CLI name. A fast method's far field is classified
+// through farFieldOcclusionOf(*inner) (its lists change).
 std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> inner,
                                                const std::string& method, const Patches& patches,
                                                const FormFactorOptions& formFactor,

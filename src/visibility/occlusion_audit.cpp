@@ -153,6 +153,7 @@ OcclusionAudit auditOcclusion(const Patches& patches, const std::vector<std::str
   audit.shapes = static_cast<int>(shapeNames.size());
   const int n = audit.shapes;
   audit.needsRays.assign(static_cast<std::size_t>(n * n), 0);
+  audit.cutters.assign(static_cast<std::size_t>(n * n), {});
   const std::vector<ShapeGeometry> g = shapeGeometries(patches, n);
   // Directions: fixed ones and every planar shape's normal, both ways
   std::vector<Vec3> directions = fixedDirections();
@@ -169,17 +170,22 @@ OcclusionAudit auditOcclusion(const Patches& patches, const std::vector<std::str
       const ShapeGeometry& gs = g[static_cast<std::size_t>(s)];
       const ShapeGeometry& gt = g[static_cast<std::size_t>(t)];
       if (gs.vertices.empty() || gt.vertices.empty() || cannotFace(gs, gt, s == t)) continue;
+      // Every shape that may cut (the far field's culling needs them all);
+      // the first one found is the reason given
+      std::vector<int>& cut = audit.cutters[static_cast<std::size_t>(s * n + t)];
       for (int o = 0; o < n; ++o) {
-        if (mayCut(g[static_cast<std::size_t>(o)], gs, gt, o == s, o == t, directions)) {
+        if (!mayCut(g[static_cast<std::size_t>(o)], gs, gt, o == s, o == t, directions)) continue;
+        if (cut.empty()) {
           audit.needsRays[static_cast<std::size_t>(s * n + t)] = 1;
           audit.needsRays[static_cast<std::size_t>(t * n + s)] = 1;
           cutBy[static_cast<std::size_t>(s * n + t)] = o;
           reason[static_cast<std::size_t>(s * n + t)] = fmt::format(
               "'{}' may cut segments between '{}' and '{}'", shapeNames[static_cast<std::size_t>(o)],
               shapeNames[static_cast<std::size_t>(s)], shapeNames[static_cast<std::size_t>(t)]);
-          break;
         }
+        cut.push_back(o);
       }
+      if (s != t) audit.cutters[static_cast<std::size_t>(t * n + s)] = cut;
     }
   }
   for (int s = 0; s < n; ++s) {

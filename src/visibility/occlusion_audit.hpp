@@ -41,12 +41,20 @@ struct OcclusionAudit {
   std::vector<std::string> reasons;
   // The shapes named first in some reason, in shape order: what may occlude.
   std::vector<std::string> occluders;
+  // For each pair [s * shapes + t], every shape o that may cut its segments
+  // (ascending; empty where the pair is proved or cannot face): the far
+  // field's culling (visibility/far_field_classifier) looks for these
+  // shapes' triangles only.
+  std::vector<std::vector<int>> cutters;
   Index pairsProved = 0;   // shape pairs (s <= t) proved free of occlusion or not facing
   Index pairsNeeding = 0;  // shape pairs (s <= t) needing rays
   double seconds = 0.0;
 
   bool anyNeedsRays() const { return pairsNeeding > 0; }
   bool needs(int s, int t) const { return needsRays[static_cast<std::size_t>(s * shapes + t)] != 0; }
+  const std::vector<int>& cuttersOf(int s, int t) const {
+    return cutters[static_cast<std::size_t>(s * shapes + t)];
+  }
 };
 
 // shapeNames: index = Patches::shape value.

@@ -1,0 +1,84 @@
+#pragma once
+// The seam between a fast method's lists and visibility (issue 12, part 4;
+// method.md, section 5). A method that can model occlusion in its far field
+// derives from FarFieldOcclusion besides GatherOperator (wrappers such as
+// the exact near field derive from OperatorWrapper, so that
+// farFieldOcclusionOf finds it through them). methods/visibility_correction
+// then:
+//
+//  1. hands the method a FarFieldClassifier over the method's own groups
+//     (groupsForVisibility: boxes, tree nodes);
+//  2. the method classifies each of its far interactions once (culling,
+//     then rays), drops the hidden ones from its lists, and sums the partial
+//     ones pair by pair (refining them first where it has children: mlfmm's
+//     V/W/X entries); it returns the group pairs it now sums pair by pair;
+//  3. visibility_correction adds -(1 - V_ij) F_ij over the patch pairs of
+//     those group pairs (the near field and the refined far field), as for
+//     the direct method.
+//
+// The single-level box methods (methods/box_methods) implement it; mlfmm
+// does not yet (its lists are multi-level: a partial V entry would refine
+// into the children's lists before falling back to P2P at the leaves).
+
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/types.hpp"
+#include "methods/gather_operator.hpp"
+#include "visibility/far_field_classifier.hpp"
+
+namespace radfmm {
+
+// Patch groups as a method's lists see them: group g is the patch ids
+// ids[begin[g] .. begin[g+1]), the groups disjoint.
+struct PatchGroups {
+  std::vector<Index> ids;
+  std::vector<Index> begin;
+};
+
+// What a method sums pair by pair after the far field is classified:
+// unordered group pairs (a <= b), each listed once.
+struct PairBlocks {
+  std::vector<std::pair<int, int>> pairs;
+};
+
+struct FarFieldOcclusionResult {
+  PairBlocks direct;     // the near field plus the refined (partial) far pairs
+  FarClassCounts far;    // the far interactions' classes and rays
+  double seconds = 0.0;  // the classification's setup time
+};
+
+class FarFieldOcclusion {
+ public:
+  virtual ~FarFieldOcclusion() = default;
+  // The groups the method's interactions join, in the method's group ids.
+  virtual PatchGroups groupsForVisibility() const = 0;
+  // Classifies every far interaction once (classifier's groups are those of
+  // groupsForVisibility), drops the hidden, refines the partial. Called at
+  // most once, in setup, before the first apply.
+  virtual FarFieldOcclusionResult occludeFarField(const FarFieldClassifier& classifier) = 0;
+};
+
+// An operator that wraps another and adds to its result (the exact near
+// field) shows the inner one.
+class OperatorWrapper {
+ public:
+  virtual ~OperatorWrapper() = default;
+  virtual GatherOperator& wrapped() = 0;
+};
+
+// op's far field as visibility can classify it, through wrappers; null
+// where the method has none to occlude (direct) or cannot yet (mlfmm).
+inline FarFieldOcclusion* farFieldOcclusionOf(GatherOperator& op) {
+  if (auto* far = dynamic_cast<FarFieldOcclusion*>(&op)) return far;
+  if (auto* w = dynamic_cast<OperatorWrapper*>(&op)) return farFieldOcclusionOf(w->wrapped());
+  return nullptr;
+}
+
+// The counts as the metrics give them: each class's share of the far
+// interactions and the rays cast.
+nlohmann::json farClassJson(const FarClassCounts& c, double seconds);
+
+}  // namespace radfmm
