@@ -464,7 +464,12 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
     // The far field classified once, then per-pair V where the method sums pair by pair
     const OcclusionScene scene(patches);
     const PatchGroups groups = far->groupsForVisibility();
-    const FarFieldClassifier classifier(patches, scene, *audit, groups.ids, groups.begin);
+    // Hidden box pairs proved with the per-pair rule's own segments (exact)
+    const PairVisibility exact(patches, scene, options.samples);
+    const PatchView view{patches, triangleSizes(patches)};
+    const FarFieldClassifier classifier(
+        patches, scene, *audit, groups.ids, groups.begin, &exact,
+        [&](Index i, Index j) { return mayExchange(view, formFactor.rule, i, j); });
     const FarFieldOcclusionResult r = far->occludeFarField(classifier);
     const BlockPairSource source{&classifier, &r.direct};
     c = makeVisibilityCorrection(patches, formFactor, options.samples, &*audit, &source,

@@ -124,8 +124,15 @@ struct FarFieldClassifier::Group {
 
 FarFieldClassifier::FarFieldClassifier(const Patches& patches, const OcclusionScene& scene,
                                        const OcclusionAudit& audit, std::vector<Index> ids,
-                                       std::vector<Index> begin)
-    : patches_(patches), scene_(scene), audit_(audit), ids_(std::move(ids)), begin_(std::move(begin)) {
+                                       std::vector<Index> begin, const PairVisibility* visibility,
+                                       std::function<bool(Index, Index)> mayExchange)
+    : patches_(patches),
+      visibility_(visibility),
+      mayExchange_(std::move(mayExchange)),
+      scene_(scene),
+      audit_(audit),
+      ids_(std::move(ids)),
+      begin_(std::move(begin)) {
   const KernelFrame& frame = scene_.frame();
   const auto vertex = [&](Index i, int c) {
     return frame.fromWorld(Vec3(patches.vertices(i, 3 * c), patches.vertices(i, 3 * c + 1),
@@ -315,28 +322,29 @@ FarClass FarFieldClassifier::classify(int a, int b, FarClassCounts& counts) cons
     ++counts.partial;
     return FarClass::Partial;
   }
-  // Every sample segment cut: hidden only if every patch of each group is
-  // cut from every sample of the other too, from its centroid and from the
-  // centroids of its three corner quarters (the k = 4 stratified points).
-  // The samples alone called floor boxes reaching under a block hidden
-  // (4.9e-2 of error on scene C against direct with k = 16).
+  // Every sample segment cut. Hidden only when exact: the per-pair rule's
+  // own k segments cut for every pair that may exchange light, so that
+  // dropping the pair changes nothing the per-pair rule would give. (A
+  // sampled test was not enough: the centroids and corner quarters of each
+  // patch against the other box's samples called pairs hidden that the
+  // rule sees a little of, 7.0e-3 of error on scene C at N = 2,034 against
+  // direct with k = 16.) The rays are the ones a partial pair costs anyway.
+  if (!visibility_) {
+    ++counts.partial;
+    return FarClass::Partial;
+  }
   queries.clear();
-  for (const auto& [from, to] : {std::pair{a, b}, std::pair{b, a}}) {
-    for (Index i : group(from)) {
-      Vec3 v[3];
-      for (int c = 0; c < 3; ++c) {
-        v[c] = Vec3(patches_.vertices(i, 3 * c), patches_.vertices(i, 3 * c + 1),
-                    patches_.vertices(i, 3 * c + 2));
+  for (Index i : group(a)) {
+    for (Index j : group(b)) {
+      if (i == j || (mayExchange_ && !mayExchange_(i, j) && !mayExchange_(j, i))) continue;
+      // A shape pair the audit clears keeps V = 1 in the per-pair rule: it
+      // exchanges light whatever the rays say, so the pair is not hidden
+      if (!audit_.needs(patches_.shape[static_cast<std::size_t>(i)],
+                        patches_.shape[static_cast<std::size_t>(j)])) {
+        ++counts.partial;
+        return FarClass::Partial;
       }
-      const Vec3 points[4] = {patches_.centre.row(i).transpose(),
-                              (4 * v[0] + v[1] + v[2]) / 6.0, (v[0] + 4 * v[1] + v[2]) / 6.0,
-                              (v[0] + v[1] + 4 * v[2]) / 6.0};
-      for (Index j : groupData_[static_cast<std::size_t>(to)].samples) {
-        if (i == j || !facing(i, j)) continue;
-        for (const Vec3& x : points) {
-          queries.push_back(scene_.query(i, x, j, patches_.centre.row(j).transpose()));
-        }
-      }
+      visibility_->appendQueries(std::min(i, j), std::max(i, j), queries);
     }
   }
   hit.assign(queries.size(), 0);

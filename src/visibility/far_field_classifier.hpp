@@ -24,12 +24,14 @@
 // occluded F (measured 4.9e-2 on scene C, N = 2,034).
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
 #include "scene/patches.hpp"
 #include "visibility/occlusion_audit.hpp"
 #include "visibility/occlusion_scene.hpp"
+#include "visibility/pair_visibility.hpp"
 
 namespace radfmm {
 
@@ -56,9 +58,15 @@ class FarFieldClassifier {
   // groups: patch ids of each group, group g = ids[begin[g] .. begin[g+1]);
   // the groups need not cover every patch. scene and audit must outlive the
   // classifier.
+  //
+  // A pair is hidden (dropped) only when that is exact: every pair of its
+  // patches that `mayExchange` (the form factor can be positive in either
+  // direction) has all k segments of `visibility` cut, so the per-pair rule
+  // would give V = 0 throughout. Without `visibility` nothing is hidden.
   FarFieldClassifier(const Patches& patches, const OcclusionScene& scene,
                      const OcclusionAudit& audit, std::vector<Index> ids,
-                     std::vector<Index> begin);
+                     std::vector<Index> begin, const PairVisibility* visibility = nullptr,
+                     std::function<bool(Index, Index)> mayExchange = {});
   ~FarFieldClassifier();
   FarFieldClassifier(const FarFieldClassifier&) = delete;
   FarFieldClassifier& operator=(const FarFieldClassifier&) = delete;
@@ -85,6 +93,8 @@ class FarFieldClassifier {
   bool straddles(int g, int s) const;
 
   const Patches& patches_;
+  const PairVisibility* visibility_;
+  std::function<bool(Index, Index)> mayExchange_;
   const OcclusionScene& scene_;
   const OcclusionAudit& audit_;
   std::vector<Index> ids_, begin_;
