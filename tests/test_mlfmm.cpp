@@ -54,13 +54,16 @@ TEST(Mlfmm, RootLeavesAreTheDirectSum) {
   // dropped as zero or summed by P2P (order 10 makes any far pass cost
   // more than the pairs). In double the sums differ from direct's by the
   // order of summation and by the dropped pairs, whose cosines are below
-  // 1e-12 of |d| (kZeroCosineTolerance): 1e-12 relative.
+  // 1e-12 of |d| (kZeroCosineTolerance): 1e-12 relative. Mixed pairs are
+  // refined exactly (--mixed-tol 0), the budget's own test is
+  // test_mixed_pairs.cpp.
   const Patches p = randomPatches(900, 7, 0.03);
   const RgbField x = testField(p.size());
   const RgbField direct = applyOnce(*makeDirectOperator(p, Precision::Double), x);
   MlfmmOptions o;
   o.leafSize = 1000;
   o.order = 10;
+  o.mixedTolerance = 0.0;
   auto op = makeMlfmm(p, o, Precision::Double);
   const RgbField y = applyOnce(*op, x);
   const auto params = op->parameters();
@@ -77,6 +80,7 @@ TEST(Mlfmm, PairClassesAddUpToAllPairs) {
   const auto params = makeMlfmm(p, o, Precision::Float)->parameters();
   const auto& pairs = params["patch_pairs"];
   const Index total = pairs["zero"].get<Index>() + pairs["facing_far_field"].get<Index>() +
+                      pairs["mixed_dropped"].get<Index>() + pairs["mixed_far_field"].get<Index>() +
                       pairs["direct"].get<Index>();
   EXPECT_EQ(total, p.size() * p.size()) << "every patch pair, i = j included, in one class";
 }
@@ -98,6 +102,8 @@ TEST(Mlfmm, MatchesDirectOnScenesWithinTheMeasuredBound) {
   // relative L2: B p=3 1.1e-3 / 4.7e-4, p=5 1.1e-5 / 5.0e-6; A p=3
   // 7.8e-4 / 2.4e-4, p=5 9.0e-6 / 1.4e-6. The bounds are about twice those:
   // the test guards the convergence in the order, not a tuned number.
+  // Mixed pairs are refined exactly (--mixed-tol 0): the far field alone is
+  // under test here, the budget in test_mixed_pairs.cpp.
   const SceneCase cases[] = {{"b.json", 3, 0.5, 2.5e-3, 1e-3},
                              {"b.json", 5, 0.5, 2.5e-5, 1e-5},
                              {"a.json", 3, 0.02, 2e-3, 5e-4},
@@ -111,6 +117,7 @@ TEST(Mlfmm, MatchesDirectOnScenesWithinTheMeasuredBound) {
     o.leafSize = 16;
     o.order = c.order;
     o.tensorCost = 1e-9;  // every facing, separated pair through the far field
+    o.mixedTolerance = 0.0;
     auto op = makeMlfmm(p, o, Precision::Double);
     const RgbField y = applyOnce(*op, x);
     const auto params = op->parameters();

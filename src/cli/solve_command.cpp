@@ -61,6 +61,7 @@ struct SolveArgs {
   double leafSize = kDefaultLeafSize;
   double order = kDefaultChebyshevOrder;
   double theta = kDefaultTheta;
+  double mixedTol = kDefaultMixedTolerance;
   long sampleError = 0;
   // none until the box methods model visibility and scene B is settled
   // (methods/visibility_correction.hpp says why; issue 12)
@@ -93,7 +94,7 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
     }
   }
   if (args.method != "mlfmm") {
-    for (const char* option : {"--leaf-size", "--order", "--theta"}) {
+    for (const char* option : {"--leaf-size", "--order", "--theta", "--mixed-tol"}) {
       if (given(option)) {
         throw InputError(fmt::format("{} applies to --method mlfmm, not to --method {}", option, args.method));
       }
@@ -231,6 +232,7 @@ void runSolve(SolveArgs args) {
     }
   }
   methodOptions.mlfmm = {static_cast<int>(args.leafSize), static_cast<int>(args.order), args.theta};
+  methodOptions.mlfmm.mixedTolerance = args.mixedTol;
   validate(methodOptions.mlfmm);
   if (args.boxes < 0) throw InputError("--boxes must be >= 1 (or 0: chosen from N)");
   if (!(args.fitCutoff >= 0.0 && args.fitCutoff < 1.0)) {
@@ -450,6 +452,14 @@ void addSolveCommand(CLI::App& app) {
   cmd->add_option("--theta", args->theta,
                   "Separation of far pairs, in (0, 1): sqrt(3) (h_T + h_S) <= theta |c_T - c_S| "
                   "(smaller: fewer, more accurate far pairs)")
+      ->capture_default_str()
+      ->group(mlGroup);
+  cmd->add_option("--mixed-tol", args->mixedTol,
+                  "Error budget per receiver, in [0, 1) in units of F x, for mixed pairs (some patch "
+                  "pairs clamped, some not): a mixed pair whose exactly computed clamped part fits "
+                  "is dropped or sent through the far field instead of P2P, assuming each source's "
+                  "radiosity below E + rho H (H from the scene's power balance); each apply reports "
+                  "the bound for its actual x. 0: every mixed pair refined to P2P (exact)")
       ->capture_default_str()
       ->group(mlGroup);
   cmd->add_option("--out", args->out, "Per-patch result CSV (id, geometry, rho, E, R)")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <utility>
 
 namespace radfmm {
@@ -29,18 +30,38 @@ InteractionList toList(std::vector<std::pair<int, int>> pairs, int nodes, Key ke
 class Traversal {
  public:
   Traversal(const NormalSplitTree& split, const NodeBoxes& boxes, double theta, int points,
-            double tensorCost)
+            double tensorCost, MixedPairBudget* mixed)
       : t_(split.tree), boxes_(boxes), theta_(theta), points_(static_cast<double>(points)),
-        tensorCost_(tensorCost) {}
+        tensorCost_(tensorCost), mixed_(mixed) {}
 
   DualTreeLists run(const std::vector<int>& roots) {
     for (int a : roots) {
-      for (int b : roots) stack_.emplace_back(a, b);
+      for (int b : roots) queue_.emplace_back(a, b);
     }
-    while (!stack_.empty()) {
-      const auto [target, source] = stack_.back();
-      stack_.pop_back();
-      visit(target, source);
+    // In chunks of the queue: the classification and the mixed pairs'
+    // exact checks (pure functions of the pair) in parallel, then the visits
+    // in queue order, so that the budget is spent as by one thread
+    std::vector<std::pair<int, int>> chunk;
+    std::vector<Classified> classified;
+    while (!queue_.empty()) {
+      chunk.clear();
+      Index rows = 0;
+      while (!queue_.empty() && chunk.size() < kChunkPairs && rows < kChunkRows) {
+        chunk.push_back(queue_.front());
+        queue_.pop_front();
+        if (mixed_ && mixed_->checkable(chunk.back().first, chunk.back().second)) rows += t_.patchesIn(chunk.back().first);
+      }
+      classified.assign(chunk.size(), {});
+      const auto count = static_cast<Index>(chunk.size());
+#pragma omp parallel for schedule(dynamic, 1)
+      for (Index k = 0; k < count; ++k) {
+        const auto [target, source] = chunk[static_cast<size_t>(k)];
+        Classified& c = classified[static_cast<size_t>(k)];
+        c.cls = classifyPair(boxes_, target, source);
+        c.checked = c.cls == PairClass::Mixed && mixed_ && mixed_->checkable(target, source);
+        if (c.checked) c.check = mixed_->check(target, source);
+      }
+      for (size_t k = 0; k < chunk.size(); ++k) visit(chunk[k].first, chunk[k].second, classified[k]);
     }
     const auto byId = [](int s) { return s; };
     out_.far = toList(std::move(far_), t_.nodes(), byId);
@@ -52,10 +73,22 @@ class Traversal {
   }
 
  private:
-  void visit(int target, int source) {
+  // Node pairs per parallel chunk, and the receiver rows of the exact checks
+  // a chunk may hold (two doubles each): 4096 pairs keep two threads busy,
+  // 2^20 rows bound the chunk's checks to 16 MB.
+  static constexpr size_t kChunkPairs = 4096;
+  static constexpr Index kChunkRows = Index(1) << 20;
+
+  struct Classified {
+    PairClass cls = PairClass::Mixed;
+    bool checked = false;  // a mixed pair the budget checked
+    MixedPairBudget::Check check;
+  };
+
+  void visit(int target, int source, const Classified& c) {
     ++out_.nodePairsVisited;
     const Index pairs = t_.patchesIn(target) * t_.patchesIn(source);
-    const PairClass cls = classifyPair(boxes_, target, source);
+    const PairClass cls = c.cls;
     if (cls == PairClass::Zero) {
       out_.zeroPairs += pairs;
       return;
@@ -63,6 +96,20 @@ class Traversal {
     if (cls == PairClass::Facing && separated(target, source)) {
       farOrDirect(target, source, pairs);
       return;
+    }
+    if (c.checked) {
+      const bool smooth = separated(target, source) && farCost(target, source) < static_cast<double>(pairs);
+      switch (mixed_->admit(target, source, c.check, smooth)) {
+        case MixedPairBudget::Treatment::Zero:
+          out_.mixedZeroPairs += pairs;
+          return;
+        case MixedPairBudget::Treatment::Smooth:
+          addFar(target, source);
+          out_.mixedFarPairs += pairs;
+          return;
+        case MixedPairBudget::Treatment::Refine:
+          break;
+      }
     }
     const bool tLeaf = t_.isLeaf(target), sLeaf = t_.isLeaf(source);
     if (tLeaf && sLeaf) {
@@ -78,26 +125,42 @@ class Traversal {
     const auto [t0, t1] = children(target, splitT);
     const auto [s0, s1] = children(source, splitS);
     for (int a = t0; a < t1; ++a) {
-      for (int b = s0; b < s1; ++b) stack_.emplace_back(a, b);
+      for (int b = s0; b < s1; ++b) queue_.emplace_back(a, b);
     }
+  }
+
+  // The costs of the far passes for a pair, in P2P pairs (dual_tree.hpp)
+  struct FarCosts {
+    double m2l, m2p, p2l;
+  };
+  FarCosts farCosts(int target, int source) const {
+    const double nt = static_cast<double>(t_.patchesIn(target));
+    const double ns = static_cast<double>(t_.patchesIn(source));
+    return {tensorCost_ * points_ * points_, t_.isLeaf(target) ? tensorCost_ * nt * points_ : INFINITY,
+            t_.isLeaf(source) ? tensorCost_ * ns * points_ : INFINITY};
+  }
+  double farCost(int target, int source) const {
+    const FarCosts c = farCosts(target, source);
+    return std::min({c.m2l, c.m2p, c.p2l});
   }
 
   // The cheapest pass for a facing, separated pair (dual_tree.hpp)
   void farOrDirect(int target, int source, Index pairs) {
-    const double nt = static_cast<double>(t_.patchesIn(target));
-    const double ns = static_cast<double>(t_.patchesIn(source));
-    const double m2l = tensorCost_ * points_ * points_;
-    const double m2p = t_.isLeaf(target) ? tensorCost_ * nt * points_ : INFINITY;
-    const double p2l = t_.isLeaf(source) ? tensorCost_ * ns * points_ : INFINITY;
-    const double p2p = nt * ns;
-    if (p2p <= std::min({m2l, m2p, p2l})) {
+    const double p2p = static_cast<double>(t_.patchesIn(target)) * static_cast<double>(t_.patchesIn(source));
+    if (p2p <= farCost(target, source)) {
       addDirect(target, source, PairClass::Facing);
       return;
     }
     out_.farPairs += pairs;
-    if (m2l <= std::min(m2p, p2l)) {
+    addFar(target, source);
+  }
+
+  // Into the cheapest far pass's list
+  void addFar(int target, int source) {
+    const FarCosts c = farCosts(target, source);
+    if (c.m2l <= std::min(c.m2p, c.p2l)) {
       far_.emplace_back(target, source);
-    } else if (m2p <= p2l) {
+    } else if (c.m2p <= c.p2l) {
       m2p_.emplace_back(target, source);
     } else {
       p2l_.emplace_back(target, source);
@@ -131,15 +194,17 @@ class Traversal {
   const BoxTree& t_;
   const NodeBoxes& boxes_;
   double theta_, points_, tensorCost_;
-  std::vector<std::pair<int, int>> stack_, far_, m2p_, p2l_, direct_;
+  MixedPairBudget* mixed_;
+  std::deque<std::pair<int, int>> queue_;  // the pairs to visit, a queue (breadth first)
+  std::vector<std::pair<int, int>> far_, m2p_, p2l_, direct_;
   DualTreeLists out_;
 };
 
 }  // namespace
 
 DualTreeLists dualTreeLists(const NormalSplitTree& split, const NodeBoxes& boxes, double theta,
-                            int interpolationPoints, double tensorCost) {
-  return Traversal(split, boxes, theta, interpolationPoints, tensorCost).run(split.roots);
+                            int interpolationPoints, double tensorCost, MixedPairBudget* mixed) {
+  return Traversal(split, boxes, theta, interpolationPoints, tensorCost, mixed).run(split.roots);
 }
 
 }  // namespace radfmm

@@ -9,16 +9,24 @@
 //                by the cheapest of M2L (P^2 tensor evaluations, P the
 //                interpolation points per node), M2P (T a leaf: |T| P), P2L
 //                (S a leaf: |S| P), or P2P (|T| |S| pairs, exact for it)
+//   admitted     when it is Mixed and a MixedPairBudget is given
+//                (methods/mixed_pairs.hpp) whose exact check admits it: as
+//                zero (dropped) or, if separated with a far pass cheaper
+//                than P2P, as smooth (far, as a facing pair)
 //   direct (P2P) when both are leaves (Mixed, or Facing but near)
 //   refined      otherwise: the node with the larger cell is split (both
 //                when equal), and the children's pairs are classified anew
 //
-// Every patch pair (i, j) of the scene, i = j included, is in exactly one
-// dropped, far or direct node pair (the counts add up to N^2).
+// Pairs are visited breadth first (coarsest first), which decides only
+// which mixed pairs get the budget first: without a budget the lists do not
+// depend on the order. Every patch pair (i, j) of the scene, i = j
+// included, is in exactly one dropped, admitted, far or direct node pair
+// (the counts add up to N^2).
 
 #include "boxes/admissibility.hpp"
 #include "boxes/interaction_lists.hpp"
 #include "boxes/normal_split.hpp"
+#include "methods/mixed_pairs.hpp"
 
 namespace radfmm {
 
@@ -35,11 +43,17 @@ struct DualTreeLists {
   // Patch pairs (receiver, source) in each class: they add up to N^2
   Index zeroPairs = 0, farPairs = 0, directPairs = 0;  // farPairs: M2L, M2P and P2L
   Index directMixedPairs = 0;  // of directPairs: those whose node pair was Mixed
+  // Mixed pairs admitted by the budget: dropped, or through the far field
+  // (not in farPairs)
+  Index mixedZeroPairs = 0, mixedFarPairs = 0;
   Index nodePairsVisited = 0;
 };
 
-// tensorCost: kTensorCostPerPair, or what a test asks for.
+// tensorCost: kTensorCostPerPair, or what a test asks for. mixed: null
+// (every mixed pair refined to P2P, exact) or the budget, which the
+// traversal spends.
 DualTreeLists dualTreeLists(const NormalSplitTree& split, const NodeBoxes& boxes, double theta,
-                            int interpolationPoints, double tensorCost = kTensorCostPerPair);
+                            int interpolationPoints, double tensorCost = kTensorCostPerPair,
+                            MixedPairBudget* mixed = nullptr);
 
 }  // namespace radfmm

@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <numbers>
 
 #include "boxes/admissibility.hpp"
 #include "boxes/normal_split.hpp"
@@ -13,6 +14,7 @@
 #include "methods/chebyshev.hpp"
 #include "methods/dual_tree.hpp"
 #include "methods/fmm_passes.hpp"
+#include "methods/mixed_pairs.hpp"
 #include "surfaces/surface.hpp"
 
 namespace radfmm {
@@ -26,6 +28,10 @@ void validate(const MlfmmOptions& o) {
   if (!(o.theta > 0.0 && o.theta < 1.0)) {
     throw InputError(fmt::format("--theta {}: must be in (0, 1)", o.theta));
   }
+  if (!(o.mixedTolerance >= 0.0 && o.mixedTolerance < 1.0)) {
+    throw InputError(fmt::format("--mixed-tol {}: must be in [0, 1)", o.mixedTolerance));
+  }
+  if (!(o.radiosityBound >= 0.0)) throw InputError("mlfmm radiosity bound must be >= 0");
 }
 
 namespace {
@@ -45,7 +51,13 @@ class MlfmmOperator final : public GatherOperator {
     split_ = normalSplitTree(centres, patches.normal, options_.leafSize);
     const BoxTree& t = split_.tree;
     const NodeBoxes boxes = nodeBoxes(t, centres, patches.normal);
-    lists_ = dualTreeLists(split_, boxes, options_.theta, points_, options_.tensorCost);
+    if (options_.mixedTolerance > 0.0) {
+      budget_ = std::make_unique<MixedPairBudget>(t, rowPatches(patches, frame, centres), rowBounds(patches),
+                                                  options_.mixedTolerance,
+                                                  kMixedCheckLeafPairs * options_.leafSize * options_.leafSize);
+    }
+    lists_ = dualTreeLists(split_, boxes, options_.theta, points_, options_.tensorCost, budget_.get());
+    if (budget_) budget_->release();
 
     // Patches in tree row order, as the pair loops read them
     Surface s;
@@ -104,6 +116,11 @@ class MlfmmOperator final : public GatherOperator {
     }
     y.resize(n, 3);
     for (Index r = 0; r < n; ++r) y.row(t.order[static_cast<size_t>(r)]) = ys.row(r);
+    // The largest error the admitted mixed pairs can have caused, for this x
+    if (budget_) {
+      lastMixedBound_ = budget_->realisedBound(xs);
+      lap("mixed-bound", timer);
+    }
   }
 
   std::vector<StageTime> lastApplyStages() const override { return stages_; }
@@ -145,28 +162,72 @@ class MlfmmOperator final : public GatherOperator {
         {"patch_pairs",
          {{"zero", lists_.zeroPairs},
           {"facing_far_field", lists_.farPairs},
+          {"mixed_dropped", lists_.mixedZeroPairs},
+          {"mixed_far_field", lists_.mixedFarPairs},
           {"direct", lists_.directPairs},
           {"direct_mixed", lists_.directMixedPairs}}},
         {"pair_shares",
          {{"zero", share(lists_.zeroPairs)},
           {"facing_far_field", share(lists_.farPairs)},
+          {"mixed_dropped", share(lists_.mixedZeroPairs)},
+          {"mixed_far_field", share(lists_.mixedFarPairs)},
           {"direct", share(lists_.directPairs)}}},
+        {"mixed_criterion",
+         {{"tolerance", options_.mixedTolerance},
+          {"radiosity_bound", options_.radiosityBound > 0.0 ? nlohmann::json(options_.radiosityBound)
+                                                            : nlohmann::json("from the scene's power balance")},
+          {"checked_pairs", budget_ ? budget_->checkedPairs() : 0},
+          {"admitted_node_pairs", budget_ ? budget_->admitted().size() : 0},
+          {"largest_budget_spent", budget_ ? budget_->largestSpent() : 0.0},
+          {"last_apply_error_bound", lastMixedBound_}}},
         {"tree_setup_seconds", setupSeconds_},
     };
     j["summary"] = fmt::format(
         "mlfmm tree: {} normal classes, {} levels, {} nodes, {} leaves (leaf size {}, largest {}); "
         "lists: {} M2L, {} M2P, {} P2L, {} P2P entries; patch pairs: {:.2f}% zero, {:.2f}% facing far field "
-        "(order {}), {:.3f}% direct ({:.1f} per patch, {:.1f} of them mixed)",
+        "(order {}), {:.3f}% direct ({:.1f} per patch, {:.1f} of them mixed); mixed pairs admitted "
+        "(--mixed-tol {:g}): {:.3f}% dropped, {:.3f}% far field",
         split_.roots.size(), split_.depth + 1, t.nodes(), t.leaves.size(), options_.leafSize,
         largestLeaf, lists_.far.entries(), lists_.m2p.entries(), lists_.p2l.entries(),
         lists_.direct.entries(), 100 * share(lists_.zeroPairs),
         100 * share(lists_.farPairs), options_.order, 100 * share(lists_.directPairs),
         cloud_.size() ? static_cast<double>(lists_.directPairs) / static_cast<double>(cloud_.size()) : 0.0,
-        cloud_.size() ? static_cast<double>(lists_.directMixedPairs) / static_cast<double>(cloud_.size()) : 0.0);
+        cloud_.size() ? static_cast<double>(lists_.directMixedPairs) / static_cast<double>(cloud_.size()) : 0.0,
+        options_.mixedTolerance, 100 * share(lists_.mixedZeroPairs), 100 * share(lists_.mixedFarPairs));
     return j;
   }
 
  private:
+  // The patches in tree row order for the mixed pairs' exact check
+  RowPatches rowPatches(const Patches& patches, const KernelFrame& frame, const Vec3Field& centres) const {
+    const BoxTree& t = split_.tree;
+    const auto n = static_cast<size_t>(patches.size());
+    RowPatches rows;
+    for (auto* v : {&rows.x, &rows.y, &rows.z, &rows.nx, &rows.ny, &rows.nz, &rows.areaOverPi}) v->resize(n);
+    for (size_t r = 0; r < n; ++r) {
+      const Index id = t.order[r];
+      rows.x[r] = centres(id, 0);
+      rows.y[r] = centres(id, 1);
+      rows.z[r] = centres(id, 2);
+      rows.nx[r] = patches.normal(id, 0);
+      rows.ny[r] = patches.normal(id, 1);
+      rows.nz[r] = patches.normal(id, 2);
+      rows.areaOverPi[r] = frame.areaFromWorld(patches.area(id)) * std::numbers::inv_pi;
+    }
+    return rows;
+  }
+
+  // w per row: the option's bound, or the scene's
+  std::vector<double> rowBounds(const Patches& patches) const {
+    const BoxTree& t = split_.tree;
+    const std::vector<double> byId = options_.radiosityBound > 0.0
+                                         ? std::vector<double>(static_cast<size_t>(patches.size()), options_.radiosityBound)
+                                         : radiosityBounds(patches);
+    std::vector<double> rows(byId.size());
+    for (size_t r = 0; r < rows.size(); ++r) rows[r] = byId[static_cast<size_t>(t.order[r])];
+    return rows;
+  }
+
   // Which nodes carry multipoles (the far sources and everything below
   // them: M2M needs all children) and locals (the far targets and below:
   // L2L pushes to the leaves), their storage slots, and the per-level work.
@@ -491,6 +552,8 @@ class MlfmmOperator final : public GatherOperator {
   std::array<Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>, 8> m2m_;
   std::array<std::vector<Real>, 3> unit_;
   double setupSeconds_ = 0.0;
+  std::unique_ptr<MixedPairBudget> budget_;  // null with --mixed-tol 0
+  double lastMixedBound_ = 0.0;
   std::vector<StageTime> stages_;
 };
 

@@ -9,6 +9,9 @@
 //                  P2M (A_j x_j n_j onto each leaf's p^3 points), M2M, M2L
 //                  (the 3x3 tensor T between two nodes' points, evaluated on
 //                  the fly), L2L, L2P (contracted with n_i)
+//   mixed, cheap   admitted by the error criterion of methods/mixed_pairs.hpp:
+//                  dropped, or through the far field as facing, while each
+//                  receiver's error budget (--mixed-tol) lasts
 //   the rest       P2P by Eq. (2) (kernel/p2p.hpp), at the leaves
 //
 // The near-field rules of methods/near_field_correction.hpp are added on
@@ -27,6 +30,11 @@ constexpr int kDefaultLeafSize = 64;
 constexpr int kDefaultChebyshevOrder = 5;
 constexpr int kMaxChebyshevOrder = 10;  // p^6 M2L evaluations per far pair: beyond 10 it is never cheaper
 constexpr double kDefaultTheta = 0.5;
+// The mixed pairs' error budget per receiver, in units of y = F x (the
+// radiosity's): 1e-4 is a fortieth of the seed's visible 1/255 and a third
+// of issue 11's largest-error target on scene B; 0 refines every mixed
+// pair exactly (measured in the README, "mlfmm").
+constexpr double kDefaultMixedTolerance = 1e-4;
 
 struct MlfmmOptions {
   int leafSize = kDefaultLeafSize;
@@ -36,9 +44,14 @@ struct MlfmmOptions {
   // far passes and P2P (dual_tree.hpp); tests set it near 0 to send every
   // facing, separated pair through the far field at small N.
   double tensorCost = kTensorCostPerPair;
+  double mixedTolerance = kDefaultMixedTolerance;  // >= 0; 0: exact refinement
+  // The bound w_j on every source's radiosity the budget assumes; 0: from
+  // the scene (radiosityBounds in methods/mixed_pairs.hpp). Tests set the
+  // largest x they apply.
+  double radiosityBound = 0.0;
 };
 
-// InputError naming the option (--leaf-size, --order, --theta) when out of range.
+// InputError naming the option (--leaf-size, --order, --theta, --mixed-tol) when out of range.
 void validate(const MlfmmOptions& options);
 
 std::unique_ptr<GatherOperator> makeMlfmm(const Patches& patches, const MlfmmOptions& options,

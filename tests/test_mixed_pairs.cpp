@@ -1,0 +1,155 @@
+// The mixed pairs' error criterion (methods/mixed_pairs.hpp) inside mlfmm:
+// what it drops stays within the bound it reports and within the budget; what
+// it sends through the far field keeps mlfmm's error at the far field's own
+// level plus the budget; the pair classes still add up to N^2; the scene's
+// radiosity bounds hold at the solution of scenes A and B.
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+
+#include "methods/direct.hpp"
+#include "methods/mixed_pairs.hpp"
+#include "methods/mlfmm.hpp"
+#include "scene/generate.hpp"
+#include "scene/scene_file.hpp"
+#include "solver/jacobi.hpp"
+
+namespace radfmm {
+namespace {
+
+RgbField applyOnce(GatherOperator& op, const RgbField& x) {
+  RgbField y;
+  op.apply(x, y);
+  return y;
+}
+
+// Values in [0.2, 1] varying by patch and channel (as test_mlfmm.cpp)
+RgbField testField(Index n) {
+  RgbField x(n, 3);
+  for (Index i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) x(i, c) = 0.2 + 0.8 * static_cast<double>((i * 7919 + c * 104729) % 1000) / 1000.0;
+  }
+  return x;
+}
+
+const GeneratedScene& scene(const std::string& file, Index n) {
+  static std::map<std::pair<std::string, Index>, GeneratedScene> cache;
+  auto it = cache.find({file, n});
+  if (it == cache.end()) {
+    it = cache.emplace(std::pair{file, n},
+                       generateScene(loadScene(std::string(RADFMM_SOURCE_DIR) + "/scenes/" + file), n))
+             .first;
+  }
+  return it->second;
+}
+
+double maxAbs(const RgbField& a, const RgbField& b) { return (a - b).cwiseAbs().maxCoeff(); }
+
+TEST(MixedPairs, DroppedPairsStayWithinTheReportedBoundAndTheBudget) {
+  // theta 1e-3: no pair is separated, so no far field at all and the only
+  // admission is "zero": y with the budget differs from y without it
+  // (every mixed pair by P2P, exact) by exactly the dropped pairs, which
+  // the reported bound sums pair by pair. In double the two differ
+  // otherwise only by summation order (1e-15 of |y|). With x <= 1 and the
+  // bound w = 1, the reported bound is within the budget.
+  const double tolerance = 1e-3;
+  for (const char* file : {"b.json", "a.json"}) {
+    SCOPED_TRACE(file);
+    const Patches& p = scene(file, 3000).patches;
+    const RgbField x = testField(p.size());
+    MlfmmOptions o;
+    o.leafSize = 16;
+    o.theta = 1e-3;
+    o.mixedTolerance = 0.0;
+    auto exact = makeMlfmm(p, o, Precision::Double);
+    const RgbField y0 = applyOnce(*exact, x);
+    EXPECT_EQ(exact->parameters()["patch_pairs"]["mixed_dropped"].get<Index>(), 0) << "0: no admission";
+    o.mixedTolerance = tolerance;
+    o.radiosityBound = 1.0;
+    auto op = makeMlfmm(p, o, Precision::Double);
+    const RgbField y = applyOnce(*op, x);
+    const auto params = op->parameters();
+    EXPECT_GT(params["patch_pairs"]["mixed_dropped"].get<Index>(), 0) << "the criterion is exercised";
+    EXPECT_EQ(params["patch_pairs"]["mixed_far_field"].get<Index>(), 0) << "nothing is separated";
+    const double bound = params["mixed_criterion"]["last_apply_error_bound"].get<double>();
+    const double rounding = 1e-14 * y0.cwiseAbs().maxCoeff();
+    EXPECT_LE(maxAbs(y, y0), bound + rounding);
+    EXPECT_LE(bound, tolerance * (1 + 1e-12));
+    EXPECT_LE(params["mixed_criterion"]["largest_budget_spent"].get<double>(), tolerance * (1 + 1e-12));
+  }
+}
+
+TEST(MixedPairs, SmoothPairsAddNoMoreThanTheBudgetToTheFarFieldsError) {
+  // Scene A, N = 3000, every facing separated pair through the far field
+  // (tensorCost near 0, as test_mlfmm.cpp), order 5, double. The budget
+  // admits terminator pairs between spheres as smooth far pairs: against the
+  // direct sum their error is the clamped part (at most the reported bound)
+  // plus their interpolation error, the far field's own. Measured (this
+  // commit) without the budget: max |y - direct| = 9.0e-6 of the largest
+  // |y| (test_mlfmm.cpp bounds it by 2e-5); the assertion allows that
+  // 2e-5 again for the pairs the budget adds to the far field. Measured
+  // with the budget: max abs 8.5e-4 against a reported bound of 1.0e-3.
+  const double tolerance = 1e-3;
+  const Patches& p = scene("a.json", 3000).patches;
+  const RgbField x = testField(p.size());
+  const RgbField direct = applyOnce(*makeDirectOperator(p, Precision::Double), x);
+  MlfmmOptions o;
+  o.leafSize = 16;
+  o.tensorCost = 1e-9;
+  o.mixedTolerance = tolerance;
+  o.radiosityBound = 1.0;
+  auto op = makeMlfmm(p, o, Precision::Double);
+  const RgbField y = applyOnce(*op, x);
+  const auto params = op->parameters();
+  EXPECT_GT(params["patch_pairs"]["mixed_far_field"].get<Index>(), 0) << "smooth admission is exercised";
+  const double bound = params["mixed_criterion"]["last_apply_error_bound"].get<double>();
+  EXPECT_LE(bound, tolerance * (1 + 1e-12));
+  const double farField = 2 * 2e-5 * direct.cwiseAbs().maxCoeff();
+  RecordProperty("max_abs", std::to_string(maxAbs(y, direct)));
+  RecordProperty("bound", std::to_string(bound));
+  EXPECT_LE(maxAbs(y, direct), bound + farField);
+}
+
+TEST(MixedPairs, ClassesStillAddUpToAllPairs) {
+  for (const char* file : {"a.json", "b.json"}) {
+    const Patches& p = scene(file, 3000).patches;
+    MlfmmOptions o;
+    o.leafSize = 16;
+    o.tensorCost = 1e-9;
+    o.mixedTolerance = 1e-3;
+    const auto pairs = makeMlfmm(p, o, Precision::Float)->parameters()["patch_pairs"];
+    const Index total = pairs["zero"].get<Index>() + pairs["facing_far_field"].get<Index>() +
+                        pairs["mixed_dropped"].get<Index>() + pairs["mixed_far_field"].get<Index>() +
+                        pairs["direct"].get<Index>();
+    EXPECT_EQ(total, p.size() * p.size()) << file << ": every patch pair, i = j included, in one class";
+  }
+}
+
+TEST(MixedPairs, SceneRadiosityBoundsHoldAtTheSolution) {
+  // The budget assumes R_j <= w_j = max_c (E_j + rho_j H), H from the
+  // power balance (mixed_pairs.hpp). Checked on A and B at N = 2000
+  // against the direct method's solution after 60 Jacobi steps (converged
+  // to about 1e-7 at their spectral radii, 0.3 to 0.8): every patch, every
+  // channel. A margin of 0 (the claim is an inequality); the smallest
+  // ratio w / R is recorded (1 at the lights, where w = E = R).
+  for (const char* file : {"a.json", "b.json"}) {
+    const Patches& p = scene(file, 2000).patches;
+    auto op = makeDirectOperator(p, Precision::Double);
+    JacobiOptions jacobi;
+    jacobi.iterations = 60;
+    const RgbField r = solveJacobi(*op, p, jacobi).radiosity;
+    const std::vector<double> w = radiosityBounds(p);
+    double smallest = INFINITY;
+    for (Index i = 0; i < p.size(); ++i) {
+      const double rmax = r.row(i).maxCoeff();
+      EXPECT_LE(rmax, w[static_cast<size_t>(i)]) << file << " patch " << i;
+      if (rmax > 0) smallest = std::min(smallest, w[static_cast<size_t>(i)] / rmax);
+    }
+    RecordProperty(std::string("smallest_w_over_R_") + file, std::to_string(smallest));
+  }
+}
+
+}  // namespace
+}  // namespace radfmm
