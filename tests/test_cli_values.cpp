@@ -291,6 +291,9 @@ TEST_F(Cli, RunShardsMergeAndTheSummaryWaitsForAll) {
   const RunResult second = run(base + " --shard 1/2");
   ASSERT_EQ(second.exitCode, 0) << second.err;
   EXPECT_NE(second.err.find("t shard 1/2: 2 run, 0 reused"), std::string::npos) << second.err;
+  // ... and the direct references of both sizes, which shard 0 computed, it reads
+  EXPECT_NE(first.err.find("direct references: 2 computed, 0 read"), std::string::npos) << first.err;
+  EXPECT_NE(second.err.find("direct references: 0 computed, 2 read"), std::string::npos) << second.err;
   const RunResult last = run(base + " --summary-only");
   ASSERT_EQ(last.exitCode, 0) << last.err;
   const std::string text = slurp(summary);

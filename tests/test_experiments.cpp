@@ -16,6 +16,7 @@
 
 #include "analysis/power_law.hpp"
 #include "core/error.hpp"
+#include "experiments/repeat_interval.hpp"
 #include "experiments/runner.hpp"
 #include "experiments/summary.hpp"
 #include "experiments/timing_stats.hpp"
@@ -192,6 +193,53 @@ TEST(Summary, ExtrapolatesDirectAsTheSquareOfN) {
   EXPECT_NEAR(std::stod(r[t.column("apply_q1_s")]), 0.081, 1e-9);
   EXPECT_NEAR(std::stod(r[t.column("apply_q3_s")]), 0.108, 1e-9);
   EXPECT_EQ(r[t.column("commit")], "abc");
+  fs::remove_all(dir);
+}
+
+TEST(Summary, ReportsTheRepeatIntervalOfTheSpreadPooledOverSizes) {
+  // Five direct runs of three rounds each, round medians m (0.9, 1, 1.1):
+  // 10 degrees of freedom pooled. The last one's own rounds agree exactly,
+  // yet its interval and log error are the pool's: its agreement on 2
+  // degrees of freedom is luck, not precision.
+  const fs::path dir = tempDir("radfmm_summary_pool_test");
+  fs::remove_all(dir);
+  fs::create_directories(dir / "runs");
+  const ExperimentSpec spec = parseExperiment(
+      experiment(R"("scenes": ["a"], "n": [1000, 2000, 3000, 4000, 5000], "methods": ["direct"])"),
+      "t.json");
+  ASSERT_EQ(spec.configs.size(), 5u);
+  PooledRoundSpread expected;
+  for (size_t k = 0; k < 5; ++k) {
+    const double m = 0.001 * static_cast<double>(k + 1);
+    const std::vector<double> medians =
+        k < 4 ? std::vector<double>{0.9 * m, m, 1.1 * m} : std::vector<double>{m, m, m};
+    nlohmann::json rounds = nlohmann::json::array();
+    for (double r : medians) rounds.push_back({{"apply_seconds", {r, r, r}}});
+    expected.add(medians);
+    const CombinedTiming c = combineRounds({{medians[0]}, {medians[1]}, {medians[2]}});
+    const nlohmann::json run = {
+        {"status", "ok"},
+        {"config", toJson(spec.configs[k])},
+        {"provenance", {{"git_commit", "abc"}, {"git_dirty", false}, {"date", "d"}}},
+        {"result",
+         {{"n_reached", spec.configs[k].n}, {"setup_seconds", 0.0}, {"apply_median_seconds", m},
+          {"apply_q1_seconds", m}, {"apply_q3_seconds", m}, {"apply_log_error", c.logError},
+          {"timing_rounds", 3}, {"rounds", rounds}, {"apply_seconds", {m}},
+          {"stages", nlohmann::json::object()}, {"error", {{"reference", "direct"}, {"all", {{"max_abs", 0.0}}}}},
+          {"parameters", nlohmann::json::object()}, {"setup_bytes", 0}}}};
+    std::ofstream(dir / "runs" / (configKey(spec.configs[k]) + ".json")) << run.dump();
+  }
+  ASSERT_EQ(expected.dof(), 10);
+  writeSummary(spec, spec.configs, dir / "runs", dir / "summary.csv");
+  const CsvTable t = readCsvTable(dir / "summary.csv");
+  ASSERT_EQ(t.rows.size(), 5u);
+  const RepeatInterval want = repeatInterval(0.005, kMinLogError, 3, expected.sd());
+  const auto& r = t.rows[4];
+  // Rounded to 6 digits by the summary
+  EXPECT_NEAR(std::stod(r[t.column("apply_log_se")]), want.logError, 1e-6 * want.logError);
+  EXPECT_NEAR(std::stod(r[t.column("apply_lo_s")]), want.lo, 1e-6 * want.lo);
+  EXPECT_NEAR(std::stod(r[t.column("apply_hi_s")]), want.hi, 1e-6 * want.hi);
+  EXPECT_GT(want.hi / want.lo, 1.1);  // the pool's 8% spread, not the run's 0%
   fs::remove_all(dir);
 }
 
@@ -373,6 +421,72 @@ TEST(PowerLaw, RecoversAKnownExponent) {
   EXPECT_GT(noisy.halfWidth95, 0.0);
   EXPECT_LT(std::abs(noisy.exponent - 1.5), noisy.halfWidth95);
   EXPECT_DOUBLE_EQ(studentT975(2), 4.303);
+}
+
+TEST(RepeatInterval, PoolsTheRoundSpreadOverConfigurations) {
+  // Four configurations of three rounds each, log medians m + (-d, 0, +d):
+  // each adds 2 d^2 over 2 degrees of freedom, so the pooled sd is the
+  // root mean square of the d's; fewer than kMinPooledDof (8) degrees of
+  // freedom give no pooled sd.
+  PooledRoundSpread spread;
+  const std::vector<double> d = {0.02, 0.04, 0.06, 0.08};
+  double meanSquare = 0.0;
+  for (size_t k = 0; k < d.size(); ++k) {
+    const double m = std::log(0.001 * static_cast<double>(k + 1));  // any scale: logs only
+    spread.add({std::exp(m - d[k]), std::exp(m), std::exp(m + d[k])});
+    meanSquare += d[k] * d[k] / d.size();
+    if (k < 3) {
+      EXPECT_EQ(spread.sd(), 0.0) << "only " << spread.dof() << " degrees of freedom";
+    }
+  }
+  EXPECT_EQ(spread.dof(), 8);
+  EXPECT_NEAR(spread.sd(), std::sqrt(meanSquare), 1e-12);
+  spread.add({0.5});  // one round: nothing to pool
+  EXPECT_EQ(spread.dof(), 8);
+}
+
+TEST(RepeatInterval, IsAPredictionIntervalForARepeatRunsMedian) {
+  // Three rounds, pooled sd 0.07: the median's standard error is 1.2 * 0.07
+  // / sqrt(3) (a median's over a mean's); a repeat's median differs by
+  // sqrt(2) of that, so the 95% interval is exp(+-1.96 sqrt(2) se).
+  const double se = 1.2 * 0.07 / std::sqrt(3.0);
+  const RepeatInterval pooled = repeatInterval(2.0, 0.01, 3, 0.07);
+  EXPECT_NEAR(pooled.logError, se, 1e-12);
+  EXPECT_NEAR(pooled.lo, 2.0 * std::exp(-1.96 * std::sqrt(2.0) * se), 1e-12);
+  EXPECT_NEAR(pooled.hi, 2.0 * std::exp(1.96 * std::sqrt(2.0) * se), 1e-12);
+  // A configuration noisier than the pool keeps its own error
+  EXPECT_DOUBLE_EQ(repeatInterval(2.0, 0.2, 3, 0.07).logError, 0.2);
+  // No pool (sd 0): its own error alone; two rounds: no median factor
+  EXPECT_DOUBLE_EQ(repeatInterval(2.0, 0.01, 3, 0.0).logError, 0.01);
+  EXPECT_NEAR(repeatInterval(2.0, 0.0, 2, 0.07).logError, 0.07 / std::sqrt(2.0), 1e-12);
+  // The round medians of a stored result
+  const nlohmann::json result = {
+      {"rounds", {{{"apply_seconds", {3.0, 1.0, 2.0}}}, {{"apply_seconds", {5.0, 4.0}}}}}};
+  EXPECT_EQ(roundMedians(result), (std::vector<double>{2.0, 4.5}));
+  EXPECT_TRUE(roundMedians(nlohmann::json::object()).empty());
+}
+
+TEST(PowerLaw, ResidualsThatRejectOnePowerLawMakeItCurved) {
+  // chi^2 quantiles (any statistics table): 3.841 (1), 9.488 (4), 18.307 (10);
+  // Wilson-Hilferty is within 3% at 1 degree of freedom and 1% from 3.
+  EXPECT_NEAR(chiSquare95(1), 3.841, 0.03 * 3.841);
+  EXPECT_NEAR(chiSquare95(4), 9.488, 0.01 * 9.488);
+  EXPECT_NEAR(chiSquare95(10), 18.307, 0.01 * 18.307);
+  // Six sizes with a bend: slope 1 then 2, each point known to 1%. The
+  // fitted interval includes 1.5 but no one exponent fits: curved, not
+  // consistent or undecided.
+  const std::vector<double> x = {1e3, 2e3, 4e3, 8e3, 16e3, 32e3};
+  std::vector<double> y = {1.0, 2.0, 4.0, 16.0, 64.0, 256.0};
+  const std::vector<double> se(6, 0.01);
+  const PowerLawFit bent = fitPowerLaw(x, y, se);
+  EXPECT_TRUE(powerLawRejected(bent)) << "chi2 " << bent.chi2;
+  EXPECT_LT(bent.exponent - bent.halfWidth95, 1.5);  // not excluded ...
+  EXPECT_EQ(verdict(bent, 1.5), "curved");          // ... yet decided
+  // The same series scattered within its errors (+-1%) is not rejected
+  for (size_t k = 0; k < x.size(); ++k) y[k] = std::pow(x[k], 1.5) * (k % 2 ? 1.01 : 0.99);
+  const PowerLawFit straight = fitPowerLaw(x, y, se);
+  EXPECT_FALSE(powerLawRejected(straight)) << "chi2 " << straight.chi2;
+  EXPECT_EQ(verdict(straight, 1.5), "consistent");
 }
 
 }  // namespace

@@ -184,13 +184,15 @@ END {
         verdict = (ek in everdict && everdict[ek] != "") ? everdict[ek] : \
           (ept[ek] + 0 < 6 ? "undecided" : ex < b - ci ? "steeper" : ex > b + ci ? "shallower" : \
            2 * ci <= DECIDED_WIDTH ? "consistent" : "undecided")
-        # A verdict column's own words, to the four used here
+        # A verdict column's own words, to the five used here
         verdict = verdict ~ /^steep/ ? "steeper" : verdict ~ /^shallow/ ? "shallower" : \
-                  verdict ~ /^consist/ ? "consistent" : "undecided"
+                  verdict ~ /^consist/ ? "consistent" : verdict ~ /^curved/ ? "curved" : "undecided"
         if (verdict == "steeper" || verdict == "shallower")
           text = sprintf("$%.2f \\pm %.2f$ (%s than %.2f", b, ci, verdict, ex)
         else if (verdict == "consistent")
           text = sprintf("$%.2f \\pm %.2f$ (consistent with %.2f", b, ci, ex)
+        else if (verdict == "curved")
+          text = sprintf("$%.2f \\pm %.2f$ (curved: no one exponent fits its sizes", b, ci)
         else
           text = sprintf("$%.2f \\pm %.2f$ (undecided", b, ci)
         # Steeper than direct only when the two intervals say so
@@ -268,9 +270,10 @@ END {
   }
 
   # What "undecided" means, said once
-  nv = verdicts["consistent"] + verdicts["steeper"] + verdicts["shallower"] + verdicts["undecided"]
-  mac("VerdictNote", verdicts["undecided"] + 0 == 0 ? sprintf("Every one of the %d fits of the cost model's $K$ decides its verdict: its 95\\%% interval either excludes the expected exponent or holds it and is narrower than %.1f.", nv, DECIDED_WIDTH) : \
-    sprintf("A verdict is decided when the 95\\%% interval excludes the expected exponent (steeper, shallower) or holds it and is narrower than %.1f (consistent); %d of the %d fits of the cost model's $K$ are undecided: their interval holds the expected exponent but is wider than that, or they rest on fewer than six sizes.", DECIDED_WIDTH, verdicts["undecided"], nv))
+  nv = verdicts["consistent"] + verdicts["steeper"] + verdicts["shallower"] + verdicts["curved"] + verdicts["undecided"]
+  curved = verdicts["curved"] + 0 == 0 ? "" : sprintf(" %d of them %s curved: the interval holds the expected exponent, but the residuals, against the repeat-calibrated errors of the points, reject a single power law ($\\chi^2$ at 5\\%%), so no one exponent describes those sizes.", verdicts["curved"], verdicts["curved"] == 1 ? "is" : "are")
+  mac("VerdictNote", verdicts["undecided"] + 0 == 0 ? sprintf("Every one of the %d fits of the cost model's $K$ decides its verdict: its 95\\%% interval either excludes the expected exponent or holds it and is narrower than %.1f, or its residuals reject one power law.%s", nv, DECIDED_WIDTH, curved) : \
+    sprintf("A verdict is decided when the 95\\%% interval excludes the expected exponent (steeper, shallower), holds it and is narrower than %.1f (consistent), or the residuals reject one power law (curved);%s %d of the %d fits of the cost model's $K$ %s undecided: %s interval holds the expected exponent but is wider than that, or %s on fewer than six sizes.", DECIDED_WIDTH, curved, verdicts["undecided"], nv, verdicts["undecided"] == 1 ? "is" : "are", verdicts["undecided"] == 1 ? "its" : "their", verdicts["undecided"] == 1 ? "rests" : "they rest"))
 
   # Pre-FMM S against 1/255 on both scenes, said once when it is the same
   mac("PreSUnderBoth", under["A"] == under["B"] ? under["A"] " on both scenes" : under["A"] " on scene A and " (under["B"] ~ /^stays/ ? "stays below it at every size" : under["B"]) " on scene B")

@@ -1,8 +1,8 @@
 # Scaling summary -> the plots' point files (see data.sh); out = the folder.
 # A box method's series is the cost model's K (boxes 0, files without a
 # suffix, as direct's) or a fixed K (boxes 7: files kind7-...).
-# The bars: the reported interval (the timing rounds' range, widened to the
-# interquartile range), else the interquartile range, else the median itself
+# The bars: the reported interval (95% for a repeat run's median, from the
+# round spread pooled over the sizes), else the interquartile range, else the median itself
 function lo() { return has("apply_lo_s") && v("apply_lo_s") != "" ? v("apply_lo_s") : v("apply_q1_s") != "" ? v("apply_q1_s") : v("apply_median_s") }
 function hi() { return has("apply_hi_s") && v("apply_hi_s") != "" ? v("apply_hi_s") : v("apply_q3_s") != "" ? v("apply_q3_s") : v("apply_median_s") }
 {

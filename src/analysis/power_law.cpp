@@ -67,6 +67,7 @@ PowerLawFit fitPowerLaw(const std::vector<double>& x, const std::vector<double>&
     const double r = std::log(y[k]) - (my + fit.exponent * (std::log(x[k]) - mx));
     chi2 += w[k] * r * r;
   }
+  fit.chi2 = chi2;
   const int dof = fit.points - 2;
   fit.halfWidth95 = dof > 0 ? studentT975(dof) * std::sqrt(chi2 / dof / sxx) : INFINITY;
   return fit;
@@ -77,9 +78,19 @@ size_t fitRangeStart(size_t sizes) {
   return sizes - use;
 }
 
+double chiSquare95(int dof) {
+  if (dof < 1) return INFINITY;
+  const double k = dof, z = 1.6449;  // the normal's 95% quantile
+  const double c = 1.0 - 2.0 / (9.0 * k) + z * std::sqrt(2.0 / (9.0 * k));
+  return k * c * c * c;
+}
+
+bool powerLawRejected(const PowerLawFit& fit) { return fit.chi2 > chiSquare95(fit.points - 2); }
+
 std::string verdict(const PowerLawFit& fit, double expected) {
   if (fit.exponent - fit.halfWidth95 > expected) return "steeper";
   if (fit.exponent + fit.halfWidth95 < expected) return "shallower";
+  if (fit.points >= kMinFitPoints && powerLawRejected(fit)) return "curved";
   if (2.0 * fit.halfWidth95 <= kDecidedWidth && fit.points >= kMinFitPoints) return "consistent";
   return "undecided";
 }

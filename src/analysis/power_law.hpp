@@ -22,6 +22,7 @@ struct PowerLawFit {
   double halfWidth95 = 0.0;  // b +- this is the 95% interval (inf with 2 points)
   double prefactor = 0.0;  // c
   int points = 0;
+  double chi2 = 0.0;  // sum of the weighted squared residuals (points - 2 degrees of freedom)
 };
 
 // Floor of a point's standard error in log t (1%).
@@ -51,9 +52,24 @@ size_t fitRangeStart(size_t sizes);
 // rule out is "undecided".
 inline constexpr double kDecidedWidth = 0.2;
 
+// The 95% quantile of chi^2 with `dof` degrees of freedom (Wilson and
+// Hilferty's cube-root approximation: within 1% from 3 degrees of freedom,
+// 3% at 1).
+double chiSquare95(int dof);
+
+// True when the weighted residuals reject a single power law at 5%: their
+// chi^2 exceeds chiSquare95(points - 2). Meaningful only where the log
+// errors are calibrated (a summary's apply_log_se: the between-round
+// spread pooled over the series, experiments/repeat_interval.hpp); a jump
+// of K or a change of regime inside the range does this.
+bool powerLawRejected(const PowerLawFit& fit);
+
 // "steeper" / "shallower" when the 95% interval lies above / below
-// `expected`; else "consistent" when it is at most kDecidedWidth wide and
-// has at least kMinFitPoints points, and "undecided" otherwise.
+// `expected`; else "curved" when the weighted residuals reject a single
+// power law (the series has no one exponent over the range: its local
+// exponents say where it bends); else "consistent" when the interval is at
+// most kDecidedWidth wide and has at least kMinFitPoints points, and
+// "undecided" otherwise.
 std::string verdict(const PowerLawFit& fit, double expected);
 
 }  // namespace radfmm

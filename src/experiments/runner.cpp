@@ -14,6 +14,7 @@
 #include "core/build_info.hpp"
 #include "core/error.hpp"
 #include "core/timer.hpp"
+#include "experiments/reference_store.hpp"
 #include "experiments/summary.hpp"
 #include "experiments/timing_stats.hpp"
 #include "io/provenance_json.hpp"
@@ -48,9 +49,14 @@ std::string clock(double seconds) {
 }
 
 // Scenes and direct references, kept while the configurations that use them run.
+// A reference missing from memory comes from the results store's keyed
+// artefacts (reference_store.hpp), computed there once for every process.
 class Cache {
  public:
-  explicit Cache(std::filesystem::path scenes) : scenes_(std::move(scenes)) {}
+  Cache(std::filesystem::path scenes, std::filesystem::path references)
+      : scenes_(std::move(scenes)), store_(std::move(references)) {}
+
+  const ReferenceStore& store() const { return store_; }
 
   const GeneratedScene& scene(const std::string& name, long n) {
     const auto key = fmt::format("{}/{}", name, n);
@@ -87,11 +93,19 @@ class Cache {
     auto it = reference_.find(key);
     if (it == reference_.end()) {
       const GeneratedScene& s = scene(name, n);
-      MethodOptions direct;
-      direct.precision = Precision::Double;
-      direct.formFactor = formFactor;
-      auto op = makeOperator(direct, s.patches);
-      it = reference_.emplace(key, solveJacobi(*op, s.patches, solve).radiosity).first;
+      const std::string description = fmt::format(
+          "direct double scene={} scene_file={} n={} patches={} iterations={} tolerance={} "
+          "max_iterations={} form_factor={}",
+          name, fileDigest(scenes_ / (name + ".json")), n, s.patches.size(), solve.iterations,
+          solve.tolerance, solve.maxIterations, key);
+      RgbField solved = store_.get(description, static_cast<long>(s.patches.size()), [&] {
+        MethodOptions direct;
+        direct.precision = Precision::Double;
+        direct.formFactor = formFactor;
+        auto op = makeOperator(direct, s.patches);
+        return solveJacobi(*op, s.patches, solve).radiosity;
+      });
+      it = reference_.emplace(key, std::move(solved)).first;
     }
     return it->second;
   }
@@ -101,6 +115,7 @@ class Cache {
   std::string sceneKey_;
   GeneratedScene scene_;
   std::map<std::string, RgbField> reference_;  // by iterations (or tolerance) and form factor
+  ReferenceStore store_;
 };
 
 // Timed applies of `op` on x, appended to `applies` and `stages`, with a
@@ -389,7 +404,8 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
   const int rounds =
       options.quick ? std::min(spec.timingRounds, kTimingRoundsQuick) : spec.timingRounds;
   defaultThreads();  // read before any configuration sets its own
-  Cache cache(options.scenes);
+  // References are shared by the experiments of one results folder (quick ones apart)
+  Cache cache(options.scenes, dir.parent_path() / "references");
   RunnerReport report;
   Timer total;
 
@@ -536,8 +552,12 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
       }
     }
   }
-  const std::string counts = fmt::format("{} run, {} reused, {} failed in {}", report.ran,
-                                         report.reused, report.failed, clock(total.seconds()));
+  const std::string counts =
+      fmt::format("{} run, {} reused, {} failed in {}; direct references: {} computed, {} read "
+                  "from {}",
+                  report.ran, report.reused, report.failed, clock(total.seconds()),
+                  cache.store().computed(), cache.store().loaded(),
+                  (dir.parent_path() / "references").string());
   if (options.shard.count > 1) {
     // The other shards may still run: their summary is written once all have
     fmt::print(stderr, "{} shard {}/{}: {}; no summary (--summary-only writes it once every "

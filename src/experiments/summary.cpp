@@ -6,6 +6,7 @@
 #include <map>
 
 #include "core/atomic_file.hpp"
+#include "experiments/repeat_interval.hpp"
 #include "methods/method_descriptor.hpp"
 
 namespace radfmm {
@@ -104,6 +105,24 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     return best;
   };
   const std::string mainCpu = mostCommon([](const RunConfig&) { return true; });
+  // The between-round spread per (scene, method), pooled over its runs
+  // (experiments/repeat_interval.hpp)
+  std::map<std::pair<std::string, std::string>, PooledRoundSpread> spread;
+  const auto group = [](const RunConfig& c) { return std::make_pair(c.scene, c.method.method); };
+  for (size_t k = 0; k < configs.size(); ++k) {
+    if (rows[k].is_null() || rows[k].value("status", "") != "ok") continue;
+    spread[group(configs[k])].add(roundMedians(rows[k]["result"]));
+  }
+  // The reported interval and log error of run k's result r, times `scale`
+  const auto interval = [&](size_t k, const nlohmann::json& r, double scale, auto& col) {
+    if (!r.contains("apply_log_error")) return;  // a run from before timing rounds: no interval
+    const RepeatInterval i =
+        repeatInterval(r["apply_median_seconds"].get<double>() * scale, r["apply_log_error"].get<double>(),
+                       r.value("timing_rounds", 1), spread[group(configs[k])].sd());
+    col["apply_lo_s"] = fmt::format("{:.6g}", i.lo);
+    col["apply_hi_s"] = fmt::format("{:.6g}", i.hi);
+    col["apply_log_se"] = fmt::format("{:.6g}", i.logError);
+  };
   // Direct is extrapolated only from a run on the CPU of the runs it is compared with
   const auto measuredDirect = [&](const RunConfig& c) -> const nlohmann::json* {
     std::string cpu = mostCommon([&](const RunConfig& d) { return d.scene == c.scene && d.n == c.n; });
@@ -157,9 +176,7 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
         col["apply_median_s"] = scaled("apply_median_seconds");
         col["apply_q1_s"] = scaled("apply_q1_seconds");
         col["apply_q3_s"] = scaled("apply_q3_seconds");
-        col["apply_lo_s"] = scaled("apply_lo_seconds");
-        col["apply_hi_s"] = scaled("apply_hi_seconds");
-        col["apply_log_se"] = value(r, "apply_log_error");  // a scale leaves log errors alone
+        interval(static_cast<size_t>(d - rows.data()), r, scale, col);  // a scale leaves log errors alone
         col["timing_rounds"] = value(r, "timing_rounds");
         provenance((*d)["provenance"]);
       }
@@ -180,9 +197,7 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
       col["apply_q3_s"] = value(r, "apply_q3_seconds");
       col["timed_applies"] = r.contains("apply_seconds") ? std::to_string(r["apply_seconds"].size()) : "";
       col["timing_rounds"] = value(r, "timing_rounds");
-      col["apply_lo_s"] = value(r, "apply_lo_seconds");
-      col["apply_hi_s"] = value(r, "apply_hi_seconds");
-      col["apply_log_se"] = value(r, "apply_log_error");
+      interval(k, r, 1.0, col);
       col["error_reference"] = value(e, "reference");
       col["max_abs"] = value(e["all"], "max_abs");
       col["mean_abs"] = value(e["all"], "mean_abs");

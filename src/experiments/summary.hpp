@@ -14,9 +14,11 @@
 // all, over timing_rounds rounds, each after a warm-up apply; apply_median_s is
 // the median of the rounds' medians (one round: of the applies), apply_q1_s
 // and apply_q3_s the pooled applies' interquartile range, [apply_lo_s,
-// apply_hi_s] the reported interval (the rounds' range of medians widened to
-// hold the interquartile range) and apply_log_se the standard error of the
-// log time that the exponent fits weigh by. setup_s is the median over the
+// apply_hi_s] the reported interval (95% for where a repeat run's median
+// falls, from the between-round spread pooled over the summary's runs of
+// the scene and method: experiments/repeat_interval.hpp) and apply_log_se
+// the standard error of the log time that the exponent fits weigh by (the
+// same pooled estimate where it is the larger). setup_s is the median over the
 // rounds. load1_before/after is
 // the 1-minute load average around the configuration, other_runnable the
 // mean count of other work's runnable tasks between its applies;

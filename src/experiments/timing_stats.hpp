@@ -67,7 +67,9 @@ inline constexpr int kTimedAppliesQuick = 3;
 // time, the larger of the within-round estimate (logMedianError of the pooled
 // quartiles) and the between-round one, sd(log round medians) / sqrt(rounds)
 // (times 1.2 for three or more rounds: a median's standard error over a mean's
-// for a normal spread), floored at 1%.
+// for a normal spread), floored at 1%. (A summary reports, in place of
+// [lo, hi], the repeat interval of the spread pooled over its runs:
+// experiments/repeat_interval.hpp.)
 struct CombinedTiming {
   double median = 0.0, lo = 0.0, hi = 0.0, logError = 0.0;
   Quartiles pooled;  // of every timed apply of every round

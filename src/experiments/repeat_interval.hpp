@@ -1,0 +1,66 @@
+#pragma once
+// The interval a summary reports for a configuration's time: where another
+// run of the same sweep on the same machine should put its median, with 95%
+// confidence (a prediction interval for a repeat, not a confidence interval
+// for this run's own median).
+//
+// Why: the same configuration timed again minutes later moves by 5-15%,
+// while its own applies agree to 2% (timing_stats.hpp). A configuration has
+// only a few rounds (3 in the scaling sweep), so its own between-round spread
+// is an estimate on 2 degrees of freedom: reported per configuration, the
+// range of three round medians holds a fourth run's median only half the
+// time (86 of 208 at fdbc43a). The drift is a property of the machine and of
+// how long a configuration runs, not of the configuration, so the spread is
+// pooled over the summary's configurations of one scene and method (tens of
+// degrees of freedom): the pooled variance of the log round medians about
+// each configuration's mean.
+//
+// A configuration's standard error of its log median is then the larger of
+// its own (CombinedTiming::logError) and the pooled one,
+// kMedianOverMean * sd / sqrt(rounds); a repeat's median differs from this
+// one's by the error of both, so the interval is
+// median * exp(+-kRepeatZ * sqrt(2) * se).
+
+#include <nlohmann/json.hpp>
+#include <vector>
+
+namespace radfmm {
+
+// A two-sided 95% normal quantile: the pooled spread has enough degrees of
+// freedom (kMinPooledDof and up) for the normal's quantile in place of t's.
+inline constexpr double kRepeatZ = 1.96;
+// Below this many degrees of freedom a pooled spread is not trusted: the
+// configuration's own error is used alone.
+inline constexpr int kMinPooledDof = 8;
+// The standard error of a median over that of a mean, for a normal spread
+// and a few values (the factor combineRounds uses for three or more rounds).
+inline constexpr double kMedianOverMean = 1.2;
+
+// The between-round spread of the log round medians, pooled over configurations.
+class PooledRoundSpread {
+ public:
+  // One configuration's round medians (seconds); fewer than 2 add nothing.
+  void add(const std::vector<double>& roundMedians);
+  int dof() const { return dof_; }
+  // The pooled standard deviation of one round's log median; 0 when fewer
+  // than kMinPooledDof degrees of freedom were added.
+  double sd() const;
+
+ private:
+  double sumSquares_ = 0.0;
+  int dof_ = 0;
+};
+
+struct RepeatInterval {
+  double lo = 0.0, hi = 0.0, logError = 0.0;
+};
+
+// The interval of a median measured over `rounds` rounds with its own
+// log standard error `ownLogError`, given the pooled spread's sd.
+RepeatInterval repeatInterval(double median, double ownLogError, int rounds, double pooledSd);
+
+// Each round's median apply time of a run's result JSON ("rounds" array of
+// {"apply_seconds": [...]}); empty when it has no rounds.
+std::vector<double> roundMedians(const nlohmann::json& result);
+
+}  // namespace radfmm

@@ -1,0 +1,141 @@
+// Direct references as keyed artefacts (issue 13, part 3): computed once and
+// read back bit for bit by another store (another process, shard or rank);
+// a damaged file is computed again, never trusted; a lock left by a dead
+// process is taken over; a live holder is waited for, not duplicated.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <thread>
+
+#include "core/atomic_file.hpp"
+#include "experiments/reference_store.hpp"
+#include "temp_dir.hpp"
+
+namespace radfmm {
+namespace {
+
+namespace fs = std::filesystem;
+
+RgbField values(long rows) {
+  RgbField v(rows, 3);
+  for (long i = 0; i < rows; ++i) {
+    // Values whose decimal forms do not round-trip in a few digits: the file is binary
+    const auto x = static_cast<double>(i);
+    v.row(i) << 1.0 / (3.0 + x), std::sqrt(2.0) * x, -1e-300 * x;
+  }
+  return v;
+}
+
+TEST(ReferenceStore, ComputesOnceAndAnotherStoreReadsItBitForBit) {
+  const fs::path dir = testing::freshTestDir("radfmm-refstore");
+  int calls = 0;
+  const auto compute = [&] {
+    ++calls;
+    return values(7);
+  };
+  ReferenceStore first(dir);
+  const RgbField a = first.get("scene=x n=7", 7, compute);
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(first.computed(), 1);
+  EXPECT_TRUE(fs::exists(first.file("scene=x n=7")));
+  EXPECT_FALSE(fs::exists(fs::path(first.file("scene=x n=7")).replace_extension(".lock")));
+  ReferenceStore second(dir);  // another process's store on the same folder
+  const RgbField b = second.get("scene=x n=7", 7, compute);
+  EXPECT_EQ(calls, 1) << "read, not computed again";
+  EXPECT_EQ(second.loaded(), 1);
+  EXPECT_TRUE((a.array() == b.array()).all()) << "bit for bit";
+  // Another description is another reference
+  second.get("scene=x n=7 iterations=4", 7, compute);
+  EXPECT_EQ(calls, 2);
+  fs::remove_all(dir);
+}
+
+TEST(ReferenceStore, ADamagedOrMismatchedFileIsComputedAgain) {
+  const fs::path dir = testing::freshTestDir("radfmm-refstore");
+  int calls = 0;
+  const auto compute = [&] {
+    ++calls;
+    return values(5);
+  };
+  ReferenceStore store(dir);
+  store.get("d", 5, compute);
+  const fs::path file = store.file("d");
+  // Truncated (a copy cut short): not trusted
+  fs::resize_file(file, fs::file_size(file) - 8);
+  ReferenceStore again(dir);
+  again.get("d", 5, compute);
+  EXPECT_EQ(calls, 2);
+  EXPECT_EQ(again.loaded(), 0);
+  // The right name but another description inside (a hash collision) or other rows
+  writeFileAtomically(file, [](std::ostream& os) { os << "radfmm-reference 1\nother\nrows 5\n"; });
+  ReferenceStore third(dir);
+  third.get("d", 5, compute);
+  EXPECT_EQ(calls, 3);
+  ReferenceStore fourth(dir);
+  EXPECT_EQ(fourth.get("d", 5, compute).rows(), 5);
+  EXPECT_EQ(calls, 3) << "the rewritten file is whole again";
+  fs::remove_all(dir);
+}
+
+TEST(ReferenceStore, ALockOfADeadProcessIsTakenOver) {
+  const fs::path dir = testing::freshTestDir("radfmm-refstore");
+  ReferenceStore store(dir);
+  // A pid that surely is not running: a child that has exited and been reaped
+  const pid_t child = fork();
+  if (child == 0) _exit(0);
+  ASSERT_GT(child, 0);
+  waitpid(child, nullptr, 0);
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  fs::path lock = store.file("d");
+  lock.replace_extension(".lock");
+  std::ofstream(lock) << host << " " << child << "\n";
+  int calls = 0;
+  store.get("d", 3, [&] {
+    ++calls;
+    return values(3);
+  });
+  EXPECT_EQ(calls, 1) << "computed here instead of waiting forever";
+  EXPECT_FALSE(fs::exists(lock));
+  fs::remove_all(dir);
+}
+
+TEST(ReferenceStore, ALiveHolderIsWaitedForNotDuplicated) {
+  // This process holds the lock (alive); after 0.3 s "it" puts the file
+  // in place and drops the lock: the store waits and reads it.
+  const fs::path dir = testing::freshTestDir("radfmm-refstore");
+  const fs::path elsewhere = dir / "elsewhere";
+  ReferenceStore producer(elsewhere);
+  producer.get("d", 4, [] { return values(4); });
+  ReferenceStore store(dir);
+  fs::path lock = store.file("d");
+  lock.replace_extension(".lock");
+  char host[256] = {};
+  gethostname(host, sizeof host - 1);
+  std::ofstream(lock) << host << " " << getpid() << "\n";
+  std::thread holder([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    // Put in place whole, as writeFileAtomically does
+    fs::copy_file(producer.file("d"), dir / "partial");
+    fs::rename(dir / "partial", store.file("d"));
+    fs::remove(lock);
+  });
+  int calls = 0;
+  const RgbField got = store.get("d", 4, [&] {
+    ++calls;
+    return values(4);
+  });
+  holder.join();
+  EXPECT_EQ(calls, 0) << "waited for the holder";
+  EXPECT_EQ(store.loaded(), 1);
+  EXPECT_TRUE((got.array() == values(4).array()).all());
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace radfmm
