@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstdint>
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -122,6 +123,8 @@ RgbField ReferenceStore::get(const std::string& description, long rows,
   lock.replace_extension(".lock");
   const auto start = std::chrono::steady_clock::now();
   bool said = false;
+  constexpr std::chrono::milliseconds kLongestPause{200};
+  std::chrono::milliseconds pause{5};
   for (;;) {
     if (auto stored = read(ref, description, rows)) {
       ++loaded_;
@@ -162,7 +165,10 @@ RgbField ReferenceStore::get(const std::string& description, long rows,
                  ref.filename().string(), lock.string());
       said = true;
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    // Short at first: most references take well under a second, and a
+    // shard that sleeps long after its holder finished is idle for nothing
+    std::this_thread::sleep_for(pause);
+    pause = std::min(2 * pause, kLongestPause);
   }
 }
 
