@@ -467,9 +467,22 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
     // Hidden box pairs proved with the per-pair rule's own segments (exact)
     const PairVisibility exact(patches, scene, options.samples);
     const PatchView view{patches, triangleSizes(patches)};
+    // The pairs the polygon rule's near field corrects (exact or band terms,
+    // closer than bandAt(size of j) sizes of j, in the kernel frame as
+    // direct.cpp's bandRows decides it); the point rule has none
+    const KernelFrame frame = kernelFrame(patches);
+    const Eigen::VectorXd frameSize = triangleSizes(patches) / frame.scale;
+    const NearRadii radii = formFactor.rule == FormFactorRule::Polygon ? nearRadii(formFactor)
+                                                                        : NearRadii{};
+    const auto nearTerms = [&](Index i, Index j) {
+      if (formFactor.rule != FormFactorRule::Polygon) return false;
+      // 1% wider: the vectorised band decides membership in float
+      const double reach = 1.01 * radii.bandAt(frameSize(j)) * frameSize(j) * frame.scale;
+      return (patches.centre.row(j) - patches.centre.row(i)).squaredNorm() < reach * reach;
+    };
     const FarFieldClassifier classifier(
         patches, scene, *audit, groups.ids, groups.begin, &exact,
-        [&](Index i, Index j) { return mayExchange(view, formFactor.rule, i, j); });
+        [&](Index i, Index j) { return mayExchange(view, formFactor.rule, i, j); }, nearTerms);
     const FarFieldOcclusionResult r = far->occludeFarField(classifier);
     const BlockPairSource source{&classifier, &r.direct};
     c = makeVisibilityCorrection(patches, formFactor, options.samples, &*audit, &source,

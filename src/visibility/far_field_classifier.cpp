@@ -125,10 +125,12 @@ struct FarFieldClassifier::Group {
 FarFieldClassifier::FarFieldClassifier(const Patches& patches, const OcclusionScene& scene,
                                        const OcclusionAudit& audit, std::vector<Index> ids,
                                        std::vector<Index> begin, const PairVisibility* visibility,
-                                       std::function<bool(Index, Index)> mayExchange)
+                                       std::function<bool(Index, Index)> mayExchange,
+                                       std::function<bool(Index, Index)> nearTerms)
     : patches_(patches),
       visibility_(visibility),
       mayExchange_(std::move(mayExchange)),
+      nearTerms_(std::move(nearTerms)),
       scene_(scene),
       audit_(audit),
       ids_(std::move(ids)),
@@ -339,8 +341,10 @@ FarClass FarFieldClassifier::classify(int a, int b, FarClassCounts& counts) cons
       if (i == j || (mayExchange_ && !mayExchange_(i, j) && !mayExchange_(j, i))) continue;
       // A shape pair the audit clears keeps V = 1 in the per-pair rule: it
       // exchanges light whatever the rays say, so the pair is not hidden
+      // ... and one with near-field terms keeps them whatever the lists say
       if (!audit_.needs(patches_.shape[static_cast<std::size_t>(i)],
-                        patches_.shape[static_cast<std::size_t>(j)])) {
+                        patches_.shape[static_cast<std::size_t>(j)]) ||
+          (nearTerms_ && (nearTerms_(i, j) || nearTerms_(j, i)))) {
         ++counts.partial;
         return FarClass::Partial;
       }

@@ -62,11 +62,16 @@ class FarFieldClassifier {
   // A pair is hidden (dropped) only when that is exact: every pair of its
   // patches that `mayExchange` (the form factor can be positive in either
   // direction) has all k segments of `visibility` cut, so the per-pair rule
-  // would give V = 0 throughout. Without `visibility` nothing is hidden.
+  // would give V = 0 throughout, and no pair is one that `nearTerms` says
+  // the operator's near field corrects (the exact and band terms of the
+  // polygon rule are added whatever the box lists hold, so dropping such a
+  // pair from the lists would leave those terms). Without `visibility`
+  // nothing is hidden.
   FarFieldClassifier(const Patches& patches, const OcclusionScene& scene,
                      const OcclusionAudit& audit, std::vector<Index> ids,
                      std::vector<Index> begin, const PairVisibility* visibility = nullptr,
-                     std::function<bool(Index, Index)> mayExchange = {});
+                     std::function<bool(Index, Index)> mayExchange = {},
+                     std::function<bool(Index, Index)> nearTerms = {});
   ~FarFieldClassifier();
   FarFieldClassifier(const FarFieldClassifier&) = delete;
   FarFieldClassifier& operator=(const FarFieldClassifier&) = delete;
@@ -95,6 +100,7 @@ class FarFieldClassifier {
   const Patches& patches_;
   const PairVisibility* visibility_;
   std::function<bool(Index, Index)> mayExchange_;
+  std::function<bool(Index, Index)> nearTerms_;
   const OcclusionScene& scene_;
   const OcclusionAudit& audit_;
   std::vector<Index> ids_, begin_;
