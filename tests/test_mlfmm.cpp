@@ -15,36 +15,15 @@
 #include "scene/generate.hpp"
 #include "scene/random_patches.hpp"
 #include "scene/scene_file.hpp"
+#include "scene_fields.hpp"
 
 namespace radfmm {
 namespace {
 
-RgbField applyOnce(GatherOperator& op, const RgbField& x) {
-  RgbField y;
-  op.apply(x, y);
-  return y;
-}
+using testing::applyOnce;
+using testing::testField;
 
-// Values in [0.2, 1] varying by patch and channel, so that no channel or
-// region is special.
-RgbField testField(Index n) {
-  RgbField x(n, 3);
-  for (Index i = 0; i < n; ++i) {
-    for (int c = 0; c < 3; ++c) x(i, c) = 0.2 + 0.8 * static_cast<double>((i * 7919 + c * 104729) % 1000) / 1000.0;
-  }
-  return x;
-}
-
-const Patches& scene(const std::string& file, Index n) {
-  static std::map<std::pair<std::string, Index>, Patches> cache;
-  auto it = cache.find({file, n});
-  if (it == cache.end()) {
-    it = cache.emplace(std::pair{file, n},
-                       generateScene(loadScene(std::string(RADFMM_SOURCE_DIR) + "/scenes/" + file), n).patches)
-             .first;
-  }
-  return it->second;
-}
+const Patches& scene(const std::string& file, Index n) { return testing::cachedScene(file, n).patches; }
 
 double maxAbs(const RgbField& a, const RgbField& b) { return (a - b).cwiseAbs().maxCoeff(); }
 double relL2(const RgbField& a, const RgbField& b) { return (a - b).norm() / b.norm(); }

@@ -1,0 +1,44 @@
+#pragma once
+// Shared by the operator tests: one apply of an operator, a test field, and
+// generated scenes cached per (file, N) so that each is built once per test
+// binary.
+
+#include <map>
+#include <string>
+#include <utility>
+
+#include "methods/gather_operator.hpp"
+#include "scene/generate.hpp"
+#include "scene/scene_file.hpp"
+
+namespace radfmm::testing {
+
+inline RgbField applyOnce(GatherOperator& op, const RgbField& x) {
+  RgbField y;
+  op.apply(x, y);
+  return y;
+}
+
+// Values in [0.2, 1] varying by patch and channel, so that no channel or
+// region is special.
+inline RgbField testField(Index n) {
+  RgbField x(n, 3);
+  for (Index i = 0; i < n; ++i) {
+    for (int c = 0; c < 3; ++c) x(i, c) = 0.2 + 0.8 * static_cast<double>((i * 7919 + c * 104729) % 1000) / 1000.0;
+  }
+  return x;
+}
+
+// scenes/FILE at N, generated once.
+inline const GeneratedScene& cachedScene(const std::string& file, Index n) {
+  static std::map<std::pair<std::string, Index>, GeneratedScene> cache;
+  auto it = cache.find({file, n});
+  if (it == cache.end()) {
+    it = cache.emplace(std::pair{file, n},
+                       generateScene(loadScene(std::string(RADFMM_SOURCE_DIR) + "/scenes/" + file), n))
+             .first;
+  }
+  return it->second;
+}
+
+}  // namespace radfmm::testing
