@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <optional>
 
@@ -470,16 +471,15 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
     // The pairs the polygon rule's near field corrects (exact or band terms,
     // closer than bandAt(size of j) sizes of j, in the kernel frame as
     // direct.cpp's bandRows decides it); the point rule has none
-    const KernelFrame frame = kernelFrame(patches);
-    const Eigen::VectorXd frameSize = triangleSizes(patches) / frame.scale;
-    const NearRadii radii = formFactor.rule == FormFactorRule::Polygon ? nearRadii(formFactor)
-                                                                        : NearRadii{};
-    const auto nearTerms = [&](Index i, Index j) {
-      if (formFactor.rule != FormFactorRule::Polygon) return false;
-      // 1% wider: the vectorised band decides membership in float
-      const double reach = 1.01 * radii.bandAt(frameSize(j)) * frameSize(j) * frame.scale;
-      return (patches.centre.row(j) - patches.centre.row(i)).squaredNorm() < reach * reach;
-    };
+    const double scale = kernelFrame(patches).scale;
+    std::function<bool(Index, Index)> nearTerms;
+    if (formFactor.rule == FormFactorRule::Polygon) {
+      nearTerms = [&view, scale, radii = nearRadii(formFactor)](Index i, Index j) {
+        // 1% wider: the vectorised band decides membership in float
+        const double reach = 1.01 * radii.bandAt(view.size(j) / scale) * view.size(j);
+        return (view.p.centre.row(j) - view.p.centre.row(i)).squaredNorm() < reach * reach;
+      };
+    }
     const FarFieldClassifier classifier(
         patches, scene, *audit, groups.ids, groups.begin, &exact,
         [&](Index i, Index j) { return mayExchange(view, formFactor.rule, i, j); }, nearTerms);
