@@ -24,6 +24,7 @@ namespace radfmm {
 namespace {
 
 constexpr const char* kFormat = "radfmm-reference 1";
+using RowMajorRgb = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 
 std::uint64_t fnv1a(const std::string& bytes) {
   std::uint64_t h = 14695981039346656037ull;
@@ -91,27 +92,20 @@ std::optional<RgbField> ReferenceStore::read(const std::filesystem::path& file,
       stored != description || !std::getline(in, rowsLine) || rowsLine != fmt::format("rows {}", rows)) {
     return std::nullopt;
   }
-  RgbField values(rows, 3);
-  const auto bytes = static_cast<std::streamsize>(sizeof(double) * 3 * static_cast<size_t>(rows));
-  // Row by row: the file holds each patch's three colours together
-  std::vector<double> raw(static_cast<size_t>(rows) * 3);
-  if (!in.read(reinterpret_cast<char*>(raw.data()), bytes) || in.peek() != EOF) return std::nullopt;
-  for (long i = 0; i < rows; ++i) {
-    for (int c = 0; c < 3; ++c) values(i, c) = raw[static_cast<size_t>(i) * 3 + static_cast<size_t>(c)];
-  }
-  return values;
+  // Row-major on disk: each patch's three colours together
+  RowMajorRgb values(rows, 3);
+  const auto bytes = static_cast<std::streamsize>(sizeof(double) * static_cast<size_t>(values.size()));
+  if (!in.read(reinterpret_cast<char*>(values.data()), bytes) || in.peek() != EOF) return std::nullopt;
+  return RgbField(values);
 }
 
 void ReferenceStore::write(const std::filesystem::path& file, const std::string& description,
                            const RgbField& values) const {
-  std::vector<double> raw(static_cast<size_t>(values.rows()) * 3);
-  for (long i = 0; i < values.rows(); ++i) {
-    for (int c = 0; c < 3; ++c) raw[static_cast<size_t>(i) * 3 + static_cast<size_t>(c)] = values(i, c);
-  }
+  const RowMajorRgb rows = values;
   writeFileAtomically(file, [&](std::ostream& os) {
     os << kFormat << "\n" << description << "\n" << fmt::format("rows {}", values.rows()) << "\n";
-    os.write(reinterpret_cast<const char*>(raw.data()),
-             static_cast<std::streamsize>(raw.size() * sizeof(double)));
+    os.write(reinterpret_cast<const char*>(rows.data()),
+             static_cast<std::streamsize>(sizeof(double) * static_cast<size_t>(rows.size())));
   });
 }
 
