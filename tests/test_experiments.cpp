@@ -233,7 +233,7 @@ TEST(Summary, ReportsTheRepeatIntervalOfTheSpreadPooledOverSizes) {
   writeSummary(spec, spec.configs, dir / "runs", dir / "summary.csv");
   const CsvTable t = readCsvTable(dir / "summary.csv");
   ASSERT_EQ(t.rows.size(), 5u);
-  const RepeatInterval want = repeatInterval(0.005, kMinLogError, 3, expected.sd());
+  const RepeatInterval want = repeatInterval(0.005, kMinLogError, 3, expected.sd(), expected.dof());
   const auto& r = t.rows[4];
   // Rounded to 6 digits by the summary
   EXPECT_NEAR(std::stod(r[t.column("apply_log_se")]), want.logError, 1e-6 * want.logError);
@@ -443,22 +443,31 @@ TEST(RepeatInterval, PoolsTheRoundSpreadOverConfigurations) {
   EXPECT_NEAR(spread.sd(), std::sqrt(meanSquare), 1e-12);
   spread.add({0.5});  // one round: nothing to pool
   EXPECT_EQ(spread.dof(), 8);
+  // A failed timer's zero or NaN median is left out, not a NaN pool
+  spread.add({0.0, 0.01, 0.02});
+  spread.add({0.01, std::nan(""), 0.02});
+  EXPECT_EQ(spread.dof(), 8);
+  EXPECT_NEAR(spread.sd(), std::sqrt(meanSquare), 1e-12);
 }
 
 TEST(RepeatInterval, IsAPredictionIntervalForARepeatRunsMedian) {
-  // Three rounds, pooled sd 0.07: the median's standard error is 1.2 * 0.07
-  // / sqrt(3) (a median's over a mean's); a repeat's median differs by
-  // sqrt(2) of that, so the 95% interval is exp(+-1.96 sqrt(2) se).
+  // Three rounds, pooled sd 0.07 on 20 degrees of freedom: the median's
+  // standard error is 1.2 * 0.07 / sqrt(3) (a median's over a mean's); a
+  // repeat's median differs by sqrt(2) of that, so the 95% interval is
+  // exp(+-t sqrt(2) se), t = 2.086 (Student's, 20 degrees of freedom).
   const double se = 1.2 * 0.07 / std::sqrt(3.0);
-  const RepeatInterval pooled = repeatInterval(2.0, 0.01, 3, 0.07);
+  const RepeatInterval pooled = repeatInterval(2.0, 0.01, 3, 0.07, 20);
   EXPECT_NEAR(pooled.logError, se, 1e-12);
-  EXPECT_NEAR(pooled.lo, 2.0 * std::exp(-1.96 * std::sqrt(2.0) * se), 1e-12);
-  EXPECT_NEAR(pooled.hi, 2.0 * std::exp(1.96 * std::sqrt(2.0) * se), 1e-12);
+  EXPECT_NEAR(pooled.lo, 2.0 * std::exp(-2.086 * std::sqrt(2.0) * se), 1e-12);
+  EXPECT_NEAR(pooled.hi, 2.0 * std::exp(2.086 * std::sqrt(2.0) * se), 1e-12);
   // A configuration noisier than the pool keeps its own error
-  EXPECT_DOUBLE_EQ(repeatInterval(2.0, 0.2, 3, 0.07).logError, 0.2);
-  // No pool (sd 0): its own error alone; two rounds: no median factor
-  EXPECT_DOUBLE_EQ(repeatInterval(2.0, 0.01, 3, 0.0).logError, 0.01);
-  EXPECT_NEAR(repeatInterval(2.0, 0.0, 2, 0.07).logError, 0.07 / std::sqrt(2.0), 1e-12);
+  EXPECT_DOUBLE_EQ(repeatInterval(2.0, 0.2, 3, 0.07, 20).logError, 0.2);
+  // No pool (sd 0): its own error alone, the normal's quantile; two
+  // rounds: no median factor
+  const RepeatInterval own = repeatInterval(2.0, 0.01, 3, 0.0, 0);
+  EXPECT_DOUBLE_EQ(own.logError, 0.01);
+  EXPECT_NEAR(own.hi, 2.0 * std::exp(1.96 * std::sqrt(2.0) * 0.01), 1e-12);
+  EXPECT_NEAR(repeatInterval(2.0, 0.0, 2, 0.07, 20).logError, 0.07 / std::sqrt(2.0), 1e-12);
   // The round medians of a stored result
   const nlohmann::json result = {
       {"rounds", {{{"apply_seconds", {3.0, 1.0, 2.0}}}, {{"apply_seconds", {5.0, 4.0}}}}}};
@@ -487,6 +496,14 @@ TEST(PowerLaw, ResidualsThatRejectOnePowerLawMakeItCurved) {
   const PowerLawFit straight = fitPowerLaw(x, y, se);
   EXPECT_FALSE(powerLawRejected(straight)) << "chi2 " << straight.chi2;
   EXPECT_EQ(verdict(straight, 1.5), "consistent");
+  // Residuals smaller than the errors (an exact power law, chi^2 = 0) keep
+  // the errors' width: t(4) sqrt(1 / sxx), sxx the weighted spread of log N
+  for (size_t k = 0; k < x.size(); ++k) y[k] = std::pow(x[k], 1.5);
+  const PowerLawFit exact = fitPowerLaw(x, y, se);
+  double mean = 0.0, sxx = 0.0;
+  for (double v : x) mean += std::log(v) / 6.0;
+  for (double v : x) sxx += (std::log(v) - mean) * (std::log(v) - mean) / (0.01 * 0.01);
+  EXPECT_NEAR(exact.halfWidth95, 2.776 / std::sqrt(sxx), 1e-9);
 }
 
 }  // namespace

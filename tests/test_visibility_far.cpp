@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "methods/box_methods.hpp"
 #include "methods/direct.hpp"
+#include "methods/near_field_correction.hpp"
 #include "methods/visibility_correction.hpp"
 #include "visibility/far_field_classifier.hpp"
 #include "visibility/occlusion_audit.hpp"
@@ -36,13 +37,15 @@ std::unique_ptr<GatherOperator> boxMethod(BoxMethod m, const Patches& p, int box
 }
 
 std::unique_ptr<GatherOperator> with(std::unique_ptr<GatherOperator> op, const std::string& method,
-                                     const Patches& p, VisibilityMode mode,
-                                     VisibilityDecision& d) {
+                                     const Patches& p, VisibilityMode mode, VisibilityDecision& d,
+                                     const FormFactorOptions& rule = pointRule()) {
   VisibilityOptions v;
   v.mode = mode;
   v.samples = 4;
   v.shapeNames = kNames;
-  return withVisibility(std::move(op), method, p, pointRule(), v, d);
+  // As makeOperator composes it: the near field only under the polygon rule
+  if (rule.rule == FormFactorRule::Polygon) op = withNearField(std::move(op), p, rule, Precision::Double);
+  return withVisibility(std::move(op), method, p, rule, v, d);
 }
 
 RgbField applied(GatherOperator& op, const RgbField& x) {
@@ -68,14 +71,15 @@ long long classSum(const nlohmann::json& f) {
          f["hidden"].get<long long>() + f["partial"].get<long long>();
 }
 
-// Receiver [0, 1]^2 at z = 0 facing up, emitter [0, 1]^2 at z = 2 facing
-// down; with a wall, the square [x0, x0 + side]^2 at z = 1 facing up.
-Patches platesWithWall(int m, bool wall, double x0, double side) {
+// Receiver [0, 1]^2 at z = 0 facing up, emitter [0, 1]^2 at z = height
+// facing down; with a wall, the square [x0, x0 + side]^2 at z = height / 2
+// facing up.
+Patches platesWithWall(int m, bool wall, double x0, double side, double height = 2.0) {
   std::vector<std::array<double, 9>> t;
   std::vector<int> shape;
   addSquare(t, shape, 0, m, 0.0, 1.0, 0.0, true);
-  addSquare(t, shape, 1, m, 0.0, 1.0, 2.0, false);
-  if (wall) addSquare(t, shape, 2, m, x0, side, 1.0, true);
+  addSquare(t, shape, 1, m, 0.0, 1.0, height, false);
+  if (wall) addSquare(t, shape, 2, m, x0, side, 0.5 * height, true);
   return platePatches(t, shape, 1, wall ? kNames : std::vector<std::string>{"receiver", "emitter"});
 }
 
@@ -133,6 +137,42 @@ TEST(FarFieldVisibility, AWallHidingOneBoxFromAnotherDropsThePair) {
     // The wall's far field is the same expansions either way (the wall
     // sees the emitter unoccluded): equal up to rounding
     EXPECT_LE(errVis, errNone * (1 + 1e-9) + 1e-15) << boxMethodName(m);
+  }
+}
+
+// The same wall under the polygon rule (the default), the plates 0.8
+// apart: the emitter's patches are 4.5-7 sizes from the receiver's, inside
+// the default band (7.4 sizes), so a receiver's exchange with the nearer
+// half of the emitter runs through band terms, which the near field adds
+// whatever the box lists hold. Such pairs are summed pair by pair (here
+// all in the box methods' near field: no far pair is hidden or partial),
+// and the correction removes the band rule's own factor (methods/near_rule;
+// before it, 2.0e-5 was left): what reaches a receiver is rounding only. Bound
+// 1e-13 against factors of about 0.1: double throughout, the band and the
+// correction summing the same terms in different orders.
+TEST(FarFieldVisibility, AWallHidesTheEmitterUnderThePolygonRuleToo) {
+  const Patches p = platesWithWall(8, true, -1.0, 3.0, 0.8);
+  const Index receivers = 2 * 8 * 8;
+  RgbField x = RgbField::Zero(p.size(), 3);
+  x.middleRows(receivers, receivers).setOnes();  // the emitter alone
+  const FormFactorOptions polygon = parseFormFactorOptions("polygon", 0.0);
+  const RgbField lit = applied(
+      *withNearField(makeDirectOperator(p, Precision::Double), p, polygon, Precision::Double), x);
+  ASSERT_GT(lit.topRows(receivers).minCoeff(), 0.05);  // without the wall's shadow: lit
+  VisibilityDecision dd;
+  auto direct = with(makeDirectOperator(p, Precision::Double), "direct", p, VisibilityMode::Rays,
+                     dd, polygon);
+  EXPECT_LT(applied(*direct, x).topRows(receivers).cwiseAbs().maxCoeff(), 1e-13);
+  for (BoxMethod m : {BoxMethod::PreFmmS, BoxMethod::PreFmmR, BoxMethod::Slfmm}) {
+    VisibilityDecision d;
+    auto vis = with(boxMethod(m, p, 6), boxMethodName(m), p, VisibilityMode::Rays, d, polygon);
+    const auto& f = far(d);
+    EXPECT_EQ(classSum(f), f["interactions"].get<long long>());
+    const RgbField y = applied(*vis, x);
+    std::printf("%s polygon: hidden %lld, partial %lld of %lld; largest receiver value %.3e\n",
+                boxMethodName(m), f["hidden"].get<long long>(), f["partial"].get<long long>(),
+                f["interactions"].get<long long>(), y.topRows(receivers).cwiseAbs().maxCoeff());
+    EXPECT_LT(y.topRows(receivers).cwiseAbs().maxCoeff(), 1e-13) << boxMethodName(m);
   }
 }
 

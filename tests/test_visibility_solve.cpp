@@ -8,6 +8,7 @@
 
 #include "kernel/polygon_form_factor.hpp"
 #include "methods/direct.hpp"
+#include "methods/near_field_correction.hpp"
 #include "methods/visibility_correction.hpp"
 #include "scene/generate.hpp"
 #include "scene/scene_file.hpp"
@@ -48,13 +49,16 @@ FormFactorOptions pointRule() {
 }
 
 std::unique_ptr<GatherOperator> directWith(const Patches& p, VisibilityMode mode, int samples,
-                                           VisibilityDecision& decision) {
+                                           VisibilityDecision& decision,
+                                           const FormFactorOptions& rule = pointRule()) {
   VisibilityOptions v;
   v.mode = mode;
   v.samples = samples;
   v.shapeNames = {"receiver", "emitter", "blocker"};
-  return withVisibility(makeDirectOperator(p, Precision::Double), "direct", p, pointRule(), v,
-                        decision);
+  auto op = makeDirectOperator(p, Precision::Double);
+  // As makeOperator composes it: the near field only under the polygon rule
+  if (rule.rule == FormFactorRule::Polygon) op = withNearField(std::move(op), p, rule, Precision::Double);
+  return withVisibility(std::move(op), "direct", p, rule, v, decision);
 }
 
 // Mean and max |y_i - F_vis(c_i)| over the receiver's patches, y = F V x
@@ -111,7 +115,9 @@ TEST(VisibilityClosedForm, BlockerBetweenParallelPlatesMatchesTheShadowedFactor)
 
 // With the blocker covering the receiver's whole view of a small emitter
 // the exchange is 0: every segment is cut, so every F_ij V_ij is 0 exactly.
-TEST(VisibilityClosedForm, AFullyBlockedPairOfPlatesExchangesNothing) {
+// The plates of AFullyBlockedPairOfPlatesExchangesNothing: receiver and
+// emitter 4 x 4 quads, 2 apart, behind a blocker far wider than both.
+Patches blockedPlates() {
   std::vector<std::array<double, 9>> t;
   std::vector<int> shape;
   addSquare(t, shape, 0, 4, 0.0, 1.0, 0.0, true);    // receiver
@@ -122,16 +128,41 @@ TEST(VisibilityClosedForm, AFullyBlockedPairOfPlatesExchangesNothing) {
   for (Index i = 0; i < n; ++i) {
     for (int m = 0; m < 9; ++m) v(i, m) = t[static_cast<std::size_t>(i)][static_cast<std::size_t>(m)];
   }
-  const Patches p = makePatches(v, RgbField::Constant(n, 3, 0.5), RgbField::Zero(n, 3), shape,
-                                {"receiver", "emitter", "blocker"});
-  VisibilityDecision d;
-  auto op = directWith(p, VisibilityMode::Rays, 4, d);
-  RgbField x = RgbField::Zero(n, 3), y;
+  return makePatches(v, RgbField::Constant(n, 3, 0.5), RgbField::Zero(n, 3), shape,
+                     {"receiver", "emitter", "blocker"});
+}
+
+// With the blocker covering the receiver's whole view of a small emitter
+// the exchange is 0: every segment is cut, so every F_ij V_ij is 0 exactly.
+// Under the polygon rule too: the emitter is 5.7 sizes away, inside the
+// default band, where the operator's factor is a quadrature rule, and the
+// correction must remove that rule's factor, not the exact one (it did
+// not, leaving about near-tol of F, before methods/near_rule).
+TEST(VisibilityClosedForm, AFullyBlockedPairOfPlatesExchangesNothing) {
+  const Patches p = blockedPlates();
+  const Index n = p.size();
+  for (const bool polygon : {false, true}) {
+    const FormFactorOptions rule =
+        polygon ? parseFormFactorOptions("polygon", 0.0) : pointRule();
+    VisibilityDecision d;
+    auto op = directWith(p, VisibilityMode::Rays, 4, d, rule);
+    RgbField x = RgbField::Zero(n, 3), y;
+    x.middleRows(32, 32).setOnes();
+    op->apply(x, y);
+    // Rounding of F - F only (the correction subtracts the same rule's F in
+    // double; under polygon the band sums it in another order)
+    EXPECT_LT(y.topRows(32).cwiseAbs().maxCoeff(), 1e-15) << (polygon ? "polygon" : "point");
+    EXPECT_EQ(d.json["pairs_hidden"].get<long long>(), 32 * 32);
+  }
+  // The band is what the polygon case tests: without the blocker the
+  // polygon rule's exchange differs from the point rule's
+  RgbField x = RgbField::Zero(n, 3), yPoint, yPolygon;
   x.middleRows(32, 32).setOnes();
-  op->apply(x, y);
-  // Rounding of F - F only (the correction subtracts the same F in double)
-  EXPECT_LT(y.topRows(32).cwiseAbs().maxCoeff(), 1e-15);
-  EXPECT_EQ(d.json["pairs_hidden"].get<long long>(), 32 * 32);
+  makeDirectOperator(p, Precision::Double)->apply(x, yPoint);
+  withNearField(makeDirectOperator(p, Precision::Double), p, parseFormFactorOptions("polygon", 0.0),
+                Precision::Double)
+      ->apply(x, yPolygon);
+  EXPECT_GT((yPoint - yPolygon).topRows(32).cwiseAbs().maxCoeff(), 1e-6);
 }
 
 // A_i (F V)_ij = A_j (F V)_ji for every pair, columns read by unit applies.

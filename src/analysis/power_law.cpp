@@ -69,7 +69,12 @@ PowerLawFit fitPowerLaw(const std::vector<double>& x, const std::vector<double>&
   }
   fit.chi2 = chi2;
   const int dof = fit.points - 2;
-  fit.halfWidth95 = dof > 0 ? studentT975(dof) * std::sqrt(chi2 / dof / sxx) : INFINITY;
+  // Weighted by measured errors, the residuals may only widen the
+  // interval: a fit that happens to scatter less than its errors say
+  // (chi^2 / dof < 1, likely with 4-8 points) keeps the errors' width.
+  // Unweighted, the residuals are the only scale there is.
+  const double scale = largestKnown > 0.0 ? std::max(1.0, chi2 / dof) : chi2 / dof;
+  fit.halfWidth95 = dof > 0 ? studentT975(dof) * std::sqrt(scale / sxx) : INFINITY;
   return fit;
 }
 

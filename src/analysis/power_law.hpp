@@ -8,9 +8,10 @@
 // normal spread sigma = IQR / 1.349, and the median of n values has a
 // standard error of about 1.253 sigma / sqrt(n)), floored at kMinLogError
 // so that a point timed at the clock's resolution does not take all the
-// weight. The interval's scale comes from the weighted residuals (chi^2 /
-// (points - 2)), not from the spreads alone: a power law that does not
-// hold (a jump of K) widens it, as it should.
+// weight. The interval's scale is the larger of the spreads' and the
+// weighted residuals' (chi^2 / (points - 2), when above 1): a power law
+// that does not hold (a jump of K) widens it, as it should, and residuals
+// that scatter less than the measured spreads by luck do not narrow it.
 
 #include <string>
 #include <vector>

@@ -3,12 +3,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "analysis/power_law.hpp"
 #include "experiments/timing_stats.hpp"
 
 namespace radfmm {
 
 void PooledRoundSpread::add(const std::vector<double>& roundMedians) {
   if (roundMedians.size() < 2) return;
+  for (double m : roundMedians) {
+    if (!(m > 0.0) || !std::isfinite(m)) return;
+  }
   double mean = 0.0;
   for (double m : roundMedians) mean += std::log(m);
   mean /= static_cast<double>(roundMedians.size());
@@ -20,13 +24,15 @@ double PooledRoundSpread::sd() const {
   return dof_ >= kMinPooledDof ? std::sqrt(sumSquares_ / dof_) : 0.0;
 }
 
-RepeatInterval repeatInterval(double median, double ownLogError, int rounds, double pooledSd) {
+RepeatInterval repeatInterval(double median, double ownLogError, int rounds, double pooledSd,
+                              int pooledDof) {
   const double pooled =
       rounds >= 1 ? pooledSd / std::sqrt(static_cast<double>(rounds)) * (rounds >= 3 ? kMedianOverMean : 1.0)
                   : 0.0;
   RepeatInterval r;
   r.logError = std::max(ownLogError, pooled);
-  const double half = kRepeatZ * std::sqrt(2.0) * r.logError;
+  const double q = pooledSd > 0.0 ? studentT975(pooledDof) : kRepeatZ;
+  const double half = q * std::sqrt(2.0) * r.logError;
   r.lo = median * std::exp(-half);
   r.hi = median * std::exp(half);
   return r;

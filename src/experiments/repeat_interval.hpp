@@ -19,15 +19,18 @@
 // its own (CombinedTiming::logError) and the pooled one,
 // kMedianOverMean * sd / sqrt(rounds); a repeat's median differs from this
 // one's by the error of both, so the interval is
-// median * exp(+-kRepeatZ * sqrt(2) * se).
+// median * exp(+-q * sqrt(2) * se), q the two-sided 95% quantile of
+// Student's t at the pooled spread's degrees of freedom (the spread is an
+// estimate: with 8-30 degrees of freedom t's quantile is 2.04-2.31, not the
+// normal's 1.96), the normal's when there is no pool.
 
 #include <nlohmann/json.hpp>
 #include <vector>
 
 namespace radfmm {
 
-// A two-sided 95% normal quantile: the pooled spread has enough degrees of
-// freedom (kMinPooledDof and up) for the normal's quantile in place of t's.
+// A two-sided 95% normal quantile, for a configuration's own error alone
+// (no pooled spread): its within-round part has many applies behind it.
 inline constexpr double kRepeatZ = 1.96;
 // Below this many degrees of freedom a pooled spread is not trusted: the
 // configuration's own error is used alone.
@@ -39,7 +42,9 @@ inline constexpr double kMedianOverMean = 1.2;
 // The between-round spread of the log round medians, pooled over configurations.
 class PooledRoundSpread {
  public:
-  // One configuration's round medians (seconds); fewer than 2 add nothing.
+  // One configuration's round medians (seconds); fewer than 2 add nothing,
+  // nor do medians that are not positive and finite (a failed timer; their
+  // log would turn the pool into NaN).
   void add(const std::vector<double>& roundMedians);
   int dof() const { return dof_; }
   // The pooled standard deviation of one round's log median; 0 when fewer
@@ -56,8 +61,10 @@ struct RepeatInterval {
 };
 
 // The interval of a median measured over `rounds` rounds with its own
-// log standard error `ownLogError`, given the pooled spread's sd.
-RepeatInterval repeatInterval(double median, double ownLogError, int rounds, double pooledSd);
+// log standard error `ownLogError`, given the pooled spread's sd and its
+// degrees of freedom (the t quantile's; pooledSd 0: no pool).
+RepeatInterval repeatInterval(double median, double ownLogError, int rounds, double pooledSd,
+                              int pooledDof);
 
 // Each round's median apply time of a run's result JSON ("rounds" array of
 // {"apply_seconds": [...]}); empty when it has no rounds.

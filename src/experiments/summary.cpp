@@ -116,9 +116,10 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
   // The reported interval and log error of run k's result r, times `scale`
   const auto interval = [&](size_t k, const nlohmann::json& r, double scale, auto& col) {
     if (!r.contains("apply_log_error")) return;  // a run from before timing rounds: no interval
+    const PooledRoundSpread& pool = spread[group(configs[k])];
     const RepeatInterval i =
         repeatInterval(r["apply_median_seconds"].get<double>() * scale, r["apply_log_error"].get<double>(),
-                       r.value("timing_rounds", 1), spread[group(configs[k])].sd());
+                       r.value("timing_rounds", 1), pool.sd(), pool.dof());
     col["apply_lo_s"] = fmt::format("{:.6g}", i.lo);
     col["apply_hi_s"] = fmt::format("{:.6g}", i.hi);
     col["apply_log_se"] = fmt::format("{:.6g}", i.logError);

@@ -8,9 +8,9 @@
 #include "core/error.hpp"
 #include "core/timer.hpp"
 #include "kernel/p2p.hpp"
-#include "kernel/triangle_quadrature.hpp"
-#include "methods/near_band.hpp"
+#include "kernel/form_factor.hpp"
 #include "methods/near_field_correction.hpp"
+#include "methods/near_rule.hpp"
 
 namespace radfmm {
 
@@ -84,11 +84,11 @@ class DirectOperator final : public GatherOperator {
 };
 
 // The quadrature band's correction (quadrature - point over the pairs
-// closer than `outer` source sizes) at `rows`, scalar and in double: the
+// closer than rule.reach of the source) at `rows`, scalar and in double: the
 // reference for methods/near_band's vectorised traversal, with the band's
 // membership decided in the same kernel-frame arithmetic.
 RgbField bandRows(const Patches& patches, const std::vector<Index>& rows, const RgbField& x,
-                  double fine, double mid, const NearRadii& radii) {
+                  const NearRule& rule) {
   const KernelFrame frame = kernelFrame(patches);
   const double inv = 1.0 / frame.scale;
   const Eigen::VectorXd size = triangleSizes(patches) * inv;
@@ -103,19 +103,15 @@ RgbField bandRows(const Patches& patches, const std::vector<Index>& rows, const 
     for (Index j = 0; j < patches.size(); ++j) {
       const double cj[3] = {at(j, 0), at(j, 1), at(j, 2)};
       const double dx = cj[0] - ci[0], dy = cj[1] - ci[1], dz = cj[2] - ci[2];
-      const double outer = radii.bandAt(size(j));
-      const double reach = outer * outer * size(j) * size(j);
-      if (!(dx * dx + dy * dy + dz * dz < reach)) continue;
+      const double reach = rule.reach(size(j));
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      if (!(r2 < reach * reach)) continue;
       const double nj[3] = {patches.normal(j, 0), patches.normal(j, 1), patches.normal(j, 2)};
       double v[9];
       for (int m = 0; m < 9; ++m) v[m] = (patches.vertices(j, m) - frame.origin[m % 3]) * inv;
       const double area = patches.area(j) * inv * inv;
-      const double fine2 = fine * fine * size(j) * size(j), mid2 = mid * mid * size(j) * size(j);
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const double quad = r2 < fine2  ? quadratureFormFactor(ci, ni, v, nj, area)
-                          : r2 < mid2 ? outerQuadratureFormFactor(ci, ni, v, nj, area)
-                                      : momentFormFactor(ci, ni, v, nj, area);
-      const double g = quad - pointFormFactor(ci, ni, cj, nj, area);
+      const double g = rule.band(ci, ni, v, nj, area, size(j), r2) -
+                       pointFormFactor(ci, ni, cj, nj, area);
       y.row(k) += g * x.row(j);
     }
   }
@@ -155,8 +151,7 @@ RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows
              .c *
          x;
     if (withBand) {
-      y += bandRows(patches, rows, x, nearFineRadius(formFactor), nearMomentRadius(formFactor),
-                    radii);
+      y += bandRows(patches, rows, x, NearRule(formFactor));
     }
   }
   return y;

@@ -15,8 +15,8 @@
 #include "core/physical_memory.hpp"
 #include "core/timer.hpp"
 #include "kernel/form_factor.hpp"
-#include "kernel/polygon_form_factor.hpp"
 #include "methods/near_field_correction.hpp"
+#include "methods/near_rule.hpp"
 #include "visibility/pair_visibility.hpp"
 
 namespace radfmm {
@@ -53,28 +53,40 @@ struct PatchView {
   }
 };
 
-// F_ij of the run's rule, in world units (the form factor is
-// dimensionless): Eq. (2) with the point rule, and with polygon beyond the
-// rule's outer radius (NearRadii::band source sizes) too, as the methods
-// compute it there; the exact point-to-triangle factor inside it, which the
-// exact and quadrature rules meet within --near-tol.
-double ruleFormFactor(const PatchView& v, FormFactorRule rule, double pointBeyond2, Index i,
-                      Index j) {
-  double ci[3], ni[3], cj[3];
-  v.centre(i, ci);
-  v.normal(i, ni);
-  v.centre(j, cj);
-  const double d2 = (cj[0] - ci[0]) * (cj[0] - ci[0]) + (cj[1] - ci[1]) * (cj[1] - ci[1]) +
-                    (cj[2] - ci[2]) * (cj[2] - ci[2]);
-  if (rule == FormFactorRule::Point || d2 >= pointBeyond2 * v.size(j) * v.size(j)) {
-    double nj[3];
-    v.normal(j, nj);
-    return pointFormFactor(ci, ni, cj, nj, v.p.area(j));
+// F_ij of the run's rule (the form factor is dimensionless): Eq. (2) with
+// the point rule; with polygon the pair's own rule of methods/near_rule.hpp
+// in the kernel frame, as the operator composes it, so that a hidden pair's
+// -(1 - V) F removes exactly what the operator adds (up to float against
+// double).
+class RuleFormFactor {
+ public:
+  RuleFormFactor(const PatchView& v, const FormFactorOptions& options)
+      : v_(v), rule_(options.rule), frame_(kernelFrame(v.p)), near_(options) {}
+
+  double operator()(Index i, Index j) const {
+    double ci[3], ni[3], cj[3], nj[3];
+    v_.centre(i, ci);
+    v_.normal(i, ni);
+    v_.centre(j, cj);
+    v_.normal(j, nj);
+    if (rule_ == FormFactorRule::Point) return pointFormFactor(ci, ni, cj, nj, v_.p.area(j));
+    const double inv = 1.0 / frame_.scale;
+    double tj[9];
+    v_.vertices(j, tj);
+    for (int m = 0; m < 9; ++m) tj[m] = (tj[m] - frame_.origin[m % 3]) * inv;
+    for (int d = 0; d < 3; ++d) {
+      ci[d] = (ci[d] - frame_.origin[d]) * inv;
+      cj[d] = (cj[d] - frame_.origin[d]) * inv;
+    }
+    return near_.formFactor(ci, ni, tj, cj, nj, v_.p.area(j) * inv * inv, v_.size(j) * inv);
   }
-  double tj[9];
-  v.vertices(j, tj);
-  return polygonFormFactor(ci, ni, tj);
-}
+
+ private:
+  const PatchView& v_;
+  FormFactorRule rule_;
+  KernelFrame frame_;
+  NearRule near_;
+};
 
 // Whether F_ij of the rule can be positive: Eq. (2) needs both centres in
 // front of each other; the exact factor needs c_i in front of T_j's plane
@@ -234,7 +246,7 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
   const OcclusionScene& scene = source ? source->classifier->scene() : ownScene.emplace(patches);
   const PairVisibility visibility(patches, scene, samples);
   const PatchView view{patches, triangleSizes(patches)};
-  const double band = formFactor.rule == FormFactorRule::Polygon ? nearRadii(formFactor).band : 0.0;
+  const RuleFormFactor ruleFormFactor(view, formFactor);
   const FormFactorRule rule = formFactor.rule;
   int shapes = 0;
   for (int s : patches.shape) shapes = std::max(shapes, s + 1);
@@ -349,7 +361,7 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
          e < c.start[static_cast<std::size_t>(i) + 1]; ++e) {
       const auto k = static_cast<std::size_t>(e);
       const double v = static_cast<double>(open[k]) / samples;  // as PairVisibility::fraction
-      c.value[k] = -(1.0 - v) * ruleFormFactor(view, rule, band * band, i, c.column[k]);
+      c.value[k] = -(1.0 - v) * ruleFormFactor(i, c.column[k]);
     }
   }
 
@@ -474,9 +486,9 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
     const double scale = kernelFrame(patches).scale;
     std::function<bool(Index, Index)> nearTerms;
     if (formFactor.rule == FormFactorRule::Polygon) {
-      nearTerms = [&view, scale, radii = nearRadii(formFactor)](Index i, Index j) {
+      nearTerms = [&view, scale, rule = NearRule(formFactor)](Index i, Index j) {
         // 1% wider: the vectorised band decides membership in float
-        const double reach = 1.01 * radii.bandAt(view.size(j) / scale) * view.size(j);
+        const double reach = 1.01 * rule.reach(view.size(j) / scale) * scale;
         return (view.p.centre.row(j) - view.p.centre.row(i)).squaredNorm() < reach * reach;
       };
     }

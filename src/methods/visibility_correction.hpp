@@ -8,11 +8,10 @@
 // rays do not depend on the radiosities). The method's vectorised pair loop
 // is untouched and the correction is one more term, as the exact near field
 // is (methods/near_field_correction.hpp). F_ij in C is the rule the run
-// uses: Eq. (2) with --form-factor point and, with polygon, beyond the
-// rule's outer radius (then the result is exactly F_ij V_ij, up to float
-// against double), the exact point-to-triangle factor inside it (which the
-// near rules meet within --near-tol, so a hidden close pair keeps at most
-// that much of its F).
+// uses pair by pair: Eq. (2) with --form-factor point; with polygon the
+// exact, quadrature or point rule the operator composes for that pair
+// (methods/near_rule.hpp), so a hidden pair's F_ij V_ij is 0 up to
+// rounding.
 //
 // --visibility none | rays | auto (default none for now: issue 12 asks for
 // auto, but auto finds occlusion in scene B (its light hangs 0.8 mm under

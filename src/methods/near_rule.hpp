@@ -1,0 +1,43 @@
+#pragma once
+// The form factor one pair gets under --form-factor polygon, as the
+// operators compose it (issue 15; methods/near_field_correction.hpp and
+// methods/near_band.hpp): by the distance r between the receiver's centre
+// and the source's, in source sizes (longest edges, kernel frame),
+//
+//   r < exact                the exact point-to-triangle factor,
+//   exact <= r < fine        the 6-point source rule,
+//   fine  <= r < mid         the 4-point outer rule,
+//   mid   <= r < bandAt(s)   the moment rule,
+//   beyond                   Eq. (2), the point rule.
+//
+// The operators reach it as point + band (quadrature - point) + exact
+// (exact - 6-point); this is the same rule pair by pair, for what needs one
+// pair's factor: direct's scalar band rows and the visibility correction,
+// whose -(1 - V) F must remove what the operator adds.
+
+#include "methods/form_factor_rule.hpp"
+
+namespace radfmm {
+
+struct NearRule {
+  NearRadii radii;
+  double fine = 0.0;  // nearFineRadius
+  double mid = 0.0;   // nearMomentRadius
+
+  explicit NearRule(const FormFactorOptions& options);
+
+  // The band's outer radius for a source of this size, in the size's units.
+  double reach(double size) const { return radii.bandAt(size) * size; }
+
+  // The quadrature rule of the band for a pair at squared distance r2 < reach^2
+  // (6-point, outer or moment by r2); receiver point x, normal n; source
+  // triangle v, unit normal nj, area and size, all in the kernel frame.
+  double band(const double x[3], const double n[3], const double v[9], const double nj[3],
+              double area, double size, double r2) const;
+
+  // The whole rule above for one pair (c: the source's centre), kernel frame.
+  double formFactor(const double x[3], const double n[3], const double v[9], const double c[3],
+                    const double nj[3], double area, double size) const;
+};
+
+}  // namespace radfmm
