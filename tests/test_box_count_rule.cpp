@@ -5,10 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "cli_fixture.hpp"
+#include "core/timer.hpp"
 #include "methods/box_count_rule.hpp"
 #include "methods/box_methods.hpp"
 #include "methods/direct.hpp"
@@ -91,6 +94,45 @@ TEST(BoxCountRule, WhereEveryKLosesTheMethodIsTheDirectSumAndSaysSo) {
   BoxMethodOptions seven;
   seven.boxes = 7;
   EXPECT_EQ(makeBoxMethod(BoxMethod::Slfmm, p, seven, Precision::Double)->parameters()["direct_sum"], false);
+}
+
+TEST(BoxCountRule, SetupStagesAreTimedByName) {
+  // What a K rule minimising setup plus applies needs: each stage of a box
+  // method's setup in its parameters, the stages the method has and no
+  // other, none negative, together no longer than the whole setup (the
+  // stages are laps of one timer inside it).
+  const Patches p =
+      generateScene(loadScene(std::string(RADFMM_SOURCE_DIR) + "/scenes/a.json"), 5000).patches;
+  const std::map<BoxMethod, std::vector<std::string>> expected = {
+      {BoxMethod::PreFmmS, {"K-rule", "layout", "S-expansions", "lists"}},
+      {BoxMethod::PreFmmR, {"K-rule", "layout", "R-expansions", "lists"}},
+      {BoxMethod::Slfmm, {"K-rule", "layout", "S-expansions", "R-expansions", "lists"}}};
+  for (const auto& [m, names] : expected) {
+    Timer timer;
+    auto op = makeBoxMethod(m, p, BoxMethodOptions{}, Precision::Double);
+    const double whole = timer.seconds();
+    const auto params = op->parameters();
+    ASSERT_EQ(params["direct_sum"], false) << boxMethodName(m);
+    const auto& stages = params.at("setup_stages");
+    double sum = 0.0;
+    std::vector<std::string> got;
+    for (const auto& [name, seconds] : stages.items()) {
+      got.push_back(name);
+      EXPECT_GE(seconds.get<double>(), 0.0) << name;
+      sum += seconds.get<double>();
+    }
+    std::vector<std::string> want = names;
+    std::sort(want.begin(), want.end());
+    std::sort(got.begin(), got.end());  // a JSON object's keys come sorted
+    EXPECT_EQ(got, want) << boxMethodName(m);
+    EXPECT_LE(sum, whole) << boxMethodName(m);
+  }
+  // K given: no K-rule stage
+  BoxMethodOptions seven;
+  seven.boxes = 7;
+  EXPECT_FALSE(makeBoxMethod(BoxMethod::Slfmm, p, seven, Precision::Double)
+                   ->parameters()["setup_stages"]
+                   .contains("K-rule"));
 }
 
 }  // namespace

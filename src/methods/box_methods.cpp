@@ -95,6 +95,9 @@ class BoxMethodOperator final : public GatherOperator, public FarFieldOcclusion 
     if (!(options_.fitCutoff >= 0.0) || !(options_.fitCutoff < 1.0)) {
       throw InputError("--fit-cutoff must be in [0, 1)");
     }
+    // Each setup stage timed by name (parameters' setup_stages): what a
+    // K rule that minimises setup plus the run's applies needs modelled
+    Timer timer;
     // Boxes: K from the cost model unless given
     int k = options_.boxes;
     if (k == 0) {
@@ -103,6 +106,7 @@ class BoxMethodOperator final : public GatherOperator, public FarFieldOcclusion 
           chooseBoxCount(method_, layout_.sortedSurface.centre, options_.surfaces);
       k = choice.k;
       modelledCost_ = choice.cost;
+      setupLap("K-rule", timer);
     }
     layout_ = makeBoxLayout<Real>(patches, k);
     if (options_.boxes != 0) modelledCost_ = applyCost(method_, layout_.grid, options_.surfaces);
@@ -115,10 +119,17 @@ class BoxMethodOperator final : public GatherOperator, public FarFieldOcclusion 
     tree_ = oneLevelTree(layout_.grid);
     lists_ = oneLevelLists(tree_, layout_.grid);
     patchRows_ = leafRows(tree_, layout_.grid.begin);
-    if (usesS()) buildS();
-    if (usesR()) buildR();
-
+    setupLap("layout", timer);
+    if (usesS()) {
+      buildS();
+      setupLap("S-expansions", timer);
+    }
+    if (usesR()) {
+      buildR();
+      setupLap("R-expansions", timer);
+    }
     compileLists();
+    setupLap("lists", timer);
   }
 
   std::string name() const override { return boxMethodName(method_); }
@@ -283,6 +294,9 @@ class BoxMethodOperator final : public GatherOperator, public FarFieldOcclusion 
         {"fit_cutoff", options_.fitCutoff},
     };
     if (!farVisibility_.is_null()) j["far_visibility"] = farVisibility_;
+    nlohmann::json setup = nlohmann::json::object();
+    for (const StageTime& t : setupStages_) setup[t.name] = t.seconds;
+    j["setup_stages"] = setup;
     if (usesS()) {
       j["s_proxy"] = strategyName(s.sProxy);
       j["s_check"] = strategyName(s.sCheck);
@@ -385,6 +399,10 @@ class BoxMethodOperator final : public GatherOperator, public FarFieldOcclusion 
     stages_.push_back({stage, timer.seconds()});
     timer.restart();
   }
+  void setupLap(const char* stage, Timer& timer) {
+    setupStages_.push_back({stage, timer.seconds()});
+    timer.restart();
+  }
 
   void buildS() {
     const int boxes = layout_.boxes();
@@ -454,7 +472,7 @@ class BoxMethodOperator final : public GatherOperator, public FarFieldOcclusion 
   Stacked sStack_, rCheckStack_, rProxyStack_;
   PointCloud<Real> sCloud_, rCheckCloud_, rProxyCloud_;
   SourceWeights<Real> patchWeights_, sWeights_, rWeights_;
-  std::vector<StageTime> stages_;
+  std::vector<StageTime> stages_, setupStages_;
   nlohmann::json farVisibility_;  // the far field's classes once occludeFarField ran
 };
 
