@@ -29,10 +29,10 @@ const double kMinExactRadius = 2.1;
 // Chosen by measurement (tests/test_near_tol.cpp, experiments/closed_forms.sh,
 // direct on scene B at N = 20,000, loaded runs): at 1e-2 every closed
 // form is within 0.079% at 512 triangles per plate and the closed cube's
-// furnace within 0.049% at N = 3,072, for a direct apply about 1.3x the
-// point rule's with methods/near_band's per-receiver block lists and the
-// growing band (17.2 million band pairs; 2.0x on a quiet machine with the
-// first traversal and 8.9 million; issue 15's target is 1.5x). With that
+// furnace within 0.049% at N = 3,072, for a direct apply 1.41x the point
+// rule's on a quiet machine with methods/near_band's per-receiver block
+// lists and the band growing as below (38.1 million band pairs; 2.0x with
+// the first traversal and 8.9 million; issue 15's target is 1.5x). With that
 // first traversal 3e-3 gave 0.082% / 0.0035% for 2.9x, 1e-3 0.082% /
 // 0.0025% for 6.3x (120 million band pairs).
 const double kDefaultNearTol = 1e-2;
