@@ -1,9 +1,13 @@
 // Direct references as keyed artefacts (issue 13, part 3): computed once and
 // read back bit for bit by another store (another process, shard or rank);
 // a damaged file is computed again, never trusted; a lock left by a dead
-// process is taken over; a live holder is waited for, not duplicated.
+// process is taken over; a live holder is waited for, not duplicated; a
+// dirty build shares references only with its own executable. Races
+// between processes: test_reference_store_race.cpp.
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +17,7 @@
 #include <thread>
 
 #include "core/atomic_file.hpp"
+#include "core/build_info.hpp"
 #include "experiments/reference_store.hpp"
 #include "temp_dir.hpp"
 
@@ -106,8 +111,9 @@ TEST(ReferenceStore, ALockOfADeadProcessIsTakenOver) {
 }
 
 TEST(ReferenceStore, ALiveHolderIsWaitedForNotDuplicated) {
-  // This process holds the lock (alive); after 0.3 s "it" puts the file
-  // in place and drops the lock: the store waits and reads it.
+  // "Another process" (a thread with its own open file) holds the lock;
+  // after 0.3 s it puts the file in place and drops the lock: the store
+  // waits and reads it.
   const fs::path dir = testing::freshTestDir("radfmm-refstore");
   const fs::path elsewhere = dir / "elsewhere";
   ReferenceStore producer(elsewhere);
@@ -115,15 +121,17 @@ TEST(ReferenceStore, ALiveHolderIsWaitedForNotDuplicated) {
   ReferenceStore store(dir);
   fs::path lock = store.file("d");
   lock.replace_extension(".lock");
-  char host[256] = {};
-  gethostname(host, sizeof host - 1);
-  std::ofstream(lock) << host << " " << getpid() << "\n";
+  // Held as another process holds it: flock on an open file of its own
+  const int held = open(lock.c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(held, 0);
+  ASSERT_EQ(flock(held, LOCK_EX), 0);
   std::thread holder([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     // Put in place whole, as writeFileAtomically does
     fs::copy_file(producer.file("d"), dir / "partial");
     fs::rename(dir / "partial", store.file("d"));
     fs::remove(lock);
+    close(held);
   });
   int calls = 0;
   const RgbField got = store.get("d", 4, [&] {
@@ -135,6 +143,48 @@ TEST(ReferenceStore, ALiveHolderIsWaitedForNotDuplicated) {
   EXPECT_EQ(store.loaded(), 1);
   EXPECT_TRUE((got.array() == values(4).array()).all());
   fs::remove_all(dir);
+}
+
+TEST(ReferenceStore, DirtyBuildsOfOneCommitShareOnlyWithTheirOwnExecutable) {
+  // Two uncommitted trees of one commit compute different references from
+  // the same description; one executable's processes share theirs
+  const fs::path dir = testing::freshTestDir("radfmm-refstore");
+  int calls = 0;
+  const auto compute = [&] {
+    ++calls;
+    return values(3);
+  };
+  ReferenceStore tree1(dir, {"c0ffee", true, "0000000000000001"});
+  ReferenceStore tree2(dir, {"c0ffee", true, "0000000000000002"});
+  ReferenceStore tree1Again(dir, {"c0ffee", true, "0000000000000001"});
+  EXPECT_NE(tree1.file("d"), tree2.file("d"));
+  tree1.get("d", 3, compute);
+  tree2.get("d", 3, compute);
+  EXPECT_EQ(calls, 2) << "the other dirty tree's reference is not reused";
+  tree1Again.get("d", 3, compute);
+  EXPECT_EQ(calls, 2) << "the same executable's is";
+  EXPECT_NE(tree1.sharing().find("dirty build: shared only with processes of this executable"),
+            std::string::npos)
+      << tree1.sharing();
+  // Clean builds of one commit share, whatever their executables' bytes
+  // (two hosts' builds of one commit; as before dirty builds had their own keys)
+  ReferenceStore clean1(dir, {"c0ffee", false, "0000000000000001"});
+  ReferenceStore clean2(dir, {"c0ffee", false, "0000000000000002"});
+  EXPECT_EQ(clean1.file("d"), clean2.file("d"));
+  EXPECT_NE(clean1.file("d"), tree1.file("d"));
+  EXPECT_EQ(clean1.sharing(), "");
+  fs::remove_all(dir);
+}
+
+TEST(ReferenceStore, ThisCodeIsTheBuildAndInADirtyBuildItsExecutable) {
+  const CodeIdentity& code = thisCode();
+  EXPECT_EQ(code.commit, gitCommit());
+  EXPECT_EQ(code.dirty, gitDirty());
+  if (code.dirty) {
+    EXPECT_EQ(code.executable, fileDigest("/proc/self/exe"));
+  } else {
+    EXPECT_EQ(code.executable, "");
+  }
 }
 
 }  // namespace

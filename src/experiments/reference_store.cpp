@@ -2,19 +2,18 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
-#include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdint>
-#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <iterator>
-#include <sstream>
 #include <thread>
-#include <vector>
 
 #include "core/atomic_file.hpp"
 #include "core/build_info.hpp"
@@ -24,6 +23,7 @@ namespace radfmm {
 namespace {
 
 constexpr const char* kFormat = "radfmm-reference 1";
+constexpr const char* kUnshared = "unshared";
 using RowMajorRgb = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 
 std::uint64_t fnv1a(const std::string& bytes) {
@@ -41,35 +41,114 @@ std::string hostName() {
   return host;
 }
 
-// The lock's holder, "host pid", and whether it is a process of this host
-// that no longer exists (its lock left behind by a crash or a kill).
-bool holderGone(const std::filesystem::path& lock) {
-  std::ifstream in(lock);
-  std::string host;
-  long pid = 0;
-  if (!(in >> host >> pid)) return false;  // being written: not gone
-  return host == hostName() && pid > 0 && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
-}
+// flock(2) on KEY.lock: the right to compute KEY.ref.
+//
+// On one host the kernel drops a flock when the last descriptor of its
+// open file closes, which the holder's exit, crash or kill does: a dead
+// holder's lock is free at once, whatever its file says (it may be empty,
+// when the holder died before writing "host pid"), and two waiters cannot
+// both take it over, as they could when a lock was a file whose staleness
+// each judged and then unlinked and created in two steps.
+//
+// Across hosts sharing the results folder the lock is only as good as the
+// file system's flock. The store assumes Linux NFS: its client emulates
+// flock by a whole-file POSIX (fcntl) lock that the server arbitrates, so it
+// excludes the processes of every host; in NFSv4 natively (a dead client's
+// lock goes when its lease ends, 90 s by default), in NFSv3 through the NLM
+// lock manager (lockd and statd running). NFS grants that write lock only on
+// a file open for writing: hence O_RDWR. Where flock fails (Lustre mounted
+// without -o flock: ENOSYS; NFSv3 without a lock manager: ENOLCK) the store
+// says so once and computes without a lock; where it is local to each host
+// (NFS mounted with nolock or local_lock=flock, Lustre with -o localflock)
+// two hosts may each compute one reference. Either costs duplicate work,
+// never a wrong file: each writer puts the same file in place atomically,
+// and every reader checks its header.
+class ReferenceLock {
+ public:
+  enum class State { Held, Busy, Unsupported };
 
-// Creates the lock file; false when it exists.
-bool takeLock(const std::filesystem::path& lock) {
-  const int fd = ::open(lock.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
-  if (fd < 0) {
-    if (errno == EEXIST) return false;
-    throw InputError(fmt::format("{}: cannot create the reference lock: {}", lock.string(),
-                                 std::strerror(errno)));
+  explicit ReferenceLock(std::filesystem::path path) : path_(std::move(path)) {}
+  ReferenceLock(const ReferenceLock&) = delete;
+  ReferenceLock& operator=(const ReferenceLock&) = delete;
+  ~ReferenceLock() { release(); }
+
+  // One attempt, without waiting. Unsupported: flock itself failed (error()).
+  State tryTake() {
+    for (;;) {
+      const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+      if (fd < 0) {
+        throw InputError(fmt::format("{}: cannot open the reference lock: {}", path_.string(),
+                                     std::strerror(errno)));
+      }
+      if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        const int err = errno;
+        ::close(fd);
+        if (err == EINTR) continue;
+        if (err == EWOULDBLOCK) return State::Busy;
+        error_ = err;
+        return State::Unsupported;
+      }
+      // A holder that finished removes the file, then drops its lock: a
+      // process that opened the file before the removal now holds a lock on
+      // a file no longer at the path, which excludes nobody (the next
+      // process creates another one). Ours only if it is still the one there.
+      struct stat held{}, named{};
+      if (::fstat(fd, &held) == 0 && ::stat(path_.c_str(), &named) == 0 &&
+          held.st_dev == named.st_dev && held.st_ino == named.st_ino) {
+        fd_ = fd;
+        // Who holds it, for a waiter's message only: unwritten, the lock holds all the same
+        const std::string line = fmt::format("{} {}\n", hostName(), ::getpid());
+        [[maybe_unused]] const bool named = ::ftruncate(fd, 0) == 0 &&
+                                            ::pwrite(fd, line.data(), line.size(), 0) > 0;
+        return State::Held;
+      }
+      ::close(fd);
+    }
   }
-  const std::string holder = fmt::format("{} {}\n", hostName(), ::getpid());
-  const bool whole = ::write(fd, holder.data(), holder.size()) == static_cast<ssize_t>(holder.size());
-  ::close(fd);
-  if (!whole) {
-    std::filesystem::remove(lock);
-    throw InputError(fmt::format("{}: cannot write the reference lock", lock.string()));
+
+  // Removes the file, then drops the lock (the order tryTake relies on).
+  void release() {
+    if (fd_ < 0) return;
+    std::error_code ignored;
+    std::filesystem::remove(path_, ignored);
+    ::close(fd_);
+    fd_ = -1;
   }
-  return true;
-}
+
+  // "host pid" of the holder as it wrote it, or "" (not yet written).
+  std::string holder() const {
+    std::ifstream in(path_);
+    std::string line;
+    std::getline(in, line);
+    return line;
+  }
+
+  int error() const { return error_; }
+
+ private:
+  std::filesystem::path path_;
+  int fd_ = -1;
+  int error_ = 0;
+};
 
 }  // namespace
+
+const CodeIdentity& thisCode() {
+  static const CodeIdentity code = [] {
+    CodeIdentity c{gitCommit(), gitDirty(), ""};
+    if (c.dirty) {
+      try {
+        c.executable = fileDigest("/proc/self/exe");
+      } catch (const InputError&) {
+        c.executable = fmt::format(
+            "{} {} {} {}", kUnshared, hostName(), ::getpid(),
+            std::chrono::system_clock::now().time_since_epoch().count());
+      }
+    }
+    return c;
+  }();
+  return code;
+}
 
 std::string fileDigest(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -79,8 +158,21 @@ std::string fileDigest(const std::filesystem::path& file) {
 }
 
 std::filesystem::path ReferenceStore::file(const std::string& description) const {
-  const std::string keyed = fmt::format("{} commit={} dirty={}", description, gitCommit(), gitDirty());
+  const CodeIdentity& c = code();
+  // A clean build's key is the same as before dirty builds had their own
+  std::string keyed = fmt::format("{} commit={} dirty={}", description, c.commit, c.dirty);
+  if (c.dirty) keyed += " executable=" + c.executable;
   return folder_ / fmt::format("{:016x}.ref", fnv1a(keyed));
+}
+
+std::string ReferenceStore::sharing() const {
+  const CodeIdentity& c = code();
+  if (!c.dirty) return "";
+  if (c.executable.rfind(kUnshared, 0) == 0) {
+    return "dirty build: references of this process only (no /proc/self/exe to key them by)";
+  }
+  return fmt::format("dirty build: shared only with processes of this executable, digest {}",
+                     c.executable);
 }
 
 std::optional<RgbField> ReferenceStore::read(const std::filesystem::path& file,
@@ -113,57 +205,54 @@ RgbField ReferenceStore::get(const std::string& description, long rows,
                              const std::function<RgbField()>& compute) {
   std::filesystem::create_directories(folder_);
   const std::filesystem::path ref = file(description);
-  std::filesystem::path lock = ref;
-  lock.replace_extension(".lock");
+  const auto stored = [&]() -> std::optional<RgbField> {
+    auto values = read(ref, description, rows);
+    if (values) ++loaded_;
+    return values;
+  };
+  if (auto values = stored()) return *values;
+  std::filesystem::path lockFile = ref;
+  lockFile.replace_extension(".lock");
+  ReferenceLock lock(lockFile);  // released (file removed) whatever compute does
   const auto start = std::chrono::steady_clock::now();
   bool said = false;
   constexpr std::chrono::milliseconds kLongestPause{200};
   std::chrono::milliseconds pause{5};
   for (;;) {
-    if (auto stored = read(ref, description, rows)) {
-      ++loaded_;
-      return *stored;
+    const ReferenceLock::State state = lock.tryTake();
+    if (state == ReferenceLock::State::Held) break;
+    if (state == ReferenceLock::State::Unsupported) {
+      fmt::print(stderr, "  warning: {}: the file system refuses flock ({}): computing the "
+                 "reference without excluding other processes\n",
+                 lockFile.string(), std::strerror(lock.error()));
+      break;
     }
     const double waited =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const bool mine = takeLock(lock);
-    if (mine || waited > kLockPatienceSeconds) {
-      if (!mine) {
-        fmt::print(stderr, "  warning: {} held for over {:.0f} s: computing the reference here\n",
-                   lock.string(), kLockPatienceSeconds);
-      }
-      struct Unlock {  // our lock goes whatever compute does; another's stays
-        std::filesystem::path lock;
-        ~Unlock() {
-          std::error_code ignored;
-          if (!lock.empty()) std::filesystem::remove(lock, ignored);
-        }
-      } unlock{mine ? lock : std::filesystem::path()};
-      // The holder before us may have finished between our read and our lock
-      if (auto stored = read(ref, description, rows)) {
-        ++loaded_;
-        return *stored;
-      }
-      RgbField values = compute();
-      write(ref, description, values);
-      ++computed_;
-      return values;
-    }
-    if (holderGone(lock)) {
-      std::error_code ignored;
-      std::filesystem::remove(lock, ignored);  // left by a process that died: take it over
-      continue;
+    if (waited > kLockPatienceSeconds) {
+      fmt::print(stderr, "  warning: {} held for over {:.0f} s: computing the reference here\n",
+                 lockFile.string(), kLockPatienceSeconds);
+      break;
     }
     if (!said) {
-      fmt::print(stderr, "  waiting for the reference {} that another process computes ({})\n",
-                 ref.filename().string(), lock.string());
+      const std::string holder = lock.holder();
+      fmt::print(stderr, "  waiting for the reference {} that another process{} computes ({})\n",
+                 ref.filename().string(), holder.empty() ? "" : " (" + holder + ")",
+                 lockFile.string());
       said = true;
     }
     // Short at first: most references take well under a second, and a
     // shard that sleeps long after its holder finished is idle for nothing
     std::this_thread::sleep_for(pause);
     pause = std::min(2 * pause, kLongestPause);
+    if (auto values = stored()) return *values;
   }
+  // The holder before us may have finished between our read and our lock
+  if (auto values = stored()) return *values;
+  RgbField values = compute();
+  write(ref, description, values);
+  ++computed_;
+  return values;
 }
 
 }  // namespace radfmm

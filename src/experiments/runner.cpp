@@ -552,12 +552,17 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
       }
     }
   }
+  // A dirty build says that its references are its own executable's (reference_store.hpp)
+  const ReferenceStore& store = cache.store();
+  const std::string sharing =
+      store.computed() + store.loaded() > 0 && !store.sharing().empty() ? " (" + store.sharing() + ")"
+                                                                         : "";
   const std::string counts =
       fmt::format("{} run, {} reused, {} failed in {}; direct references: {} computed, {} read "
-                  "from {}",
+                  "from {}{}",
                   report.ran, report.reused, report.failed, clock(total.seconds()),
-                  cache.store().computed(), cache.store().loaded(),
-                  (dir.parent_path() / "references").string());
+                  store.computed(), store.loaded(), (dir.parent_path() / "references").string(),
+                  sharing);
   if (options.shard.count > 1) {
     // The other shards may still run: their summary is written once all have
     fmt::print(stderr, "{} shard {}/{}: {}; no summary (--summary-only writes it once every "
