@@ -77,6 +77,7 @@ std::string host() {
 // with the right values; returns the computations.
 long computeTogether(const fs::path& dir, const std::string& description, int count,
                      const fs::path& tally) {
+  thisCode();  // read once here, not by every child (a dirty build hashes its executable)
   int start[2];
   EXPECT_EQ(::pipe(start), 0);
   std::vector<pid_t> children;

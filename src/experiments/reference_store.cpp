@@ -60,7 +60,9 @@ std::string hostName() {
 // without -o flock: ENOSYS; NFSv3 without a lock manager: ENOLCK) the store
 // says so once and computes without a lock; where it is local to each host
 // (NFS mounted with nolock or local_lock=flock, Lustre with -o localflock)
-// two hosts may each compute one reference. Either costs duplicate work,
+// two hosts may each compute one reference. So may two hosts when NFS's
+// caches of names (a few seconds to a minute) keep a finished KEY.ref or a
+// removed lock from one of them for a while. Each costs duplicate work,
 // never a wrong file: each writer puts the same file in place atomically,
 // and every reader checks its header.
 class ReferenceLock {

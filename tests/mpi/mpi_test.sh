@@ -62,7 +62,16 @@ for f in "$dir"/results/t/runs/*.json; do
 done > "$dir/ranks.txt"
 awk '$1 != $2 { bad = 1 } END { exit bad || NR != 6 }' "$dir/ranks.txt" \
   || fail "configurations on the wrong rank (index mod 2, rank): $(tr '\n' ';' < "$dir/ranks.txt")"
-echo "mpi_test: 6 configurations over 2 ranks, 3 each, one summary"
+# Each direct reference computed by one rank only (reference_store.hpp): the
+# ranks' "C computed" add up to the references stored, and no lock is left
+refs=$dir/results/references
+stored=$(ls "$refs" | grep -c '\.ref$' || true)
+computed=$(sed -n 's/.*direct references: \([0-9]*\) computed.*/\1/p' "$dir/run.err" |
+  awk '{ s += $1; n++ } END { print (n == 2 ? s : -1) }')
+[ "$stored" -gt 0 ] && [ "$computed" -eq "$stored" ] \
+  || fail "direct references: $computed computed over the ranks, $stored stored"
+[ -z "$(ls "$refs" | grep -v '\.ref$' || true)" ] || fail "left in $refs: $(ls "$refs" | tr '\n' ' ')"
+echo "mpi_test: 6 configurations over 2 ranks, 3 each, one summary; $stored references computed once"
 
 # 3. Not every method splits
 set +e
