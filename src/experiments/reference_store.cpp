@@ -58,7 +58,7 @@ std::string hostName() {
 // lock manager (lockd and statd running). NFS grants that write lock only on
 // a file open for writing: hence O_RDWR. Where flock fails (Lustre mounted
 // without -o flock: ENOSYS; NFSv3 without a lock manager: ENOLCK) the store
-// says so once and computes without a lock; where it is local to each host
+// warns and computes without a lock; where it is local to each host
 // (NFS mounted with nolock or local_lock=flock, Lustre with -o localflock)
 // two hosts may each compute one reference. So may two hosts when NFS's
 // caches of names (a few seconds to a minute) keep a finished KEY.ref or a
@@ -100,8 +100,8 @@ class ReferenceLock {
         fd_ = fd;
         // Who holds it, for a waiter's message only: unwritten, the lock holds all the same
         const std::string line = fmt::format("{} {}\n", hostName(), ::getpid());
-        [[maybe_unused]] const bool named = ::ftruncate(fd, 0) == 0 &&
-                                            ::pwrite(fd, line.data(), line.size(), 0) > 0;
+        [[maybe_unused]] const bool written = ::ftruncate(fd, 0) == 0 &&
+                                              ::pwrite(fd, line.data(), line.size(), 0) > 0;
         return State::Held;
       }
       ::close(fd);
