@@ -39,6 +39,12 @@ step "plot data, tables, numbers"
 "$here/tables.sh" "$results" "$gen"
 # experiments/closed_forms.sh writes its own two tables (issue 15)
 cp "$results/closed_forms/closed-forms-table.tex" "$results/closed_forms/near-tol-cost-table.tex" "$gen/"
+# experiments/visibility.sh writes its table (issue 12); results from before it have none
+if [ -f "$results/visibility/visibility-table.tex" ]; then
+  cp "$results/visibility/visibility-table.tex" "$gen/"
+else
+  printf '%s\n' '\begin{tabular}{l}\toprule not measured: these results predate experiments/visibility.sh \\\bottomrule\end{tabular}' > "$gen/visibility-table.tex"
+fi
 "$here/numbers.sh" "$results" "$gen" "$mode" "$build"
 
 # The seed's Figures 1-8, rendered from solves run there (radfmm render)
