@@ -176,6 +176,24 @@ TEST(ReferenceStore, DirtyBuildsOfOneCommitShareOnlyWithTheirOwnExecutable) {
   fs::remove_all(dir);
 }
 
+TEST(ReferenceStore, RunsAreOfTheirCodeAsReferencesAre) {
+  // The runner reuses a stored run only when producedBy holds for this
+  // process's code: commit and dirty flag, and a dirty build's executable
+  const CodeIdentity tree1{"c0ffee", true, "0000000000000001"};
+  const CodeIdentity clean{"c0ffee", false, ""};
+  const nlohmann::json ofTree1 = {
+      {"git_commit", "c0ffee"}, {"git_dirty", true}, {"executable_digest", "0000000000000001"}};
+  EXPECT_TRUE(producedBy(ofTree1, tree1));
+  EXPECT_FALSE(producedBy(ofTree1, {"c0ffee", true, "0000000000000002"}))
+      << "another uncommitted tree of the same commit";
+  EXPECT_FALSE(producedBy(ofTree1, clean));
+  EXPECT_FALSE(producedBy({{"git_commit", "c0ffee"}, {"git_dirty", true}}, tree1))
+      << "a dirty run of before the digest: of no code now";
+  EXPECT_TRUE(producedBy({{"git_commit", "c0ffee"}, {"git_dirty", false}}, clean));
+  EXPECT_FALSE(producedBy({{"git_commit", "beef"}, {"git_dirty", false}}, clean));
+  EXPECT_FALSE(producedBy({{"git_commit", "c0ffee"}}, clean)) << "no dirty flag";
+}
+
 TEST(ReferenceStore, ThisCodeIsTheBuildAndInADirtyBuildItsExecutable) {
   const CodeIdentity& code = thisCode();
   EXPECT_EQ(code.commit, gitCommit());

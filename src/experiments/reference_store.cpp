@@ -152,6 +152,12 @@ const CodeIdentity& thisCode() {
   return code;
 }
 
+bool producedBy(const nlohmann::json& provenance, const CodeIdentity& code) {
+  if (provenance.value("git_commit", "") != code.commit) return false;
+  if (!provenance.contains("git_dirty") || provenance["git_dirty"] != code.dirty) return false;
+  return !code.dirty || provenance.value("executable_digest", "") == code.executable;
+}
+
 std::string fileDigest(const std::filesystem::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot read it", file.string()));

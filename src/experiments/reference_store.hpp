@@ -30,6 +30,8 @@
 #include <optional>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "core/types.hpp"
 
 namespace radfmm {
@@ -53,6 +55,12 @@ struct CodeIdentity {
 // readable /proc/self/exe a dirty build's identity is unique to this process
 // (host, pid, start time): its references are then never reused.
 const CodeIdentity& thisCode();
+
+// Whether a run's provenance (git_commit, git_dirty, executable_digest) is
+// of `code`: the same commit and dirty flag and, for a dirty build, the same
+// executable (two uncommitted trees at one commit are different code; a
+// run of a dirty build without a digest is of no code now).
+bool producedBy(const nlohmann::json& provenance, const CodeIdentity& code);
 
 class ReferenceStore {
  public:

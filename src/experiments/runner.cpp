@@ -321,8 +321,7 @@ bool reusable(const std::filesystem::path& file, int rounds) {
   try {
     const auto j = nlohmann::json::parse(in);
     const auto& prov = j.at("provenance");
-    return j.at("status") == "ok" && prov.at("git_commit") == gitCommit() &&
-           prov.at("git_dirty") == gitDirty() &&
+    return j.at("status") == "ok" && producedBy(prov, thisCode()) &&
            j.at("result").value("timing_rounds", 1) == rounds;
   } catch (const std::exception&) {
     return false;  // unreadable: run again
@@ -496,6 +495,7 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
     run["provenance"] = provenanceJson();
     run["provenance"]["mpi_rank"] = mpiRank();
     run["provenance"]["mpi_ranks"] = mpiSize();
+    if (thisCode().dirty) run["provenance"]["executable_digest"] = thisCode().executable;
     if (const nlohmann::json a = allocation(); !a.empty()) run["provenance"]["allocation"] = a;
     if (options.shard.count > 1) {
       run["shard"] = {{"index", options.shard.index},
