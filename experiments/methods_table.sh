@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The table of issue 3: for scenes A and B at each N, the direct method and
 # the three box methods with their defaults (the seed's strategies, K from
-# the cost model), 3 Jacobi iterations: setup, median time per iteration,
+# the cost model), and mlfmm with its defaults (no K: the column is empty),
+# 3 Jacobi iterations: setup, median time per iteration,
 # speed-up over direct, and max abs / mean abs error against direct.
 #
 #   experiments/methods_table.sh [N ...]        (default: 20000 100000)
@@ -25,7 +26,7 @@ echo "scene,n,method,k,setup_s,apply_median_s,speedup,max_abs,mean_abs,commit,di
 for scene in a b; do
   for n in "${sizes[@]}"; do
     direct_apply=""
-    for method in direct pre-fmm-s pre-fmm-r slfmm; do
+    for method in direct pre-fmm-s pre-fmm-r slfmm mlfmm; do
       tag=$scene-$n-$method
       echo "[$scene N=$n] $method" >&2
       "$bin" solve -q --scene scenes/$scene.json --n "$n" --method "$method" --form-factor point --iterations 3 \

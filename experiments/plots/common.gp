@@ -8,13 +8,20 @@ set terminal pdfcairo enhanced color font "Latin Modern Sans,7" fontscale 1 size
 set output out
 
 # The methods in plot order, as data.sh names their files, and their looks
-# (Okabe-Ito colours: distinct for colour-blind readers and in grey).
-methods = "direct pre-fmm-s pre-fmm-r slfmm"
-array mlabel[4] = ["direct", "pre-FMM S", "pre-FMM R", "SLFMM"]
-array mcolor[4] = ["#000000", "#0072B2", "#E69F00", "#D55E00"]
-array mfilled[4] = [7, 5, 9, 13]
-array mopen[4] = [6, 4, 8, 12]
-do for [i = 1:4] {
+# (Okabe-Ito colours: distinct for colour-blind readers and in grey). The
+# order is csv.awk's METHOD list: the seed's four (1-4), then the
+# multi-level FMM (5, downward triangles). A method without data files
+# (mlfmm in results made before it joined the experiments) is left out
+# of every plot and its key.
+methods = "direct pre-fmm-s pre-fmm-r slfmm mlfmm"
+nmethods = words(methods)
+array mlabel[5] = ["direct", "pre-FMM S", "pre-FMM R", "SLFMM", "MLFMM"]
+array mcolor[5] = ["#000000", "#0072B2", "#E69F00", "#D55E00", "#009E73"]
+array mfilled[5] = [7, 5, 9, 13, 11]
+array mopen[5] = [6, 4, 8, 12, 10]
+# Methods with boxes and the cost model's K (the others have no K)
+boxmethod(i) = (i >= 2 && i <= 4)
+do for [i = 1:nmethods] {
   set style line i lc rgb mcolor[i] pt mfilled[i] ps 0.55 lw 1.3
   set style line 10 + i lc rgb mcolor[i] pt mopen[i] ps 0.7 lw 1 dt 2
   set style line 20 + i lc rgb mcolor[i] lw 0.9 dt (6, 4)

@@ -16,7 +16,7 @@ set title sprintf("%s: %s error against direct", sceneName, (col == 2 ? "largest
 
 # The threshold as a function, so that the y range always includes it
 cmd = "visible with lines lc rgb '#777777' dt 2 lw 1 title '1/255 (visible)', "
-do for [i = 1:4] {
+do for [i = 1:nmethods] {
   f = data("err", i)
   t = (i == 1) ? "direct (float vs double)" : mlabel[i]
   if (nonempty(f)) { cmd = cmd . sprintf("'%s' using 1:%d with linespoints ls %d title '%s', ", f, col, i, t) }

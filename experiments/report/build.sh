@@ -32,7 +32,7 @@ step "timing exponents"
   --local "$results/scaling/local-exponents.csv" --tex "$gen/exponents.tex" > /dev/null
 # The methods by the names the rest of the report uses
 sed -i 's/^\([^&]*\)& pre-fmm-s &/\1\& pre-FMM S \&/; s/^\([^&]*\)& pre-fmm-r &/\1\& pre-FMM R \&/;
-        s/^\([^&]*\)& slfmm &/\1\& SLFMM \&/' "$gen/exponents.tex"
+        s/^\([^&]*\)& slfmm &/\1\& SLFMM \&/; s/^\([^&]*\)& mlfmm &/\1\& MLFMM \&/' "$gen/exponents.tex"
 
 step "plot data, tables, numbers"
 "$here/data.sh" "$results" "$gen"

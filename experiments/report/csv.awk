@@ -9,6 +9,10 @@ BEGIN {
   # Accuracy rankings use sizes from here up: below, most boxes hold no more
   # patches than P or M and are exact, which would rank methods by exactness.
   RANK_MIN_N = 10000
+  # Every method in the report's order (the plots' order too: common.gp):
+  # the seed's direct and three box methods, then the multi-level FMM.
+  # METHOD[1..NMETHODS]; the seed's box methods are METHOD[2..4].
+  NMETHODS = split("direct pre-fmm-s pre-fmm-r slfmm mlfmm", METHOD, " ")
 }
 
 # Each file's header names its columns; no script sees a header line.
@@ -38,6 +42,7 @@ function label(m) {
   if (m == "pre-fmm-s") return "pre-FMM S"
   if (m == "pre-fmm-r") return "pre-FMM R"
   if (m == "slfmm") return "SLFMM"
+  if (m == "mlfmm") return "MLFMM"
   return m
 }
 
@@ -47,6 +52,7 @@ function mname(m) {
   if (m == "pre-fmm-s") return "PreS"
   if (m == "pre-fmm-r") return "PreR"
   if (m == "slfmm") return "Slfmm"
+  if (m == "mlfmm") return "Mlfmm"
   return m
 }
 function sname(s) { return toupper(s) }

@@ -19,14 +19,13 @@ FILENAME ~ /(^|\/)exponents\.csv$/ {
   next
 }
 END {
-  split("direct pre-fmm-s pre-fmm-r slfmm", order, " ")
   for (s in scenes) {
     gp = out "/fits-" s ".gp"
-    print "array fitb[4]; array fitci[4]; array fitb7[4]; array fitci7[4]" > gp
-    for (i = 1; i <= 4; i++) {
+    printf "array fitb[%d]; array fitci[%d]; array fitb7[%d]; array fitci7[%d]\n", NMETHODS, NMETHODS, NMETHODS, NMETHODS > gp
+    for (i = 1; i <= NMETHODS; i++) {
       for (j = 0; j <= 1; j++) {
         x = j ? "7" : ""
-        key = s SUBSEP order[i] SUBSEP x
+        key = s SUBSEP METHOD[i] SUBSEP x
         if (key in b) print "fitb" x "[" i "] = " b[key] "; fitci" x "[" i "] = " ci[key] > gp
         else print "fitb" x "[" i "] = NaN; fitci" x "[" i "] = NaN" > gp
       }

@@ -38,6 +38,14 @@ made=$(date -u '+%Y-%m-%d %H:%M UTC')
 # The scaling experiment's limits, from its file
 json_field() { tr -d '\n ' < experiments/scaling.json | grep -o "\"$1\":[0-9]*" | sed 's/.*://'; }
 direct_max=$(json_field direct_max_n)
+# mlfmm's own limit (its entry in method_max_n) and its defaults, from
+# `radfmm solve --help` (the report quotes them in the methods paragraph)
+mlfmm_max=$(json_field mlfmm)
+solve_default() { "$build/radfmm" solve --help | sed -n "s/.*--$1 [A-Z]*=\([^ ]*\).*/\1/p"; }
+mlfmm_leaf=$(solve_default leaf-size)
+mlfmm_order=$(solve_default order)
+mlfmm_theta=$(solve_default theta)
+mlfmm_tol=$(solve_default mixed-tol)
 samples=$(json_field sample_error)
 load=""
 started=""
@@ -94,6 +102,11 @@ done
   printf '\\newcommand{\\LoadNote}{%s}\n' "$load"
   printf '\\newcommand{\\DirectMaxN}{%s}\n' "${direct_max:-n/a}"
   printf '\\newcommand{\\SampleCount}{%s}\n' "${samples:-n/a}"
+  printf '\\newcommand{\\MlfmmMaxN}{%s}\n' "${mlfmm_max:-n/a}"
+  printf '\\newcommand{\\MlfmmLeafSize}{%s}\n' "${mlfmm_leaf:-n/a}"
+  printf '\\newcommand{\\MlfmmOrder}{%s}\n' "${mlfmm_order:-n/a}"
+  printf '\\newcommand{\\MlfmmTheta}{%s}\n' "${mlfmm_theta:-n/a}"
+  printf '\\newcommand{\\MlfmmMixedTol}{%s}\n' "$(awk -v t="${mlfmm_tol:-}" -f "$here/csv.awk" -f /dev/stdin <<< 'BEGIN { print t == "" ? "n/a" : pow10(t) }')"
   CENSUS=$census_lines awk -f "$here/csv.awk" -f "$here/numbers_data.awk" \
     "${summaries[@]}" "$results/scaling/exponents.csv"
   # Provenance over every experiment (provenance.awk)

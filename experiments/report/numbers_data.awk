@@ -70,6 +70,7 @@ x == "scaling" && (v("boxes") == "" || v("boxes") == "0") {
   if (!(s in sseen)) { sseen[s] = 1; scenes[++ns] = s }
   key = s SUBSEP q SUBSEP m
   st_[key] = st; nn[s SUBSEP q] = v("n"); ap[key] = v("apply_median_s")
+  su[key] = v("setup_s"); sbytes[key] = v("setup_bytes")
   mx[key] = v("max_abs"); mn[key] = v("mean_abs"); rf[key] = v("error_reference")
   if (!((s SUBSEP q) in qseen)) { qseen[s SUBSEP q] = 1; qs[s, ++nq[s]] = q }
   if (st == "ok" || st == "extrapolated") if (v("n") + 0 > nmax[s] + 0) { nmax[s] = v("n"); qmax[s] = q }
@@ -129,7 +130,9 @@ x == "converged" && st == "ok" {
 }
 
 END {
-  split("direct pre-fmm-s pre-fmm-r slfmm", order, " ")
+  # Every method (csv.awk's METHOD); the seed's comparisons below use its
+  # three box methods, order[2..4], and mlfmm has its own sentences
+  for (i = 1; i <= NMETHODS; i++) order[i] = METHOD[i]
 
   # Outcomes (the provenance is provenance.awk's)
   runs = 0; bad = ""
@@ -162,7 +165,7 @@ END {
     mac("Nmax" S, orna(nmax[s]))
     mac("Ndirect" S, qd == "" ? "n/a" : nn[s SUBSEP qd])
     mac("HasExtrap" S, (qmax[s] + 0 > qd + 0) ? 1 : 0)
-    for (i = 1; i <= 4; i++) {
+    for (i = 1; i <= NMETHODS; i++) {
       m = order[i]; M = mname(m)
       k = s SUBSEP qd SUBSEP m; d = s SUBSEP qd SUBSEP "direct"
       sp = (st_[k] == "ok" && st_[d] == "ok" && ap[k] + 0 > 0) ? ap[d] / ap[k] : ""
@@ -268,6 +271,42 @@ END {
     under[S] = pts[2] == 0 ? "has no measurement" : (over[2] == 0 ? "stays below $1/255$ at every size" : sprintf("exceeds $1/255$ at %d of %d sizes", over[2], pts[2]))
     mac("PreSUnder" S, under[S])
   }
+
+  # The multi-level FMM (issue 11): measured or not, and per scene its
+  # largest size with time, setup, memory, speed-ups and error there
+  mlMeasured = 0
+  for (j = 1; j <= ns; j++) {
+    s = scenes[j]; S = sname(s); qml = ""
+    for (t = 1; t <= nq[s]; t++) {
+      q = qs[s, t]
+      if (st_[s SUBSEP q SUBSEP "mlfmm"] == "ok" && (qml == "" || q + 0 > qml + 0)) qml = q
+    }
+    if (qml == "") {
+      mac("MlfmmSentence" S, sprintf("Scene %s has no MLFMM row in these results: it was not measured.", S))
+      continue
+    }
+    mlMeasured = 1
+    k = s SUBSEP qml SUBSEP "mlfmm"; d = s SUBSEP qml SUBSEP "direct"; sl = s SUBSEP qml SUBSEP "slfmm"
+    text = sprintf("On scene %s MLFMM runs up to $N = %s$, where one iteration takes %s ms after a setup of %.3g s", S, big(nn[s SUBSEP qml]), ms(ap[k]), su[k])
+    if (sbytes[k] + 0 > 0) text = text sprintf(" (%.0f MB held)", sbytes[k] / 1e6)
+    sp = ((st_[d] == "ok" || st_[d] == "extrapolated") && ap[k] + 0 > 0) ? ap[d] / ap[k] : ""
+    ss = (st_[sl] == "ok" && ap[k] + 0 > 0) ? ap[sl] / ap[k] : ""
+    if (sp != "") text = text sprintf(", %s per iteration than direct%s", faster(sp), st_[d] == "extrapolated" ? "'s extrapolated time" : "")
+    if (ss != "") text = text sprintf(" and %s than SLFMM", faster(ss))
+    text = text sprintf("; its largest error there is %s (mean %s, %s).", sci(mx[k]), sci(mn[k]), \
+      rf[k] == "sampled-apply" ? "one apply on sampled receivers" : "end to end against direct")
+    # The sizes where its largest error exceeds 1/255
+    over_ = 0; pts_ = 0
+    for (t = 1; t <= nq[s]; t++) {
+      q = qs[s, t]; k = s SUBSEP q SUBSEP "mlfmm"
+      if (st_[k] != "ok") continue
+      pts_++; if (mx[k] + 0 > VISIBLE) over_++
+    }
+    text = text (over_ == 0 ? sprintf(" Its largest error stays below $1/255$ at all %d sizes.", pts_) : \
+      sprintf(" Its largest error exceeds $1/255$ at %d of its %d sizes.", over_, pts_))
+    mac("MlfmmSentence" S, text)
+  }
+  mac("MlfmmMeasured", mlMeasured)
 
   # What "undecided" means, said once
   nv = verdicts["consistent"] + verdicts["steeper"] + verdicts["shallower"] + verdicts["curved"] + verdicts["undecided"]
