@@ -1,7 +1,8 @@
 # Speed against accuracy (the tradeoff experiment): every setting of P, K,
 # radius and fit cutoff as a point, time per iteration against the largest
 # absolute error, per method; each method's Pareto front (the fastest
-# setting at each error level, pareto.awk) as a step line. Dashed: 1/255;
+# setting at each error level, pareto.awk) as a step line; mlfmm, which has
+# none of these parameters, one point with its defaults. Dashed: 1/255;
 # solid black: the direct method's time at the same N.
 load "experiments/plots/common.gp"
 
@@ -18,7 +19,7 @@ set key maxcols 2 width 1
 # The x range: every point, and 1/255 inside it (stats cannot read log axes)
 unset logscale
 xmin = visible; xmax = visible
-do for [i = 2:4] {
+do for [i = 2:nmethods] {
   f = data("trade", i)
   if (nonempty(f)) {
     stats f using 1 nooutput
@@ -36,7 +37,7 @@ set arrow 1 from first visible, graph 0 to first visible, graph 1 nohead lc rgb 
 set label 1 "1/255" at first visible, graph 0.97 offset 0.4, 0 font ",7" tc rgb "#555555" front
 
 cmd = ""
-do for [i = 2:4] {
+do for [i = 2:nmethods] {
   f = data("trade", i)
   g = data("front", i)
   if (nonempty(f)) {

@@ -90,7 +90,8 @@ x == "scaling" && ok() && v("extrapolated") == "0" && scalingRounds == "" {
   scalingRoundApplies = v("timed_applies") != "" ? int(v("timed_applies") / scalingRounds + 0.5) : ""
 }
 x == "ablation" { ablK = v("k"); ablP = v("proxies"); ablM = v("checks") }
-x == "tradeoff" {
+# (mlfmm has none of the box parameters: one run with its defaults)
+x == "tradeoff" && v("method") != "mlfmm" {
   addList("P", v("proxies")); addList("K", v("boxes") == "0" ? "cost model" : v("boxes"))
   addList("Radius", sprintf("%.2f", v("radius"))); addList("Cutoff", pow10(v("fit_cutoff")))
   if (v("proxies") + 0 > 0) cpp = v("checks") / v("proxies")
@@ -105,7 +106,8 @@ x == "tradeoff" && st == "ok" {
   s = v("scene"); e = v("max_abs") + 0; t = v("apply_median_s") + 0
   if (e < VISIBLE && (!(s in tbt) || t < tbt[s])) {
     tbt[s] = t; tbe[s] = e
-    tbd[s] = sprintf("%s with $P = %s$, $K = %s$, radius %.2f and cutoff %s", label(v("method")), v("proxies"), v("k"), v("radius"), pow10(v("fit_cutoff")))
+    tbd[s] = v("method") == "mlfmm" ? label(v("method")) " with its defaults" : \
+      sprintf("%s with $P = %s$, $K = %s$, radius %.2f and cutoff %s", label(v("method")), v("proxies"), v("k"), v("radius"), pow10(v("fit_cutoff")))
   }
   tradeN[s] = v("n")
 }
