@@ -78,7 +78,7 @@ x == "scaling" && (v("boxes") == "" || v("boxes") == "0") {
 }
 
 # The parameters the runs used, for the text
-x == "scaling" && v("method") != "direct" && defP == "" {
+x == "scaling" && v("method") != "direct" && v("method") != "mlfmm" && defP == "" {
   defP = v("proxies"); defM = v("checks"); defRadius = v("radius"); defCutoff = v("fit_cutoff")
   defSProxy = v("s_proxy"); defSCheck = v("s_check")
 }
