@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <set>
 
 #include "analysis/power_law.hpp"
 #include "core/error.hpp"
@@ -55,6 +56,28 @@ TEST(ExperimentFile, ExpandsTheGridWithoutUnusedParameters) {
   }
 }
 
+// mlfmm's keys multiply mlfmm's runs only, as the box keys multiply only
+// the box methods', and each run carries its values (in its identity too).
+TEST(ExperimentFile, MlfmmParametersMultiplyOnlyMlfmm) {
+  const ExperimentSpec spec = parseExperiment(
+      experiment(R"("scenes": ["a"], "n": [1000], "methods": ["slfmm", "mlfmm"],
+                    "parameters": {"proxies": [20, 40], "leaf_size": [32, 64],
+                                   "mixed_tol": [0, 1e-4]})"),
+      "t.json");
+  std::set<std::pair<int, double>> mlfmm;
+  std::set<std::string> keys;
+  size_t slfmm = 0;
+  for (const auto& c : spec.configs) {
+    keys.insert(configKey(c));
+    if (c.method.method == "slfmm") ++slfmm;
+    if (c.method.method == "mlfmm") mlfmm.insert({c.method.mlfmm.leafSize, c.method.mlfmm.mixedTolerance});
+  }
+  EXPECT_EQ(slfmm, 2u);  // P only
+  EXPECT_EQ(mlfmm, (std::set<std::pair<int, double>>{{32, 0.0}, {32, 1e-4}, {64, 0.0}, {64, 1e-4}}));
+  EXPECT_EQ(spec.configs.size(), 6u);
+  EXPECT_EQ(keys.size(), 6u);  // every configuration its own stored run
+}
+
 TEST(ExperimentFile, BadInputNamesTheField) {
   const auto message = [](const std::string& text) {
     try {
@@ -75,6 +98,19 @@ TEST(ExperimentFile, BadInputNamesTheField) {
                 .find("did you mean 'iterations'"),
             std::string::npos);
   EXPECT_NE(message(experiment(R"("scenes": ["a"], "n": [0], "methods": ["direct"])")).find("n[0]"),
+            std::string::npos);
+  // mlfmm's values are checked as solve's options, before any run
+  EXPECT_NE(message(experiment(R"("scenes": ["a"], "n": [10], "methods": ["mlfmm"],
+                                  "parameters": {"order": [5, 11]})"))
+                .find("parameters.order: --order 11: must be an integer in [1, 10]"),
+            std::string::npos);
+  EXPECT_NE(message(experiment(R"("scenes": ["a"], "n": [10], "methods": ["mlfmm"],
+                                  "parameters": {"mixed_tol": [1]})"))
+                .find("--mixed-tol 1: must be in [0, 1)"),
+            std::string::npos);
+  EXPECT_NE(message(experiment(R"("scenes": ["a"], "n": [10], "methods": ["mlfmm"],
+                                  "parameters": {"leaf_size": [0]})"))
+                .find("parameters.leaf_size[0]: must be >= 1"),
             std::string::npos);
   EXPECT_NE(message(experiment(R"("scenes": ["a"], "n": [10], "methods": ["direct"], "timing_rounds": 0)"))
                 .find("timing_rounds: must be in [1, 20]"),

@@ -2,7 +2,8 @@
 # radius and fit cutoff as a point, time per iteration against the largest
 # absolute error, per method; each method's Pareto front (the fastest
 # setting at each error level, pareto.awk) as a step line; mlfmm, which has
-# none of these parameters, one point with its defaults. Dashed: 1/255;
+# none of these parameters, over its own (leaf size, order, mixed-pair
+# tolerance). Dashed: 1/255;
 # solid black: the direct method's time at the same N.
 load "experiments/plots/common.gp"
 

@@ -90,7 +90,11 @@ x == "scaling" && ok() && v("extrapolated") == "0" && scalingRounds == "" {
   scalingRoundApplies = v("timed_applies") != "" ? int(v("timed_applies") / scalingRounds + 0.5) : ""
 }
 x == "ablation" { ablK = v("k"); ablP = v("proxies"); ablM = v("checks") }
-# (mlfmm has none of the box parameters: one run with its defaults)
+# (mlfmm has none of the box parameters, but its own)
+x == "tradeoff" && v("method") == "mlfmm" {
+  addList("Leaf", v("leaf_size")); addList("Order", v("order"))
+  addList("MixedTol", v("mixed_tol") + 0 == 0 ? "0" : pow10(v("mixed_tol")))
+}
 x == "tradeoff" && v("method") != "mlfmm" {
   addList("P", v("proxies")); addList("K", v("boxes") == "0" ? "cost model" : v("boxes"))
   addList("Radius", sprintf("%.2f", v("radius"))); addList("Cutoff", pow10(v("fit_cutoff")))
@@ -106,7 +110,7 @@ x == "tradeoff" && st == "ok" {
   s = v("scene"); e = v("max_abs") + 0; t = v("apply_median_s") + 0
   if (e < VISIBLE && (!(s in tbt) || t < tbt[s])) {
     tbt[s] = t; tbe[s] = e
-    tbd[s] = v("method") == "mlfmm" ? label(v("method")) " with its defaults" : \
+    tbd[s] = v("method") == "mlfmm" ? sprintf("%s with leaf size %s, order %s and mixed-pair tolerance %s", label(v("method")), v("leaf_size"), v("order"), v("mixed_tol") + 0 == 0 ? "0" : pow10(v("mixed_tol"))) : \
       sprintf("%s with $P = %s$, $K = %s$, radius %.2f and cutoff %s", label(v("method")), v("proxies"), v("k"), v("radius"), pow10(v("fit_cutoff")))
   }
   tradeN[s] = v("n")
@@ -159,6 +163,8 @@ END {
   mac("TradePList", orna(list["P"])); mac("TradeKList", orna(list["K"]))
   mac("TradeRadiusList", orna(list["Radius"])); mac("TradeCutoffList", orna(list["Cutoff"]))
   mac("TradeChecksPerProxy", orna(cpp))
+  mac("TradeMlfmmSentence", list["Leaf"] == "" ? "MLFMM was not measured in these results." : \
+    sprintf("MLFMM, which has none of these parameters, runs over its own: leaf size %s, Chebyshev order %s and mixed-pair tolerance %s (0: every mixed pair refined to direct pairs).", list["Leaf"], list["Order"], list["MixedTol"]))
 
   # Scaling, per scene
   for (j = 1; j <= ns; j++) {

@@ -172,7 +172,8 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
   }
   if (auto p = root.find("parameters")) {
     p->requireObject({"precision", "form_factor", "polygon_threshold", "boxes", "proxies", "checks", "checks_per_proxy", "radius",
-                      "fit_cutoff", "s_proxy", "s_check", "r_proxy", "r_check"});
+                      "fit_cutoff", "s_proxy", "s_check", "r_proxy", "r_check",
+                      "leaf_size", "order", "theta", "mixed_tol"});
     if (p->has("checks") && p->has("checks_per_proxy")) {
       p->at("checks").fail("give \"checks\" or \"checks_per_proxy\", not both");
     }
@@ -228,6 +229,35 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
     if (auto f = p->find("r_check")) {
       axes.push_back(axisOf(*f, strings(*f), parseRCheck,
                             [](RunConfig& c, RCheckStrategy v) { c.method.box.surfaces.rCheck = v; }));
+    }
+    // mlfmm's parameters, each value checked as `solve` checks its option
+    // (validate names --leaf-size, --order, --theta or --mixed-tol)
+    const auto mlfmmValue = [](auto set) {
+      return [set](auto v) {
+        MlfmmOptions o;
+        set(o, v);
+        validate(o);
+        return v;
+      };
+    };
+    if (auto f = p->find("leaf_size")) {
+      axes.push_back(axisOf(*f, integers(*f, 1),
+                            mlfmmValue([](MlfmmOptions& o, long v) { o.leafSize = static_cast<int>(v); }),
+                            [](RunConfig& c, long v) { c.method.mlfmm.leafSize = static_cast<int>(v); }));
+    }
+    if (auto f = p->find("order")) {
+      axes.push_back(axisOf(*f, integers(*f, 1),
+                            mlfmmValue([](MlfmmOptions& o, long v) { o.order = static_cast<int>(v); }),
+                            [](RunConfig& c, long v) { c.method.mlfmm.order = static_cast<int>(v); }));
+    }
+    if (auto f = p->find("theta")) {
+      axes.push_back(axisOf(*f, numbers(*f), mlfmmValue([](MlfmmOptions& o, double v) { o.theta = v; }),
+                            [](RunConfig& c, double v) { c.method.mlfmm.theta = v; }));
+    }
+    if (auto f = p->find("mixed_tol")) {
+      axes.push_back(axisOf(*f, numbers(*f),
+                            mlfmmValue([](MlfmmOptions& o, double v) { o.mixedTolerance = v; }),
+                            [](RunConfig& c, double v) { c.method.mlfmm.mixedTolerance = v; }));
     }
     // Last, so that it sees the proxies of this configuration.
     if (auto f = p->find("checks_per_proxy")) {

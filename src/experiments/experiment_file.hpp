@@ -37,7 +37,11 @@
 //       "boxes": [0], "proxies": [80], "checks": [320],
 //       "checks_per_proxy": [4],               instead of "checks": M = this * P
 //       "radius": [5.196], "fit_cutoff": [1e-10],
-//       "s_proxy": ["subset"], "s_check": ["icosa-xyz"], "r_proxy": ["icosa"], "r_check": ["subset"]
+//       "s_proxy": ["subset"], "s_check": ["icosa-xyz"], "r_proxy": ["icosa"], "r_check": ["subset"],
+//       "leaf_size": [64], "order": [5],       mlfmm only (the box methods ignore them,
+//       "theta": [0.5], "mixed_tol": [1e-4]    as mlfmm ignores the box keys); each value
+//                                              checked as solve's --leaf-size, --order,
+//                                              --theta, --mixed-tol
 //     }
 //   }
 

@@ -23,6 +23,14 @@ nlohmann::json toJson(const RunConfig& c) {
     j["polygon_threshold"] = c.method.formFactor.threshold;
     if (!(c.method.formFactor.threshold > 0.0)) j["near_tol"] = c.method.formFactor.nearTol;
   }
+  if (m == "mlfmm") {
+    // Its own parameters (experiment_file.hpp: leaf_size, order, theta, mixed_tol)
+    const MlfmmOptions& o = c.method.mlfmm;
+    j["leaf_size"] = o.leafSize;
+    j["order"] = o.order;
+    j["theta"] = o.theta;
+    j["mixed_tol"] = o.mixedTolerance;
+  }
   const MethodDescriptor& d = methodDescriptor(m);
   if (!d.boxes) return j;
   const BoxMethodOptions& b = c.method.box;
@@ -58,6 +66,10 @@ std::string configLabel(const RunConfig& c) {
     const BoxMethodOptions& b = c.method.box;
     label += fmt::format(" P={} M={} K={}", b.surfaces.proxies, b.surfaces.checks,
                          b.boxes == 0 ? std::string("auto") : std::to_string(b.boxes));
+  }
+  if (c.method.method == "mlfmm") {
+    const MlfmmOptions& o = c.method.mlfmm;
+    label += fmt::format(" leaf={} p={} theta={} tol={}", o.leafSize, o.order, o.theta, o.mixedTolerance);
   }
   if (c.method.formFactor.rule == FormFactorRule::Polygon) {
     label += c.method.formFactor.threshold > 0.0

@@ -22,7 +22,8 @@ struct RunConfig {
 
 // Canonical JSON: scene, n, method, precision, iterations, threads, and the
 // box and surface parameters the method uses (none for direct; no R keys
-// for pre-fmm-s; no S keys for pre-fmm-r).
+// for pre-fmm-s; no S keys for pre-fmm-r), or mlfmm's leaf size, order,
+// theta and mixed-pair tolerance.
 nlohmann::json toJson(const RunConfig& config);
 
 // A stable 16-hex-digit name for the configuration (FNV-1a of its JSON).

@@ -29,7 +29,7 @@ const char* summaryHeader() {
     std::string h =
         "experiment,scene,n_requested,n,method,precision,form_factor,polygon_threshold,"
         "iterations,threads,boxes,k,proxies,checks,radius,fit_cutoff,s_proxy,s_check,r_proxy,"
-        "r_check";
+        "r_check,leaf_size,order,theta,mixed_tol";
     for (const auto& c : resultColumns()) h += "," + c;
     return h;
   }();
@@ -63,8 +63,9 @@ std::string configColumns(const nlohmann::json& c) {
                      value(c, "iterations"), value(c, "threads"), value(c, "boxes"), "{K}",
                      value(c, "proxies"), value(c, "checks"), value(c, "radius"),
                      value(c, "fit_cutoff"),
-                     fmt::format("{},{},{},{}", value(c, "s_proxy"), value(c, "s_check"),
-                                 value(c, "r_proxy"), value(c, "r_check")));
+                     fmt::format("{},{},{},{},{},{},{},{}", value(c, "s_proxy"), value(c, "s_check"),
+                                 value(c, "r_proxy"), value(c, "r_check"), value(c, "leaf_size"),
+                                 value(c, "order"), value(c, "theta"), value(c, "mixed_tol")));
 }
 
 std::string replaceAll(std::string s, const std::string& from, const std::string& to) {
