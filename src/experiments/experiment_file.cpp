@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
+#include "methods/mlfmm.hpp"
 #include "scene/json_reader.hpp"
 
 namespace radfmm {
