@@ -56,7 +56,9 @@ for ff in point polygon; do
     n_energy=$([ "$mode" = quick ] && echo 3000 || echo 20000)
     raw=$gen/data/furnace-b-$ff.csv
     echo "report: no raw row sums in $results/energy/raw (not kept in git): radfmm furnace on B, N = $n_energy, $ff"
-    "$bin" furnace -q --scene scenes/b.json --n "$n_energy" --form-factor "$ff" --polygon-threshold 4 \
+    # (the threshold only with the polygon rule: furnace refuses it with point)
+    "$bin" furnace -q --scene scenes/b.json --n "$n_energy" --form-factor "$ff" \
+      $([ "$ff" = polygon ] && echo --polygon-threshold 4) \
       --out "$raw" --json "${raw%.csv}.json" > /dev/null
   fi
   echo '{ print v("row_sum") }' | awk -f "$here/csv.awk" -f /dev/stdin "$raw" | sort -g -r |

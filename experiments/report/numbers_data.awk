@@ -296,7 +296,7 @@ END {
     mlMeasured = 1
     k = s SUBSEP qml SUBSEP "mlfmm"; d = s SUBSEP qml SUBSEP "direct"; sl = s SUBSEP qml SUBSEP "slfmm"
     text = sprintf("On scene %s MLFMM runs up to $N = %s$, where one iteration takes %s ms after a setup of %.3g s", S, big(nn[s SUBSEP qml]), ms(ap[k]), su[k])
-    if (sbytes[k] + 0 > 0) text = text sprintf(" (%.0f MB held)", sbytes[k] / 1e6)
+    if (sbytes[k] + 0 > 0) text = text sprintf(" (%s MB held)", sbytes[k] >= 1e7 ? sprintf("%.0f", sbytes[k] / 1e6) : sprintf("%.2g", sbytes[k] / 1e6))
     sp = ((st_[d] == "ok" || st_[d] == "extrapolated") && ap[k] + 0 > 0) ? ap[d] / ap[k] : ""
     ss = (st_[sl] == "ok" && ap[k] + 0 > 0) ? ap[sl] / ap[k] : ""
     if (sp != "") text = text sprintf(", %s per iteration than direct%s", faster(sp), st_[d] == "extrapolated" ? "'s extrapolated time" : "")

@@ -168,7 +168,7 @@ ok() {
   count[key]++
   e = v("max_abs") + 0; t = v("apply_median_s") + 0
   # mlfmm's own parameters across the four columns of the box methods'
-  desc = m == "mlfmm" ? sprintf("\\multicolumn{4}{c}{leaf %s, $p = %s$, tol %s}", v("leaf_size"), v("order"), \
+  desc = m == "mlfmm" ? sprintf("\\multicolumn{4}{c}{%s, $p{=}%s$, %s}", v("leaf_size"), v("order"), \
                                 (v("mixed_tol") + 0 == 0 ? "0" : pow10(v("mixed_tol")))) : \
     sprintf("%s & %s%s & %s & %s", v("proxies"), v("k"), (v("boxes") == "0" ? "$^\\circ$" : ""), radius(v("radius")), pow10(v("fit_cutoff")))
   if (e < VISIBLE && (!(key in ft) || t < ft[key])) { ft[key] = t; fe[key] = e; fd[key] = desc }
