@@ -32,7 +32,7 @@ step "timing exponents"
   --local "$results/scaling/local-exponents.csv" --tex "$gen/exponents.tex" > /dev/null
 # The methods by the names the rest of the report uses
 sed -i 's/^\([^&]*\)& pre-fmm-s &/\1\& pre-FMM S \&/; s/^\([^&]*\)& pre-fmm-r &/\1\& pre-FMM R \&/;
-        s/^\([^&]*\)& slfmm &/\1\& SLFMM \&/' "$gen/exponents.tex"
+        s/^\([^&]*\)& slfmm &/\1\& SLFMM \&/; s/^\([^&]*\)& mlfmm &/\1\& MLFMM \&/' "$gen/exponents.tex"
 
 step "plot data, tables, numbers"
 "$here/data.sh" "$results" "$gen"
@@ -62,7 +62,9 @@ for ff in point polygon; do
     n_energy=$([ "$mode" = quick ] && echo 3000 || echo 20000)
     raw=$gen/data/furnace-b-$ff.csv
     echo "report: no raw row sums in $results/energy/raw (not kept in git): radfmm furnace on B, N = $n_energy, $ff"
-    "$bin" furnace -q --scene scenes/b.json --n "$n_energy" --form-factor "$ff" --polygon-threshold 4 \
+    # (the threshold only with the polygon rule: furnace refuses it with point)
+    "$bin" furnace -q --scene scenes/b.json --n "$n_energy" --form-factor "$ff" \
+      $([ "$ff" = polygon ] && echo --polygon-threshold 4) \
       --out "$raw" --json "${raw%.csv}.json" > /dev/null
   fi
   echo '{ print v("row_sum") }' | awk -f "$here/csv.awk" -f /dev/stdin "$raw" | sort -g -r |
