@@ -120,7 +120,8 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
   const auto sizes = integers(root.at("n"), 1);
   std::vector<long> quick = sizes;
   std::sort(quick.begin(), quick.end());
-  quick.resize(std::min(quick.size(), kQuickSizes));
+  // Erase, not resize: only ever shrinks (and GCC 12 warns of resize's growing path)
+  if (quick.size() > kQuickSizes) quick.erase(quick.begin() + static_cast<long>(kQuickSizes), quick.end());
   if (auto q = root.find("quick_n")) quick = integers(*q, 1);
   const auto methods = strings(root.at("methods"));
   for (const auto& m : methods) {
