@@ -2,13 +2,23 @@
 // what it drops stays within the bound it reports and within the budget; what
 // it sends through the far field keeps mlfmm's error at the far field's own
 // level plus the budget; the pair classes still add up to N^2; the scene's
-// radiosity bounds hold at the solution of scenes A and B.
+// radiosity bounds hold at the solution of scenes A and B; the screen's
+// bounds hold receiver by receiver against the exact check, and what the
+// screen admits on them alone stays within the reported bound of a direct
+// apply.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <map>
+#include <numbers>
 #include <string>
+#include <vector>
 
+#include "boxes/admissibility.hpp"
+#include "boxes/normal_split.hpp"
 #include "methods/direct.hpp"
 #include "methods/mixed_pairs.hpp"
 #include "methods/mlfmm.hpp"
@@ -90,6 +100,119 @@ TEST(MixedPairs, SmoothPairsAddNoMoreThanTheBudgetToTheFarFieldsError) {
   RecordProperty("max_abs", std::to_string(maxAbs(y, direct)));
   RecordProperty("bound", std::to_string(bound));
   EXPECT_LE(maxAbs(y, direct), bound + farField);
+}
+
+TEST(MixedPairs, ScreenBoundsHoldReceiverByReceiver) {
+  // The screen (mixed_pairs.hpp) against the exact check on every mixed
+  // node pair small enough to be screened (64 leaves' worth), scenes A and
+  // B at N = 3000, leaf size 16, with no budget spent: per receiver, each
+  // model's upper bound is at least its exact weighted error (no
+  // tolerance: the bound carries a 1e-9 margin for the normals' rounding,
+  // far above double's 1e-16 in the exact sums, and the claim is an
+  // inequality), and a model the screen rejects has a receiver whose exact
+  // error exceeds the tolerance. Each outcome must occur on the two scenes
+  // (B's few mixed pairs are all admitted).
+  const double tolerance = 1e-3;
+  int zeroRejected = 0, smoothRejected = 0, zeroFits = 0;
+  for (const char* file : {"a.json", "b.json"}) {
+    SCOPED_TRACE(file);
+    const Patches& p = scene(file, 3000).patches;
+    const int leafSize = 16;
+    const NormalSplitTree split = normalSplitTree(p.centre, p.normal, leafSize);
+    const BoxTree& t = split.tree;
+    const NodeBoxes boxes = nodeBoxes(t, p.centre, p.normal);
+    RowPatches rows;
+    std::vector<double> weights;
+    const std::vector<double> byId = radiosityBounds(p);
+    for (Index r = 0; r < p.size(); ++r) {
+      const Index id = t.order[static_cast<size_t>(r)];
+      rows.x.push_back(p.centre(id, 0));
+      rows.y.push_back(p.centre(id, 1));
+      rows.z.push_back(p.centre(id, 2));
+      rows.nx.push_back(p.normal(id, 0));
+      rows.ny.push_back(p.normal(id, 1));
+      rows.nz.push_back(p.normal(id, 2));
+      rows.areaOverPi.push_back(p.area(id) * std::numbers::inv_pi);
+      weights.push_back(byId[static_cast<size_t>(id)]);
+    }
+    const double maxPairs = kMixedCheckLeafPairs * leafSize * leafSize;
+    const MixedPairBudget budget(t, boxes, rows, weights, tolerance, maxPairs, INFINITY);
+    int mixed = 0;
+    for (int target = 0; target < t.nodes(); ++target) {
+      for (int source = 0; source < t.nodes(); ++source) {
+        if (!budget.checkable(target, source) || classifyPair(boxes, target, source) != PairClass::Mixed) continue;
+        ++mixed;
+        const auto screen = budget.screen(target, source, true);
+        const auto exact = budget.check(target, source);
+        double zeroMax = 0, smoothMax = 0, zeroBoundMax = 0;
+        for (size_t k = 0; k < exact.zero.size(); ++k) {
+          ASSERT_GE(screen.bound.zero[k], exact.zero[k]) << target << " <- " << source << " receiver " << k;
+          ASSERT_GE(screen.bound.smooth[k], exact.smooth[k]) << target << " <- " << source << " receiver " << k;
+          zeroMax = std::max(zeroMax, exact.zero[k]);
+          smoothMax = std::max(smoothMax, exact.smooth[k]);
+          zeroBoundMax = std::max(zeroBoundMax, screen.bound.zero[k]);
+        }
+        EXPECT_GE(screen.bound.zeroUnit, exact.zeroUnit);
+        EXPECT_GE(screen.bound.smoothUnit, exact.smoothUnit);
+        if (screen.zeroRejected) {
+          ++zeroRejected;
+          EXPECT_GT(zeroMax, tolerance) << target << " <- " << source;
+        }
+        if (screen.smoothRejected) {
+          ++smoothRejected;
+          EXPECT_GT(smoothMax, tolerance) << target << " <- " << source;
+        }
+        if (zeroBoundMax <= tolerance) ++zeroFits;
+      }
+    }
+    RecordProperty(std::string("mixed_pairs_") + file, mixed);
+  }
+  RecordProperty("zero_admitted_on_bound", zeroFits);
+  EXPECT_GT(zeroRejected, 0);
+  EXPECT_GT(smoothRejected, 0);
+  EXPECT_GT(zeroFits, 0);
+}
+
+TEST(MixedPairs, ScreenedAdmissionsStayWithinTheReportedBoundOfADirectApply) {
+  // theta 1e-3 (nothing separated: no far field, only "zero" admissions):
+  // mlfmm in double then differs from the direct sum by the admitted
+  // mixed pairs, within the reported bound, and otherwise by the zero
+  // class's cosines below 1e-12 of |d| and summation order, 1e-12 of the
+  // largest |y| (as test_mlfmm.cpp's root-leaf test). With the exact
+  // checks' cap at 0 every admission rests on the screen's bounds alone; with
+  // an unlimited cap the exact checks decide what the screen leaves.
+  const double tolerance = 1e-3;
+  for (const char* file : {"b.json", "a.json"}) {
+    const Patches& p = scene(file, 3000).patches;
+    const RgbField x = testField(p.size());
+    const RgbField direct = applyOnce(*makeDirectOperator(p, Precision::Double), x);
+    for (const double cap : {0.0, std::numeric_limits<double>::infinity()}) {
+      SCOPED_TRACE(std::string(file) + " cap " + std::to_string(cap));
+      MlfmmOptions o;
+      o.leafSize = 16;
+      o.theta = 1e-3;
+      o.mixedTolerance = tolerance;
+      o.radiosityBound = 1.0;  // x <= 1
+      o.mixedCheckLeavesPerPatch = cap;
+      auto op = makeMlfmm(p, o, Precision::Double);
+      const RgbField y = applyOnce(*op, x);
+      const auto params = op->parameters();
+      const auto& mixed = params["mixed_criterion"];
+      EXPECT_GT(params["patch_pairs"]["mixed_dropped"].get<Index>(), 0) << "the criterion is exercised";
+      EXPECT_GT(mixed["admitted_on_bound_node_pairs"].get<Index>(), 0) << "the screen admits";
+      if (cap == 0.0) {
+        EXPECT_EQ(mixed["checked_pairs"].get<Index>(), 0);
+      } else {
+        EXPECT_GT(mixed["checked_pairs"].get<Index>(), 0);
+        EXPECT_EQ(mixed["capped_node_pairs"].get<Index>(), 0);
+      }
+      const double bound = mixed["last_apply_error_bound"].get<double>();
+      RecordProperty("max_abs", std::to_string(maxAbs(y, direct)));
+      RecordProperty("bound", std::to_string(bound));
+      EXPECT_LE(maxAbs(y, direct), bound + 1e-12 * direct.cwiseAbs().maxCoeff());
+      EXPECT_LE(bound, tolerance * (1 + 1e-12));
+    }
+  }
 }
 
 TEST(MixedPairs, ClassesStillAddUpToAllPairs) {

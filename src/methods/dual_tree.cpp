@@ -39,10 +39,13 @@ class Traversal {
       for (int b : roots) queue_.emplace_back(a, b);
     }
     // In chunks of the queue: the classification and the mixed pairs'
-    // exact checks (pure functions of the pair) in parallel, then the visits
-    // in queue order, so that the budget is spent as by one thread
+    // screens (pure functions of the pair and of the budget spent before the
+    // chunk) in parallel; then, in queue order, which screened pairs the
+    // exact check gets within its cap; those checks in parallel; then the
+    // visits in queue order, so that the budget is spent as by one thread
     std::vector<std::pair<int, int>> chunk;
     std::vector<Classified> classified;
+    std::vector<size_t> toCheck;
     while (!queue_.empty()) {
       chunk.clear();
       Index rows = 0;
@@ -58,8 +61,23 @@ class Traversal {
         const auto [target, source] = chunk[static_cast<size_t>(k)];
         Classified& c = classified[static_cast<size_t>(k)];
         c.cls = classifyPair(boxes_, target, source);
-        c.checked = c.cls == PairClass::Mixed && mixed_ && mixed_->checkable(target, source);
-        if (c.checked) c.check = mixed_->check(target, source);
+        c.screened = c.cls == PairClass::Mixed && mixed_ && mixed_->checkable(target, source);
+        if (!c.screened) continue;
+        c.smooth = separated(target, source) &&
+                   farCost(target, source) < static_cast<double>(t_.patchesIn(target) * t_.patchesIn(source));
+        c.screen = mixed_->screen(target, source, c.smooth);
+      }
+      toCheck.clear();
+      for (size_t k = 0; k < chunk.size(); ++k) {
+        Classified& c = classified[k];
+        if (c.screened && mixed_->reserveCheck(chunk[k].first, chunk[k].second, c.screen, c.smooth)) toCheck.push_back(k);
+      }
+      const auto checks = static_cast<Index>(toCheck.size());
+#pragma omp parallel for schedule(dynamic, 1)
+      for (Index m = 0; m < checks; ++m) {
+        const size_t k = toCheck[static_cast<size_t>(m)];
+        classified[k].check = mixed_->check(chunk[k].first, chunk[k].second);
+        classified[k].checked = true;
       }
       for (size_t k = 0; k < chunk.size(); ++k) visit(chunk[k].first, chunk[k].second, classified[k]);
     }
@@ -73,16 +91,19 @@ class Traversal {
   }
 
  private:
-  // Node pairs per parallel chunk, and the receiver rows of the exact checks
-  // a chunk may hold (two doubles each): 4096 pairs keep two threads busy,
-  // 2^20 rows bound the chunk's checks to 16 MB.
+  // Node pairs per parallel chunk, and the receiver rows of the screens and
+  // exact checks a chunk may hold (four doubles each): 4096 pairs keep two
+  // threads busy, 2^20 rows bound the chunk's screens and checks to 32 MB.
   static constexpr size_t kChunkPairs = 4096;
   static constexpr Index kChunkRows = Index(1) << 20;
 
   struct Classified {
     PairClass cls = PairClass::Mixed;
-    bool checked = false;  // a mixed pair the budget checked
-    MixedPairBudget::Check check;
+    bool screened = false;  // a mixed pair the budget screened
+    bool smooth = false;    // and may admit as smooth (separated, far pass cheaper than P2P)
+    MixedPairBudget::Screen screen;
+    bool checked = false;   // and checked exactly
+    MixedPairBudget::Errors check;
   };
 
   void visit(int target, int source, const Classified& c) {
@@ -97,9 +118,8 @@ class Traversal {
       farOrDirect(target, source, pairs);
       return;
     }
-    if (c.checked) {
-      const bool smooth = separated(target, source) && farCost(target, source) < static_cast<double>(pairs);
-      switch (mixed_->admit(target, source, c.check, smooth)) {
+    if (c.screened) {
+      switch (mixed_->admit(target, source, c.screen, c.checked ? &c.check : nullptr, c.smooth)) {
         case MixedPairBudget::Treatment::Zero:
           out_.mixedZeroPairs += pairs;
           return;

@@ -10,9 +10,9 @@
 //                interpolation points per node), M2P (T a leaf: |T| P), P2L
 //                (S a leaf: |S| P), or P2P (|T| |S| pairs, exact for it)
 //   admitted     when it is Mixed and a MixedPairBudget is given
-//                (methods/mixed_pairs.hpp) whose exact check admits it: as
-//                zero (dropped) or, if separated with a far pass cheaper
-//                than P2P, as smooth (far, as a facing pair)
+//                (methods/mixed_pairs.hpp) whose screen or exact check
+//                admits it: as zero (dropped) or, if separated with a far
+//                pass cheaper than P2P, as smooth (far, as a facing pair)
 //   direct (P2P) when both are leaves (Mixed, or Facing but near)
 //   refined      otherwise: the node with the larger cell is split (both
 //                when equal), and the children's pairs are classified anew

@@ -25,24 +25,27 @@ std::vector<double> radiosityBounds(const Patches& patches) {
   return w;
 }
 
-MixedPairBudget::MixedPairBudget(const BoxTree& tree, RowPatches rows, std::vector<double> weights,
-                                 double tolerance, double maxCheckPairs)
-    : tree_(tree), rows_(std::move(rows)), weights_(std::move(weights)), tolerance_(tolerance),
-      maxCheckPairs_(maxCheckPairs), spent_(weights_.size(), 0.0) {}
+MixedPairBudget::MixedPairBudget(const BoxTree& tree, const NodeBoxes& boxes, RowPatches rows,
+                                 std::vector<double> weights, double tolerance, double maxCheckPairs,
+                                 double maxCheckedPairs)
+    : tree_(tree), boxes_(&boxes), rows_(std::move(rows)), weights_(std::move(weights)),
+      tolerance_(tolerance), maxCheckPairs_(maxCheckPairs), maxCheckedPairs_(maxCheckedPairs),
+      spent_(weights_.size(), 0.0) {
+  // Prefix sums over rows: a node's rows are contiguous, so its sums are differences
+  weightPrefix_.assign(weights_.size() + 1, 0.0);
+  areaPrefix_.assign(weights_.size() + 1, 0.0);
+  for (size_t r = 0; r < weights_.size(); ++r) {
+    weightPrefix_[r + 1] = weightPrefix_[r] + weights_[r] * rows_.areaOverPi[r];
+    areaPrefix_[r + 1] = areaPrefix_[r] + rows_.areaOverPi[r];
+  }
+}
 
 bool MixedPairBudget::checkable(int target, int source) const {
   return tolerance_ > 0.0 &&
          static_cast<double>(tree_.patchesIn(target)) * static_cast<double>(tree_.patchesIn(source)) <= maxCheckPairs_;
 }
 
-MixedPairBudget::Check MixedPairBudget::check(int target, int source) const {
-  const auto t = static_cast<size_t>(target), s = static_cast<size_t>(source);
-  const Index i0 = tree_.patchBegin[t], i1 = tree_.patchEnd[t];
-  const Index j0 = tree_.patchBegin[s], j1 = tree_.patchEnd[s];
-  Check c;
-  c.zero.assign(static_cast<size_t>(i1 - i0), 0.0);
-  c.smooth.assign(static_cast<size_t>(i1 - i0), 0.0);
-  c.pairs = (i1 - i0) * (j1 - j0);
+std::array<double, 4> MixedPairBudget::receiverErrors(Index i, Index j0, Index j1) const {
   const double* __restrict x = rows_.x.data();
   const double* __restrict y = rows_.y.data();
   const double* __restrict z = rows_.z.data();
@@ -51,54 +54,229 @@ MixedPairBudget::Check MixedPairBudget::check(int target, int source) const {
   const double* __restrict nz = rows_.nz.data();
   const double* __restrict ap = rows_.areaOverPi.data();
   const double* __restrict w = weights_.data();
-  // Per receiver: the clamped kernel (the zero model's error) and the
-  // clamped side of the unclamped kernel (the smooth model's), weighted by
-  // w_j and not
-  for (Index i = i0; i < i1; ++i) {
-    const auto u = static_cast<size_t>(i);
-    const double xi = x[u], yi = y[u], zi = z[u], nxi = nx[u], nyi = ny[u], nzi = nz[u];
-    double zw = 0, sw = 0, zu = 0, su = 0;
+  const auto u = static_cast<size_t>(i);
+  const double xi = x[u], yi = y[u], zi = z[u], nxi = nx[u], nyi = ny[u], nzi = nz[u];
+  // The clamped kernel (the zero model's error) and the clamped side of the
+  // unclamped kernel (the smooth model's), weighted by w_j and not
+  double zw = 0, sw = 0, zu = 0, su = 0;
 #pragma omp simd reduction(+ : zw, sw, zu, su)
-    for (Index j = j0; j < j1; ++j) {
-      const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const double a = nxi * dx + nyi * dy + nzi * dz;
-      const double b = -(nx[j] * dx + ny[j] * dy + nz[j] * dz);
-      const double inv = r2 > kCoincidentSquaredDistance<double> ? 1.0 / (r2 * r2) : 0.0;
-      const double ab = a * b;
-      const double facing = (a > 0.0 && b > 0.0 ? ab : 0.0) * inv * ap[j];
-      const double clamped = (ab < 0.0 ? -ab : ab) * inv * ap[j] - facing;
-      zu += facing;
-      su += clamped;
-      zw += facing * w[j];
-      sw += clamped * w[j];
-    }
-    c.zero[u - static_cast<size_t>(i0)] = zw;
-    c.smooth[u - static_cast<size_t>(i0)] = sw;
-    c.zeroUnit = std::max(c.zeroUnit, zu);
-    c.smoothUnit = std::max(c.smoothUnit, su);
+  for (Index j = j0; j < j1; ++j) {
+    const double dx = x[j] - xi, dy = y[j] - yi, dz = z[j] - zi;
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double a = nxi * dx + nyi * dy + nzi * dz;
+    const double b = -(nx[j] * dx + ny[j] * dy + nz[j] * dz);
+    const double inv = r2 > kCoincidentSquaredDistance<double> ? 1.0 / (r2 * r2) : 0.0;
+    const double ab = a * b;
+    // One product, assigned to one side: no difference of two roundings
+    // (a contracted multiply-add would leave 1e-16 of F on the smooth side)
+    const double kernel = (ab < 0.0 ? -ab : ab) * inv * ap[j];
+    const bool both = a > 0.0 && b > 0.0;
+    const double facing = both ? kernel : 0.0;
+    const double clamped = both ? 0.0 : kernel;
+    zu += facing;
+    su += clamped;
+    zw += facing * w[j];
+    sw += clamped * w[j];
   }
-  return c;
+  return {zw, sw, zu, su};
 }
 
-MixedPairBudget::Treatment MixedPairBudget::admit(int target, int source, const Check& c,
-                                                  bool smoothAllowed) {
-  const auto i0 = static_cast<size_t>(tree_.patchBegin[static_cast<size_t>(target)]);
-  const size_t nt = c.zero.size();
-  checkedPairs_ += c.pairs;
-  const auto fits = [&](const std::vector<double>& err) {
-    for (size_t k = 0; k < nt; ++k) {
-      if (spent_[i0 + k] + err[k] > tolerance_) return false;
+MixedPairBudget::Errors MixedPairBudget::check(int target, int source) const {
+  const auto t = static_cast<size_t>(target), s = static_cast<size_t>(source);
+  const Index i0 = tree_.patchBegin[t], i1 = tree_.patchEnd[t];
+  const Index j0 = tree_.patchBegin[s], j1 = tree_.patchEnd[s];
+  Errors e;
+  e.zero.resize(static_cast<size_t>(i1 - i0));
+  e.smooth.resize(static_cast<size_t>(i1 - i0));
+  for (Index i = i0; i < i1; ++i) {
+    const auto [zw, sw, zu, su] = receiverErrors(i, j0, j1);
+    e.zero[static_cast<size_t>(i - i0)] = zw;
+    e.smooth[static_cast<size_t>(i - i0)] = sw;
+    e.zeroUnit = std::max(e.zeroUnit, zu);
+    e.smoothUnit = std::max(e.smoothUnit, su);
+  }
+  return e;
+}
+
+namespace {
+
+// |n| = 1 to rounding: the margins on the cosines' upper and lower bounds
+constexpr double kBoundMargin = 1.0 + 1e-9;
+constexpr double kLowerMargin = 1.0 - 1e-9;
+
+}  // namespace
+
+MixedPairBudget::Screen MixedPairBudget::screen(int target, int source, bool smoothAllowed) const {
+  const auto t = static_cast<size_t>(target), s = static_cast<size_t>(source);
+  const Index i0 = tree_.patchBegin[t], i1 = tree_.patchEnd[t];
+  const Index j0 = tree_.patchBegin[s], j1 = tree_.patchEnd[s];
+  const NodeBoxes& boxes = *boxes_;
+  const double weight = weightPrefix_[static_cast<size_t>(j1)] - weightPrefix_[static_cast<size_t>(j0)];
+  const double area = areaPrefix_[static_cast<size_t>(j1)] - areaPrefix_[static_cast<size_t>(j0)];
+  Screen sc;
+  Errors& e = sc.bound;
+  e.zero.resize(static_cast<size_t>(i1 - i0));
+  e.smooth.resize(static_cast<size_t>(i1 - i0));
+  // Per receiver i: a = n_i.d over d = c_j - c_i in S's centre box (exact
+  // for a box); b = n_j.(c_i - c_j) = n_j.(c_i - o) - e_j over S's normal
+  // box and e range (admissibility.hpp), intersected with the pair's own
+  // bound on b (box, cone and own-normal, over all of T); r in [r_lo, r_hi],
+  // the least and largest distances to the box. Per unit A_j / pi:
+  //   dropped  F_ij <= a+ b+ / r_lo^4; at least a_lo b_lo / r_hi^4 when
+  //            every pair faces i (a_lo > 0, b_lo > 0)
+  //   smooth   the clamped side, nonzero only where a <= 0 or b <= 0, at
+  //            most max(max(0, -a_lo) |b|, |a| max(0, -b_lo)) / r_lo^4; at
+  //            least min |a| min |b| / r_hi^4 when no pair faces i
+  // and both at most 1 / r_lo^2 (|a|, |b| <= r). A receiver whose lower
+  // bound has no room rejects the model as its exact sum would. One pass,
+  // no libm call: it vectorises.
+  // The exact sums' a and b near 0 may round to the other sign: the
+  // intervals are widened by 1e-12 |d|max (their rounding is 1e-16 |d|).
+  const PairBounds pair = pairBounds(boxes, target, source);
+  const double pad = 1e-12 * pair.dMax;
+  const Interval pairB = pair.b;
+  const double lo0 = boxes.lo[s][0], lo1 = boxes.lo[s][1], lo2 = boxes.lo[s][2];
+  const double hi0 = boxes.hi[s][0], hi1 = boxes.hi[s][1], hi2 = boxes.hi[s][2];
+  const double nlo0 = boxes.nlo[s][0], nlo1 = boxes.nlo[s][1], nlo2 = boxes.nlo[s][2];
+  const double nhi0 = boxes.nhi[s][0], nhi1 = boxes.nhi[s][1], nhi2 = boxes.nhi[s][2];
+  const double o0 = 0.5 * (lo0 + hi0), o1 = 0.5 * (lo1 + hi1), o2 = 0.5 * (lo2 + hi2);
+  const double eLo = boxes.eLo[s], eHi = boxes.eHi[s];
+  const double* __restrict x = rows_.x.data();
+  const double* __restrict y = rows_.y.data();
+  const double* __restrict z = rows_.z.data();
+  const double* __restrict nx = rows_.nx.data();
+  const double* __restrict ny = rows_.ny.data();
+  const double* __restrict nz = rows_.nz.data();
+  const double* __restrict spent = spent_.data();
+  double* __restrict zero = e.zero.data();
+  double* __restrict smooth = e.smooth.data();
+  double zeroUnit = 0.0, smoothUnit = 0.0;
+  int zeroOut = 0, smoothOut = 0;
+  const auto lower = [](double p, double q) { return p < q ? p : q; };
+  const auto upper = [](double p, double q) { return p > q ? p : q; };
+#pragma omp simd reduction(max : zeroUnit, smoothUnit) reduction(| : zeroOut, smoothOut)
+  for (Index i = i0; i < i1; ++i) {
+    const double dlo[3] = {lo0 - x[i], lo1 - y[i], lo2 - z[i]};
+    const double dhi[3] = {hi0 - x[i], hi1 - y[i], hi2 - z[i]};
+    const double n[3] = {nx[i], ny[i], nz[i]};
+    const double v[3] = {x[i] - o0, y[i] - o1, z[i] - o2};
+    const double nl[3] = {nlo0, nlo1, nlo2}, nh[3] = {nhi0, nhi1, nhi2};
+    double aLo = 0, aHi = 0, ownLo = 0, ownHi = 0, gap2 = 0, far2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double p = n[k] * dlo[k], q = n[k] * dhi[k];
+      aLo += lower(p, q);
+      aHi += upper(p, q);
+      const double pl = nl[k] * v[k], ph = nh[k] * v[k];
+      ownLo += lower(pl, ph);
+      ownHi += upper(pl, ph);
+      const double g = upper(upper(dlo[k], -dhi[k]), 0.0);
+      gap2 += g * g;
+      far2 += upper(dlo[k] * dlo[k], dhi[k] * dhi[k]);
     }
-    return true;
+    aLo -= pad;
+    aHi += pad;
+    const double bLo = upper(pairB.lo, ownLo - eHi) - pad, bHi = lower(pairB.hi, ownHi - eLo) + pad;
+    const double r2 = upper(gap2, kCoincidentSquaredDistance<double>);
+    const double cap = 1.0 / r2, inv = cap * cap;
+    const double facing = aHi > 0.0 && bHi > 0.0 ? lower(aHi * bHi * inv, cap) : 0.0;
+    const double absA = upper(-aLo, aHi), absB = upper(-bLo, bHi);
+    const double negA = upper(0.0, -aLo), negB = upper(0.0, -bLo);
+    const bool allFacing = aLo > 0.0 && bLo > 0.0, noneFacing = aHi <= 0.0 || bHi <= 0.0;
+    const double clamped = allFacing ? 0.0 : lower(upper(negA * absB, absA * negB) * inv, cap);
+    const double farInv = kLowerMargin / (far2 * far2);
+    const double minA = aLo > 0.0 ? aLo : (aHi < 0.0 ? -aHi : 0.0);
+    const double minB = bLo > 0.0 ? bLo : (bHi < 0.0 ? -bHi : 0.0);
+    const double zeroLow = allFacing ? aLo * bLo * farInv * weight : 0.0;
+    const double smoothLow = noneFacing ? minA * minB * farInv * weight : 0.0;
+    zeroOut |= spent[i] + zeroLow > tolerance_ ? 1 : 0;
+    smoothOut |= spent[i] + smoothLow > tolerance_ ? 1 : 0;
+    zero[i - i0] = kBoundMargin * facing * weight;
+    smooth[i - i0] = kBoundMargin * clamped * weight;
+    zeroUnit = upper(zeroUnit, kBoundMargin * facing * area);
+    smoothUnit = upper(smoothUnit, kBoundMargin * clamped * area);
+  }
+  e.zeroUnit = zeroUnit;
+  e.smoothUnit = smoothUnit;
+  sc.zeroRejected = zeroOut != 0;
+  sc.smoothRejected = smoothOut != 0;
+  // The sample tier: a receiver whose exact error has no room rejects the
+  // model. The receivers with the largest bounds are sampled, ties to the first.
+  const auto sample = [&](const std::vector<double>& err, bool& zeroRejected, bool& smoothRejected) {
+    std::array<size_t, kScreenSamples> top;
+    int count = 0;
+    for (size_t k = 0; k < err.size(); ++k) {
+      int m = count < kScreenSamples ? count++ : kScreenSamples;
+      while (m > 0 && err[k] > err[top[static_cast<size_t>(m - 1)]]) {
+        if (m < kScreenSamples) top[static_cast<size_t>(m)] = top[static_cast<size_t>(m - 1)];
+        --m;
+      }
+      if (m < kScreenSamples) top[static_cast<size_t>(m)] = k;
+    }
+    for (int m = 0; m < count; ++m) {
+      const Index i = i0 + static_cast<Index>(top[static_cast<size_t>(m)]);
+      const auto sums = receiverErrors(i, j0, j1);
+      sc.sampledPairs += j1 - j0;
+      const double spent = spent_[static_cast<size_t>(i)];
+      zeroRejected = zeroRejected || spent + sums[0] > tolerance_;
+      smoothRejected = smoothRejected || spent + sums[1] > tolerance_;
+    }
   };
+  if (fits(target, e.zero)) {  // admitted on the bound
+    sc.zeroRejected = false;
+    return sc;
+  }
+  if (!sc.zeroRejected) sample(e.zero, sc.zeroRejected, sc.smoothRejected);
+  if (sc.zeroRejected && smoothAllowed && !sc.smoothRejected && !fits(target, e.smooth)) {
+    bool zeroAgain = sc.zeroRejected;
+    sample(e.smooth, zeroAgain, sc.smoothRejected);
+  }
+  return sc;
+}
+
+bool MixedPairBudget::fits(int target, const std::vector<double>& err) const {
+  const auto i0 = static_cast<size_t>(tree_.patchBegin[static_cast<size_t>(target)]);
+  for (size_t k = 0; k < err.size(); ++k) {
+    if (spent_[i0 + k] + err[k] > tolerance_) return false;
+  }
+  return true;
+}
+
+bool MixedPairBudget::reserveCheck(int target, int source, const Screen& sc, bool smoothAllowed) {
+  ++counts_.screenedNodePairs;
+  counts_.sampledPairs += sc.sampledPairs;
+  if (fits(target, sc.bound.zero)) return false;  // admitted on the bound
+  if (sc.zeroRejected && (!smoothAllowed || sc.smoothRejected)) return false;  // refined
+  if (sc.zeroRejected && fits(target, sc.bound.smooth)) return false;  // smooth on the bound
+  const double pairs = static_cast<double>(tree_.patchesIn(target)) * static_cast<double>(tree_.patchesIn(source));
+  if (reservedPairs_ + pairs > maxCheckedPairs_) {
+    ++counts_.cappedNodePairs;
+    return false;
+  }
+  reservedPairs_ += pairs;
+  return true;
+}
+
+MixedPairBudget::Treatment MixedPairBudget::admit(int target, int source, const Screen& sc,
+                                                  const Errors* exact, bool smoothAllowed) {
+  const auto i0 = static_cast<size_t>(tree_.patchBegin[static_cast<size_t>(target)]);
+  if (exact) {
+    ++counts_.checkedNodePairs;
+    counts_.checkedPairs += tree_.patchesIn(target) * tree_.patchesIn(source);
+  }
   const auto spend = [&](const std::vector<double>& err, Treatment treatment, double unit) {
-    for (size_t k = 0; k < nt; ++k) spent_[i0 + k] += err[k];
-    admitted_.push_back({target, source, treatment, unit});
+    for (size_t k = 0; k < err.size(); ++k) spent_[i0 + k] += err[k];
+    admitted_.push_back({target, source, treatment, unit, exact == nullptr});
+    if (!exact) ++counts_.boundAdmittedNodePairs;
     return treatment;
   };
-  if (fits(c.zero)) return spend(c.zero, Treatment::Zero, c.zeroUnit);
-  if (smoothAllowed && fits(c.smooth)) return spend(c.smooth, Treatment::Smooth, c.smoothUnit);
+  if (exact) {
+    if (fits(target, exact->zero)) return spend(exact->zero, Treatment::Zero, exact->zeroUnit);
+    if (smoothAllowed && fits(target, exact->smooth)) return spend(exact->smooth, Treatment::Smooth, exact->smoothUnit);
+    return Treatment::Refine;
+  }
+  const Errors& b = sc.bound;
+  if (!sc.zeroRejected && fits(target, b.zero)) return spend(b.zero, Treatment::Zero, b.zeroUnit);
+  if (smoothAllowed && !sc.smoothRejected && fits(target, b.smooth)) return spend(b.smooth, Treatment::Smooth, b.smoothUnit);
   return Treatment::Refine;
 }
 
@@ -110,6 +288,9 @@ double MixedPairBudget::largestSpent() const {
 void MixedPairBudget::release() {
   largestSpent_ = largestSpent();
   rows_ = RowPatches{};
+  weightPrefix_ = {};
+  areaPrefix_ = {};
+  boxes_ = nullptr;
 }
 
 double MixedPairBudget::realisedBound(const RgbField& xRows) const {

@@ -12,36 +12,66 @@
 //           dS_ij = A_j |a b| / (pi r^4) where a <= 0 or b <= 0
 //
 // (a = n_i.d, b = -n_j.d, d = c_j - c_i; the smooth model's interpolation
-// error comes on top, as for every facing far pair.) Both are computed
-// exactly, pair by pair, once in setup, for node pairs of at most
-// maxCheckPairs patch pairs: a cost of one P2P of the pair, which the pair
-// would otherwise pay in every apply.
+// error comes on top, as for every facing far pair.)
 //
 // The budget is per receiver i and in the units of y = F x: the admitted
 // pairs' error sum_S sum_{j in S} d_ij x_j must stay below `tolerance`.
 // With x_j <= w_j (a bound on each source's radiosity, radiosityBounds),
 // this holds when sum_S sum_j d_ij w_j <= tolerance, which the budget
 // enforces greedily: a pair is admitted if, for every receiver of T, what
-// it already spent plus the pair's weighted error fits; then it is spent.
-// Pairs come coarsest first (the traversal is breadth first), so budget goes
-// first to the pairs that save the most work. For the x of an actual apply
-// receiver i's error is at most spent_i times the largest |x_j| / w_j over
-// the sources of its admitted pairs (realisedBound): reported per apply, it
-// holds whatever the w were, and is within the tolerance when x <= w.
+// it already spent plus the pair's weighted error (or an upper bound of it)
+// fits; then that is spent. Pairs come coarsest first (the traversal is
+// breadth first), so budget goes first to the pairs that save the most work.
+// For the x of an actual apply receiver i's error is at most spent_i times
+// the largest |x_j| / w_j over the sources of its admitted pairs
+// (realisedBound): reported per apply, it holds whatever the w were, and is
+// within the tolerance when x <= w.
+//
+// Deciding a pair costs, in three tiers (most pairs stop at the first two):
+//
+//   screen  per receiver i of T, against S's boxes (boxes/admissibility.hpp)
+//           and sum_j w_j A_j / pi: upper bounds of both models' errors from
+//           the ranges of a and b and the least distance of c_i to S's box,
+//           O(|T|). A model whose bound fits every receiver is admitted
+//           spending the bound, with no exact sum.
+//   sample  the receivers with the largest bounds (kScreenSamples per
+//           model) summed exactly over S, O(|S|) each: one whose exact error
+//           exceeds its remaining budget rejects the model for certain,
+//           since the exact check would find the same receiver.
+//   check   what neither decides: the exact sum over every patch pair,
+//           O(|T| |S|), within a setup-wide cap on the patch pairs checked
+//           (maxCheckedPairs); beyond it the pair is refined, which is exact.
+//
+// A pair too large for the check (more than maxCheckPairs patch pairs) is
+// refined unscreened: its children are screened in turn.
 
+#include <array>
 #include <vector>
 
+#include "boxes/admissibility.hpp"
 #include "boxes/box_tree.hpp"
 #include "scene/patches.hpp"
 
 namespace radfmm {
 
 // Node pairs of at most this many leaves' worth of patch pairs
-// (kMixedCheckLeafPairs x leafSize^2) get the exact check; larger mixed
-// pairs are refined unchecked. 64 covers a wall's leaf pairs and the two
-// levels above them; the check's setup cost is then a few P2P applies of
-// the mixed pairs at most.
+// (kMixedCheckLeafPairs x leafSize^2) are screened and may get the exact
+// check; larger mixed pairs are refined unchecked. 64 covers a wall's leaf
+// pairs and the two levels above them.
 constexpr double kMixedCheckLeafPairs = 64.0;
+
+// The setup-wide cap on the patch pairs the exact check sums, per patch, in
+// leaf sizes: kMixedCheckLeavesPerPatch x leafSize x N. 16 leaves per
+// patch is a fifth or less of the direct pairs one apply sums on scenes A
+// and B at 1e5 (186 and 75 leaves per patch), so the checks cost less than
+// one apply's P2P. Measured at 1e5: B checks 4.9e7 pairs (was 3.9e8) under
+// the cap and keeps its 4,820 direct pairs per patch; A meets the cap
+// (1.0e8, was 5.5e9) and refines 2e5 node pairs it leaves undecided.
+constexpr double kMixedCheckLeavesPerPatch = 16.0;
+
+// Receivers per model whose exact error the sample tier sums: those with
+// the largest screening bounds.
+constexpr int kScreenSamples = 2;
 
 // Patches in tree row order, kernel frame, double: what the exact check reads.
 struct RowPatches {
@@ -67,31 +97,53 @@ class MixedPairBudget {
   struct Admitted {
     int target, source;
     Treatment treatment;
-    double unitError;  // max_i sum_{j in S} d_ij: the error per unit of max |x_j| over S
+    double unitError;  // max_i sum_{j in S} d_ij (or its bound): the error per unit of max |x_j| over S
+    bool onBound;      // admitted on the screening bound, not on the exact check
   };
 
-  // rows: #N patches in tree row order; weights: w of each row (#N).
-  MixedPairBudget(const BoxTree& tree, RowPatches rows, std::vector<double> weights,
-                  double tolerance, double maxCheckPairs);
+  // rows: #N patches in tree row order; weights: w of each row (#N);
+  // boxes: the tree's node boxes, read until release(). maxCheckPairs: the
+  // largest pair screened; maxCheckedPairs: the cap on the exact checks'
+  // patch pairs over the whole traversal.
+  MixedPairBudget(const BoxTree& tree, const NodeBoxes& boxes, RowPatches rows,
+                  std::vector<double> weights, double tolerance, double maxCheckPairs,
+                  double maxCheckedPairs);
 
-  // Whether the pair (target, source) is worth the exact check.
+  // Whether the pair (target, source) is small enough to be screened.
   bool checkable(int target, int source) const;
 
-  // The exact check of one mixed pair: per receiver of the target, the
-  // weighted error of each model; over the receivers, the largest
-  // unweighted one. Reads only: safe to run for many pairs at once.
-  struct Check {
-    std::vector<double> zero, smooth;  // per receiver row of the target, weighted by w
+  // Per receiver row of the target, each model's weighted error (exact, or
+  // an upper bound), and over the receivers the largest unweighted one.
+  struct Errors {
+    std::vector<double> zero, smooth;
     double zeroUnit = 0.0, smoothUnit = 0.0;
-    Index pairs = 0;
   };
-  Check check(int target, int source) const;
 
-  // The admission of a checked pair, in the traversal's order: Zero when
-  // the dropped part fits every receiver's remaining budget, else Smooth
-  // when `smoothAllowed` (the pair is separated and a far pass is cheaper
-  // than P2P) and its clamped part fits, else Refine. Spends what it admits.
-  Treatment admit(int target, int source, const Check& check, bool smoothAllowed);
+  // The first two tiers for one mixed pair, against the budget spent so far.
+  // Reads only (the budget is spent between screens, never during them):
+  // safe to run for many pairs at once. smoothAllowed: the pair is separated
+  // and a far pass is cheaper than P2P.
+  struct Screen {
+    Errors bound;                       // upper bounds
+    bool zeroRejected = false, smoothRejected = false;  // by a sampled receiver
+    Index sampledPairs = 0;
+  };
+  Screen screen(int target, int source, bool smoothAllowed) const;
+
+  // Whether the screen leaves the pair to the exact check; if so and the
+  // cap allows its pairs, reserves them and returns true. In traversal
+  // order (the cap is spent as by one thread).
+  bool reserveCheck(int target, int source, const Screen& screen, bool smoothAllowed);
+
+  // The exact check of one mixed pair. Reads only.
+  Errors check(int target, int source) const;
+
+  // The admission, in the traversal's order: Zero when the dropped part
+  // fits every receiver's remaining budget, else Smooth when `smoothAllowed`
+  // and its clamped part fits, else Refine; each model judged by the exact
+  // check when there is one (`exact`, else null), else by its screening
+  // bound unless a sample rejected it. Spends what it admits.
+  Treatment admit(int target, int source, const Screen& screen, const Errors* exact, bool smoothAllowed);
 
   const std::vector<Admitted>& admitted() const { return admitted_; }
   double tolerance() const { return tolerance_; }
@@ -106,16 +158,35 @@ class MixedPairBudget {
   // receivers, of spent_i x max |x_jc| / w_j over the sources j of the
   // pairs admitted for i (a target node holding i), in y's units.
   double realisedBound(const RgbField& xRows) const;
-  Index checkedPairs() const { return checkedPairs_; }
+
+  // What the tiers did, for the metrics
+  struct Counts {
+    Index screenedNodePairs = 0, sampledPairs = 0;  // sampledPairs: patch pairs summed by the sample tier
+    Index checkedNodePairs = 0, checkedPairs = 0;   // the exact checks
+    Index cappedNodePairs = 0;   // left to the check, refused by the cap (refined)
+    Index boundAdmittedNodePairs = 0;  // admitted on a screening bound
+  };
+  const Counts& counts() const { return counts_; }
+  Index checkedPairs() const { return counts_.checkedPairs; }
+  double maxCheckedPairs() const { return maxCheckedPairs_; }
 
  private:
+  // Whether every receiver of the target still has room for `err`
+  bool fits(int target, const std::vector<double>& err) const;
+  // Receiver row i against source rows [j0, j1): {zero weighted, smooth
+  // weighted, zero unit, smooth unit}, the exact check's sums
+  std::array<double, 4> receiverErrors(Index i, Index j0, Index j1) const;
+
   const BoxTree& tree_;
+  const NodeBoxes* boxes_;
   RowPatches rows_;
   std::vector<double> weights_;
-  double tolerance_, maxCheckPairs_;
+  std::vector<double> weightPrefix_, areaPrefix_;  // over rows: sums of w_j A_j / pi and of A_j / pi
+  double tolerance_, maxCheckPairs_, maxCheckedPairs_;
   std::vector<double> spent_;  // per row
   std::vector<Admitted> admitted_;
-  Index checkedPairs_ = 0;
+  Counts counts_;
+  double reservedPairs_ = 0.0;
   double largestSpent_ = -1.0;  // set by release()
 };
 

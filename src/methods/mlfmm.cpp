@@ -32,6 +32,7 @@ void validate(const MlfmmOptions& o) {
     throw InputError(fmt::format("--mixed-tol {}: must be in [0, 1)", o.mixedTolerance));
   }
   if (!(o.radiosityBound >= 0.0)) throw InputError("mlfmm radiosity bound must be >= 0");
+  if (!(o.mixedCheckLeavesPerPatch >= 0.0)) throw InputError("mlfmm mixed check cap must be >= 0");
 }
 
 namespace {
@@ -52,9 +53,10 @@ class MlfmmOperator final : public GatherOperator {
     const BoxTree& t = split_.tree;
     const NodeBoxes boxes = nodeBoxes(t, centres, patches.normal);
     if (options_.mixedTolerance > 0.0) {
-      budget_ = std::make_unique<MixedPairBudget>(t, rowPatches(patches, frame, centres), rowBounds(patches),
-                                                  options_.mixedTolerance,
-                                                  kMixedCheckLeafPairs * options_.leafSize * options_.leafSize);
+      const double leaf = options_.leafSize;
+      budget_ = std::make_unique<MixedPairBudget>(t, boxes, rowPatches(patches, frame, centres), rowBounds(patches),
+                                                  options_.mixedTolerance, kMixedCheckLeafPairs * leaf * leaf,
+                                                  options_.mixedCheckLeavesPerPatch * leaf * static_cast<double>(n));
     }
     lists_ = dualTreeLists(split_, boxes, options_.theta, points_, options_.tensorCost, budget_.get());
     if (budget_) budget_->release();
@@ -139,6 +141,7 @@ class MlfmmOperator final : public GatherOperator {
     const auto share = [&](Index pairs) { return total > 0 ? static_cast<double>(pairs) / total : 0.0; };
     Index largestLeaf = 0;
     for (int leaf : t.leaves) largestLeaf = std::max(largestLeaf, t.patchesIn(leaf));
+    const MixedPairBudget::Counts mixed = budget_ ? budget_->counts() : MixedPairBudget::Counts{};
     nlohmann::json j = {
         {"precision", sizeof(Real) == 4 ? "float" : "double"},
         {"leaf_size", options_.leafSize},
@@ -176,8 +179,14 @@ class MlfmmOperator final : public GatherOperator {
          {{"tolerance", options_.mixedTolerance},
           {"radiosity_bound", options_.radiosityBound > 0.0 ? nlohmann::json(options_.radiosityBound)
                                                             : nlohmann::json("from the scene's power balance")},
-          {"checked_pairs", budget_ ? budget_->checkedPairs() : 0},
+          {"screened_node_pairs", mixed.screenedNodePairs},
+          {"sampled_pairs", mixed.sampledPairs},
+          {"checked_node_pairs", mixed.checkedNodePairs},
+          {"checked_pairs", mixed.checkedPairs},
+          {"check_cap_pairs", budget_ ? budget_->maxCheckedPairs() : 0.0},
+          {"capped_node_pairs", mixed.cappedNodePairs},
           {"admitted_node_pairs", budget_ ? budget_->admitted().size() : 0},
+          {"admitted_on_bound_node_pairs", mixed.boundAdmittedNodePairs},
           {"largest_budget_spent", budget_ ? budget_->largestSpent() : 0.0},
           {"last_apply_error_bound", lastMixedBound_}}},
         {"tree_setup_seconds", setupSeconds_},
@@ -186,14 +195,19 @@ class MlfmmOperator final : public GatherOperator {
         "mlfmm tree: {} normal classes, {} levels, {} nodes, {} leaves (leaf size {}, largest {}); "
         "lists: {} M2L, {} M2P, {} P2L, {} P2P entries; patch pairs: {:.2f}% zero, {:.2f}% facing far field "
         "(order {}), {:.3f}% direct ({:.1f} per patch, {:.1f} of them mixed); mixed pairs admitted "
-        "(--mixed-tol {:g}): {:.3f}% dropped, {:.3f}% far field",
+        "(--mixed-tol {:g}): {:.3f}% dropped, {:.3f}% far field; {} mixed node pairs screened, {} admitted "
+        "on their bounds, {} checked exactly ({:.1f} pairs per patch of a cap of {:.0f}), {} refused by the cap",
         split_.roots.size(), split_.depth + 1, t.nodes(), t.leaves.size(), options_.leafSize,
         largestLeaf, lists_.far.entries(), lists_.m2p.entries(), lists_.p2l.entries(),
         lists_.direct.entries(), 100 * share(lists_.zeroPairs),
         100 * share(lists_.farPairs), options_.order, 100 * share(lists_.directPairs),
         cloud_.size() ? static_cast<double>(lists_.directPairs) / static_cast<double>(cloud_.size()) : 0.0,
         cloud_.size() ? static_cast<double>(lists_.directMixedPairs) / static_cast<double>(cloud_.size()) : 0.0,
-        options_.mixedTolerance, 100 * share(lists_.mixedZeroPairs), 100 * share(lists_.mixedFarPairs));
+        options_.mixedTolerance, 100 * share(lists_.mixedZeroPairs), 100 * share(lists_.mixedFarPairs),
+        mixed.screenedNodePairs, mixed.boundAdmittedNodePairs, mixed.checkedNodePairs,
+        cloud_.size() ? static_cast<double>(mixed.checkedPairs) / static_cast<double>(cloud_.size()) : 0.0,
+        budget_ ? budget_->maxCheckedPairs() / std::max<double>(1.0, static_cast<double>(cloud_.size())) : 0.0,
+        mixed.cappedNodePairs);
     return j;
   }
 

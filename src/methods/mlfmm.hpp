@@ -49,6 +49,10 @@ struct MlfmmOptions {
   // the scene (radiosityBounds in methods/mixed_pairs.hpp). Tests set the
   // largest x they apply.
   double radiosityBound = 0.0;
+  // The cap on the mixed pairs' exact checks, in leaf sizes per patch
+  // (mixed_pairs.hpp); tests set 0 (every pair decided by its screen) or
+  // infinity.
+  double mixedCheckLeavesPerPatch = kMixedCheckLeavesPerPatch;
 };
 
 // InputError naming the option (--leaf-size, --order, --theta, --mixed-tol) when out of range.
