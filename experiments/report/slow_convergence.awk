@@ -4,7 +4,7 @@
 # quotes into the file `numbers` (awk -v numbers=FILE). With -v markdown=1
 # the same table in Markdown for the README, and no macros.
 
-function secs(x) { return x == "" ? "--" : sprintf("%.3g", x) }
+function secs(x) { return x == "" ? "--" : sprintf("%.2g", x) }
 function dash(x) { return x == "" ? "--" : x }
 # Math values as \ensuremath{...}, so that a macro reads right in text and in math
 function mac(name, value) {
