@@ -21,7 +21,13 @@ results=$1
 mode=$2
 bin=$3/radfmm
 out=$results/visibility
-if [ "${TABLE_ONLY:-}" != 1 ]; then
+samples=16  # --visibility-samples, passed explicitly: the report's caption quotes it
+if [ "${TABLE_ONLY:-}" = 1 ]; then
+  [ -f "$out/summary.csv" ] || { echo "visibility.sh: TABLE_ONLY=1 needs $out/summary.csv" >&2; exit 1; }
+else
+# The runs go to a new folder that replaces the old one only when all have run
+final=$out
+out=$results/visibility.new
 rm -rf "$out"
 mkdir -p "$out/raw"
 n=$([ "$mode" = quick ] && echo 1500 || echo 5000)
@@ -35,7 +41,9 @@ echo "scene,n,method,visibility,decision,rays,visibility_s,setup_s,apply_s,apply
 solve() {
   local name=$out/raw/$1-$2-$3
   echo "visibility: $1 N=$n $2 --visibility $3"
-  "$bin" solve -q --scene "scenes/$1.json" --n "$n" --method "$2" --visibility "$3" \
+  local k=()
+  [ "$3" = none ] || k=(--visibility-samples "$samples")
+  "$bin" solve -q --scene "scenes/$1.json" --n "$n" --method "$2" --visibility "$3" "${k[@]}" \
     --iterations 3 --out "$name.csv" --metrics "$name.json"
 }
 median_apply() { json '.apply_seconds | sort | .[(length / 2 | floor)]' "$1"; }
@@ -76,6 +84,9 @@ for s in c d; do
   done
 done
 mv "$summary" "$out/summary.csv"
+rm -rf "$final"
+mv "$out" "$final"
+out=$final
 fi
 
 # The report's table: one row per (scene, method, visibility) of interest
@@ -86,10 +97,11 @@ awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
           print "\\begin{tabular}{lllrrrrrl}\\toprule"
           print "scene, N & method & visibility & rays/patch & setup s & apply ratio & partial far & max abs & against \\\\\\midrule" }
   $c["visibility"] != "none" {
-    far = $c["far_pairs"] == "" ? "--" : sprintf("%d of %d", $c["partial"], $c["far_pairs"])
+    far = $c["far_pairs"] == "" || $c["far_pairs"] == 0 ? "--" : sprintf("%d of %d", $c["partial"], $c["far_pairs"])
     ratio = $c["apply_without_s"] > 0 ? sprintf("%.2f", $c["apply_s"] / $c["apply_without_s"]) : "--"
     printf "%s, %d & %s & %s (%s) & %s & %.2f & %s & %s & %s & %s \\\\\n", toupper($c["scene"]), $c["n"], tex($c["method"]),
       $c["visibility"], $c["decision"], num($c["rays"] / $c["n"], "%.0f"), $c["setup_s"], ratio, far,
       num($c["max_abs"], "%.1e"), $c["reference"] == "" ? "--" : $c["reference"] }
-  END { print "\\bottomrule\\end{tabular}" }' "$out/summary.csv" > "$out/visibility-table.tex"
+  END { print "\\bottomrule\\end{tabular}" }' "$out/summary.csv" > "$out/visibility-table.tex.tmp"
+mv "$out/visibility-table.tex.tmp" "$out/visibility-table.tex"
 echo "visibility: $out/summary.csv"

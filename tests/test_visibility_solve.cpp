@@ -116,13 +116,14 @@ TEST(VisibilityClosedForm, BlockerBetweenParallelPlatesMatchesTheShadowedFactor)
 // With the blocker covering the receiver's whole view of a small emitter
 // the exchange is 0: every segment is cut, so every F_ij V_ij is 0 exactly.
 // The plates of AFullyBlockedPairOfPlatesExchangesNothing: receiver and
-// emitter 4 x 4 quads, 2 apart, behind a blocker far wider than both.
-Patches blockedPlates() {
+// emitter 4 x 4 quads (longest edges 0.35), `height` apart, behind a
+// blocker far wider than both halfway between them.
+Patches blockedPlates(double height) {
   std::vector<std::array<double, 9>> t;
   std::vector<int> shape;
-  addSquare(t, shape, 0, 4, 0.0, 1.0, 0.0, true);    // receiver
-  addSquare(t, shape, 1, 4, 0.0, 1.0, 2.0, false);   // emitter, same size
-  addSquare(t, shape, 2, 2, -1.0, 3.0, 1.0, true);   // blocker far wider than both
+  addSquare(t, shape, 0, 4, 0.0, 1.0, 0.0, true);       // receiver
+  addSquare(t, shape, 1, 4, 0.0, 1.0, height, false);   // emitter, same size
+  addSquare(t, shape, 2, 2, -1.0, 3.0, 0.5 * height, true);  // blocker far wider than both
   const Index n = static_cast<Index>(t.size());
   Triangles v(n, 9);
   for (Index i = 0; i < n; ++i) {
@@ -133,36 +134,41 @@ Patches blockedPlates() {
 }
 
 // With the blocker covering the receiver's whole view of a small emitter
-// the exchange is 0: every segment is cut, so every F_ij V_ij is 0 exactly.
-// Under the polygon rule too: the emitter is 5.7 sizes away, inside the
-// default band, where the operator's factor is a quadrature rule, and the
-// correction must remove that rule's factor, not the exact one (it did
-// not, leaving about near-tol of F, before methods/near_rule).
+// the exchange is 0: every segment is cut, so every F_ij V_ij is 0 exactly,
+// under every rule. The correction must remove the operator's own factor
+// pair by pair (methods/near_rule): at height 2 (5.7 sizes) the default
+// rule's moment band, which the correction replaced by the exact factor
+// before (6.3e-7 was left); at 0.5 (1.4-3.5 sizes) the exact factor, the
+// 6-point and 4-point rules, and issue 4's threshold of 4 sizes.
 TEST(VisibilityClosedForm, AFullyBlockedPairOfPlatesExchangesNothing) {
-  const Patches p = blockedPlates();
-  const Index n = p.size();
-  for (const bool polygon : {false, true}) {
-    const FormFactorOptions rule =
-        polygon ? parseFormFactorOptions("polygon", 0.0) : pointRule();
-    VisibilityDecision d;
-    auto op = directWith(p, VisibilityMode::Rays, 4, d, rule);
-    RgbField x = RgbField::Zero(n, 3), y;
+  const std::vector<std::pair<std::string, FormFactorOptions>> rules = {
+      {"point", pointRule()},
+      {"default", parseFormFactorOptions("polygon", 0.0)},
+      {"threshold 4", parseFormFactorOptions("polygon", 4.0)}};
+  for (const double height : {2.0, 0.5}) {
+    const Patches p = blockedPlates(height);
+    const Index n = p.size();
+    RgbField x = RgbField::Zero(n, 3);
     x.middleRows(32, 32).setOnes();
-    op->apply(x, y);
-    // Rounding of F - F only (the correction subtracts the same rule's F in
-    // double; under polygon the band sums it in another order)
-    EXPECT_LT(y.topRows(32).cwiseAbs().maxCoeff(), 1e-15) << (polygon ? "polygon" : "point");
-    EXPECT_EQ(d.json["pairs_hidden"].get<long long>(), 32 * 32);
+    for (const auto& [name, rule] : rules) {
+      VisibilityDecision d;
+      auto op = directWith(p, VisibilityMode::Rays, 4, d, rule);
+      RgbField y;
+      op->apply(x, y);
+      // Rounding of F - F only (the correction subtracts the same rule's F in
+      // double; under polygon the band and the exact correction sum it in
+      // another order)
+      EXPECT_LT(y.topRows(32).cwiseAbs().maxCoeff(), 1e-15) << name << ", height " << height;
+      EXPECT_EQ(d.json["pairs_hidden"].get<long long>(), 32 * 32);
+    }
+    // The rules are what the cases test: without the blocker the polygon
+    // rule's exchange differs from the point rule's
+    RgbField yPoint, yPolygon;
+    makeDirectOperator(p, Precision::Double)->apply(x, yPoint);
+    withNearField(makeDirectOperator(p, Precision::Double), p, rules[1].second, Precision::Double)
+        ->apply(x, yPolygon);
+    EXPECT_GT((yPoint - yPolygon).topRows(32).cwiseAbs().maxCoeff(), 1e-6) << "height " << height;
   }
-  // The band is what the polygon case tests: without the blocker the
-  // polygon rule's exchange differs from the point rule's
-  RgbField x = RgbField::Zero(n, 3), yPoint, yPolygon;
-  x.middleRows(32, 32).setOnes();
-  makeDirectOperator(p, Precision::Double)->apply(x, yPoint);
-  withNearField(makeDirectOperator(p, Precision::Double), p, parseFormFactorOptions("polygon", 0.0),
-                Precision::Double)
-      ->apply(x, yPolygon);
-  EXPECT_GT((yPoint - yPolygon).topRows(32).cwiseAbs().maxCoeff(), 1e-6);
 }
 
 // A_i (F V)_ij = A_j (F V)_ji for every pair, columns read by unit applies.

@@ -36,7 +36,8 @@ flags=$(printf '%s\n' "$version" | sed -n 's/.*commit [^,]*, [^,]*, \(.*\))$/\1/
 kernel=$(uname -sr | tex_escape)
 made=$(date -u '+%Y-%m-%d %H:%M UTC')
 # The scaling experiment's limits, from its file
-json_field() { tr -d '\n ' < experiments/scaling.json | grep -o "\"$1\":[0-9]*" | sed 's/.*://'; }
+# (empty when the key is absent: grep's status would end the script under pipefail)
+json_field() { tr -d '\n ' < experiments/scaling.json | { grep -o "\"$1\":[0-9]*" || true; } | sed 's/.*://'; }
 direct_max=$(json_field direct_max_n)
 # mlfmm's own limit (its entry in method_max_n) and its defaults, from
 # `radfmm solve --help` (the report quotes them in the methods paragraph)

@@ -472,7 +472,8 @@ void addSolveCommand(CLI::App& app) {
       ->group(mlGroup);
   cmd->add_option("--mixed-tol", args->mixedTol,
                   "Error budget per receiver, in [0, 1) in units of F x, for mixed pairs (some patch "
-                  "pairs clamped, some not): a mixed pair whose exactly computed clamped part fits "
+                  "pairs clamped, some not): a mixed pair whose clamped part (bounded per receiver, "
+                  "else computed exactly) fits "
                   "is dropped or sent through the far field instead of P2P, assuming each source's "
                   "radiosity below E + rho H (H from the scene's power balance); each apply reports "
                   "the bound for its actual x. 0: every mixed pair refined to P2P (exact)")

@@ -87,6 +87,10 @@ class ReferenceLock {
         ::close(fd);
         if (err == EINTR) continue;
         if (err == EWOULDBLOCK) return State::Busy;
+        // No flock on this file system: nobody can hold this file's lock,
+        // so the file we may have created only litters the store
+        std::error_code ignored;
+        std::filesystem::remove(path_, ignored);
         error_ = err;
         return State::Unsupported;
       }

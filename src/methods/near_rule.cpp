@@ -19,11 +19,11 @@ double NearRule::band(const double x[3], const double n[3], const double v[9], c
 }
 
 double NearRule::formFactor(const double x[3], const double n[3], const double v[9],
-                            const double c[3], const double nj[3], double area,
-                            double size) const {
+                            const double c[3], const double nj[3], double area, double size,
+                            bool exactPair) const {
+  if (exactPair) return polygonFormFactor(x, n, v);
   const double dx = c[0] - x[0], dy = c[1] - x[1], dz = c[2] - x[2];
   const double r2 = dx * dx + dy * dy + dz * dz;
-  if (r2 < radii.exact * radii.exact * size * size) return polygonFormFactor(x, n, v);
   const double outer = reach(size);
   if (radii.band > radii.exact && r2 < outer * outer) return band(x, n, v, nj, area, size, r2);
   return pointFormFactor(x, n, c, nj, area);

@@ -35,9 +35,13 @@ struct NearRule {
   double band(const double x[3], const double n[3], const double v[9], const double nj[3],
               double area, double size, double r2) const;
 
-  // The whole rule above for one pair (c: the source's centre), kernel frame.
+  // The whole rule above for one pair (c: the source's centre), kernel
+  // frame. exactPair: whether the pair is closer than the exact radius as
+  // the exact correction decides it (in world coordinates,
+  // NearFieldCorrection's search), so that a pair on the radius takes the
+  // side the operator put it on.
   double formFactor(const double x[3], const double n[3], const double v[9], const double c[3],
-                    const double nj[3], double area, double size) const;
+                    const double nj[3], double area, double size, bool exactPair) const;
 };
 
 }  // namespace radfmm

@@ -70,6 +70,13 @@ class RuleFormFactor {
     v_.centre(j, cj);
     v_.normal(j, nj);
     if (rule_ == FormFactorRule::Point) return pointFormFactor(ci, ni, cj, nj, v_.p.area(j));
+    // Exact or not as the exact correction's search decides it, in world
+    // coordinates (near_field_correction.cpp): the kernel frame's rounding
+    // would move some pairs on the radius (a regular grid's under
+    // --polygon-threshold 4) to the other side
+    const Vec3 world = v_.p.centre.row(i).transpose();
+    const double reach = near_.radii.exact * v_.size(j);
+    const bool exactPair = (v_.p.centre.row(j).transpose() - world).squaredNorm() < reach * reach;
     const double inv = 1.0 / frame_.scale;
     double tj[9];
     v_.vertices(j, tj);
@@ -78,7 +85,8 @@ class RuleFormFactor {
       ci[d] = (ci[d] - frame_.origin[d]) * inv;
       cj[d] = (cj[d] - frame_.origin[d]) * inv;
     }
-    return near_.formFactor(ci, ni, tj, cj, nj, v_.p.area(j) * inv * inv, v_.size(j) * inv);
+    return near_.formFactor(ci, ni, tj, cj, nj, v_.p.area(j) * inv * inv, v_.size(j) * inv,
+                            exactPair);
   }
 
  private:
