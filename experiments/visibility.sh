@@ -22,71 +22,81 @@ mode=$2
 bin=$3/radfmm
 out=$results/visibility
 samples=16  # --visibility-samples, passed explicitly: the report's caption quotes it
-if [ "${TABLE_ONLY:-}" = 1 ]; then
-  [ -f "$out/summary.csv" ] || { echo "visibility.sh: TABLE_ONLY=1 needs $out/summary.csv" >&2; exit 1; }
-else
-# The runs go to a new folder that replaces the old one only when all have run
-final=$out
-out=$results/visibility.new
-rm -rf "$out"
-mkdir -p "$out/raw"
 n=$([ "$mode" = quick ] && echo 1500 || echo 5000)
 json() { jq -r "$1" "$2"; }
-prov() { json '[.provenance.git_commit, (.provenance.git_dirty|tostring), .provenance.date]|join(",")' "$1"; }
 load() { cut -d' ' -f1 /proc/loadavg; }
-summary=$out/summary.csv.tmp
-echo "scene,n,method,visibility,decision,rays,visibility_s,setup_s,apply_s,apply_without_s,far_pairs,culled,visible_by_rays,hidden,partial,reference,max_abs,mean_abs,load,commit,dirty,date" > "$summary"
 
-# solve SCENE METHOD VISIBILITY: one 3-iteration solve into raw/
+# solve SCENE METHOD VISIBILITY: one 3-iteration solve into $runs/raw/
 solve() {
-  local name=$out/raw/$1-$2-$3
+  local name=$runs/raw/$1-$2-$3
   echo "visibility: $1 N=$n $2 --visibility $3"
   local k=()
   [ "$3" = none ] || k=(--visibility-samples "$samples")
   "$bin" solve -q --scene "scenes/$1.json" --n "$n" --method "$2" --visibility "$3" "${k[@]}" \
     --iterations 3 --out "$name.csv" --metrics "$name.json"
 }
-median_apply() { json '.apply_seconds | sort | .[(length / 2 | floor)]' "$1"; }
 
 # row SCENE METHOD VISIBILITY REFERENCE_VISIBILITY: a summary row, its error
 # against direct with REFERENCE_VISIBILITY ("" for none)
 row() {
-  local s=$1 m=$2 v=$3 ref=$4 j=$out/raw/$1-$2-$3.json
-  local max="" mean="" far
+  local s=$1 m=$2 v=$3 ref=$4 j=$runs/raw/$1-$2-$3.json
+  local errors="," compared=$runs/raw/compare-$1-$2-$3.json
   if [ -n "$ref" ]; then
-    "$bin" compare "$out/raw/$s-$m-$v.csv" "$out/raw/$s-direct-$ref.csv" \
-      --json "$out/raw/compare-$s-$m-$v.json" > /dev/null
-    max=$(json .all.max_abs "$out/raw/compare-$s-$m-$v.json")
-    mean=$(json .all.mean_abs "$out/raw/compare-$s-$m-$v.json")
+    "$bin" compare "$runs/raw/$s-$m-$v.csv" "$runs/raw/$s-direct-$ref.csv" --json "$compared" > /dev/null
+    errors=$(json '[.all.max_abs, .all.mean_abs] | map(tostring) | join(",")' "$compared")
   fi
-  far=$(json '.visibility.far_field // {} | [.interactions, .culled, .visible_by_rays, .hidden, .partial] | map(. // "" | tostring) | join(",")' "$j")
-  local rays  # every segment traced, near and far (the far field's are in it)
-  rays=$(json '.visibility.rays // 0' "$j")
-  echo "$s,$(json .n "$j"),$m,$v,$(json '.visibility.decision // "none"' "$j"),$rays,$(json '.visibility.seconds // ""' "$j"),$(json .setup_seconds "$j"),$(median_apply "$j"),$(median_apply "$out/raw/$s-$m-none.json"),$far,${ref:+direct $ref},$max,$mean,$(load),$(prov "$j")" >> "$summary"
+  # One read of the run's metrics: N, what it decided, every segment traced
+  # (near and far: the far field's are in .visibility.rays), setup, the
+  # median apply, the far field's classes
+  local median='.apply_seconds | sort | .[(length / 2 | floor)]'
+  local fields
+  fields=$(json "[.n, (.visibility.decision // \"none\"), (.visibility.rays // 0), (.visibility.seconds // \"\"),
+      .setup_seconds, ($median)] + (.visibility.far_field // {} | [.interactions, .culled, .visible_by_rays, .hidden, .partial])
+      | map(. // \"\" | tostring) | join(\",\")" "$j")
+  local without prov
+  without=$(json "$median" "$runs/raw/$s-$m-none.json")
+  prov=$(json '[.provenance.git_commit, (.provenance.git_dirty|tostring), .provenance.date]|join(",")' "$j")
+  # fields: n .. apply_s, then the far classes; apply_without_s goes between
+  local head=${fields%%,*} rest=${fields#*,}
+  IFS=, read -r decision rays seconds setup apply far <<< "$rest"
+  echo "$s,$head,$m,$v,$decision,$rays,$seconds,$setup,$apply,$without,$far,${ref:+direct $ref},$errors,$(load),$prov" >> "$summary"
 }
 
-# auto against none, direct: A and B need no rays if the audit proves it
-for s in a b c d; do
-  solve "$s" direct none
-  solve "$s" direct auto
-  row "$s" direct none ""
-  row "$s" direct auto none
-done
-# Rays in every box method, against direct with rays, on C and D
-for s in c d; do
-  solve "$s" direct rays
-  row "$s" direct rays none
-  for m in pre-fmm-s pre-fmm-r slfmm; do
-    solve "$s" "$m" none
-    solve "$s" "$m" rays
-    row "$s" "$m" none none
-    row "$s" "$m" rays rays
+# Every run, into a new folder that replaces the old one only when all have run
+measure() {
+  runs=$results/visibility.new
+  rm -rf "$runs"
+  mkdir -p "$runs/raw"
+  summary=$runs/summary.csv.tmp
+  echo "scene,n,method,visibility,decision,rays,visibility_s,setup_s,apply_s,apply_without_s,far_pairs,culled,visible_by_rays,hidden,partial,reference,max_abs,mean_abs,load,commit,dirty,date" > "$summary"
+  # auto against none, direct: A and B need no rays if the audit proves it
+  local s m
+  for s in a b c d; do
+    solve "$s" direct none
+    solve "$s" direct auto
+    row "$s" direct none ""
+    row "$s" direct auto none
   done
-done
-mv "$summary" "$out/summary.csv"
-rm -rf "$final"
-mv "$out" "$final"
-out=$final
+  # Rays in every box method, against direct with rays, on C and D
+  for s in c d; do
+    solve "$s" direct rays
+    row "$s" direct rays none
+    for m in pre-fmm-s pre-fmm-r slfmm; do
+      solve "$s" "$m" none
+      solve "$s" "$m" rays
+      row "$s" "$m" none none
+      row "$s" "$m" rays rays
+    done
+  done
+  mv "$summary" "$runs/summary.csv"
+  rm -rf "$out"
+  mv "$runs" "$out"
+}
+
+if [ "${TABLE_ONLY:-}" = 1 ]; then
+  [ -f "$out/summary.csv" ] || { echo "visibility.sh: TABLE_ONLY=1 needs $out/summary.csv" >&2; exit 1; }
+else
+  measure
 fi
 
 # The report's table: one row per (scene, method, visibility) of interest

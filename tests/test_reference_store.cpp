@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <thread>
 
 #include "core/atomic_file.hpp"
@@ -36,13 +37,18 @@ RgbField values(long rows) {
   return v;
 }
 
+// A reference computation that counts its calls in `calls`.
+std::function<RgbField()> counted(int& calls, long rows) {
+  return [&calls, rows] {
+    ++calls;
+    return values(rows);
+  };
+}
+
 TEST(ReferenceStore, ComputesOnceAndAnotherStoreReadsItBitForBit) {
   const fs::path dir = testing::freshTestDir("radfmm-refstore");
   int calls = 0;
-  const auto compute = [&] {
-    ++calls;
-    return values(7);
-  };
+  const auto compute = counted(calls, 7);
   ReferenceStore first(dir);
   const RgbField a = first.get("scene=x n=7", 7, compute);
   EXPECT_EQ(calls, 1);
@@ -63,10 +69,7 @@ TEST(ReferenceStore, ComputesOnceAndAnotherStoreReadsItBitForBit) {
 TEST(ReferenceStore, ADamagedOrMismatchedFileIsComputedAgain) {
   const fs::path dir = testing::freshTestDir("radfmm-refstore");
   int calls = 0;
-  const auto compute = [&] {
-    ++calls;
-    return values(5);
-  };
+  const auto compute = counted(calls, 5);
   ReferenceStore store(dir);
   store.get("d", 5, compute);
   const fs::path file = store.file("d");
@@ -101,10 +104,7 @@ TEST(ReferenceStore, ALockOfADeadProcessIsTakenOver) {
   lock.replace_extension(".lock");
   std::ofstream(lock) << host << " " << child << "\n";
   int calls = 0;
-  store.get("d", 3, [&] {
-    ++calls;
-    return values(3);
-  });
+  store.get("d", 3, counted(calls, 3));
   EXPECT_EQ(calls, 1) << "computed here instead of waiting forever";
   EXPECT_FALSE(fs::exists(lock));
   fs::remove_all(dir);
@@ -134,10 +134,7 @@ TEST(ReferenceStore, ALiveHolderIsWaitedForNotDuplicated) {
     close(held);
   });
   int calls = 0;
-  const RgbField got = store.get("d", 4, [&] {
-    ++calls;
-    return values(4);
-  });
+  const RgbField got = store.get("d", 4, counted(calls, 4));
   holder.join();
   EXPECT_EQ(calls, 0) << "waited for the holder";
   EXPECT_EQ(store.loaded(), 1);
@@ -150,10 +147,7 @@ TEST(ReferenceStore, DirtyBuildsOfOneCommitShareOnlyWithTheirOwnExecutable) {
   // the same description; one executable's processes share theirs
   const fs::path dir = testing::freshTestDir("radfmm-refstore");
   int calls = 0;
-  const auto compute = [&] {
-    ++calls;
-    return values(3);
-  };
+  const auto compute = counted(calls, 3);
   ReferenceStore tree1(dir, {"c0ffee", true, "0000000000000001"});
   ReferenceStore tree2(dir, {"c0ffee", true, "0000000000000002"});
   ReferenceStore tree1Again(dir, {"c0ffee", true, "0000000000000001"});
