@@ -21,7 +21,11 @@ here=$(cd "$(dirname "$0")" && pwd)
 first=$results/scaling/summary.csv
 [ -f "$first" ] || { echo "reproducibility: $first is missing: run make experiments first" >&2; exit 2; }
 # COMPARE_ONLY=1: compare the runs already there (no rerun)
-[ "${COMPARE_ONLY:-}" = 1 ] || "$bin" run "$here/scaling.json" --results "$results/rerun" --force
+# The rerun's intervals are floored by the same earlier comparison as the
+# first run's (make experiments), read before this one replaces it
+drift=()
+[ -f "$results/reproducibility/summary.csv" ] && drift=(--drift "$results/reproducibility/summary.csv")
+[ "${COMPARE_ONLY:-}" = 1 ] || "$bin" run "$here/scaling.json" --results "$results/rerun" --force "${drift[@]}"
 second=$results/rerun/scaling/summary.csv
 out=$results/reproducibility
 rm -rf "$out"

@@ -276,6 +276,22 @@ TEST(Summary, ReportsTheRepeatIntervalOfTheSpreadPooledOverSizes) {
   EXPECT_NEAR(std::stod(r[t.column("apply_lo_s")]), want.lo, 1e-6 * want.lo);
   EXPECT_NEAR(std::stod(r[t.column("apply_hi_s")]), want.hi, 1e-6 * want.hi);
   EXPECT_GT(want.hi / want.lo, 1.1);  // the pool's 8% spread, not the run's 0%
+  EXPECT_EQ(r[t.column("apply_drift_sd")], "");  // no drift given
+  // A drift between runs wider than the pool floors every interval; the
+  // log error the fits weigh by stays the run's own
+  const double drift = 0.2;
+  ASSERT_GT(1.96 * drift, 2.31 * want.logError);  // wider than the pool's interval
+  writeSummary(spec, spec.configs, dir / "runs", dir / "summary.csv", RunDrift{.logSd = drift});
+  const CsvTable d = readCsvTable(dir / "summary.csv");
+  for (const auto& row : d.rows) {
+    const double m = std::stod(row[d.column("apply_median_s")]);
+    EXPECT_NEAR(std::stod(row[d.column("apply_hi_s")]), m * std::exp(1.96 * std::sqrt(2.0) * drift),
+                1e-5 * m);
+    EXPECT_NEAR(std::stod(row[d.column("apply_lo_s")]), m * std::exp(-1.96 * std::sqrt(2.0) * drift),
+                1e-5 * m);
+    EXPECT_EQ(row[d.column("apply_drift_sd")], "0.2");
+  }
+  EXPECT_EQ(d.rows[4][d.column("apply_log_se")], r[t.column("apply_log_se")]);
   fs::remove_all(dir);
 }
 

@@ -89,6 +89,10 @@ x == "scaling" && ok() && v("extrapolated") == "0" && scalingRounds == "" {
   scalingRounds = has("timing_rounds") && v("timing_rounds") != "" ? v("timing_rounds") : 1
   scalingRoundApplies = v("timed_applies") != "" ? int(v("timed_applies") / scalingRounds + 0.5) : ""
 }
+# The drift between runs that floored the scaling intervals (run_drift.hpp; older summaries: none)
+x == "scaling" && ok() && has("apply_drift_sd") && v("apply_drift_sd") != "" && scalingDrift == "" {
+  scalingDrift = v("apply_drift_sd"); scalingDriftFrom = v("apply_drift_from")
+}
 x == "ablation" { ablK = v("k"); ablP = v("proxies"); ablM = v("checks") }
 # (mlfmm has none of the box parameters, but its own)
 x == "tradeoff" && v("method") == "mlfmm" {
@@ -159,6 +163,10 @@ END {
   mac("ScalingIterations", orna(scalingIts))
   mac("ScalingRounds", orna(scalingRounds))
   mac("ScalingRoundApplies", orna(scalingRoundApplies))
+  mac("ScalingDriftSentence", scalingDrift == "" ? \
+    "No comparison of two earlier runs was given (\\texttt{--drift}), so these intervals hold only the drift within this run." : \
+    sprintf("Two runs half an hour apart differ by more than either run's rounds show, so every interval is at least $\\pm$%.0f\\%% wide: $e^{\\pm 1.96\\sqrt{2}\\,d}$ with $d = %.3f$, the drift per run that \\texttt{make reproducibility} measured between two earlier runs%s ($d^2$ is half the mean square log ratio of their medians; \\texttt{src/experiments/run_drift.hpp}); the fits leave it out, as a shift common to a run's sizes moves no exponent.", \
+      100 * (exp(1.96 * sqrt(2) * scalingDrift) - 1), scalingDrift, scalingDriftFrom == "" ? "" : " (at commit \\texttt{" substr(scalingDriftFrom, 1, 7) "})"))
   mac("AblationK", orna(ablK)); mac("AblationP", orna(ablP)); mac("AblationM", orna(ablM))
   mac("TradePList", orna(list["P"])); mac("TradeKList", orna(list["K"]))
   mac("TradeRadiusList", orna(list["Radius"])); mac("TradeCutoffList", orna(list["Cutoff"]))

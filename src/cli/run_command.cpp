@@ -3,8 +3,11 @@
 
 #include <fmt/core.h>
 
+#include <cmath>
+
 #include "cli/commands.hpp"
 #include "core/error.hpp"
+#include "experiments/repeat_interval.hpp"
 #include "experiments/runner.hpp"
 #include "parallel/mpi_session.hpp"
 
@@ -13,7 +16,7 @@ namespace radfmm::cli {
 namespace {
 
 struct RunArgs {
-  std::string experiment, shard;
+  std::string experiment, shard, drift;
   bool force = false, quick = false, summaryOnly = false;
   std::string results = "results", scenes = "scenes";
 };
@@ -43,6 +46,13 @@ void addRunCommand(CLI::App& app) {
   cmd->add_flag("--summary-only", args->summaryOnly,
                 "Run nothing: write summary.csv from the runs present, and fail naming the "
                 "configurations that have none (after every shard has run)");
+  cmd->add_option(
+         "--drift", args->drift,
+         "A comparison of two earlier runs (RESULTS/reproducibility/summary.csv of make "
+         "reproducibility): the drift between runs it measured floors every interval of the "
+         "summary (src/experiments/run_drift.hpp); without it an interval holds only the drift "
+         "within this run")
+      ->check(CLI::ExistingFile);
   cmd->callback([args, shard] {
     // The shard is checked before the experiment file is read: no work on bad input
     Shard s = shard->count() == 0 ? Shard{} : parseShard(args->shard, "--shard");
@@ -59,10 +69,18 @@ void addRunCommand(CLI::App& app) {
     if (ranks) s = {mpiRank(), mpiSize()};
     // --summary-only under mpirun: one writer
     if (mpiSize() > 1 && args->summaryOnly && mpiRank() != 0) return;
+    const RunDrift drift = args->drift.empty() ? RunDrift{} : readRunDrift(args->drift);
     const ExperimentSpec spec = loadExperiment(args->experiment);
     RunnerOptions options{.force = args->force, .quick = args->quick, .shard = s,
                           .summaryOnly = args->summaryOnly, .results = args->results,
-                          .scenes = args->scenes};
+                          .scenes = args->scenes, .drift = drift};
+    if (!drift.source.empty() && mpiRank() == 0) {
+      fmt::print("{}: intervals at least +-{:.1f}% (drift between runs, log sd {:.3g}, from {} "
+                 "configurations of {}{})\n",
+                 spec.name, 100.0 * (std::exp(kRepeatZ * std::sqrt(2.0) * drift.logSd) - 1.0),
+                 drift.logSd, drift.configurations, drift.source,
+                 drift.commit.empty() ? "" : ", runs at " + drift.commit.substr(0, 7));
+    }
     RunnerReport report;
     std::string failure;  // a rank's sweep that failed as a whole
     try {

@@ -25,14 +25,15 @@ double PooledRoundSpread::sd() const {
 }
 
 RepeatInterval repeatInterval(double median, double ownLogError, int rounds, double pooledSd,
-                              int pooledDof) {
+                              int pooledDof, double driftLogSd) {
   const double pooled =
       rounds >= 1 ? pooledSd / std::sqrt(static_cast<double>(rounds)) * (rounds >= 3 ? kMedianOverMean : 1.0)
                   : 0.0;
   RepeatInterval r;
   r.logError = std::max(ownLogError, pooled);
   const double q = pooledSd > 0.0 ? studentT975(pooledDof) : kRepeatZ;
-  const double half = q * std::sqrt(2.0) * r.logError;
+  const double half =
+      std::max(q * std::sqrt(2.0) * r.logError, kRepeatZ * std::sqrt(2.0) * driftLogSd);
   r.lo = median * std::exp(-half);
   r.hi = median * std::exp(half);
   return r;

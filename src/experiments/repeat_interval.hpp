@@ -23,6 +23,12 @@
 // Student's t at the pooled spread's degrees of freedom (the spread is an
 // estimate: with 8-30 degrees of freedom t's quantile is 2.04-2.31, not the
 // normal's 1.96), the normal's when there is no pool.
+//
+// That interval sees only the drift inside one run. Where a past pair of
+// runs measured the drift between runs (run_drift.hpp, sd on the log scale),
+// the half-width is at least 1.96 * sqrt(2) * sd: two runs each that far
+// from where repeats put them. logError stays the run's own estimate, which
+// the exponent fits weigh by.
 
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -62,9 +68,10 @@ struct RepeatInterval {
 
 // The interval of a median measured over `rounds` rounds with its own
 // log standard error `ownLogError`, given the pooled spread's sd and its
-// degrees of freedom (the t quantile's; pooledSd 0: no pool).
+// degrees of freedom (the t quantile's; pooledSd 0: no pool), and the drift
+// between runs (driftLogSd 0: none known).
 RepeatInterval repeatInterval(double median, double ownLogError, int rounds, double pooledSd,
-                              int pooledDof);
+                              int pooledDof, double driftLogSd = 0.0);
 
 // Each round's median apply time of a run's result JSON ("rounds" array of
 // {"apply_seconds": [...]}); empty when it has no rounds.

@@ -431,7 +431,7 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
                                    missing.size() > 5 ? ", ..." : ""));
     }
     report.summary = dir / "summary.csv";
-    writeSummary(spec, configs, dir / "runs", report.summary);
+    writeSummary(spec, configs, dir / "runs", report.summary, options.drift);
     fmt::print(stderr, "{}: summary {}\n", spec.name, report.summary.string());
     return report;
   }
@@ -571,7 +571,7 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
     return report;
   }
   report.summary = dir / "summary.csv";
-  writeSummary(spec, configs, dir / "runs", report.summary);
+  writeSummary(spec, configs, dir / "runs", report.summary, options.drift);
   fmt::print(stderr, "{}: {}; summary {}\n", spec.name, counts, report.summary.string());
   return report;
 }

@@ -17,6 +17,7 @@
 #include <filesystem>
 
 #include "experiments/experiment_file.hpp"
+#include "experiments/run_drift.hpp"
 
 namespace radfmm {
 
@@ -40,6 +41,9 @@ struct RunnerOptions {
   bool summaryOnly = false;
   std::filesystem::path results = "results";
   std::filesystem::path scenes = "scenes";
+  // The drift between runs that floors the summary's intervals
+  // (experiments/run_drift.hpp; source empty: none)
+  RunDrift drift = {};
 };
 
 struct RunnerReport {

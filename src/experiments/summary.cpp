@@ -15,7 +15,7 @@ namespace radfmm {
 const std::vector<std::string>& resultColumns() {
   static const std::vector<std::string> columns = {
       "status", "setup_s", "apply_median_s", "apply_q1_s", "apply_q3_s", "timed_applies",
-      "timing_rounds", "apply_lo_s", "apply_hi_s", "apply_log_se",
+      "timing_rounds", "apply_lo_s", "apply_hi_s", "apply_log_se", "apply_drift_sd", "apply_drift_from",
       "extrapolated", "error_reference", "max_abs", "mean_abs", "rel_l2", "conv_tol",
       "conv_iterations", "conv_max_abs", "conv_mean_abs", "conv_rel_l2", "direct_sum",
       "setup_bytes", "near_exact_s", "near_exact_pairs", "load1_before", "load1_after",
@@ -78,7 +78,8 @@ std::string replaceAll(std::string s, const std::string& from, const std::string
 }  // namespace
 
 void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& configs,
-                  const std::filesystem::path& runs, const std::filesystem::path& out) {
+                  const std::filesystem::path& runs, const std::filesystem::path& out,
+                  const RunDrift& drift) {
   // Every run's JSON, and what extrapolation needs
   std::vector<nlohmann::json> rows(configs.size());
   std::map<std::pair<std::string, long>, long> reached;  // (scene, n) -> N reached
@@ -120,10 +121,14 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     const PooledRoundSpread& pool = spread[group(configs[k])];
     const RepeatInterval i =
         repeatInterval(r["apply_median_seconds"].get<double>() * scale, r["apply_log_error"].get<double>(),
-                       r.value("timing_rounds", 1), pool.sd(), pool.dof());
+                       r.value("timing_rounds", 1), pool.sd(), pool.dof(), drift.logSd);
     col["apply_lo_s"] = fmt::format("{:.6g}", i.lo);
     col["apply_hi_s"] = fmt::format("{:.6g}", i.hi);
     col["apply_log_se"] = fmt::format("{:.6g}", i.logError);
+    if (drift.logSd > 0.0) {
+      col["apply_drift_sd"] = fmt::format("{:.6g}", drift.logSd);
+      col["apply_drift_from"] = drift.commit.substr(0, 12);
+    }
   };
   // Direct is extrapolated only from a run on the CPU of the runs it is compared with
   const auto measuredDirect = [&](const RunConfig& c) -> const nlohmann::json* {

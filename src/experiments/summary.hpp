@@ -18,7 +18,9 @@
 // falls, from the between-round spread pooled over the summary's runs of
 // the scene and method: experiments/repeat_interval.hpp) and apply_log_se
 // the standard error of the log time that the exponent fits weigh by (the
-// same pooled estimate where it is the larger). setup_s is the median over the
+// same pooled estimate where it is the larger). apply_drift_sd: the drift
+// between runs that floors the interval (run_drift.hpp; empty: none was
+// given), apply_drift_from the commit of the two runs it was learnt from. setup_s is the median over the
 // rounds. load1_before/after is
 // the 1-minute load average around the configuration, other_runnable the
 // mean count of other work's runnable tasks between its applies;
@@ -41,6 +43,7 @@
 #include <vector>
 
 #include "experiments/experiment_file.hpp"
+#include "experiments/run_drift.hpp"
 
 namespace radfmm {
 
@@ -51,6 +54,7 @@ const std::vector<std::string>& resultColumns();
 const char* summaryHeader();
 
 void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& configs,
-                  const std::filesystem::path& runs, const std::filesystem::path& out);
+                  const std::filesystem::path& runs, const std::filesystem::path& out,
+                  const RunDrift& drift = {});
 
 }  // namespace radfmm
