@@ -168,9 +168,9 @@ EXPERIMENT_SCRIPTS := energy slow_convergence stability closed_forms visibility
 REPORT_PACKAGES := gnuplot-nox jq latexmk texlive-latex-base texlive-latex-recommended lmodern
 EXP_MODE        := $(if $(filter 1,$(QUICK)),quick,full)
 EXP_RESULTS     := results$(if $(filter 1,$(QUICK)),/quick)
-# Full mode floors every timing interval by the drift between two earlier runs
-# that the last make reproducibility measured (src/experiments/run_drift.hpp)
-EXP_DRIFT       := $(if $(filter 1,$(QUICK)),,$(wildcard results/reproducibility/summary.csv))
+# Every timing interval is floored by the drift between two earlier runs that
+# the last make reproducibility measured (src/experiments/run_drift.hpp)
+EXP_DRIFT       := $(wildcard results/reproducibility/summary.csv)
 EXP_FLAGS       := $(if $(filter 1,$(QUICK)),--quick) $(if $(filter 1,$(FORCE)),--force) \
                    $(if $(EXP_DRIFT),--drift $(EXP_DRIFT))
 
