@@ -232,6 +232,57 @@ TEST(Summary, ExtrapolatesDirectAsTheSquareOfN) {
   fs::remove_all(dir);
 }
 
+TEST(Summary, AnExtrapolatedIntervalHoldsTheErrorOfTheAssumedSquare) {
+  // Direct measured at 1000..8000 as exactly c N^2.2, each log time known to
+  // 1%: extrapolated to 16,000 as the square of N from 8,000, its interval
+  // must hold the 2.2 the data show, so the log half-width grows from the
+  // repeat's 1.96 sqrt(2) 0.01 by ln(16000 / 8000) (|2.2 - 2| + h) in
+  // quadrature, h the fitted exponent's 95% half-width.
+  const fs::path dir = tempDir("radfmm_summary_extrapolation_test");
+  fs::remove_all(dir);
+  fs::create_directories(dir / "runs");
+  const ExperimentSpec spec = parseExperiment(
+      experiment(R"("scenes": ["a"], "n": [1000, 2000, 4000, 8000, 16000], "methods": ["direct"],
+                    "direct_max_n": 8000)"),
+      "t.json");
+  ASSERT_EQ(spec.configs.size(), 5u);
+  std::vector<double> x, y;
+  for (size_t k = 0; k < 4; ++k) {
+    const RunConfig& c = spec.configs[k];
+    const double t = 1e-9 * std::pow(static_cast<double>(c.n), 2.2);
+    x.push_back(static_cast<double>(c.n));
+    y.push_back(t);
+    const nlohmann::json run = {
+        {"status", "ok"},
+        {"config", toJson(c)},
+        {"provenance", {{"git_commit", "abc"}, {"git_dirty", false}, {"date", "d"}}},
+        {"result",
+         {{"n_reached", c.n}, {"setup_seconds", 0.0}, {"apply_median_seconds", t},
+          {"apply_q1_seconds", t}, {"apply_q3_seconds", t}, {"apply_log_error", 0.01},
+          {"timing_rounds", 1}, {"apply_seconds", {t}}, {"stages", nlohmann::json::object()},
+          {"error", {{"reference", "direct"}, {"all", {{"max_abs", 0.0}}}}},
+          {"parameters", nlohmann::json::object()}, {"setup_bytes", 0}}}};
+    std::ofstream(dir / "runs" / (configKey(c) + ".json")) << run.dump();
+  }
+  writeSummary(spec, spec.configs, dir / "runs", dir / "summary.csv");
+  const CsvTable t = readCsvTable(dir / "summary.csv");
+  const auto& r = t.rows[4];
+  ASSERT_EQ(r[t.column("status")], "extrapolated");
+  const double median = y[3] * 4.0;
+  EXPECT_NEAR(std::stod(r[t.column("apply_median_s")]), median, 1e-5 * median);
+  const PowerLawFit fit = fitPowerLaw(x, y, std::vector<double>(4, 0.01));
+  ASSERT_NEAR(fit.exponent, 2.2, 1e-9);
+  const double half = std::hypot(1.96 * std::sqrt(2.0) * 0.01, std::log(2.0) * (0.2 + fit.halfWidth95));
+  // Rounded to 6 digits by the summary
+  EXPECT_NEAR(std::stod(r[t.column("apply_hi_s")]), median * std::exp(half), 1e-5 * median);
+  EXPECT_NEAR(std::stod(r[t.column("apply_lo_s")]), median * std::exp(-half), 1e-5 * median);
+  // and a measured row keeps the repeat's interval alone
+  const auto& m = t.rows[3];
+  EXPECT_NEAR(std::stod(m[t.column("apply_hi_s")]), y[3] * std::exp(1.96 * std::sqrt(2.0) * 0.01),
+              1e-5 * y[3]);
+  fs::remove_all(dir);
+}
+
 TEST(Summary, ReportsTheRepeatIntervalOfTheSpreadPooledOverSizes) {
   // Five direct runs of three rounds each, round medians m (0.9, 1, 1.1):
   // 10 degrees of freedom pooled. The last one's own rounds agree exactly,
@@ -281,7 +332,9 @@ TEST(Summary, ReportsTheRepeatIntervalOfTheSpreadPooledOverSizes) {
   // log error the fits weigh by stays the run's own
   const double drift = 0.2;
   ASSERT_GT(1.96 * drift, 2.31 * want.logError);  // wider than the pool's interval
-  writeSummary(spec, spec.configs, dir / "runs", dir / "summary.csv", RunDrift{.logSd = drift});
+  RunDrift known;
+  known.logSd = drift;
+  writeSummary(spec, spec.configs, dir / "runs", dir / "summary.csv", known);
   const CsvTable d = readCsvTable(dir / "summary.csv");
   for (const auto& row : d.rows) {
     const double m = std::stod(row[d.column("apply_median_s")]);

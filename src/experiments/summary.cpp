@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 
+#include "analysis/power_law.hpp"
 #include "core/atomic_file.hpp"
 #include "experiments/repeat_interval.hpp"
 #include "methods/method_descriptor.hpp"
@@ -116,26 +119,31 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     spread[group(configs[k])].add(roundMedians(rows[k]["result"]));
   }
   // The reported interval and log error of run k's result r, times `scale`
-  const auto interval = [&](size_t k, const nlohmann::json& r, double scale, auto& col) {
+  // extraHalf: a log half-width of another error, added in quadrature (an extrapolation's)
+  const auto interval = [&](size_t k, const nlohmann::json& r, double scale, auto& col,
+                            double extraHalf = 0.0) {
     if (!r.contains("apply_log_error")) return;  // a run from before timing rounds: no interval
     const PooledRoundSpread& pool = spread[group(configs[k])];
     const RepeatInterval i =
         repeatInterval(r["apply_median_seconds"].get<double>() * scale, r["apply_log_error"].get<double>(),
                        r.value("timing_rounds", 1), pool.sd(), pool.dof(), drift.logSd);
-    col["apply_lo_s"] = fmt::format("{:.6g}", i.lo);
-    col["apply_hi_s"] = fmt::format("{:.6g}", i.hi);
+    const double median = r["apply_median_seconds"].get<double>() * scale;
+    const double half = std::hypot(std::log(i.hi / median), extraHalf);
+    col["apply_lo_s"] = fmt::format("{:.6g}", median * std::exp(-half));
+    col["apply_hi_s"] = fmt::format("{:.6g}", median * std::exp(half));
     col["apply_log_se"] = fmt::format("{:.6g}", i.logError);
     if (drift.logSd > 0.0) {
       col["apply_drift_sd"] = fmt::format("{:.6g}", drift.logSd);
       col["apply_drift_from"] = drift.commit.substr(0, 12);
     }
   };
-  // Direct is extrapolated only from a run on the CPU of the runs it is compared with
-  const auto measuredDirect = [&](const RunConfig& c) -> const nlohmann::json* {
+  // Direct is extrapolated only from runs on the CPU of the runs it is
+  // compared with: the measured direct runs that could stand in for c,
+  // ascending in N
+  const auto measuredDirect = [&](const RunConfig& c) {
     std::string cpu = mostCommon([&](const RunConfig& d) { return d.scene == c.scene && d.n == c.n; });
     if (cpu.empty()) cpu = mainCpu;
-    const nlohmann::json* best = nullptr;
-    long bestN = 0;
+    std::vector<size_t> series;
     for (size_t k = 0; k < configs.size(); ++k) {
       const RunConfig& d = configs[k];
       if (cpuOf(k) != cpu) continue;
@@ -143,13 +151,32 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
           d.method.precision != c.method.precision ||
           d.method.formFactor.rule != c.method.formFactor.rule ||
           d.method.formFactor.threshold != c.method.formFactor.threshold || d.n > spec.directMaxN ||
-          rows[k].is_null() || rows[k].value("status", "") != "ok" || d.n <= bestN) {
+          rows[k].is_null() || rows[k].value("status", "") != "ok") {
         continue;
       }
-      best = &rows[k];
-      bestN = d.n;
+      series.push_back(k);
     }
-    return best;
+    std::sort(series.begin(), series.end(),
+              [&](size_t a, size_t b) { return configs[a].n < configs[b].n; });
+    return series;
+  };
+  // The log half-width an extrapolation from N0 to N adds: the measured
+  // runs' own exponent b +- h (fitted over the upper half of their sizes,
+  // as fit-exponents does) may differ from the 2 assumed, by up to
+  // |b - 2| + h, so t(N) may be off by (N / N0)^that. Fewer than three
+  // sizes give no interval for b: 0, and the row says so by its
+  // extrapolated flag alone.
+  const auto extrapolationHalf = [&](const std::vector<size_t>& series, double n, double n0) {
+    std::vector<double> x, y, se;
+    for (size_t j = fitRangeStart(series.size()); j < series.size(); ++j) {
+      const auto& r = rows[series[j]]["result"];
+      x.push_back(r["n_reached"].get<double>());
+      y.push_back(r["apply_median_seconds"].get<double>());
+      se.push_back(r.value("apply_log_error", std::nan("")));
+    }
+    if (x.size() < 3) return 0.0;
+    const PowerLawFit fit = fitPowerLaw(x, y, se);
+    return std::log(n / n0) * (std::abs(fit.exponent - 2.0) + fit.halfWidth95);
   };
 
   std::string text = std::string(summaryHeader()) + "\n";
@@ -172,7 +199,8 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
       n = std::to_string(reached.count({c.scene, c.n}) ? reached[{c.scene, c.n}] : c.n);
       col["status"] = "missing";
       col["extrapolated"] = "1";
-      if (const nlohmann::json* d = measuredDirect(c)) {
+      if (const std::vector<size_t> series = measuredDirect(c); !series.empty()) {
+        const nlohmann::json* d = &rows[series.back()];  // the largest measured run
         const auto& r = (*d)["result"];
         const double n0 = r["n_reached"].get<double>();
         const double scale = (std::stod(n) / n0) * (std::stod(n) / n0);
@@ -183,7 +211,8 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
         col["apply_median_s"] = scaled("apply_median_seconds");
         col["apply_q1_s"] = scaled("apply_q1_seconds");
         col["apply_q3_s"] = scaled("apply_q3_seconds");
-        interval(static_cast<size_t>(d - rows.data()), r, scale, col);  // a scale leaves log errors alone
+        // a scale leaves log errors alone; the extrapolation adds its own
+        interval(series.back(), r, scale, col, extrapolationHalf(series, std::stod(n), n0));
         col["timing_rounds"] = value(r, "timing_rounds");
         provenance((*d)["provenance"]);
       }

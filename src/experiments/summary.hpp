@@ -8,7 +8,10 @@
 // time per iteration is extrapolated as t0 (N / N0)^2 from the largest
 // measured direct run of the same scene, precision and threads, and marked
 // extrapolated = 1 (never mixed silently with measurements); its quartiles
-// are scaled the same way.
+// are scaled the same way, and its interval also holds the extrapolation's
+// error: the measured direct runs' exponent b +- h (their upper half of
+// sizes, at least three) may differ from 2 by |b - 2| + h, so
+// ln(N / N0) (|b - 2| + h) is added in quadrature to the log half-width.
 //
 // Times (experiments/timing_stats.hpp): timed_applies applies were timed in
 // all, over timing_rounds rounds, each after a warm-up apply; apply_median_s is
