@@ -37,6 +37,24 @@ std::string experiment(const std::string& body) {
   return R"({"format": "radfmm-experiment", "version": 1, "name": "t", )" + body + "}";
 }
 
+// Stores a direct run of c as the runner would (runs/KEY.json): median t,
+// and `timing` (quartiles, log error, rounds) over the defaults of one
+// value t.
+void storeRun(const fs::path& runs, const RunConfig& c, double t, const nlohmann::json& timing) {
+  nlohmann::json result = {{"n_reached", c.n}, {"setup_seconds", 0.0}, {"apply_median_seconds", t},
+                           {"apply_q1_seconds", t}, {"apply_q3_seconds", t}, {"apply_seconds", {t}},
+                           {"stages", nlohmann::json::object()},
+                           {"error", {{"reference", "direct"}, {"all", {{"max_abs", 0.0}}}}},
+                           {"parameters", nlohmann::json::object()}, {"setup_bytes", 0}};
+  result.update(timing);
+  const nlohmann::json run = {
+      {"status", "ok"},
+      {"config", toJson(c)},
+      {"provenance", {{"git_commit", "abc"}, {"git_dirty", false}, {"date", "d"}}},
+      {"result", result}};
+  std::ofstream(runs / (configKey(c) + ".json")) << run.dump();
+}
+
 TEST(ExperimentFile, ExpandsTheGridWithoutUnusedParameters) {
   const ExperimentSpec spec = parseExperiment(
       experiment(R"("scenes": ["a", "b"], "n": [1000, 2000, 4000],
@@ -204,17 +222,8 @@ TEST(Summary, ExtrapolatesDirectAsTheSquareOfN) {
       "t.json");
   ASSERT_EQ(spec.configs.size(), 3u);
   const auto store = [&](const RunConfig& c, double median) {
-    const nlohmann::json run = {
-        {"status", "ok"},
-        {"config", toJson(c)},
-        {"provenance", {{"git_commit", "abc"}, {"git_dirty", false}, {"date", "d"}}},
-        {"result",
-         {{"n_reached", c.n}, {"setup_seconds", 0.0}, {"apply_median_seconds", median},
-          {"apply_q1_seconds", 0.9 * median}, {"apply_q3_seconds", 1.2 * median},
-          {"apply_seconds", {median}}, {"stages", nlohmann::json::object()},
-          {"error", {{"reference", "direct"}, {"all", {{"max_abs", 0.0}}}}},
-          {"parameters", nlohmann::json::object()}, {"setup_bytes", 0}}}};
-    std::ofstream(dir / "runs" / (configKey(c) + ".json")) << run.dump();
+    storeRun(dir / "runs", c, median,
+             {{"apply_q1_seconds", 0.9 * median}, {"apply_q3_seconds", 1.2 * median}});
   };
   store(spec.configs[0], 0.001);
   store(spec.configs[1], 0.010);
@@ -252,17 +261,7 @@ TEST(Summary, AnExtrapolatedIntervalHoldsTheErrorOfTheAssumedSquare) {
     const double t = 1e-9 * std::pow(static_cast<double>(c.n), 2.2);
     x.push_back(static_cast<double>(c.n));
     y.push_back(t);
-    const nlohmann::json run = {
-        {"status", "ok"},
-        {"config", toJson(c)},
-        {"provenance", {{"git_commit", "abc"}, {"git_dirty", false}, {"date", "d"}}},
-        {"result",
-         {{"n_reached", c.n}, {"setup_seconds", 0.0}, {"apply_median_seconds", t},
-          {"apply_q1_seconds", t}, {"apply_q3_seconds", t}, {"apply_log_error", 0.01},
-          {"timing_rounds", 1}, {"apply_seconds", {t}}, {"stages", nlohmann::json::object()},
-          {"error", {{"reference", "direct"}, {"all", {{"max_abs", 0.0}}}}},
-          {"parameters", nlohmann::json::object()}, {"setup_bytes", 0}}}};
-    std::ofstream(dir / "runs" / (configKey(c) + ".json")) << run.dump();
+    storeRun(dir / "runs", c, t, {{"apply_log_error", 0.01}, {"timing_rounds", 1}});
   }
   writeSummary(spec, spec.configs, dir / "runs", dir / "summary.csv");
   const CsvTable t = readCsvTable(dir / "summary.csv");
@@ -304,17 +303,8 @@ TEST(Summary, ReportsTheRepeatIntervalOfTheSpreadPooledOverSizes) {
     for (double r : medians) rounds.push_back({{"apply_seconds", {r, r, r}}});
     expected.add(medians);
     const CombinedTiming c = combineRounds({{medians[0]}, {medians[1]}, {medians[2]}});
-    const nlohmann::json run = {
-        {"status", "ok"},
-        {"config", toJson(spec.configs[k])},
-        {"provenance", {{"git_commit", "abc"}, {"git_dirty", false}, {"date", "d"}}},
-        {"result",
-         {{"n_reached", spec.configs[k].n}, {"setup_seconds", 0.0}, {"apply_median_seconds", m},
-          {"apply_q1_seconds", m}, {"apply_q3_seconds", m}, {"apply_log_error", c.logError},
-          {"timing_rounds", 3}, {"rounds", rounds}, {"apply_seconds", {m}},
-          {"stages", nlohmann::json::object()}, {"error", {{"reference", "direct"}, {"all", {{"max_abs", 0.0}}}}},
-          {"parameters", nlohmann::json::object()}, {"setup_bytes", 0}}}};
-    std::ofstream(dir / "runs" / (configKey(spec.configs[k]) + ".json")) << run.dump();
+    storeRun(dir / "runs", spec.configs[k], m,
+             {{"apply_log_error", c.logError}, {"timing_rounds", 3}, {"rounds", rounds}});
   }
   ASSERT_EQ(expected.dof(), 10);
   writeSummary(spec, spec.configs, dir / "runs", dir / "summary.csv");
