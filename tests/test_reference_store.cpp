@@ -15,6 +15,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <optional>
 #include <thread>
 
 #include "core/atomic_file.hpp"
@@ -139,6 +140,39 @@ TEST(ReferenceStore, ALiveHolderIsWaitedForNotDuplicated) {
   EXPECT_EQ(calls, 0) << "waited for the holder";
   EXPECT_EQ(store.loaded(), 1);
   EXPECT_TRUE((got.array() == values(4).array()).all());
+  fs::remove_all(dir);
+}
+
+TEST(ReferenceStore, TryGetDoesNotWaitForAHolderButComputesWhenFree) {
+  // tryGet (what a sweep's shard asks first, runner.cpp): while another
+  // process holds the lock, nothing, at once, and no computation; with the
+  // lock free, computed and stored as get does; then read.
+  const fs::path dir = testing::freshTestDir("radfmm-refstore");
+  ReferenceStore store(dir);
+  fs::path lock = store.file("d");
+  lock.replace_extension(".lock");
+  fs::create_directories(dir);
+  // Held as another process holds it: flock on an open file of its own
+  const int held = open(lock.c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(held, 0);
+  ASSERT_EQ(flock(held, LOCK_EX), 0);
+  int calls = 0;
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_FALSE(store.tryGet("d", 4, counted(calls, 4)).has_value());
+  // No wait: get's first pause alone is 5 ms; 1 s allows for a loaded machine
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+  EXPECT_EQ(calls, 0);
+  EXPECT_EQ(store.busy(), 1);
+  fs::remove(lock);
+  close(held);
+  const std::optional<RgbField> computed = store.tryGet("d", 4, counted(calls, 4));
+  ASSERT_TRUE(computed.has_value());
+  EXPECT_EQ(calls, 1);
+  EXPECT_TRUE((computed->array() == values(4).array()).all());
+  ReferenceStore other(dir);
+  EXPECT_TRUE(other.tryGet("d", 4, counted(calls, 4)).has_value());
+  EXPECT_EQ(calls, 1) << "read, not computed again";
+  EXPECT_EQ(other.loaded(), 1);
   fs::remove_all(dir);
 }
 

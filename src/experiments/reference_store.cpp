@@ -215,6 +215,17 @@ void ReferenceStore::write(const std::filesystem::path& file, const std::string&
 
 RgbField ReferenceStore::get(const std::string& description, long rows,
                              const std::function<RgbField()>& compute) {
+  return *obtain(description, rows, compute, true);
+}
+
+std::optional<RgbField> ReferenceStore::tryGet(const std::string& description, long rows,
+                                               const std::function<RgbField()>& compute) {
+  return obtain(description, rows, compute, false);
+}
+
+std::optional<RgbField> ReferenceStore::obtain(const std::string& description, long rows,
+                                               const std::function<RgbField()>& compute,
+                                               bool wait) {
   std::filesystem::create_directories(folder_);
   const std::filesystem::path ref = file(description);
   const auto stored = [&]() -> std::optional<RgbField> {
@@ -222,7 +233,7 @@ RgbField ReferenceStore::get(const std::string& description, long rows,
     if (values) ++loaded_;
     return values;
   };
-  if (auto values = stored()) return *values;
+  if (auto values = stored()) return values;
   std::filesystem::path lockFile = ref;
   lockFile.replace_extension(".lock");
   ReferenceLock lock(lockFile);  // released (file removed) whatever compute does
@@ -233,6 +244,12 @@ RgbField ReferenceStore::get(const std::string& description, long rows,
   for (;;) {
     const ReferenceLock::State state = lock.tryTake();
     if (state == ReferenceLock::State::Held) break;
+    if (state == ReferenceLock::State::Busy && !wait) {
+      // The holder may have finished between our read and our attempt
+      if (auto values = stored()) return values;
+      ++busy_;
+      return std::nullopt;
+    }
     if (state == ReferenceLock::State::Unsupported) {
       fmt::print(stderr, "  warning: {}: the file system refuses flock ({}): computing the "
                  "reference without excluding other processes\n",
@@ -257,10 +274,10 @@ RgbField ReferenceStore::get(const std::string& description, long rows,
     // shard that sleeps long after its holder finished is idle for nothing
     std::this_thread::sleep_for(pause);
     pause = std::min(2 * pause, kLongestPause);
-    if (auto values = stored()) return *values;
+    if (auto values = stored()) return values;
   }
   // The holder before us may have finished between our read and our lock
-  if (auto values = stored()) return *values;
+  if (auto values = stored()) return values;
   RgbField values = compute();
   write(ref, description, values);
   ++computed_;

@@ -16,7 +16,8 @@
 // Concurrent processes (shards of one sweep started together, MPI ranks
 // on shared storage) that miss the same reference do not all compute it:
 // the one that holds flock(2) on KEY.lock computes, the others poll (5 ms
-// doubling to 200 ms) for KEY.ref or the lock. The kernel drops the lock
+// doubling to 200 ms) for KEY.ref or the lock (or, through tryGet, go on
+// with other work and ask again later). The kernel drops the lock
 // when its holder exits however it exits, so a dead holder's lock is never
 // guessed at from the file's contents (which say "host pid" only for the
 // message of a waiter). What holds on shared storage across hosts: see
@@ -72,6 +73,15 @@ class ReferenceStore {
   // store, or computed by `compute` and stored.
   RgbField get(const std::string& description, long rows, const std::function<RgbField()>& compute);
 
+  // The same without waiting: nullopt when another process holds the
+  // reference's lock (computes it now), so that a sweep's shard can run
+  // other configurations meanwhile and ask again later (runner.cpp).
+  std::optional<RgbField> tryGet(const std::string& description, long rows,
+                                 const std::function<RgbField()>& compute);
+
+  // How many tryGet calls found the reference being computed elsewhere.
+  int busy() const { return busy_; }
+
   // The file of a description (whether or not it exists).
   std::filesystem::path file(const std::string& description) const;
 
@@ -88,10 +98,13 @@ class ReferenceStore {
                                long rows) const;
   void write(const std::filesystem::path& file, const std::string& description,
              const RgbField& values) const;
+  // get (wait) and tryGet (no wait)
+  std::optional<RgbField> obtain(const std::string& description, long rows,
+                                 const std::function<RgbField()>& compute, bool wait);
 
   std::filesystem::path folder_;
   std::optional<CodeIdentity> code_;  // none: thisCode(), read when first needed
-  int computed_ = 0, loaded_ = 0;
+  int computed_ = 0, loaded_ = 0, busy_ = 0;
 };
 
 // FNV-1a (64 bit) of a file's bytes as 16 hex digits: a scene file's part of

@@ -6,8 +6,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <deque>
 #include <fstream>
 #include <map>
+#include <optional>
 
 #include "analysis/sampled_error.hpp"
 #include "core/atomic_file.hpp"
@@ -71,24 +73,55 @@ class Cache {
   // The direct method in double with the same iterations and form factor: the reference.
   const RgbField& reference(const std::string& name, long n, int iterations,
                             const FormFactorOptions& formFactor) {
-    return solvedByDirect(name, n, formFactor, fmt::format("it{}", iterations),
-                          {.iterations = iterations});
+    return *solvedByDirect(name, n, formFactor, iterated(iterations), true);
   }
 
   // The direct method in double solved to `tolerance`: the converged reference.
   const RgbField& converged(const std::string& name, long n, double tolerance,
                             const FormFactorOptions& formFactor) {
-    return solvedByDirect(name, n, formFactor, fmt::format("tol{}", tolerance),
-                          {.tolerance = tolerance, .maxIterations = kConvergedCap});
+    return *solvedByDirect(name, n, formFactor, convergedTo(tolerance), true);
+  }
+
+  // The references configuration c will compare with, read or computed
+  // now; false, without waiting, when another process computes one of them
+  // (a shard then runs other configurations first: runExperiment). With
+  // `wait`, it waits as reference() does. A failing computation is left to
+  // the configuration's run, which records it.
+  bool prepare(const RunConfig& c, const ExperimentSpec& spec, bool wait) {
+    try {
+      if (c.n <= spec.directMaxN &&
+          !solvedByDirect(c.scene, c.n, c.method.formFactor, iterated(c.iterations), wait)) {
+        return false;
+      }
+      if (c.n <= spec.convergedMaxN &&
+          !solvedByDirect(c.scene, c.n, c.method.formFactor, convergedTo(spec.convergedTol), wait)) {
+        return false;
+      }
+    } catch (const std::exception&) {
+      return true;
+    }
+    return true;
   }
 
  private:
-  // Direct in double on scene (name, n) with `formFactor`, solved by
-  // `solve`, kept under `how` and the form factor's rule, threshold and tolerance.
-  const RgbField& solvedByDirect(const std::string& name, long n,
-                                 const FormFactorOptions& formFactor, const std::string& how,
-                                 const JacobiOptions& solve) {
-    const auto key = fmt::format("{}/{}/{}/{}", how, formFactorRuleName(formFactor.rule),
+  struct Solve {
+    std::string how;  // part of the key: "itK" or "tolT"
+    JacobiOptions options;
+  };
+  static Solve iterated(int iterations) {
+    return {fmt::format("it{}", iterations), {.iterations = iterations}};
+  }
+  static Solve convergedTo(double tolerance) {
+    return {fmt::format("tol{}", tolerance), {.tolerance = tolerance, .maxIterations = kConvergedCap}};
+  }
+
+  // Direct in double on scene (name, n) with `formFactor`, solved as
+  // `solve` says, kept under its name and the form factor's rule, threshold
+  // and tolerance. Null only without `wait`, while another process computes it.
+  const RgbField* solvedByDirect(const std::string& name, long n,
+                                 const FormFactorOptions& formFactor, const Solve& solve,
+                                 bool wait) {
+    const auto key = fmt::format("{}/{}/{}/{}", solve.how, formFactorRuleName(formFactor.rule),
                                  formFactor.threshold, formFactor.nearTol);
     auto it = reference_.find(key);
     if (it == reference_.end()) {
@@ -96,18 +129,23 @@ class Cache {
       const std::string description = fmt::format(
           "direct double scene={} scene_file={} n={} patches={} iterations={} tolerance={} "
           "max_iterations={} form_factor={}",
-          name, fileDigest(scenes_ / (name + ".json")), n, s.patches.size(), solve.iterations,
-          solve.tolerance, solve.maxIterations, key);
-      RgbField solved = store_.get(description, static_cast<long>(s.patches.size()), [&] {
+          name, fileDigest(scenes_ / (name + ".json")), n, s.patches.size(),
+          solve.options.iterations, solve.options.tolerance, solve.options.maxIterations, key);
+      const auto rows = static_cast<long>(s.patches.size());
+      const auto compute = [&] {
         MethodOptions direct;
         direct.precision = Precision::Double;
         direct.formFactor = formFactor;
         auto op = makeOperator(direct, s.patches);
-        return solveJacobi(*op, s.patches, solve).radiosity;
-      });
-      it = reference_.emplace(key, std::move(solved)).first;
+        return solveJacobi(*op, s.patches, solve.options).radiosity;
+      };
+      std::optional<RgbField> solved =
+          wait ? std::optional<RgbField>(store_.get(description, rows, compute))
+               : store_.tryGet(description, rows, compute);
+      if (!solved) return nullptr;
+      it = reference_.emplace(key, std::move(*solved)).first;
     }
-    return it->second;
+    return &it->second;
   }
 
  private:
@@ -460,21 +498,38 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
     writeFileAtomically(files[k], [&](std::ostream& os) { os << run.dump(2) << "\n"; });
   };
 
-  // Round 1: every configuration solved, timed and compared.
+  // Round 1: every configuration solved, timed and compared. One whose
+  // direct reference another process computes now (a shard beside this
+  // one that needs it too: shards take turns within each scene and N) is
+  // deferred to the end of the queue rather than waited for, so that the
+  // shards compute different references side by side; only when every
+  // configuration left has been deferred since the last one ran does this
+  // one wait.
   std::vector<nlohmann::json> runs(todo.size());
   std::vector<std::pair<const RunConfig*, double>> done;  // measured wall times
   double wallDone = 0.0, timingDone = 0.0;  // of round 1, and the share a later round repeats
-  for (size_t k = 0; k < todo.size(); ++k) {
+  std::deque<size_t> queue;
+  for (size_t k = 0; k < todo.size(); ++k) queue.push_back(k);
+  size_t started = 0, deferredInARow = 0;
+  while (!queue.empty()) {
+    const size_t k = queue.front();
+    queue.pop_front();
     const RunConfig& c = *todo[k];
+    if (!cache.prepare(c, spec, deferredInARow > queue.size())) {
+      queue.push_back(k);
+      ++deferredInARow;
+      continue;
+    }
+    deferredInARow = 0;
     std::string eta;
     if (!done.empty()) {
-      double left = 0.0;
-      for (size_t j = k; j < todo.size(); ++j) left += expectedSeconds(*todo[j], done);
+      double left = expectedSeconds(c, done);
+      for (size_t j : queue) left += expectedSeconds(*todo[j], done);
       // Later rounds repeat the setup and the timed applies only
       const double later = (rounds - 1) * (timingDone + left * timingDone / wallDone);
       eta = fmt::format(", about {} left", clock(left + later));
     }
-    fmt::print(stderr, "[{}/{}] {}{} (elapsed {}{})\n", k + 1, todo.size(), configLabel(c),
+    fmt::print(stderr, "[{}/{}] {}{} (elapsed {}{})\n", ++started, todo.size(), configLabel(c),
                rounds > 1 ? fmt::format(", round 1 of {}", rounds) : "",
                clock(total.seconds()), eta);
     Timer timer;
@@ -559,10 +614,14 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
                                                                          : "";
   const std::string counts =
       fmt::format("{} run, {} reused, {} failed in {}; direct references: {} computed, {} read "
-                  "from {}{}",
+                  "from {}{}{}",
                   report.ran, report.reused, report.failed, clock(total.seconds()),
                   store.computed(), store.loaded(), (dir.parent_path() / "references").string(),
-                  sharing);
+                  sharing,
+                  store.busy() > 0
+                      ? fmt::format("; {} deferral(s) of a configuration while another "
+                                    "process computed its reference", store.busy())
+                      : "");
   if (options.shard.count > 1) {
     // The other shards may still run: their summary is written once all have
     fmt::print(stderr, "{} shard {}/{}: {}; no summary (--summary-only writes it once every "

@@ -25,7 +25,9 @@ namespace radfmm {
 // is I modulo N, into the same RESULTS/NAME/runs/ (one file per
 // configuration, so shards merge by construction), and writes no summary;
 // summaryOnly then writes summary.csv from the runs present, and fails,
-// naming them, if a configuration has no run.
+// naming them, if a configuration has no run. A shard that finds a direct
+// reference being computed by another process (reference_store.hpp) runs
+// its other configurations first and comes back to that one.
 struct Shard {
   int index = 0, count = 1;
 };
