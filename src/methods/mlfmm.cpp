@@ -15,6 +15,7 @@
 #include "methods/dual_tree.hpp"
 #include "methods/fmm_passes.hpp"
 #include "methods/mixed_pairs.hpp"
+#include "methods/morton_partition.hpp"
 #include "surfaces/surface.hpp"
 
 namespace radfmm {
@@ -190,6 +191,7 @@ class MlfmmOperator final : public GatherOperator {
           {"largest_budget_spent", budget_ ? budget_->largestSpent() : 0.0},
           {"last_apply_error_bound", lastMixedBound_}}},
         {"tree_setup_seconds", setupSeconds_},
+        {"partition", partitionJson()},
     };
     j["summary"] = fmt::format(
         "mlfmm tree: {} normal classes, {} levels, {} nodes, {} leaves (leaf size {}, largest {}); "
@@ -212,6 +214,29 @@ class MlfmmOperator final : public GatherOperator {
   }
 
  private:
+  // What P ranks would each compute and receive under a Morton partition
+  // of these lists (methods/morton_partition.hpp; the report's "Beyond one
+  // machine" reads it): a few P, powers of 2 up to 64.
+  nlohmann::json partitionJson() const {
+    nlohmann::json ranks = nlohmann::json::array();
+    for (int p = 2; p <= 64; p *= 2) {
+      const PartitionEstimate e =
+          estimatePartition(split_.tree, lists_, p, points_, options_.tensorCost);
+      nlohmann::json perRank = nlohmann::json::array();
+      for (const RankShare& r : e.perRank) {
+        perRank.push_back({{"rows", r.rows}, {"p2p", r.p2p}, {"m2l", r.m2l}, {"m2p", r.m2p},
+                           {"p2l", r.p2l}, {"nodes", r.m2m},
+                           {"remote_multipoles", r.remoteMultipoles},
+                           {"remote_patches", r.remotePatches}, {"shared_nodes", r.sharedNodes},
+                           {"peers", r.peers}});
+      }
+      ranks.push_back({{"ranks", p}, {"per_rank", perRank}});
+    }
+    return {{"values_per_multipole", 9 * points_},
+            {"bytes_per_value", sizeof(Real)},
+            {"by_ranks", ranks}};
+  }
+
   // The patches in tree row order for the mixed pairs' exact check
   RowPatches rowPatches(const Patches& patches, const KernelFrame& frame, const Vec3Field& centres) const {
     const BoxTree& t = split_.tree;
