@@ -162,7 +162,7 @@ bench-compare: deps
 # (marked there), then the target fails.
 EXPERIMENTS     := scaling ablation tradeoff threads converged form_factor
 # Scripts run after them, each as `experiments/NAME.sh RESULTS MODE BUILD`.
-EXPERIMENT_SCRIPTS := energy slow_convergence stability closed_forms visibility
+EXPERIMENT_SCRIPTS := energy slow_convergence stability closed_forms visibility distributed
 # gnuplot with the cairo PDF terminal, and the smallest TeX Live set that
 # builds paper/report.tex (every file its build reads comes from these).
 REPORT_PACKAGES := gnuplot-nox jq latexmk texlive-latex-base texlive-latex-recommended lmodern

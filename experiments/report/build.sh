@@ -45,6 +45,14 @@ if [ -f "$results/visibility/visibility-table.tex" ]; then
 else
   printf '%s\n' '\begin{tabular}{l}\toprule not measured: these results predate experiments/visibility.sh \\\bottomrule\end{tabular}' > "$gen/visibility-table.tex"
 fi
+# experiments/distributed.sh's runs: the cost model of "Beyond one machine"
+# (issue 13); results from before it have none
+if [ -s "$results/distributed/summary.csv" ]; then
+  awk -v OUT_TABLE="$gen/distributed-table.tex" -v OUT_NUMBERS="$gen/distributed-numbers.tex" \
+    -f "$here/csv.awk" -f "$here/distributed_model.awk" "$results/distributed/summary.csv"
+else
+  printf '%s\n' '\newcommand{\DistMeasured}{0}' > "$gen/distributed-numbers.tex"
+fi
 "$here/numbers.sh" "$results" "$gen" "$mode" "$build"
 
 # The seed's Figures 1-8, rendered from solves run there (radfmm render)
