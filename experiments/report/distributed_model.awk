@@ -74,7 +74,7 @@ END {
     printf "\\newcommand{\\DistN%s}{%s}\n", S, n > OUT_NUMBERS
     printf "\\newcommand{\\DistApply%s}{%s}\n", S, ms(apply[s, n]) > OUT_NUMBERS
     printf "\\newcommand{\\DistSetup%s}{%s}\n", S, secs(setup[s, n]) > OUT_NUMBERS
-    printf "\\newcommand{\\DistSetupApplies%s}{%.0f}\n", S, setup[s, n] / apply[s, n] > OUT_NUMBERS
+    printf "\\newcommand{\\DistSetupApplies%s}{%.2g}\n", S, setup[s, n] / apply[s, n] > OUT_NUMBERS
     printf "\\newcommand{\\DistPtwoPShare%s}{%s}\n", S, (stages[s, n] > 0 ? pct(p2p[s, n] / stages[s, n]) : "0") > OUT_NUMBERS
     printf "\\newcommand{\\DistMtwoLShare%s}{%s}\n", S, (stages[s, n] > 0 ? pct(m2l[s, n] / stages[s, n]) : "0") > OUT_NUMBERS
     printf "\\newcommand{\\DistSpeedup%s}{%.1f}\n", S, speedup[s] > OUT_NUMBERS
@@ -84,6 +84,9 @@ END {
     printf "\\newcommand{\\DistImbalance%s}{%.2f}\n", S, imbalance[s] > OUT_NUMBERS
     printf "\\newcommand{\\DistPatches%s}{%d}\n", S, pat[big[s]] > OUT_NUMBERS
     printf "\\newcommand{\\DistMultipoles%s}{%d}\n", S, mult[big[s]] > OUT_NUMBERS
+    printf "\\newcommand{\\DistPatchShare%s}{%s}\n", S, pct(pat[big[s]] / n) > OUT_NUMBERS
+    printf "\\newcommand{\\DistPeers%s}{%d}\n", S, peers[big[s]] > OUT_NUMBERS
+    printf "\\newcommand{\\DistKilobytes%s}{%.0f}\n", S, bytes(big[s]) / 1000 > OUT_NUMBERS
   }
   print "\\bottomrule\n\\end{tabular}" > OUT_TABLE
   printf "\\newcommand{\\DistMeasured}{1}\n" > OUT_NUMBERS
