@@ -29,7 +29,7 @@ TEST_F(CliVisibility, BadValuesExitTwoNamingTheOption) {
   const fs::path file = write("s.json", scene(kPlate + "," + kOpposite));
   for (const std::string bad :
        {"--visibility ray", "--visibility ''", "--visibility-samples 0",
-        "--visibility-samples 3", "--visibility-samples 100",
+        "--visibility-samples 3", "--visibility-samples 289",
         "--visibility rays --method mlfmm", "--visibility-samples 4 --visibility none",
         "--visibility-memory -1 --visibility rays", "--visibility-memory 1 --visibility none"}) {
     const RunResult r = solve(file.string(), bad);

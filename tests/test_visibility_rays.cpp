@@ -160,7 +160,7 @@ TEST(PairVisibility, IsSymmetricOnSceneC) {
 }
 
 TEST(PairVisibility, StratifiedSamplesAreInsideAndAverageToTheCentroid) {
-  for (const int k : {1, 4, 9, 16, 64}) {
+  for (const int k : {1, 4, 9, 16, 64, 256}) {
     const auto uv = stratifiedSamples(k);
     ASSERT_EQ(static_cast<int>(uv.size()), k);
     double su = 0.0, sv = 0.0;
@@ -176,6 +176,16 @@ TEST(PairVisibility, StratifiedSamplesAreInsideAndAverageToTheCentroid) {
     EXPECT_NEAR(sv / k, 1.0 / 3.0, 1e-12);
   }
   EXPECT_THROW(stratifiedSamples(3), std::exception);
+}
+
+// The many-ray reference experiments/visibility_samples.sh judges the
+// default by is the largest k, 256; no larger: the visibility correction
+// keeps a pair's unoccluded count (below k, as only V < 1 is kept) in one
+// byte, which k = 289 (up to 288 open) would overflow.
+TEST(PairVisibility, TakesUpTo256SamplesAndNoMore) {
+  EXPECT_EQ(kMaxVisibilitySamples, 256);
+  EXPECT_NO_THROW(checkVisibilitySamples(256));
+  EXPECT_THROW(checkVisibilitySamples(289), std::exception);  // 17^2
 }
 
 }  // namespace

@@ -498,8 +498,9 @@ void addSolveCommand(CLI::App& app) {
                   "patches; none if it proves all)")
       ->capture_default_str();
   cmd->add_option("--visibility-samples", args->visibilitySamples,
-                  "k, the segments (rays) per pair for V: a square, 1 (centroids) to 64 "
-                  "(stratified)")
+                  fmt::format("k, the segments (rays) per pair for V: a square, 1 (centroids) "
+                              "to {} (stratified)",
+                              kMaxVisibilitySamples))
       ->capture_default_str();
   cmd->add_option("--visibility-memory", args->visibilityMemory,
                   "GiB the stored V values may take (about 34 bytes per occluded pair); beyond "

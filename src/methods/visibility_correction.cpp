@@ -262,7 +262,7 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
   // Rays: V for the pairs {i, j > i} of each row i, kept where V < 1
   struct Occluded {
     int j;
-    std::uint8_t open;  // unoccluded segments of the k <= 64: V = open / k
+    std::uint8_t open;  // unoccluded segments, < k <= 256 (kept only where V < 1): V = open / k
   };
   std::vector<std::vector<Occluded>> upper(static_cast<std::size_t>(n));
   std::vector<std::vector<long long>> byShapes(static_cast<std::size_t>(omp_get_max_threads()),

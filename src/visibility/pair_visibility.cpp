@@ -27,7 +27,11 @@ namespace radfmm {
 // the rays' time of 1 (the rays of one pair are coherent) and cuts the
 // worst error 10x, to 6/255.
 const int kDefaultVisibilitySamples = 16;
-const int kMaxVisibilitySamples = 64;
+// 256 (16 x 16): enough for a many-ray reference to judge the default by
+// (experiments/visibility_samples.sh: 64 was too close to it: k = 25 and 36
+// came out further from 64 than 16 did), and the most a stored V takes: the
+// correction keeps the unoccluded count of a pair with V < 1 in one byte.
+const int kMaxVisibilitySamples = 256;
 
 namespace {
 

@@ -19,8 +19,9 @@ namespace radfmm {
 
 // The default k, chosen by measurement (see the .cpp).
 extern const int kDefaultVisibilitySamples;
-// At most this many samples per pair: beyond it the setup's rays are the
-// cost of the whole solve (k rays per candidate pair, O(N^2) for direct).
+// At most this many samples per pair: the setup's rays (k per candidate
+// pair, O(N^2) for direct) are then the cost of the whole solve, for a
+// reference; and a pair's unoccluded count below k must fit in one byte.
 extern const int kMaxVisibilitySamples;
 
 // Throws InputError naming --visibility-samples unless k is a square in
