@@ -5,16 +5,19 @@
 # scenes where occlusion matters (C, the Cornell box with its blocks; D, a
 # room divided by a wall with a doorway): the far field's classes, the rays,
 # the setup and one apply against the same method without visibility, and
-# the error after 3 Jacobi iterations.
+# the error after 3 Jacobi iterations. Then experiments/visibility_samples.sh:
+# the rays per pair, k, against a many-ray reference (its summary-samples.csv
+# beside this one's summary).
 #
 #   experiments/visibility.sh RESULTS MODE BUILD
 #
 # Writes RESULTS/visibility/summary.csv (one row per scene, method and
 # visibility mode) and the report's table RESULTS/visibility/
-# visibility-table.tex (experiments/report/build.sh copies it); per-patch
-# results in RESULTS/visibility/raw/ (not in git). Sizes are small (N = 5,000
-# in full mode): the direct method with rays casts k = 16 segments for every
-# facing pair the audit cannot clear, 1.3e8 rays on C at N = 5,000.
+# visibility-table.tex (experiments/report/build.sh copies it), and
+# summary-samples.csv; per-patch results in RESULTS/visibility/raw/ (not in
+# git). Sizes are small (N = 5,000 in full mode): the direct method with rays
+# casts k = 16 segments for every facing pair the audit cannot clear, 1.3e8
+# rays on C at N = 5,000.
 # TABLE_ONLY=1 rewrites the table from an existing summary.csv.
 set -euo pipefail
 results=$1
@@ -89,6 +92,7 @@ measure() {
     done
   done
   mv "$summary" "$runs/summary.csv"
+  bash experiments/visibility_samples.sh "$runs" "$mode" "$(dirname "$bin")"
   rm -rf "$out"
   mv "$runs" "$out"
 }

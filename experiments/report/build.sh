@@ -46,10 +46,23 @@ else
   printf '%s\n' '\begin{tabular}{l}\toprule not measured: these results predate experiments/visibility.sh \\\bottomrule\end{tabular}' > "$gen/visibility-table.tex"
 fi
 "$here/numbers.sh" "$results" "$gen" "$mode" "$build"
+# experiments/visibility_samples.sh's rays-per-pair runs (issue 12): their
+# table and the sentences judging the default k (results from before it have
+# none: the table says so and the text leaves them out)
+samples_csv=$results/visibility/summary-samples.csv
+[ -s "$samples_csv" ] || samples_csv=/dev/null
+awk -v numbers="$gen/visibility-samples-numbers.tex.tmp" -f "$here/csv.awk" -f "$here/visibility_samples.awk" \
+  "$samples_csv" $([ -s "$results/visibility/summary.csv" ] && echo "$results/visibility/summary.csv") \
+  > "$gen/visibility-samples-table.tex.tmp"
+mv "$gen/visibility-samples-numbers.tex.tmp" "$gen/visibility-samples-numbers.tex"
+mv "$gen/visibility-samples-table.tex.tmp" "$gen/visibility-samples-table.tex"
 
 # The seed's Figures 1-8, rendered from solves run there (radfmm render)
 step "renderings (figures 1-8)"
 "$here/figures.sh" "$mode" "$build" "$gen" "$fig"
+# Scene C without and with visibility, and a box method's error with it
+step "renderings (visibility)"
+"$here/visibility_figures.sh" "$mode" "$build" "$gen" "$fig"
 
 # Row sums of scene B's operator per form factor, sorted (energy.sh's raw
 # CSVs). The raw CSVs are not in git: from committed summaries alone, the
