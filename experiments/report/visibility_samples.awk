@@ -94,8 +94,7 @@ END {
       log(mx[one] / mx[d]) / log(def), log(vs[d] / vs[one]) / log(def))
     if (best != "") {
       f = mx[d] / mx[best]
-      if (f < 2) support = support sprintf("; above it the worst patch improves at most %s times (at $k = %d$, for %s times the rays' time): there more rays stop paying at the worst patch", factor(f), k[best], factor(vs[best] / vs[d]))
-      else support = support sprintf("; above it the worst patch keeps improving (%s times at $k = %d$, for %s times the rays' time)", factor(f), k[best], factor(vs[best] / vs[d]))
+      support = support sprintf("; above it the worst patch improves at most %s times (at $k = %d$, for %s times the rays' time)", factor(f), k[best], factor(vs[best] / vs[d]))
     }
   }
   # The check: the default against the reference in every group

@@ -25,7 +25,11 @@ namespace radfmm {
 // though most of it is lit (floor triangles cut by a block's footprint,
 // ceiling triangles over the light's edge): 57/255 at worst. 16 costs 4x
 // the rays' time of 1 (the rays of one pair are coherent) and cuts the
-// worst error 10x, to 6/255.
+// worst error 10x, to 6/255. Against k = 256 (experiments/visibility_samples.sh,
+// default form factor, float; results/visibility/summary-samples.csv) the
+// same run gives 16: max 0.026, mean 5.8e-4; 64: 0.017, 2.7e-4; and 16 at
+// N = 5,048: 0.024, 2.5e-4. The default is a cost compromise: the fast
+// methods' targets (1/255, 1e-4) are not met by V's sampling itself.
 const int kDefaultVisibilitySamples = 16;
 // 256 (16 x 16): enough for a many-ray reference to judge the default by
 // (experiments/visibility_samples.sh: 64 was too close to it: k = 25 and 36
