@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <tuple>
 
 #include "core/error.hpp"
 #include "methods/box_methods.hpp"
@@ -14,7 +15,9 @@
 #include "methods/visibility_correction.hpp"
 #include "visibility/far_field_classifier.hpp"
 #include "visibility/occlusion_audit.hpp"
+#include "scene_fields.hpp"
 #include "square_plates.hpp"
+#include "visibility/pair_visibility.hpp"
 
 namespace radfmm {
 namespace {
@@ -220,6 +223,123 @@ TEST(FarFieldVisibility, AuditListsTheCuttersOfEachShapePair) {
   EXPECT_EQ(a.cuttersOf(1, 0), wall);
   EXPECT_TRUE(a.cuttersOf(0, 2).empty());
   EXPECT_TRUE(a.cuttersOf(1, 2).empty());
+}
+
+// Culling is a proof: a facing pair of patches it clears has V = 1 under
+// the per-pair rule's own segments. Groups of one patch each on scenes C and
+// D, every 25th receiver against every patch. On D a ceiling triangle
+// reaching over the hanging lamp sees the lamp's side through the lamp
+// (its sample points behind the side's plane: V = 0.75), which the
+// audit's proof for the convex lamp (facing points only) left out: such
+// pairs were culled, 1.5e-2 of error in slfmm with 10 boxes at N = 1,500.
+TEST(FarFieldVisibility, CullingNeverContradictsThePerPairRays) {
+  for (const char* file : {"c.json", "d.json"}) {
+    const GeneratedScene& s = testing::cachedScene(file, 1500);
+    const Patches& p = s.patches;
+    const OcclusionScene scene(p);
+    const OcclusionAudit audit = auditOcclusion(p, s.shapeNames);
+    std::vector<Index> ids, begin{0};
+    for (Index i = 0; i < p.size(); ++i) {
+      ids.push_back(i);
+      begin.push_back(i + 1);
+    }
+    const PairVisibility visibility(p, scene, 4);
+    const FarFieldClassifier c(p, scene, audit, ids, begin, &visibility);
+    // Pairs that can exchange light (each centre in front of the other's
+    // plane, the point rule's test, beyond rounding: coplanar triangles'
+    // normals differ by 1e-15, F = 0): the audit's cutters are for those
+    const auto facing = [&](Index i, Index j) {
+      const Vec3 d = p.centre.row(j) - p.centre.row(i);
+      const double tol = 1e-9 * d.norm();
+      return p.normal.row(i).dot(d) > tol && p.normal.row(j).dot(d) < -tol;
+    };
+    long long culled = 0, wrong = 0;
+    for (Index i = 0; i < p.size(); i += 25) {
+      for (Index j = 0; j < p.size(); ++j) {
+        if (j == i || !facing(i, j) || !c.culled(static_cast<int>(i), static_cast<int>(j))) continue;
+        ++culled;
+        if (visibility(i, j) < 1.0) ++wrong;
+      }
+    }
+    EXPECT_GT(culled, 0) << file;
+    EXPECT_EQ(wrong, 0) << file << ": culled pairs the rays see occluded";
+  }
+}
+
+// An m x m grid of triangle pairs on the parallelogram p0 + s e1 + t e2,
+// s, t in [0, 1], facing e1 x e2, as shape `shape`.
+void addQuad(std::vector<std::array<double, 9>>& out, std::vector<int>& shapes, int shape, int m,
+             const Vec3& p0, const Vec3& e1, const Vec3& e2) {
+  for (int a = 0; a < m; ++a) {
+    for (int b = 0; b < m; ++b) {
+      const Vec3 c00 = p0 + (e1 * a + e2 * b) / m, c10 = p0 + (e1 * (a + 1) + e2 * b) / m;
+      const Vec3 c11 = p0 + (e1 * (a + 1) + e2 * (b + 1)) / m, c01 = p0 + (e1 * a + e2 * (b + 1)) / m;
+      for (const auto& t : {std::array<Vec3, 3>{c00, c10, c11}, std::array<Vec3, 3>{c00, c11, c01}}) {
+        std::array<double, 9> v{};
+        for (int k = 0; k < 3; ++k) {
+          for (int d = 0; d < 3; ++d) v[static_cast<std::size_t>(3 * k + d)] = t[static_cast<std::size_t>(k)][d];
+        }
+        out.push_back(v);
+        shapes.push_back(shape);
+      }
+    }
+  }
+}
+
+// A box standing open-bottomed on a floor (top and four sides, each a
+// convex quad) and a tall emitting wall beside it: the floor under the
+// box is enclosed, and every segment from it to the wall leaves through
+// the top or the side (the bundle straddles their edge, so no one shape
+// covers it). provedHidden says so with no ray, and the per-pair rays
+// agree (every V is 0); a group of floor patches reaching out from under
+// the box is not proved.
+TEST(FarFieldVisibility, AFloorUnderABoxIsProvedHidden) {
+  std::vector<std::array<double, 9>> t;
+  std::vector<int> shape;
+  addQuad(t, shape, 0, 16, Vec3(0, 0, 0), Vec3(4, 0, 0), Vec3(0, 4, 0));             // floor, up
+  addQuad(t, shape, 1, 4, Vec3(1.5, 1.5, 1), Vec3(1, 0, 0), Vec3(0, 1, 0));          // top, up
+  addQuad(t, shape, 2, 4, Vec3(2.5, 1.5, 0), Vec3(0, 1, 0), Vec3(0, 0, 1));          // +x side
+  addQuad(t, shape, 3, 4, Vec3(1.5, 1.5, 0), Vec3(0, 0, 1), Vec3(0, 1, 0));          // -x side
+  addQuad(t, shape, 4, 4, Vec3(1.5, 2.5, 0), Vec3(0, 0, 1), Vec3(1, 0, 0));          // +y side
+  addQuad(t, shape, 5, 4, Vec3(1.5, 1.5, 0), Vec3(1, 0, 0), Vec3(0, 0, 1));          // -y side
+  addQuad(t, shape, 6, 8, Vec3(3.5, 0, 0), Vec3(0, 0, 3), Vec3(0, 4, 0));            // emitter, -x
+  const std::vector<std::string> names = {"floor", "top", "side +x", "side -x", "side +y", "side -y", "emitter"};
+  const Patches p = platePatches(t, shape, 6, names);
+  const OcclusionScene scene(p);
+  const OcclusionAudit audit = auditOcclusion(p, names);
+  const PairVisibility visibility(p, scene, 4);
+  // Groups: floor patches wholly within [x0, x1] x [1.75, 2.25]; the emitter
+  const auto floorIn = [&](double x0, double x1) {
+    std::vector<Index> g;
+    for (Index i = 0; i < p.size(); ++i) {
+      if (p.shape[static_cast<std::size_t>(i)] != 0) continue;
+      bool in = true;
+      for (int c = 0; c < 3; ++c) {
+        in = in && p.vertices(i, 3 * c) >= x0 - 1e-12 && p.vertices(i, 3 * c) <= x1 + 1e-12 &&
+             p.vertices(i, 3 * c + 1) >= 1.75 - 1e-12 && p.vertices(i, 3 * c + 1) <= 2.25 + 1e-12;
+      }
+      if (in) g.push_back(i);
+    }
+    return g;
+  };
+  std::vector<Index> emitter;
+  for (Index i = 0; i < p.size(); ++i) {
+    if (p.shape[static_cast<std::size_t>(i)] == 6) emitter.push_back(i);
+  }
+  for (const auto& [x0, x1, proved] : {std::tuple{1.75, 2.25, true}, std::tuple{2.25, 2.75, false}}) {
+    const std::vector<Index> under = floorIn(x0, x1);
+    ASSERT_GT(under.size(), 0u);
+    std::vector<Index> ids = under;
+    ids.insert(ids.end(), emitter.begin(), emitter.end());
+    const std::vector<Index> begin = {0, static_cast<Index>(under.size()), static_cast<Index>(ids.size())};
+    const FarFieldClassifier c(p, scene, audit, ids, begin, &visibility);
+    EXPECT_EQ(c.provedHidden(0, 1), proved) << x0;
+    EXPECT_EQ(c.provedHidden(1, 0), proved) << x0;
+    if (!proved) continue;
+    for (Index i : under) {
+      for (Index j : emitter) ASSERT_EQ(visibility(i, j), 0.0) << i << " " << j;
+    }
+  }
 }
 
 // The stored V values beyond the budget: the setup stops, naming the option.

@@ -18,13 +18,19 @@
 // up to kGroupSamples patches of each group (the extreme centroids along
 // eight diagonal directions, and the one nearest the mean), one
 // centroid-to-centroid segment per facing sample pair: all cut is hidden,
-// anything else partial. Rays never call a pair visible: a pair whose
+// anything else partial. Before the rays, a proof of the opposite kind:
+// hidden with no ray where one shape that may cut is a convex planar
+// polygon that every segment between the groups crosses inside, kept off
+// its edges, or a convex solid of such shapes encloses one group
+// (provedHidden). Rays never call a pair visible: a pair whose
 // samples all see each other may still have a few segments cut (a block's
 // edge between them), and keeping its expansion then errs by up to the
 // occluded F (measured 4.9e-2 on scene C, N = 2,034).
 
+#include <array>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -47,7 +53,8 @@ struct FarClassCounts {
   long long interactions = 0;  // pairs of groups classified
   long long culled = 0;        // visible by culling, no ray
   long long visible = 0;       // visible by rays (culled not included)
-  long long hidden = 0;
+  long long hidden = 0;        // by the proof or by every per-pair segment cut
+  long long provedHidden = 0;  // of hidden: by the proof, no ray
   long long partial = 0;
   long long rays = 0;
   FarClassCounts& operator+=(const FarClassCounts& o);
@@ -66,12 +73,15 @@ class FarFieldClassifier {
   // the operator's near field corrects (the exact and band terms of the
   // polygon rule are added whatever the box lists hold, so dropping such a
   // pair from the lists would leave those terms). Without `visibility`
-  // nothing is hidden.
+  // nothing is hidden. nearReach: the kernel-frame distance beyond which
+  // `nearTerms` holds for no pair (the proofs of provedHidden do not
+  // visit pairs, so it holds only for groups farther apart than that).
   FarFieldClassifier(const Patches& patches, const OcclusionScene& scene,
                      const OcclusionAudit& audit, std::vector<Index> ids,
                      std::vector<Index> begin, const PairVisibility* visibility = nullptr,
                      std::function<bool(Index, Index)> mayExchange = {},
-                     std::function<bool(Index, Index)> nearTerms = {});
+                     std::function<bool(Index, Index)> nearTerms = {},
+                     double nearReach = std::numeric_limits<double>::infinity());
   ~FarFieldClassifier();
   FarFieldClassifier(const FarFieldClassifier&) = delete;
   FarFieldClassifier& operator=(const FarFieldClassifier&) = delete;
@@ -83,8 +93,27 @@ class FarFieldClassifier {
   // Proof that no segment between groups a and b (a == b allowed) can be
   // cut: no triangle of a shape that may cut reaches into their capsule.
   bool culled(int a, int b) const;
+  // Proof that every segment between groups a and b is cut, with no ray
+  // (false where none is found): by one shape, a planar shape whose
+  // triangles tile a convex polygon, with the two groups' vertex boxes
+  // strictly on opposite sides of its plane, and every segment between
+  // the boxes' 64 corner pairs crossing the plane inside the polygon, a
+  // margin from its edges and from the segments' untraced ends (the
+  // crossings of all segments between the boxes lie in the convex hull of
+  // those 64: for a fixed end, the crossing is a central projection of the
+  // other end, which keeps convex combinations convex); or by a convex
+  // solid of such shapes around one group (enclosed, in the .cpp). Never
+  // for groups closer than nearReach when `nearTerms` is given, nor for a
+  // shape pair the audit clears (V = 1 in the per-pair rule).
+  bool provedHidden(int a, int b) const;
+
   // culled, else the rays' verdict. Thread-safe; counts are added to.
-  FarClass classify(int a, int b, FarClassCounts& counts) const;
+  // exactPairsCap >= 0: a pair of more patch pairs than that is not given
+  // the exact hidden check (its per-pair rays) but called partial, for a
+  // method that refines partial pairs into smaller ones (mlfmm's tree):
+  // the check then runs where it costs no more than the per-pair rays the
+  // refined pairs would need anyway, and a failed check wastes little.
+  FarClass classify(int a, int b, FarClassCounts& counts, long long exactPairsCap = -1) const;
 
  private:
   struct Group;
@@ -93,14 +122,25 @@ class FarFieldClassifier {
     bool planar = false;
     Vec3 normal = Vec3::Zero();
     double offset = 0.0;
+    // A planar shape whose triangles tile their convex hull: the hull in
+    // the plane's coordinates (u, v), counter-clockwise
+    bool convex = false;
+    Vec3 u = Vec3::Zero(), v = Vec3::Zero();
+    std::vector<std::array<double, 2>> hull;
+    double size = 0.0;  // the hull's diameter bound, for the margin
   };
   std::vector<int> cuttersOf(int a, int b) const;
+  void convexPolygons();
+  bool hiddenByOneShape(int a, int b, const std::vector<int>& cutters) const;
+  bool enclosed(int g, int other, const std::vector<int>& cutters) const;
   bool straddles(int g, int s) const;
+  bool inFrontOfFaces(int g, int other, int s) const;
 
   const Patches& patches_;
   const PairVisibility* visibility_;
   std::function<bool(Index, Index)> mayExchange_;
   std::function<bool(Index, Index)> nearTerms_;
+  double nearReach_;
   const OcclusionScene& scene_;
   const OcclusionAudit& audit_;
   std::vector<Index> ids_, begin_;

@@ -155,6 +155,7 @@ OcclusionAudit auditOcclusion(const Patches& patches, const std::vector<std::str
   audit.needsRays.assign(static_cast<std::size_t>(n * n), 0);
   audit.cutters.assign(static_cast<std::size_t>(n * n), {});
   const std::vector<ShapeGeometry> g = shapeGeometries(patches, n);
+  for (const ShapeGeometry& s : g) audit.convexOutward.push_back(s.convexOutward ? 1 : 0);
   // Directions: fixed ones and every planar shape's normal, both ways
   std::vector<Vec3> directions = fixedDirections();
   for (const ShapeGeometry& s : g) {

@@ -46,6 +46,11 @@ struct OcclusionAudit {
   // field's culling (visibility/far_field_classifier) looks for these
   // shapes' triangles only.
   std::vector<std::vector<int>> cutters;
+  // Per shape: convex seen from outside (fact 2: a closed box, a sphere).
+  // Its proof holds for facing points only: a sample point of another
+  // triangle behind one of its faces' planes may see that face through
+  // the shape itself (the far field's culling adds it back there).
+  std::vector<std::uint8_t> convexOutward;
   Index pairsProved = 0;   // shape pairs (s <= t) proved free of occlusion or not facing
   Index pairsNeeding = 0;  // shape pairs (s <= t) needing rays
   double seconds = 0.0;
