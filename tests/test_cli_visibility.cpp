@@ -30,7 +30,7 @@ TEST_F(CliVisibility, BadValuesExitTwoNamingTheOption) {
   for (const std::string bad :
        {"--visibility ray", "--visibility ''", "--visibility-samples 0",
         "--visibility-samples 3", "--visibility-samples 100",
-        "--visibility rays --method mlfmm", "--visibility-samples 4 --visibility none",
+        "--visibility-samples 4 --visibility none",
         "--visibility-memory -1 --visibility rays", "--visibility-memory 1 --visibility none"}) {
     const RunResult r = solve(file.string(), bad);
     EXPECT_EQ(r.exitCode, kExitInput) << bad << ": " << r.err;
@@ -88,10 +88,24 @@ TEST_F(CliVisibility, AutoDecidesNoneForAAndRaysForC) {
   const auto m = nlohmann::json::parse(slurp(dir_ / "c.json"));
   EXPECT_EQ(m["visibility"]["decision"], "rays");
   EXPECT_GT(m["visibility"]["pairs_hidden"].get<long long>(), 0);
-  // mlfmm cannot take the rays auto asks for yet: it says so, even with -q
-  const RunResult ml = solve(source("c"), "--visibility auto --method mlfmm -q", "c_ml.csv");
+}
+
+// mlfmm takes the rays auto asks for: its far node pairs are classified
+// and the partial ones refined; the first lines and the metrics say so.
+// (Order 1, one interpolation point per node, so that at N = 200 the far
+// passes are cheaper than P2P for some pairs and the far field exists.)
+TEST_F(CliVisibility, MlfmmClassifiesItsFarFieldOnC) {
+  const RunResult ml = solve(source("c"),
+                             "--visibility auto --method mlfmm --leaf-size 8 --order 1 --metrics " +
+                                 (dir_ / "ml.json").string(),
+                             "c_ml.csv");
   ASSERT_EQ(ml.exitCode, 0) << ml.err;
-  EXPECT_NE(ml.err.find("occlusion IGNORED"), std::string::npos) << ml.err;
+  EXPECT_EQ(ml.err.find("IGNORED"), std::string::npos) << ml.err;
+  EXPECT_NE(ml.err.find("visibility far field: "), std::string::npos) << ml.err;
+  const auto m = nlohmann::json::parse(slurp(dir_ / "ml.json"));
+  EXPECT_EQ(m["visibility"]["decision"], "rays");
+  EXPECT_GT(m["visibility"]["far_field"]["interactions"].get<long long>(), 0);
+  EXPECT_TRUE(m["parameters"].contains("far_visibility"));
 }
 
 // A box method takes them: its far field is classified, and the solve's

@@ -355,12 +355,24 @@ TEST(FarFieldVisibility, MemoryGuardNamesTheOption) {
   EXPECT_GT(makeVisibilityCorrection(p, pointRule(), 4, nullptr, nullptr, 1 << 30).c.nonZeros(), 0);
 }
 
-// mlfmm has no far-field seam yet: rays are refused, naming the option.
+// Every method models visibility now; a method name whose operator has
+// no far-field seam (here direct's operator under slfmm's name) is
+// refused under rays, naming the option, and so is an unknown name.
 TEST(FarFieldVisibility, MethodsWithoutTheSeamRefuseRays) {
-  EXPECT_TRUE(methodModelsVisibility("slfmm"));
-  EXPECT_FALSE(methodModelsVisibility("mlfmm"));
+  for (const char* m : {"direct", "pre-fmm-s", "pre-fmm-r", "slfmm", "mlfmm"}) {
+    EXPECT_TRUE(methodModelsVisibility(m)) << m;
+  }
+  EXPECT_FALSE(methodModelsVisibility("no-such-method"));
+  const Patches p = platesWithWall(4, true, 0.25, 0.5);
+  VisibilityDecision d;
   try {
-    checkVisibilityMethod(VisibilityMode::Rays, "mlfmm");
+    with(makeDirectOperator(p, Precision::Double), "slfmm", p, VisibilityMode::Rays, d);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--visibility rays"), std::string::npos) << e.what();
+  }
+  try {
+    checkVisibilityMethod(VisibilityMode::Rays, "no-such-method");
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("--visibility rays"), std::string::npos) << e.what();

@@ -9,7 +9,8 @@
 namespace radfmm {
 
 ErrorReport sampledApplyError(GatherOperator& op, const Patches& patches, const RgbField& x,
-                              long count, const FormFactorOptions& formFactor) {
+                              long count, const FormFactorOptions& formFactor,
+                              const ReferenceCorrection& correction) {
   std::vector<Index> all(static_cast<size_t>(patches.size()));
   std::iota(all.begin(), all.end(), Index{0});
   std::vector<Index> rows;
@@ -19,7 +20,9 @@ ErrorReport sampledApplyError(GatherOperator& op, const Patches& patches, const 
   op.apply(x, y);
   RgbField sampled(static_cast<Index>(rows.size()), 3);
   for (size_t k = 0; k < rows.size(); ++k) sampled.row(static_cast<Index>(k)) = y.row(rows[k]);
-  return compareRadiosity(sampled, directGatherRows(patches, rows, x, formFactor));
+  RgbField reference = directGatherRows(patches, rows, x, formFactor);
+  if (correction) reference += correction(rows, x);
+  return compareRadiosity(sampled, reference);
 }
 
 }  // namespace radfmm

@@ -5,6 +5,8 @@
 // section 6).
 
 #include <cstdint>
+#include <functional>
+#include <vector>
 
 #include "analysis/errors.hpp"
 #include "methods/form_factor_rule.hpp"
@@ -16,9 +18,15 @@ namespace radfmm {
 // Fixed seed, so that every method and commit samples the same patches.
 inline constexpr std::uint64_t kSampleSeed = 20261212;
 
+// Rows of a correction the reference adds to the direct sum at the given
+// receivers (visibility's C x: methods/visibility_correction.hpp).
+using ReferenceCorrection = std::function<RgbField(const std::vector<Index>& rows, const RgbField& x)>;
+
 // `count` distinct receivers drawn with kSampleSeed (all when count >= N);
-// the direct sum uses `formFactor`, the form factor `op` was built with.
+// the direct sum uses `formFactor`, the form factor `op` was built with,
+// plus `correction` when given (direct with the run's visibility).
 ErrorReport sampledApplyError(GatherOperator& op, const Patches& patches, const RgbField& x,
-                              long count, const FormFactorOptions& formFactor);
+                              long count, const FormFactorOptions& formFactor,
+                              const ReferenceCorrection& correction = {});
 
 }  // namespace radfmm

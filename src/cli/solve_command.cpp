@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include <fstream>
+#include <optional>
 
 #include "analysis/sampled_error.hpp"
 #include "cli/commands.hpp"
@@ -71,12 +72,27 @@ struct SolveArgs {
 };
 
 // The error of one apply F R at the solution, on sampled receivers.
-nlohmann::json sampledApplyErrorJson(GatherOperator& op, const Patches& patches,
+// Against direct with the run's visibility where it cast rays: the same
+// k segments per pair (under auto, for the shape pairs the audit left)
+nlohmann::json sampledApplyErrorJson(GatherOperator& op, const GeneratedScene& scene,
                                      const RgbField& r, long count,
-                                     const FormFactorOptions& formFactor) {
-  nlohmann::json j = toJson(sampledApplyError(op, patches, r, count, formFactor));
+                                     const FormFactorOptions& formFactor,
+                                     const VisibilityOptions& visibility, bool rays) {
+  const Patches& patches = scene.patches;
+  ReferenceCorrection correction;
+  std::optional<OcclusionAudit> audit;
+  if (rays) {
+    if (visibility.mode == VisibilityMode::Auto) audit = auditOcclusion(patches, scene.shapeNames);
+    correction = [&](const std::vector<Index>& rows, const RgbField& x) {
+      return correctionAtRows(patches, formFactor, visibility.samples, audit ? &*audit : nullptr, rows, x);
+    };
+  }
+  nlohmann::json j = toJson(sampledApplyError(op, patches, r, count, formFactor, correction));
   j["seed"] = kSampleSeed;
-  j["what"] = "one apply y = F R at the solution R, on sampled receivers, against the direct sum";
+  j["what"] = rays ? fmt::format("one apply y = F R at the solution R, on sampled receivers, against the "
+                                 "direct sum with --visibility {} (k = {})",
+                                 visibilityModeName(visibility.mode), visibility.samples)
+                   : "one apply y = F R at the solution R, on sampled receivers, against the direct sum";
   return j;
 }
 
@@ -315,11 +331,12 @@ void runSolve(SolveArgs args) {
                                           decided.json["seconds"].get<double>())
                             : std::string());
     if (!args.quiet && decided.json.contains("far_field")) {
-      fmt::print(stderr, "visibility {} ({:.3f} s); near field: {} of {} box pairs culled\n",
+      fmt::print(stderr, "visibility {} ({:.3f} s); pair by pair: {} of {} {} pairs culled\n",
                  decided.json["far_field"]["summary"].get<std::string>(),
                  decided.json["far_field"]["seconds"].get<double>(),
                  decided.json["near_group_pairs_culled"].get<long long>(),
-                 decided.json["near_group_pairs"].get<long long>());
+                 decided.json["near_group_pairs"].get<long long>(),
+                 args.method == "mlfmm" ? "leaf" : "box");
     }
   }
   if (!args.quiet) {
@@ -357,8 +374,8 @@ void runSolve(SolveArgs args) {
   result.seconds = solveTimer.seconds();
   nlohmann::json sampled;
   if (args.sampleError > 0) {
-    sampled = sampledApplyErrorJson(*op, scene.patches, result.radiosity, args.sampleError,
-                                    methodOptions.formFactor);
+    sampled = sampledApplyErrorJson(*op, scene, result.radiosity, args.sampleError,
+                                    methodOptions.formFactor, visibility, decided.rays);
     if (!args.quiet) {
       fmt::print(stderr, "apply error on {} sampled receivers: max abs {:.3e}, rel L2 {:.3e}\n",
                  sampled["patches"].get<long>(), sampled["all"]["max_abs"].get<double>(),
@@ -487,13 +504,14 @@ void addSolveCommand(CLI::App& app) {
   cmd->add_option("--ply", args->ply, "Solved mesh (PLY) with radiosity as face colours");
   cmd->add_option("--sample-error", args->sampleError,
                   "After solving, the error of one apply F R on this many receivers (fixed "
-                  "seed) against the exact direct sum there, into the metrics: for N too large "
-                  "for a direct solve");
+                  "seed) against the exact direct sum there (with the same visibility rays where "
+                  "the run casts them), into the metrics: for N too large for a direct solve");
   cmd->add_option("--visibility", args->visibility,
                   "Occlusion (method.md, section 5): none (ignored, the seed's model) | rays "
                   "(F_ij V_ij, V the unoccluded fraction of k segments between the two triangles, "
-                  "by Embree; direct and the box methods, whose far box pairs are classified "
-                  "visible, hidden or partial first; not mlfmm yet) | auto (rays only for the shape pairs "
+                  "by Embree; direct, the box methods and mlfmm, whose far box or node pairs are "
+                  "classified visible, hidden or partial first, mlfmm refining the partial ones over "
+                  "its tree) | auto (rays only for the shape pairs "
                   "where the audit cannot prove that no occluder cuts a segment between facing "
                   "patches; none if it proves all)")
       ->capture_default_str();

@@ -27,11 +27,23 @@ InteractionList toList(std::vector<std::pair<int, int>> pairs, int nodes, Key ke
   return l;
 }
 
+// A pass's cost for a pair, in P2P pairs (dual_tree.hpp)
+double farPassCost(const BoxTree& t, int target, int source, int points, double tensorCost, FarPass pass) {
+  const double p = static_cast<double>(points);
+  switch (pass) {
+    case FarPass::M2L: return tensorCost * p * p;
+    case FarPass::M2P: return t.isLeaf(target) ? tensorCost * static_cast<double>(t.patchesIn(target)) * p : INFINITY;
+    case FarPass::P2L: return t.isLeaf(source) ? tensorCost * static_cast<double>(t.patchesIn(source)) * p : INFINITY;
+    case FarPass::P2P: break;
+  }
+  return static_cast<double>(t.patchesIn(target)) * static_cast<double>(t.patchesIn(source));
+}
+
 class Traversal {
  public:
   Traversal(const NormalSplitTree& split, const NodeBoxes& boxes, double theta, int points,
             double tensorCost, MixedPairBudget* mixed)
-      : t_(split.tree), boxes_(boxes), theta_(theta), points_(static_cast<double>(points)),
+      : t_(split.tree), boxes_(boxes), theta_(theta), points_(points),
         tensorCost_(tensorCost), mixed_(mixed) {}
 
   DualTreeLists run(const std::vector<int>& roots) {
@@ -81,12 +93,10 @@ class Traversal {
       }
       for (size_t k = 0; k < chunk.size(); ++k) visit(chunk[k].first, chunk[k].second, classified[k]);
     }
-    const auto byId = [](int s) { return s; };
-    out_.far = toList(std::move(far_), t_.nodes(), byId);
-    out_.m2p = toList(std::move(m2p_), t_.nodes(), byId);
-    out_.p2l = toList(std::move(p2l_), t_.nodes(), byId);
-    out_.direct = toList(std::move(direct_), t_.nodes(),
-                         [&](int s) { return t_.patchBegin[at(s)]; });
+    out_.far = farList(std::move(far_), t_.nodes());
+    out_.m2p = farList(std::move(m2p_), t_.nodes());
+    out_.p2l = farList(std::move(p2l_), t_.nodes());
+    out_.direct = directList(std::move(direct_), t_);
     return std::move(out_);
   }
 
@@ -149,25 +159,13 @@ class Traversal {
     }
   }
 
-  // The costs of the far passes for a pair, in P2P pairs (dual_tree.hpp)
-  struct FarCosts {
-    double m2l, m2p, p2l;
-  };
-  FarCosts farCosts(int target, int source) const {
-    const double nt = static_cast<double>(t_.patchesIn(target));
-    const double ns = static_cast<double>(t_.patchesIn(source));
-    return {tensorCost_ * points_ * points_, t_.isLeaf(target) ? tensorCost_ * nt * points_ : INFINITY,
-            t_.isLeaf(source) ? tensorCost_ * ns * points_ : INFINITY};
-  }
   double farCost(int target, int source) const {
-    const FarCosts c = farCosts(target, source);
-    return std::min({c.m2l, c.m2p, c.p2l});
+    return farPassCost(t_, target, source, points_, tensorCost_, cheapestFarPass(t_, target, source, points_, tensorCost_));
   }
 
   // The cheapest pass for a facing, separated pair (dual_tree.hpp)
   void farOrDirect(int target, int source, Index pairs) {
-    const double p2p = static_cast<double>(t_.patchesIn(target)) * static_cast<double>(t_.patchesIn(source));
-    if (p2p <= farCost(target, source)) {
+    if (cheapestPass(t_, target, source, points_, tensorCost_) == FarPass::P2P) {
       addDirect(target, source, PairClass::Facing);
       return;
     }
@@ -177,13 +175,10 @@ class Traversal {
 
   // Into the cheapest far pass's list
   void addFar(int target, int source) {
-    const FarCosts c = farCosts(target, source);
-    if (c.m2l <= std::min(c.m2p, c.p2l)) {
-      far_.emplace_back(target, source);
-    } else if (c.m2p <= c.p2l) {
-      m2p_.emplace_back(target, source);
-    } else {
-      p2l_.emplace_back(target, source);
+    switch (cheapestFarPass(t_, target, source, points_, tensorCost_)) {
+      case FarPass::M2L: far_.emplace_back(target, source); break;
+      case FarPass::M2P: m2p_.emplace_back(target, source); break;
+      default: p2l_.emplace_back(target, source); break;
     }
   }
 
@@ -213,7 +208,9 @@ class Traversal {
 
   const BoxTree& t_;
   const NodeBoxes& boxes_;
-  double theta_, points_, tensorCost_;
+  double theta_;
+  int points_;
+  double tensorCost_;
   MixedPairBudget* mixed_;
   std::deque<std::pair<int, int>> queue_;  // the pairs to visit, a queue (breadth first)
   std::vector<std::pair<int, int>> far_, m2p_, p2l_, direct_;
@@ -221,6 +218,28 @@ class Traversal {
 };
 
 }  // namespace
+
+FarPass cheapestFarPass(const BoxTree& tree, int target, int source, int points, double tensorCost) {
+  const double m2l = farPassCost(tree, target, source, points, tensorCost, FarPass::M2L);
+  const double m2p = farPassCost(tree, target, source, points, tensorCost, FarPass::M2P);
+  const double p2l = farPassCost(tree, target, source, points, tensorCost, FarPass::P2L);
+  if (m2l <= std::min(m2p, p2l)) return FarPass::M2L;
+  return m2p <= p2l ? FarPass::M2P : FarPass::P2L;
+}
+
+FarPass cheapestPass(const BoxTree& tree, int target, int source, int points, double tensorCost) {
+  const FarPass far = cheapestFarPass(tree, target, source, points, tensorCost);
+  const double p2p = farPassCost(tree, target, source, points, tensorCost, FarPass::P2P);
+  return p2p <= farPassCost(tree, target, source, points, tensorCost, far) ? FarPass::P2P : far;
+}
+
+InteractionList farList(std::vector<std::pair<int, int>> pairs, int nodes) {
+  return toList(std::move(pairs), nodes, [](int s) { return s; });
+}
+
+InteractionList directList(std::vector<std::pair<int, int>> pairs, const BoxTree& tree) {
+  return toList(std::move(pairs), tree.nodes(), [&](int s) { return tree.patchBegin[at(s)]; });
+}
 
 DualTreeLists dualTreeLists(const NormalSplitTree& split, const NodeBoxes& boxes, double theta,
                             int interpolationPoints, double tensorCost, MixedPairBudget* mixed) {

@@ -23,6 +23,9 @@
 // included, is in exactly one dropped, admitted, far or direct node pair
 // (the counts add up to N^2).
 
+#include <utility>
+#include <vector>
+
 #include "boxes/admissibility.hpp"
 #include "boxes/interaction_lists.hpp"
 #include "boxes/normal_split.hpp"
@@ -46,8 +49,28 @@ struct DualTreeLists {
   // Mixed pairs admitted by the budget: dropped, or through the far field
   // (not in farPairs)
   Index mixedZeroPairs = 0, mixedFarPairs = 0;
+  Index hiddenPairs = 0;  // dropped as hidden by visibility (methods/occluded_lists.hpp)
   Index nodePairsVisited = 0;
 };
+
+// Hidden by visibility (methods/occluded_lists.hpp) is a further class
+// of dropped pairs, `hiddenPairs`; without visibility it is 0.
+
+// The cheapest pass for a facing, separated pair (target, source), by the
+// costs above: M2L P^2 tensor evaluations, M2P (target a leaf) |T| P, P2L
+// (source a leaf) |S| P, P2P |T| |S| pairs.
+enum class FarPass { M2L, M2P, P2L, P2P };
+FarPass cheapestPass(const BoxTree& tree, int target, int source, int interpolationPoints,
+                     double tensorCost);
+// The cheapest far pass alone (M2L, M2P or P2L): a mixed pair the budget
+// admits as smooth goes through it whatever P2P costs.
+FarPass cheapestFarPass(const BoxTree& tree, int target, int source, int interpolationPoints,
+                        double tensorCost);
+
+// (target, source) pairs as lists: far sources by node id, direct sources
+// by patch row (the P2P loop reads them in that order).
+InteractionList farList(std::vector<std::pair<int, int>> pairs, int nodes);
+InteractionList directList(std::vector<std::pair<int, int>> pairs, const BoxTree& tree);
 
 // tensorCost: kTensorCostPerPair, or what a test asks for. mixed: null
 // (every mixed pair refined to P2P, exact) or the budget, which the

@@ -16,9 +16,10 @@
 //     those group pairs (the near field and the refined far field), as for
 //     the direct method.
 //
-// The single-level box methods (methods/box_methods) implement it; mlfmm
-// does not yet (its lists are multi-level: a partial V entry would refine
-// into the children's lists before falling back to P2P at the leaves).
+// The single-level box methods (methods/box_methods) implement it, and
+// mlfmm (methods/mlfmm, methods/occluded_lists), whose partial far entries
+// are refined into their children's before falling back to P2P at the
+// leaves.
 
 #include <utility>
 #include <vector>
@@ -32,16 +33,23 @@
 namespace radfmm {
 
 // Patch groups as a method's lists see them: group g is the patch ids
-// ids[begin[g] .. begin[g+1]), the groups disjoint.
+// ids[begin[g] .. begin[g+1]). They may nest (mlfmm's tree nodes); the
+// groups that PairBlocks name must be disjoint (boxes, leaves).
 struct PatchGroups {
   std::vector<Index> ids;
   std::vector<Index> begin;
 };
 
 // What a method sums pair by pair after the far field is classified:
-// unordered group pairs (a <= b), each listed once.
+// unordered group pairs (a <= b), each listed once, where the method's
+// lists are symmetric (the box methods); or, `directed`, ordered pairs
+// (target group, source group): receivers of the first gather the
+// second's patches pair by pair, and the correction scales only those
+// (mlfmm, whose mixed-pair budget is per receiver, so that (a, b) may be
+// summed pair by pair while (b, a) is not).
 struct PairBlocks {
   std::vector<std::pair<int, int>> pairs;
+  bool directed = false;
 };
 
 struct FarFieldOcclusionResult {
@@ -70,7 +78,7 @@ class OperatorWrapper {
 };
 
 // op's far field as visibility can classify it, through wrappers; null
-// where the method has none to occlude (direct) or cannot yet (mlfmm).
+// where the method has none to occlude (direct).
 inline FarFieldOcclusion* farFieldOcclusionOf(GatherOperator& op) {
   if (auto* far = dynamic_cast<FarFieldOcclusion*>(&op)) return far;
   if (auto* w = dynamic_cast<OperatorWrapper*>(&op)) return farFieldOcclusionOf(w->wrapped());

@@ -13,8 +13,10 @@
 #include "methods/box_layout.hpp"
 #include "methods/chebyshev.hpp"
 #include "methods/dual_tree.hpp"
+#include "methods/far_field_occlusion.hpp"
 #include "methods/fmm_passes.hpp"
 #include "methods/mixed_pairs.hpp"
+#include "methods/occluded_lists.hpp"
 #include "surfaces/surface.hpp"
 
 namespace radfmm {
@@ -40,7 +42,7 @@ namespace {
 size_t at(int i) { return static_cast<size_t>(i); }
 
 template <typename Real>
-class MlfmmOperator final : public GatherOperator {
+class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
  public:
   MlfmmOperator(const Patches& patches, const MlfmmOptions& options)
       : options_((validate(options), options)), basis_(options.order), points_(basis_.points()) {
@@ -51,7 +53,8 @@ class MlfmmOperator final : public GatherOperator {
     for (Index i = 0; i < n; ++i) centres.row(i) = frame.fromWorld(patches.centre.row(i).transpose()).transpose();
     split_ = normalSplitTree(centres, patches.normal, options_.leafSize);
     const BoxTree& t = split_.tree;
-    const NodeBoxes boxes = nodeBoxes(t, centres, patches.normal);
+    boxes_ = nodeBoxes(t, centres, patches.normal);
+    const NodeBoxes& boxes = boxes_;
     if (options_.mixedTolerance > 0.0) {
       const double leaf = options_.leafSize;
       budget_ = std::make_unique<MixedPairBudget>(t, boxes, rowPatches(patches, frame, centres), rowBounds(patches),
@@ -74,15 +77,58 @@ class MlfmmOperator final : public GatherOperator {
     }
     cloud_ = toPointCloud<Real>(s);
     patchRows_ = {t.patchBegin, t.patchEnd};
-    directSources_ = compileList(lists_.direct, patchRows_);
-    for (int leaf : t.leaves) {
-      if (!lists_.direct.of(leaf).empty()) directTargets_.push_back(leaf);
-    }
+    compileDirect();
     planFarField();
     setupSeconds_ = timer.seconds();
   }
 
   std::string name() const override { return "mlfmm"; }
+
+  // The groups are the tree's nodes (group g = node g), by patch id: they
+  // nest; the pair blocks name leaves only.
+  PatchGroups groupsForVisibility() const override {
+    const BoxTree& t = split_.tree;
+    PatchGroups g;
+    g.begin.push_back(0);
+    for (int node = 0; node < t.nodes(); ++node) {
+      for (Index r = t.patchBegin[at(node)]; r < t.patchEnd[at(node)]; ++r) g.ids.push_back(t.order[static_cast<size_t>(r)]);
+      g.begin.push_back(static_cast<Index>(g.ids.size()));
+    }
+    return g;
+  }
+
+  // Every far entry classified once, the partial ones refined over the
+  // tree (methods/occluded_lists.hpp); the exact hidden check only for
+  // pairs of at most a leaf pair's patch pairs, where its rays are those
+  // the refined pairs' P2P would need anyway.
+  FarFieldOcclusionResult occludeFarField(const FarFieldClassifier& classifier) override {
+    Timer timer;
+    const long long cap = static_cast<long long>(options_.leafSize) * options_.leafSize;
+    OccludedLists o = occludeLists(
+        split_, boxes_, std::move(lists_), points_, options_.tensorCost,
+        [&](int a, int b, FarClassCounts& c) { return classifier.classify(a, b, c, cap); },
+        [&](int a, int b) {
+          return classifier.culled(a, b) ? FarClass::Visible
+                 : classifier.provedHidden(a, b) ? FarClass::Hidden
+                                                 : FarClass::Partial;
+        });
+    lists_ = std::move(o.lists);
+    compileDirect();
+    planFarField();
+    FarFieldOcclusionResult out;
+    out.direct.pairs = std::move(o.pairByPair);
+    out.direct.directed = true;
+    out.far = o.counts;
+    out.seconds = timer.seconds();
+    farVisibility_ = farClassJson(out.far, out.seconds);
+    farVisibility_["refined_node_pairs"] = o.refinedNodePairs;
+    farVisibility_["partial_leaf_pairs"] = o.partialLeafPairs;
+    farVisibility_["hidden_patch_pairs"] = lists_.hiddenPairs;
+    farVisibility_["p2p_entries"] = o.directEntries;
+    farVisibility_["p2p_entries_culled"] = o.directCulled;
+    farVisibility_["p2p_entries_proved_hidden"] = o.directHidden;
+    return out;
+  }
 
   void apply(const RgbField& x, RgbField& y) override {
     stages_.clear();
@@ -168,13 +214,15 @@ class MlfmmOperator final : public GatherOperator {
           {"mixed_dropped", lists_.mixedZeroPairs},
           {"mixed_far_field", lists_.mixedFarPairs},
           {"direct", lists_.directPairs},
-          {"direct_mixed", lists_.directMixedPairs}}},
+          {"direct_mixed", lists_.directMixedPairs},
+          {"hidden", lists_.hiddenPairs}}},
         {"pair_shares",
          {{"zero", share(lists_.zeroPairs)},
           {"facing_far_field", share(lists_.farPairs)},
           {"mixed_dropped", share(lists_.mixedZeroPairs)},
           {"mixed_far_field", share(lists_.mixedFarPairs)},
-          {"direct", share(lists_.directPairs)}}},
+          {"direct", share(lists_.directPairs)},
+          {"hidden", share(lists_.hiddenPairs)}}},
         {"mixed_criterion",
          {{"tolerance", options_.mixedTolerance},
           {"radiosity_bound", options_.radiosityBound > 0.0 ? nlohmann::json(options_.radiosityBound)
@@ -191,6 +239,7 @@ class MlfmmOperator final : public GatherOperator {
           {"last_apply_error_bound", lastMixedBound_}}},
         {"tree_setup_seconds", setupSeconds_},
     };
+    if (!farVisibility_.is_null()) j["far_visibility"] = farVisibility_;
     j["summary"] = fmt::format(
         "mlfmm tree: {} normal classes, {} levels, {} nodes, {} leaves (leaf size {}, largest {}); "
         "lists: {} M2L, {} M2P, {} P2L, {} P2P entries; patch pairs: {:.2f}% zero, {:.2f}% facing far field "
@@ -242,12 +291,24 @@ class MlfmmOperator final : public GatherOperator {
     return rows;
   }
 
+  // The P2P lists compiled against the patch rows, and their targets
+  void compileDirect() {
+    directSources_ = compileList(lists_.direct, patchRows_);
+    directTargets_.clear();
+    for (int leaf : split_.tree.leaves) {
+      if (!lists_.direct.of(leaf).empty()) directTargets_.push_back(leaf);
+    }
+  }
+
   // Which nodes carry multipoles (the far sources and everything below
   // them: M2M needs all children) and locals (the far targets and below:
   // L2L pushes to the leaves), their storage slots, and the per-level work.
   void planFarField() {
     const BoxTree& t = split_.tree;
     const int nodes = t.nodes();
+    // Planned anew after the visibility's refinement changes the lists
+    for (auto* v : {&farTargets_, &p2lTargets_, &m2pTargets_, &p2mLeaves_, &l2pLeaves_}) v->clear();
+    multipoleNodes_ = localNodes_ = 0;
     std::vector<char> needM(at(nodes), 0), needL(at(nodes), 0);
     for (int target = 0; target < nodes; ++target) {
       const auto far = lists_.far.of(target), m2p = lists_.m2p.of(target), p2l = lists_.p2l.of(target);
@@ -553,6 +614,7 @@ class MlfmmOperator final : public GatherOperator {
   ChebyshevBasis basis_;
   int points_;
   NormalSplitTree split_;
+  NodeBoxes boxes_;  // the nodes' bounds, for the clamps of pairs refined by visibility
   DualTreeLists lists_;
   PointCloud<Real> cloud_;
   SourceWeights<Real> weights_;
@@ -569,6 +631,7 @@ class MlfmmOperator final : public GatherOperator {
   std::unique_ptr<MixedPairBudget> budget_;  // null with --mixed-tol 0
   double lastMixedBound_ = 0.0;
   std::vector<StageTime> stages_;
+  nlohmann::json farVisibility_;  // the far field's classes once occludeFarField ran
 };
 
 }  // namespace

@@ -15,7 +15,9 @@
 //   the rest       P2P by Eq. (2) (kernel/p2p.hpp), at the leaves
 //
 // The near-field rules of methods/near_field_correction.hpp are added on
-// top by makeOperator, as for every method.
+// top by makeOperator, as for every method. Under --visibility its far
+// entries are classified and the partial ones refined over the tree
+// (methods/occluded_lists.hpp, through methods/far_field_occlusion.hpp).
 
 #include <memory>
 

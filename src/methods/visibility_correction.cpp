@@ -10,6 +10,7 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <stdexcept>
 
 #include "core/error.hpp"
 #include "core/physical_memory.hpp"
@@ -192,6 +193,7 @@ nlohmann::json farClassJson(const FarClassCounts& c, double seconds) {
           {"culled", c.culled},
           {"visible_by_rays", c.visible},
           {"hidden", c.hidden},
+          {"hidden_proved", c.provedHidden},
           {"partial", c.partial},
           {"share_visible", share(c.culled + c.visible)},
           {"share_culled", share(c.culled)},
@@ -205,20 +207,20 @@ namespace {
 
 // Per patch, the patches of its group pairs that need rays (a fast
 // method's near field and refined far field, the culled group pairs left
-// out): partner groups of each group, both ways.
+// out): partner groups of each group, both ways, with the directions the
+// method sums pair by pair (kRowReceives: a patch of the group gathers the
+// partner's patches; kPartnerReceives: the partner's gather the group's).
+constexpr std::uint8_t kRowReceives = 1, kPartnerReceives = 2;
+
 struct BlockPartners {
-  std::vector<int> groupOf;                // #N, -1 outside every group
-  std::vector<std::vector<int>> partners;  // per group
+  std::vector<int> groupOf;  // #N, -1 outside every group named by a pair
+  std::vector<std::vector<std::pair<int, std::uint8_t>>> partners;  // per group, by partner
   long long pairs = 0, culled = 0;
 };
 
 BlockPartners blockPartners(const BlockPairSource& source, Index n) {
   BlockPartners out;
   const FarFieldClassifier& c = *source.classifier;
-  out.groupOf.assign(static_cast<std::size_t>(n), -1);
-  for (int g = 0; g < c.groups(); ++g) {
-    for (Index i : c.group(g)) out.groupOf[static_cast<std::size_t>(i)] = g;
-  }
   const auto& pairs = source.blocks->pairs;
   std::vector<std::uint8_t> culled(pairs.size());
   const auto count = static_cast<Index>(pairs.size());
@@ -228,6 +230,8 @@ BlockPartners blockPartners(const BlockPairSource& source, Index n) {
     culled[static_cast<std::size_t>(k)] = c.culled(a, b) ? 1 : 0;
   }
   out.partners.resize(static_cast<std::size_t>(c.groups()));
+  const std::uint8_t forward = source.blocks->directed ? kRowReceives : kRowReceives | kPartnerReceives;
+  const std::uint8_t backward = source.blocks->directed ? kPartnerReceives : kRowReceives | kPartnerReceives;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     ++out.pairs;
     if (culled[k]) {
@@ -235,8 +239,35 @@ BlockPartners blockPartners(const BlockPairSource& source, Index n) {
       continue;
     }
     const auto [a, b] = pairs[k];
-    out.partners[static_cast<std::size_t>(a)].push_back(b);
-    if (a != b) out.partners[static_cast<std::size_t>(b)].push_back(a);
+    if (a == b) {  // both ends in the group: both directions
+      out.partners[static_cast<std::size_t>(a)].emplace_back(b, kRowReceives | kPartnerReceives);
+      continue;
+    }
+    out.partners[static_cast<std::size_t>(a)].emplace_back(b, forward);
+    out.partners[static_cast<std::size_t>(b)].emplace_back(a, backward);
+  }
+  // One entry per partner, its directions merged ((a, b) and (b, a) directed)
+  for (auto& p : out.partners) {
+    std::sort(p.begin(), p.end());
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      if (kept > 0 && p[kept - 1].first == p[k].first) {
+        p[kept - 1].second |= p[k].second;
+      } else {
+        p[kept++] = p[k];
+      }
+    }
+    p.resize(kept);
+  }
+  // Patches to groups: those of the groups the pairs name, disjoint
+  out.groupOf.assign(static_cast<std::size_t>(n), -1);
+  for (int g = 0; g < c.groups(); ++g) {
+    if (out.partners[static_cast<std::size_t>(g)].empty()) continue;
+    for (Index i : c.group(g)) {
+      int& of = out.groupOf[static_cast<std::size_t>(i)];
+      if (of >= 0) throw std::logic_error("visibility: the groups of a method's pair blocks overlap");
+      of = g;
+    }
   }
   return out;
 }
@@ -262,7 +293,8 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
   // Rays: V for the pairs {i, j > i} of each row i, kept where V < 1
   struct Occluded {
     int j;
-    std::uint8_t open;  // unoccluded segments of the k <= 64: V = open / k
+    std::uint8_t open;   // unoccluded segments of the k <= 64: V = open / k
+    std::uint8_t sides;  // kRowReceives: C_ij is added; kPartnerReceives: C_ji is
   };
   std::vector<std::vector<Occluded>> upper(static_cast<std::size_t>(n));
   std::vector<std::vector<long long>> byShapes(static_cast<std::size_t>(omp_get_max_threads()),
@@ -279,26 +311,28 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
     auto& counts = byShapes[static_cast<std::size_t>(omp_get_thread_num())];
     std::vector<SegmentQuery> queries;
     std::vector<Index> partners;
-    std::vector<std::uint8_t> hit;
+    std::vector<std::uint8_t> hit, sides;
 #pragma omp for schedule(dynamic, 8)
     for (Index i = 0; i < n; ++i) {
       if (overBudget.load(std::memory_order_relaxed)) continue;
       queries.clear();
       partners.clear();
+      sides.clear();
       const int si = patches.shape[static_cast<std::size_t>(i)];
-      const auto consider = [&](Index j) {
+      const auto consider = [&](Index j, std::uint8_t side) {
         const int sj = patches.shape[static_cast<std::size_t>(j)];
         if (audit && !audit->needs(si, sj)) return;
         if (!mayExchange(view, rule, i, j) && !mayExchange(view, rule, j, i)) return;
         partners.push_back(j);
+        sides.push_back(side);
         visibility.appendQueries(i, j, queries);
       };
       if (!source) {
-        for (Index j = i + 1; j < n; ++j) consider(j);
+        for (Index j = i + 1; j < n; ++j) consider(j, kRowReceives | kPartnerReceives);
       } else if (const int g = blocks.groupOf[static_cast<std::size_t>(i)]; g >= 0) {
-        for (int h : blocks.partners[static_cast<std::size_t>(g)]) {
+        for (const auto& [h, side] : blocks.partners[static_cast<std::size_t>(g)]) {
           for (Index j : source->classifier->group(h)) {
-            if (j > i) consider(j);
+            if (j > i) consider(j, side);
           }
         }
       }
@@ -314,7 +348,7 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
         const Index j = partners[m];
         const int sj = patches.shape[static_cast<std::size_t>(j)];
         ++counts[static_cast<std::size_t>(std::min(si, sj) * shapes + std::max(si, sj))];
-        row.push_back({static_cast<int>(j), static_cast<std::uint8_t>(std::lround(v * samples))});
+        row.push_back({static_cast<int>(j), static_cast<std::uint8_t>(std::lround(v * samples)), sides[m]});
       }
       // A group's patches need not be in id order: keep each row ascending
       if (source) {
@@ -338,8 +372,8 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
   c.start.assign(static_cast<std::size_t>(n) + 1, 0);
   for (Index i = 0; i < n; ++i) {
     for (const Occluded& o : upper[static_cast<std::size_t>(i)]) {
-      ++c.start[static_cast<std::size_t>(i) + 1];
-      ++c.start[static_cast<std::size_t>(o.j) + 1];
+      if (o.sides & kRowReceives) ++c.start[static_cast<std::size_t>(i) + 1];
+      if (o.sides & kPartnerReceives) ++c.start[static_cast<std::size_t>(o.j) + 1];
     }
   }
   for (Index i = 0; i < n; ++i) c.start[static_cast<std::size_t>(i) + 1] += c.start[static_cast<std::size_t>(i)];
@@ -349,6 +383,7 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
   std::vector<std::int64_t> fill(c.start.begin(), c.start.end() - 1);
   for (Index j = 0; j < n; ++j) {  // the transposed entries first: their columns j < i
     for (const Occluded& o : upper[static_cast<std::size_t>(j)]) {
+      if (!(o.sides & kPartnerReceives)) continue;
       const auto e = static_cast<std::size_t>(fill[static_cast<std::size_t>(o.j)]++);
       c.column[e] = static_cast<int>(j);
       open[e] = o.open;
@@ -356,6 +391,7 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
   }
   for (Index i = 0; i < n; ++i) {
     for (const Occluded& o : upper[static_cast<std::size_t>(i)]) {
+      if (!(o.sides & kRowReceives)) continue;
       const auto e = static_cast<std::size_t>(fill[static_cast<std::size_t>(i)]++);
       c.column[e] = o.j;
       open[e] = o.open;
@@ -388,15 +424,56 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
   return out;
 }
 
+RgbField correctionAtRows(const Patches& patches, const FormFactorOptions& formFactor, int samples,
+                          const OcclusionAudit* audit, const std::vector<Index>& rows,
+                          const RgbField& x) {
+  const OcclusionScene scene(patches);
+  const PairVisibility visibility(patches, scene, samples);
+  const PatchView view{patches, triangleSizes(patches)};
+  const RuleFormFactor ruleFormFactor(view, formFactor);
+  const Index n = patches.size();
+  const auto count = static_cast<Index>(rows.size());
+  RgbField out = RgbField::Zero(count, 3);
+#pragma omp parallel
+  {
+    std::vector<SegmentQuery> queries;
+    std::vector<Index> partners;
+    std::vector<std::uint8_t> hit;
+#pragma omp for schedule(dynamic, 1)
+    for (Index r = 0; r < count; ++r) {
+      const Index i = rows[static_cast<std::size_t>(r)];
+      const int si = patches.shape[static_cast<std::size_t>(i)];
+      queries.clear();
+      partners.clear();
+      for (Index j = 0; j < n; ++j) {
+        if (j == i || (audit && !audit->needs(si, patches.shape[static_cast<std::size_t>(j)]))) continue;
+        if (!mayExchange(view, formFactor.rule, i, j) && !mayExchange(view, formFactor.rule, j, i)) continue;
+        partners.push_back(j);
+        visibility.appendQueries(std::min(i, j), std::max(i, j), queries);
+      }
+      hit.resize(queries.size());
+      scene.occluded(queries, hit);
+      for (std::size_t m = 0; m < partners.size(); ++m) {
+        const double v = visibility.fraction(hit.data() + m * static_cast<std::size_t>(samples));
+        if (v >= 1.0) continue;
+        const Index j = partners[m];
+        out.row(r) -= (1.0 - v) * ruleFormFactor(i, j) * x.row(j);
+      }
+    }
+  }
+  return out;
+}
+
 bool methodModelsVisibility(const std::string& method) {
-  return method == "direct" || method == "pre-fmm-s" || method == "pre-fmm-r" || method == "slfmm";
+  return method == "direct" || method == "pre-fmm-s" || method == "pre-fmm-r" || method == "slfmm" ||
+         method == "mlfmm";
 }
 
 void checkVisibilityMethod(VisibilityMode mode, const std::string& method) {
   if (mode == VisibilityMode::Rays && !methodModelsVisibility(method)) {
     throw InputError(fmt::format(
-        "--visibility rays: --method {} does not model occlusion yet (direct, pre-fmm-s, "
-        "pre-fmm-r and slfmm do; issue 12)",
+        "--visibility rays: --method {} does not model occlusion (direct, pre-fmm-s, "
+        "pre-fmm-r, slfmm and mlfmm do; issue 12)",
         method));
   }
 }
@@ -413,15 +490,16 @@ std::vector<std::string> allShapeNames(const Patches& patches, std::vector<std::
   return names;
 }
 
-std::string farSummary(const FarClassCounts& c) {
+std::string farSummary(const FarClassCounts& c, const std::string& method) {
   const auto pct = [&](long long k) {
     return c.interactions > 0 ? 100.0 * static_cast<double>(k) / static_cast<double>(c.interactions)
                               : 0.0;
   };
   return fmt::format(
-      "far field: {} box pairs, {:.1f}% visible ({:.1f}% culled, no ray), {:.1f}% hidden "
-      "(dropped), {:.1f}% partial (pair by pair), {} rays",
-      c.interactions, pct(c.culled + c.visible), pct(c.culled), pct(c.hidden), pct(c.partial),
+      "far field: {} {} pairs, {:.1f}% visible ({:.1f}% culled, no ray), {:.1f}% hidden "
+      "(dropped), {:.1f}% partial ({}), {} rays",
+      c.interactions, method == "mlfmm" ? "node" : "box", pct(c.culled + c.visible), pct(c.culled), pct(c.hidden), pct(c.partial),
+      method == "mlfmm" ? "refined into their children, pair by pair at the leaves" : "pair by pair",
       c.rays);
 }
 
@@ -493,16 +571,22 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
     // direct.cpp's bandRows decides it); the point rule has none
     const double scale = kernelFrame(patches).scale;
     std::function<bool(Index, Index)> nearTerms;
+    double nearReach = 0.0;  // kernel frame: no pair farther apart has near terms
     if (formFactor.rule == FormFactorRule::Polygon) {
-      nearTerms = [&view, scale, rule = NearRule(formFactor)](Index i, Index j) {
+      const NearRule rule(formFactor);
+      nearTerms = [&view, scale, rule](Index i, Index j) {
         // 1% wider: the vectorised band decides membership in float
         const double reach = 1.01 * rule.reach(view.size(j) / scale) * scale;
         return (view.p.centre.row(j) - view.p.centre.row(i)).squaredNorm() < reach * reach;
       };
+      for (Index j = 0; j < patches.size(); ++j) {
+        nearReach = std::max(nearReach, 1.01 * rule.reach(view.size(j) / scale));
+      }
     }
     const FarFieldClassifier classifier(
         patches, scene, *audit, groups.ids, groups.begin, &exact,
-        [&](Index i, Index j) { return mayExchange(view, formFactor.rule, i, j); }, nearTerms);
+        [&](Index i, Index j) { return mayExchange(view, formFactor.rule, i, j); }, nearTerms,
+        nearReach);
     const FarFieldOcclusionResult r = far->occludeFarField(classifier);
     const BlockPairSource source{&classifier, &r.direct};
     c = makeVisibilityCorrection(patches, formFactor, options.samples, &*audit, &source,
@@ -511,7 +595,7 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
     decision.json["near_group_pairs"] = c.blockPairs;
     decision.json["near_group_pairs_culled"] = c.blockPairsCulled;
     decision.json["near_rays"] = c.rays;  // "rays" below: near and far
-    decision.json["far_field"]["summary"] = farSummary(r.far);
+    decision.json["far_field"]["summary"] = farSummary(r.far, method);
     c.rays += r.far.rays;
     c.seconds += r.seconds;
   } else {

@@ -29,8 +29,9 @@
 // culling, then rays; hidden pairs dropped, partial ones summed pair by
 // pair) and cast per-pair rays only in their near field and refined pairs.
 // They always use the audit's proofs for the culling, also under rays.
-// mlfmm does not model visibility yet: --visibility rays with it is an
-// InputError, and auto there warns and ignores occlusion.
+// mlfmm classifies its far node pairs the same way and refines the
+// partial ones into their children's pairs (methods/occluded_lists.hpp),
+// with per-pair rays only at the leaves and in its P2P lists.
 
 #include <memory>
 #include <string>
@@ -116,7 +117,16 @@ VisibilityCorrection makeVisibilityCorrection(const Patches& patches,
                                               const BlockPairSource* source = nullptr,
                                               double memoryBytes = 0.0);
 
-// Whether `method` (its CLI name) models visibility: direct and the box methods.
+// Rows `rows` of C x as the direct method with this visibility has them
+// (the reference of a sampled error at N too large for a direct solve
+// with rays): V by `samples` rays for every pair (i in rows, j) that may
+// exchange, whose shapes `audit` says need rays (every pair when audit is
+// null, as --visibility rays). #rows by 3.
+RgbField correctionAtRows(const Patches& patches, const FormFactorOptions& formFactor, int samples,
+                          const OcclusionAudit* audit, const std::vector<Index>& rows,
+                          const RgbField& x);
+
+// Whether `method` (its CLI name) models visibility: direct, the box methods and mlfmm.
 bool methodModelsVisibility(const std::string& method);
 
 // InputError naming --visibility when `method` cannot take `mode` (rays:
