@@ -3,9 +3,10 @@
 // it sends through the far field keeps mlfmm's error at the far field's own
 // level plus the budget; the pair classes still add up to N^2; the scene's
 // radiosity bounds hold at the solution of scenes A and B; the screen's
-// bounds hold receiver by receiver against the exact check, and what the
-// screen admits on them alone stays within the reported bound of a direct
-// apply.
+// bounds hold receiver by receiver against the exact check, the screen
+// stops early only where both its bounds already miss (after the exact
+// checks' cap is spent), and what the screen admits on them alone stays
+// within the reported bound of a direct apply.
 
 #include <gtest/gtest.h>
 
@@ -102,6 +103,48 @@ TEST(MixedPairs, SmoothPairsAddNoMoreThanTheBudgetToTheFarFieldsError) {
   EXPECT_LE(maxAbs(y, direct), bound + farField);
 }
 
+// A scene's patches in tree row order, as mlfmm hands them to the budget
+struct RowInputs {
+  RowPatches rows;
+  std::vector<double> weights;
+};
+RowInputs rowInputs(const Patches& p, const BoxTree& t) {
+  RowInputs in;
+  const std::vector<double> byId = radiosityBounds(p);
+  for (Index r = 0; r < p.size(); ++r) {
+    const Index id = t.order[static_cast<size_t>(r)];
+    in.rows.x.push_back(p.centre(id, 0));
+    in.rows.y.push_back(p.centre(id, 1));
+    in.rows.z.push_back(p.centre(id, 2));
+    in.rows.nx.push_back(p.normal(id, 0));
+    in.rows.ny.push_back(p.normal(id, 1));
+    in.rows.nz.push_back(p.normal(id, 2));
+    in.rows.areaOverPi.push_back(p.area(id) * std::numbers::inv_pi);
+    in.weights.push_back(byId[static_cast<size_t>(id)]);
+  }
+  return in;
+}
+
+// A scene's tree at leaf size 16 with its node boxes and rows: what a
+// budget reads (which must not outlive it)
+struct BudgetInputs {
+  static constexpr int kLeafSize = 16;
+  NormalSplitTree split;
+  NodeBoxes boxes;
+  RowInputs in;
+  MixedPairBudget budget(double tolerance, double cap) const {
+    return MixedPairBudget(split.tree, boxes, in.rows, in.weights, tolerance,
+                           kMixedCheckLeafPairs * kLeafSize * kLeafSize, cap);
+  }
+};
+BudgetInputs budgetInputs(const Patches& p) {
+  BudgetInputs b;
+  b.split = normalSplitTree(p.centre, p.normal, BudgetInputs::kLeafSize);
+  b.boxes = nodeBoxes(b.split.tree, p.centre, p.normal);
+  b.in = rowInputs(p, b.split.tree);
+  return b;
+}
+
 TEST(MixedPairs, ScreenBoundsHoldReceiverByReceiver) {
   // The screen (mixed_pairs.hpp) against the exact check on every mixed
   // node pair small enough to be screened (64 leaves' worth), scenes A and
@@ -116,36 +159,22 @@ TEST(MixedPairs, ScreenBoundsHoldReceiverByReceiver) {
   int zeroRejected = 0, smoothRejected = 0, zeroFits = 0;
   for (const char* file : {"a.json", "b.json"}) {
     SCOPED_TRACE(file);
-    const Patches& p = scene(file, 3000).patches;
-    const int leafSize = 16;
-    const NormalSplitTree split = normalSplitTree(p.centre, p.normal, leafSize);
-    const BoxTree& t = split.tree;
-    const NodeBoxes boxes = nodeBoxes(t, p.centre, p.normal);
-    RowPatches rows;
-    std::vector<double> weights;
-    const std::vector<double> byId = radiosityBounds(p);
-    for (Index r = 0; r < p.size(); ++r) {
-      const Index id = t.order[static_cast<size_t>(r)];
-      rows.x.push_back(p.centre(id, 0));
-      rows.y.push_back(p.centre(id, 1));
-      rows.z.push_back(p.centre(id, 2));
-      rows.nx.push_back(p.normal(id, 0));
-      rows.ny.push_back(p.normal(id, 1));
-      rows.nz.push_back(p.normal(id, 2));
-      rows.areaOverPi.push_back(p.area(id) * std::numbers::inv_pi);
-      weights.push_back(byId[static_cast<size_t>(id)]);
-    }
-    const double maxPairs = kMixedCheckLeafPairs * leafSize * leafSize;
-    const MixedPairBudget budget(t, boxes, rows, weights, tolerance, maxPairs, INFINITY);
+    const BudgetInputs inputs = budgetInputs(scene(file, 3000).patches);
+    const BoxTree& t = inputs.split.tree;
+    const NodeBoxes& boxes = inputs.boxes;
+    const MixedPairBudget budget = inputs.budget(tolerance, INFINITY);
     int mixed = 0;
+    std::vector<double> screenRows, checkRows;
     for (int target = 0; target < t.nodes(); ++target) {
       for (int source = 0; source < t.nodes(); ++source) {
         if (!budget.checkable(target, source) || classifyPair(boxes, target, source) != PairClass::Mixed) continue;
         ++mixed;
-        const auto screen = budget.screen(target, source, true);
-        const auto exact = budget.check(target, source);
+        screenRows.resize(budget.errorRows(target));
+        checkRows.resize(budget.errorRows(target));
+        const auto screen = budget.screen(target, source, true, screenRows.data());
+        const auto exact = budget.check(target, source, checkRows.data());
         double zeroMax = 0, smoothMax = 0, zeroBoundMax = 0;
-        for (size_t k = 0; k < exact.zero.size(); ++k) {
+        for (Index k = 0; k < exact.rows; ++k) {
           ASSERT_GE(screen.bound.zero[k], exact.zero[k]) << target << " <- " << source << " receiver " << k;
           ASSERT_GE(screen.bound.smooth[k], exact.smooth[k]) << target << " <- " << source << " receiver " << k;
           zeroMax = std::max(zeroMax, exact.zero[k]);
@@ -171,6 +200,62 @@ TEST(MixedPairs, ScreenBoundsHoldReceiverByReceiver) {
   EXPECT_GT(zeroRejected, 0);
   EXPECT_GT(smoothRejected, 0);
   EXPECT_GT(zeroFits, 0);
+}
+
+TEST(MixedPairs, ScreenStopsEarlyOnlyWhenBothBoundsMissAndTheCapIsSpent) {
+  // The screen after the cap is spent (cap 0) against the full screen
+  // (unlimited cap) on every mixed pair of scene A at N = 3000, leaf size
+  // 16, nothing spent, with and without the smooth model: a screen that
+  // stops (decidedRefine) must have, in the full screen's rows, a receiver
+  // whose zero bound exceeds the tolerance and, where smooth is allowed, one
+  // whose smooth bound does; every other screen's rows and units are the
+  // full screen's, bit for bit (the same arithmetic). The tolerance, 1e-5,
+  // makes each outcome occur, including "zero misses, smooth fits", where
+  // stopping would refuse a pair the bounds admit as smooth.
+  const double tolerance = 1e-5;
+  const BudgetInputs inputs = budgetInputs(scene("a.json", 3000).patches);
+  const BoxTree& t = inputs.split.tree;
+  const NodeBoxes& boxes = inputs.boxes;
+  const MixedPairBudget full = inputs.budget(tolerance, INFINITY);
+  const MixedPairBudget capped = inputs.budget(tolerance, 0.0);
+  int stopped = 0, zeroMissSmoothFits = 0, completed = 0;
+  std::vector<double> fullRows, cappedRows;
+  for (int target = 0; target < t.nodes(); ++target) {
+    for (int source = 0; source < t.nodes(); ++source) {
+      if (!full.checkable(target, source) || classifyPair(boxes, target, source) != PairClass::Mixed) continue;
+      for (const bool smoothAllowed : {false, true}) {
+        fullRows.assign(full.errorRows(target), -1.0);
+        cappedRows.assign(capped.errorRows(target), -1.0);
+        const auto a = full.screen(target, source, smoothAllowed, fullRows.data());
+        const auto b = capped.screen(target, source, smoothAllowed, cappedRows.data());
+        EXPECT_FALSE(a.decidedRefine) << "the full screen never stops";
+        double zeroMax = 0, smoothMax = 0;
+        for (Index k = 0; k < a.bound.rows; ++k) {
+          zeroMax = std::max(zeroMax, a.bound.zero[k]);
+          smoothMax = std::max(smoothMax, a.bound.smooth[k]);
+        }
+        if (smoothAllowed && zeroMax > tolerance && smoothMax <= tolerance) ++zeroMissSmoothFits;
+        if (b.decidedRefine) {
+          ++stopped;
+          EXPECT_GT(zeroMax, tolerance) << target << " <- " << source;
+          if (smoothAllowed) {
+            EXPECT_GT(smoothMax, tolerance) << target << " <- " << source;
+          }
+          continue;
+        }
+        ++completed;
+        ASSERT_EQ(fullRows, cappedRows) << target << " <- " << source;
+        EXPECT_EQ(a.bound.zeroUnit, b.bound.zeroUnit);
+        EXPECT_EQ(a.bound.smoothUnit, b.bound.smoothUnit);
+      }
+    }
+  }
+  RecordProperty("stopped", stopped);
+  RecordProperty("completed", completed);
+  RecordProperty("zero_misses_smooth_fits", zeroMissSmoothFits);
+  EXPECT_GT(stopped, 0);
+  EXPECT_GT(completed, 0);
+  EXPECT_GT(zeroMissSmoothFits, 0);
 }
 
 TEST(MixedPairs, ScreenedAdmissionsStayWithinTheReportedBoundOfADirectApply) {

@@ -5,6 +5,8 @@
 #include <deque>
 #include <utility>
 
+#include "core/timer.hpp"
+
 namespace radfmm {
 namespace {
 
@@ -44,15 +46,27 @@ class Traversal {
     // exact check gets within its cap; those checks in parallel; then the
     // visits in queue order, so that the budget is spent as by one thread
     std::vector<std::pair<int, int>> chunk;
+    std::vector<size_t> storageAt;  // per chunk pair: its screen's and check's rows in the buffers
     std::vector<Classified> classified;
     std::vector<size_t> toCheck;
+    // The per-receiver rows of a chunk's screens and of its checks, reused
+    // from chunk to chunk (they only grow)
+    std::vector<double> screenRows, checkRows;
+    Timer timer;
     while (!queue_.empty()) {
       chunk.clear();
-      Index rows = 0;
+      storageAt.clear();
+      size_t rows = 0;
       while (!queue_.empty() && chunk.size() < kChunkPairs && rows < kChunkRows) {
         chunk.push_back(queue_.front());
         queue_.pop_front();
-        if (mixed_ && mixed_->checkable(chunk.back().first, chunk.back().second)) rows += t_.patchesIn(chunk.back().first);
+        storageAt.push_back(rows);
+        const auto [target, source] = chunk.back();
+        if (mixed_ && mixed_->checkable(target, source)) rows += mixed_->errorRows(target);
+      }
+      if (screenRows.size() < rows) {
+        screenRows.resize(rows);
+        checkRows.resize(rows);
       }
       classified.assign(chunk.size(), {});
       const auto count = static_cast<Index>(chunk.size());
@@ -60,26 +74,32 @@ class Traversal {
       for (Index k = 0; k < count; ++k) {
         const auto [target, source] = chunk[static_cast<size_t>(k)];
         Classified& c = classified[static_cast<size_t>(k)];
-        c.cls = classifyPair(boxes_, target, source);
+        const PairBounds bounds = pairBounds(boxes_, target, source);
+        c.cls = classify(bounds);
         c.screened = c.cls == PairClass::Mixed && mixed_ && mixed_->checkable(target, source);
         if (!c.screened) continue;
         c.smooth = separated(target, source) &&
                    farCost(target, source) < static_cast<double>(t_.patchesIn(target) * t_.patchesIn(source));
-        c.screen = mixed_->screen(target, source, c.smooth);
+        double* storage = screenRows.data() + storageAt[static_cast<size_t>(k)];
+        c.screen = mixed_->screen(target, source, c.smooth, storage, bounds);
       }
+      lap(out_.stages.classifyAndScreen, timer);
       toCheck.clear();
       for (size_t k = 0; k < chunk.size(); ++k) {
         Classified& c = classified[k];
         if (c.screened && mixed_->reserveCheck(chunk[k].first, chunk[k].second, c.screen, c.smooth)) toCheck.push_back(k);
       }
+      lap(out_.stages.reserve, timer);
       const auto checks = static_cast<Index>(toCheck.size());
 #pragma omp parallel for schedule(dynamic, 1)
       for (Index m = 0; m < checks; ++m) {
         const size_t k = toCheck[static_cast<size_t>(m)];
-        classified[k].check = mixed_->check(chunk[k].first, chunk[k].second);
+        classified[k].check = mixed_->check(chunk[k].first, chunk[k].second, checkRows.data() + storageAt[k]);
         classified[k].checked = true;
       }
+      lap(out_.stages.check, timer);
       for (size_t k = 0; k < chunk.size(); ++k) visit(chunk[k].first, chunk[k].second, classified[k]);
+      lap(out_.stages.visit, timer);
     }
     const auto byId = [](int s) { return s; };
     out_.far = toList(std::move(far_), t_.nodes(), byId);
@@ -87,15 +107,21 @@ class Traversal {
     out_.p2l = toList(std::move(p2l_), t_.nodes(), byId);
     out_.direct = toList(std::move(direct_), t_.nodes(),
                          [&](int s) { return t_.patchBegin[at(s)]; });
+    lap(out_.stages.lists, timer);
     return std::move(out_);
   }
 
  private:
   // Node pairs per parallel chunk, and the receiver rows of the screens and
-  // exact checks a chunk may hold (four doubles each): 4096 pairs keep two
-  // threads busy, 2^20 rows bound the chunk's screens and checks to 32 MB.
+  // exact checks a chunk may hold (two doubles each in each buffer): 4096
+  // pairs keep two threads busy, 2^21 doubles per buffer bound them to 32 MB.
   static constexpr size_t kChunkPairs = 4096;
-  static constexpr Index kChunkRows = Index(1) << 20;
+  static constexpr size_t kChunkRows = size_t(1) << 21;
+
+  static void lap(double& stage, Timer& timer) {
+    stage += timer.seconds();
+    timer.restart();
+  }
 
   struct Classified {
     PairClass cls = PairClass::Mixed;

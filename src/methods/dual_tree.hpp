@@ -47,6 +47,14 @@ struct DualTreeLists {
   // (not in farPairs)
   Index mixedZeroPairs = 0, mixedFarPairs = 0;
   Index nodePairsVisited = 0;
+  // Wall seconds of the traversal's steps, summed over its chunks
+  struct Stages {
+    double classifyAndScreen = 0.0;  // parallel: classes, and the mixed pairs' screens
+    double reserve = 0.0;            // serial: which screened pairs the exact check gets
+    double check = 0.0;              // parallel: the exact checks
+    double visit = 0.0;              // serial: admissions, lists, refinement
+    double lists = 0.0;              // the lists sorted into compressed rows
+  } stages;
 };
 
 // tensorCost: kTensorCostPerPair, or what a test asks for. mixed: null

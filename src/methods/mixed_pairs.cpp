@@ -81,17 +81,20 @@ std::array<double, 4> MixedPairBudget::receiverErrors(Index i, Index j0, Index j
   return {zw, sw, zu, su};
 }
 
-MixedPairBudget::Errors MixedPairBudget::check(int target, int source) const {
+MixedPairBudget::Errors MixedPairBudget::check(int target, int source, double* storage) const {
   const auto t = static_cast<size_t>(target), s = static_cast<size_t>(source);
   const Index i0 = tree_.patchBegin[t], i1 = tree_.patchEnd[t];
   const Index j0 = tree_.patchBegin[s], j1 = tree_.patchEnd[s];
+  double* zero = storage;
+  double* smooth = storage + (i1 - i0);
   Errors e;
-  e.zero.resize(static_cast<size_t>(i1 - i0));
-  e.smooth.resize(static_cast<size_t>(i1 - i0));
+  e.zero = zero;
+  e.smooth = smooth;
+  e.rows = i1 - i0;
   for (Index i = i0; i < i1; ++i) {
     const auto [zw, sw, zu, su] = receiverErrors(i, j0, j1);
-    e.zero[static_cast<size_t>(i - i0)] = zw;
-    e.smooth[static_cast<size_t>(i - i0)] = sw;
+    zero[i - i0] = zw;
+    smooth[i - i0] = sw;
     e.zeroUnit = std::max(e.zeroUnit, zu);
     e.smoothUnit = std::max(e.smoothUnit, su);
   }
@@ -104,9 +107,14 @@ namespace {
 constexpr double kBoundMargin = 1.0 + 1e-9;
 constexpr double kLowerMargin = 1.0 - 1e-9;
 
+// Receivers per block of the screen, between its tests for an early end:
+// two AVX-512 vectors of doubles
+constexpr Index kScreenBlock = 16;
+
 }  // namespace
 
-MixedPairBudget::Screen MixedPairBudget::screen(int target, int source, bool smoothAllowed) const {
+MixedPairBudget::Screen MixedPairBudget::screen(int target, int source, bool smoothAllowed, double* storage,
+                                                const PairBounds& pair) const {
   const auto t = static_cast<size_t>(target), s = static_cast<size_t>(source);
   const Index i0 = tree_.patchBegin[t], i1 = tree_.patchEnd[t];
   const Index j0 = tree_.patchBegin[s], j1 = tree_.patchEnd[s];
@@ -115,8 +123,10 @@ MixedPairBudget::Screen MixedPairBudget::screen(int target, int source, bool smo
   const double area = areaPrefix_[static_cast<size_t>(j1)] - areaPrefix_[static_cast<size_t>(j0)];
   Screen sc;
   Errors& e = sc.bound;
-  e.zero.resize(static_cast<size_t>(i1 - i0));
-  e.smooth.resize(static_cast<size_t>(i1 - i0));
+  const Index rows = i1 - i0;
+  e.zero = storage;
+  e.smooth = storage + rows;
+  e.rows = rows;
   // Per receiver i: a = n_i.d over d = c_j - c_i in S's centre box (exact
   // for a box); b = n_j.(c_i - c_j) = n_j.(c_i - o) - e_j over S's normal
   // box and e range (admissibility.hpp), intersected with the pair's own
@@ -132,7 +142,6 @@ MixedPairBudget::Screen MixedPairBudget::screen(int target, int source, bool smo
   // no libm call: it vectorises.
   // The exact sums' a and b near 0 may round to the other sign: the
   // intervals are widened by 1e-12 |d|max (their rounding is 1e-16 |d|).
-  const PairBounds pair = pairBounds(boxes, target, source);
   const double pad = 1e-12 * pair.dMax;
   const Interval pairB = pair.b;
   const double lo0 = boxes.lo[s][0], lo1 = boxes.lo[s][1], lo2 = boxes.lo[s][2];
@@ -148,63 +157,83 @@ MixedPairBudget::Screen MixedPairBudget::screen(int target, int source, bool smo
   const double* __restrict ny = rows_.ny.data();
   const double* __restrict nz = rows_.nz.data();
   const double* __restrict spent = spent_.data();
-  double* __restrict zero = e.zero.data();
-  double* __restrict smooth = e.smooth.data();
+  double* __restrict zero = storage;
+  double* __restrict smooth = storage + rows;
   double zeroUnit = 0.0, smoothUnit = 0.0;
-  int zeroOut = 0, smoothOut = 0;
+  int zeroOver = 0, smoothOver = 0;
   const auto lower = [](double p, double q) { return p < q ? p : q; };
   const auto upper = [](double p, double q) { return p > q ? p : q; };
-#pragma omp simd reduction(max : zeroUnit, smoothUnit) reduction(| : zeroOut, smoothOut)
-  for (Index i = i0; i < i1; ++i) {
-    const double dlo[3] = {lo0 - x[i], lo1 - y[i], lo2 - z[i]};
-    const double dhi[3] = {hi0 - x[i], hi1 - y[i], hi2 - z[i]};
-    const double n[3] = {nx[i], ny[i], nz[i]};
-    const double v[3] = {x[i] - o0, y[i] - o1, z[i] - o2};
-    const double nl[3] = {nlo0, nlo1, nlo2}, nh[3] = {nhi0, nhi1, nhi2};
-    double aLo = 0, aHi = 0, ownLo = 0, ownHi = 0, gap2 = 0, far2 = 0;
-    for (int k = 0; k < 3; ++k) {
-      const double p = n[k] * dlo[k], q = n[k] * dhi[k];
-      aLo += lower(p, q);
-      aHi += upper(p, q);
-      const double pl = nl[k] * v[k], ph = nh[k] * v[k];
-      ownLo += lower(pl, ph);
-      ownHi += upper(pl, ph);
-      const double g = upper(upper(dlo[k], -dhi[k]), 0.0);
-      gap2 += g * g;
-      far2 += upper(dlo[k] * dlo[k], dhi[k] * dhi[k]);
+  // Whether the exact check could still take this pair (mixed_pairs.hpp):
+  // the cap only fills, so what is spent now bounds what the reserve sees
+  const double pairs = static_cast<double>(rows) * static_cast<double>(j1 - j0);
+  const bool checkLeft = reservedPairs_ + pairs <= maxCheckedPairs_;
+  int zeroOut = 0, smoothOut = 0;
+  // In blocks of receivers, so that a pair decided for refinement stops
+  for (Index b0 = i0; b0 < i1; b0 += kScreenBlock) {
+    const Index b1 = std::min(i1, b0 + kScreenBlock);
+#pragma omp simd reduction(max : zeroUnit, smoothUnit) reduction(| : zeroOut, smoothOut, zeroOver, smoothOver)
+    for (Index i = b0; i < b1; ++i) {
+      const double dlo[3] = {lo0 - x[i], lo1 - y[i], lo2 - z[i]};
+      const double dhi[3] = {hi0 - x[i], hi1 - y[i], hi2 - z[i]};
+      const double n[3] = {nx[i], ny[i], nz[i]};
+      const double v[3] = {x[i] - o0, y[i] - o1, z[i] - o2};
+      const double nl[3] = {nlo0, nlo1, nlo2}, nh[3] = {nhi0, nhi1, nhi2};
+      double aLo = 0, aHi = 0, ownLo = 0, ownHi = 0, gap2 = 0, far2 = 0;
+      for (int k = 0; k < 3; ++k) {
+        const double p = n[k] * dlo[k], q = n[k] * dhi[k];
+        aLo += lower(p, q);
+        aHi += upper(p, q);
+        const double pl = nl[k] * v[k], ph = nh[k] * v[k];
+        ownLo += lower(pl, ph);
+        ownHi += upper(pl, ph);
+        const double g = upper(upper(dlo[k], -dhi[k]), 0.0);
+        gap2 += g * g;
+        far2 += upper(dlo[k] * dlo[k], dhi[k] * dhi[k]);
+      }
+      aLo -= pad;
+      aHi += pad;
+      const double bLo = upper(pairB.lo, ownLo - eHi) - pad, bHi = lower(pairB.hi, ownHi - eLo) + pad;
+      const double r2 = upper(gap2, kCoincidentSquaredDistance<double>);
+      const double cap = 1.0 / r2, inv = cap * cap;
+      const double facing = aHi > 0.0 && bHi > 0.0 ? lower(aHi * bHi * inv, cap) : 0.0;
+      const double absA = upper(-aLo, aHi), absB = upper(-bLo, bHi);
+      const double negA = upper(0.0, -aLo), negB = upper(0.0, -bLo);
+      const bool allFacing = aLo > 0.0 && bLo > 0.0, noneFacing = aHi <= 0.0 || bHi <= 0.0;
+      const double clamped = allFacing ? 0.0 : lower(upper(negA * absB, absA * negB) * inv, cap);
+      const double farInv = kLowerMargin / (far2 * far2);
+      const double minA = aLo > 0.0 ? aLo : (aHi < 0.0 ? -aHi : 0.0);
+      const double minB = bLo > 0.0 ? bLo : (bHi < 0.0 ? -bHi : 0.0);
+      const double zeroLow = allFacing ? aLo * bLo * farInv * weight : 0.0;
+      const double smoothLow = noneFacing ? minA * minB * farInv * weight : 0.0;
+      zeroOut |= spent[i] + zeroLow > tolerance_ ? 1 : 0;
+      smoothOut |= spent[i] + smoothLow > tolerance_ ? 1 : 0;
+      const double zeroBound = kBoundMargin * facing * weight;
+      zero[i - i0] = zeroBound;
+      const double smoothBound = kBoundMargin * clamped * weight;
+      smooth[i - i0] = smoothBound;
+      // fits() of both bounds, in the same pass
+      zeroOver |= spent[i] + zeroBound > tolerance_ ? 1 : 0;
+      smoothOver |= spent[i] + smoothBound > tolerance_ ? 1 : 0;
+      zeroUnit = upper(zeroUnit, kBoundMargin * facing * area);
+      smoothUnit = upper(smoothUnit, kBoundMargin * clamped * area);
     }
-    aLo -= pad;
-    aHi += pad;
-    const double bLo = upper(pairB.lo, ownLo - eHi) - pad, bHi = lower(pairB.hi, ownHi - eLo) + pad;
-    const double r2 = upper(gap2, kCoincidentSquaredDistance<double>);
-    const double cap = 1.0 / r2, inv = cap * cap;
-    const double facing = aHi > 0.0 && bHi > 0.0 ? lower(aHi * bHi * inv, cap) : 0.0;
-    const double absA = upper(-aLo, aHi), absB = upper(-bLo, bHi);
-    const double negA = upper(0.0, -aLo), negB = upper(0.0, -bLo);
-    const bool allFacing = aLo > 0.0 && bLo > 0.0, noneFacing = aHi <= 0.0 || bHi <= 0.0;
-    const double clamped = allFacing ? 0.0 : lower(upper(negA * absB, absA * negB) * inv, cap);
-    const double farInv = kLowerMargin / (far2 * far2);
-    const double minA = aLo > 0.0 ? aLo : (aHi < 0.0 ? -aHi : 0.0);
-    const double minB = bLo > 0.0 ? bLo : (bHi < 0.0 ? -bHi : 0.0);
-    const double zeroLow = allFacing ? aLo * bLo * farInv * weight : 0.0;
-    const double smoothLow = noneFacing ? minA * minB * farInv * weight : 0.0;
-    zeroOut |= spent[i] + zeroLow > tolerance_ ? 1 : 0;
-    smoothOut |= spent[i] + smoothLow > tolerance_ ? 1 : 0;
-    zero[i - i0] = kBoundMargin * facing * weight;
-    smooth[i - i0] = kBoundMargin * clamped * weight;
-    zeroUnit = upper(zeroUnit, kBoundMargin * facing * area);
-    smoothUnit = upper(smoothUnit, kBoundMargin * clamped * area);
+    if (!checkLeft && zeroOver != 0 && (!smoothAllowed || smoothOver != 0)) {
+      sc.decidedRefine = true;
+      break;
+    }
   }
   e.zeroUnit = zeroUnit;
   e.smoothUnit = smoothUnit;
+  sc.zeroMisses = zeroOver != 0;
+  sc.smoothMisses = smoothOver != 0;
   sc.zeroRejected = zeroOut != 0;
   sc.smoothRejected = smoothOut != 0;
   // The sample tier: a receiver whose exact error has no room rejects the
   // model. The receivers with the largest bounds are sampled, ties to the first.
-  const auto sample = [&](const std::vector<double>& err, bool& zeroRejected, bool& smoothRejected) {
+  const auto sample = [&](const double* err, bool& zeroRejected, bool& smoothRejected) {
     std::array<size_t, kScreenSamples> top;
     int count = 0;
-    for (size_t k = 0; k < err.size(); ++k) {
+    for (size_t k = 0; k < static_cast<size_t>(rows); ++k) {
       int m = count < kScreenSamples ? count++ : kScreenSamples;
       while (m > 0 && err[k] > err[top[static_cast<size_t>(m - 1)]]) {
         if (m < kScreenSamples) top[static_cast<size_t>(m)] = top[static_cast<size_t>(m - 1)];
@@ -221,21 +250,23 @@ MixedPairBudget::Screen MixedPairBudget::screen(int target, int source, bool smo
       smoothRejected = smoothRejected || spent + sums[1] > tolerance_;
     }
   };
-  if (fits(target, e.zero)) {  // admitted on the bound
+  if (zeroOver == 0) {  // admitted on the bound
     sc.zeroRejected = false;
     return sc;
   }
+  if (sc.decidedRefine || !checkLeft) return sc;  // only a bound that fits can admit it
   if (!sc.zeroRejected) sample(e.zero, sc.zeroRejected, sc.smoothRejected);
-  if (sc.zeroRejected && smoothAllowed && !sc.smoothRejected && !fits(target, e.smooth)) {
+  if (sc.zeroRejected && smoothAllowed && !sc.smoothRejected && smoothOver != 0) {
     bool zeroAgain = sc.zeroRejected;
     sample(e.smooth, zeroAgain, sc.smoothRejected);
   }
   return sc;
 }
 
-bool MixedPairBudget::fits(int target, const std::vector<double>& err) const {
+bool MixedPairBudget::fits(int target, const double* err) const {
   const auto i0 = static_cast<size_t>(tree_.patchBegin[static_cast<size_t>(target)]);
-  for (size_t k = 0; k < err.size(); ++k) {
+  const auto rows = static_cast<size_t>(tree_.patchesIn(target));
+  for (size_t k = 0; k < rows; ++k) {
     if (spent_[i0 + k] + err[k] > tolerance_) return false;
   }
   return true;
@@ -244,9 +275,13 @@ bool MixedPairBudget::fits(int target, const std::vector<double>& err) const {
 bool MixedPairBudget::reserveCheck(int target, int source, const Screen& sc, bool smoothAllowed) {
   ++counts_.screenedNodePairs;
   counts_.sampledPairs += sc.sampledPairs;
-  if (fits(target, sc.bound.zero)) return false;  // admitted on the bound
+  if (sc.decidedRefine) {
+    ++counts_.refinedAfterCapNodePairs;
+    return false;
+  }
+  if (!sc.zeroMisses && fits(target, sc.bound.zero)) return false;  // admitted on the bound
   if (sc.zeroRejected && (!smoothAllowed || sc.smoothRejected)) return false;  // refined
-  if (sc.zeroRejected && fits(target, sc.bound.smooth)) return false;  // smooth on the bound
+  if (sc.zeroRejected && !sc.smoothMisses && fits(target, sc.bound.smooth)) return false;  // smooth on the bound
   const double pairs = static_cast<double>(tree_.patchesIn(target)) * static_cast<double>(tree_.patchesIn(source));
   if (reservedPairs_ + pairs > maxCheckedPairs_) {
     ++counts_.cappedNodePairs;
@@ -258,13 +293,15 @@ bool MixedPairBudget::reserveCheck(int target, int source, const Screen& sc, boo
 
 MixedPairBudget::Treatment MixedPairBudget::admit(int target, int source, const Screen& sc,
                                                   const Errors* exact, bool smoothAllowed) {
+  if (sc.decidedRefine) return Treatment::Refine;  // its rows are incomplete
   const auto i0 = static_cast<size_t>(tree_.patchBegin[static_cast<size_t>(target)]);
   if (exact) {
     ++counts_.checkedNodePairs;
     counts_.checkedPairs += tree_.patchesIn(target) * tree_.patchesIn(source);
   }
-  const auto spend = [&](const std::vector<double>& err, Treatment treatment, double unit) {
-    for (size_t k = 0; k < err.size(); ++k) spent_[i0 + k] += err[k];
+  const auto spend = [&](const double* err, Treatment treatment, double unit) {
+    const auto rows = static_cast<size_t>(tree_.patchesIn(target));
+    for (size_t k = 0; k < rows; ++k) spent_[i0 + k] += err[k];
     admitted_.push_back({target, source, treatment, unit, exact == nullptr});
     if (!exact) ++counts_.boundAdmittedNodePairs;
     return treatment;
@@ -275,8 +312,10 @@ MixedPairBudget::Treatment MixedPairBudget::admit(int target, int source, const 
     return Treatment::Refine;
   }
   const Errors& b = sc.bound;
-  if (!sc.zeroRejected && fits(target, b.zero)) return spend(b.zero, Treatment::Zero, b.zeroUnit);
-  if (smoothAllowed && !sc.smoothRejected && fits(target, b.smooth)) return spend(b.smooth, Treatment::Smooth, b.smoothUnit);
+  if (!sc.zeroRejected && !sc.zeroMisses && fits(target, b.zero)) return spend(b.zero, Treatment::Zero, b.zeroUnit);
+  if (smoothAllowed && !sc.smoothRejected && !sc.smoothMisses && fits(target, b.smooth)) {
+    return spend(b.smooth, Treatment::Smooth, b.smoothUnit);
+  }
   return Treatment::Refine;
 }
 

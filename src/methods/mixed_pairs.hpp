@@ -43,9 +43,13 @@
 //           (maxCheckedPairs); beyond it the pair is refined, which is exact.
 //
 // A pair too large for the check (more than maxCheckPairs patch pairs) is
-// refined unscreened: its children are screened in turn.
+// refined unscreened: its children are screened in turn. Once the cap
+// cannot take a pair, its screen neither samples (a sample can only refuse a
+// model whose bound already misses, and without the check the bound is all
+// that admits) nor finishes when both models' bounds miss some receiver.
 
 #include <array>
+#include <cstddef>
 #include <vector>
 
 #include "boxes/admissibility.hpp"
@@ -114,10 +118,18 @@ class MixedPairBudget {
 
   // Per receiver row of the target, each model's weighted error (exact, or
   // an upper bound), and over the receivers the largest unweighted one.
+  // The rows are the caller's storage (errorRows(target) doubles: zero's
+  // rows, then smooth's): the traversal keeps one buffer per chunk of node
+  // pairs, not two allocations per pair (a million screens at N = 1e5 on
+  // scene A; malloc and free were a tenth of its setup's profile).
   struct Errors {
-    std::vector<double> zero, smooth;
+    const double* zero = nullptr;    // #rows of the target
+    const double* smooth = nullptr;  // #rows of the target
+    Index rows = 0;
     double zeroUnit = 0.0, smoothUnit = 0.0;
   };
+  // The doubles one screen or check of a pair with this target writes.
+  std::size_t errorRows(int target) const { return 2 * static_cast<std::size_t>(tree_.patchesIn(target)); }
 
   // The first two tiers for one mixed pair, against the budget spent so far.
   // Reads only (the budget is spent between screens, never during them):
@@ -126,17 +138,34 @@ class MixedPairBudget {
   struct Screen {
     Errors bound;                       // upper bounds
     bool zeroRejected = false, smoothRejected = false;  // by a sampled receiver
+    // The bound misses some receiver's room at the budget the screen read,
+    // so it misses it later too (the budget spent only grows): the reserve
+    // and the admission skip its fits()
+    bool zeroMisses = false, smoothMisses = false;
+    // After the cap is spent (no exact check left for a pair this size) a
+    // pair is admitted only on a bound that fits; once both bounds (zero's,
+    // and smooth's when allowed) miss some receiver's room, the rest of the
+    // screen cannot change that (the budget spent only grows), so it stops:
+    // the rows are then incomplete and the pair is refined.
+    bool decidedRefine = false;
     Index sampledPairs = 0;
   };
-  Screen screen(int target, int source, bool smoothAllowed) const;
+  // storage: errorRows(target) doubles, which the Screen's bounds point into.
+  // pair: pairBounds(boxes, target, source), which the traversal has from
+  // the pair's classification.
+  Screen screen(int target, int source, bool smoothAllowed, double* storage, const PairBounds& pair) const;
+  Screen screen(int target, int source, bool smoothAllowed, double* storage) const {
+    return screen(target, source, smoothAllowed, storage, pairBounds(*boxes_, target, source));
+  }
 
   // Whether the screen leaves the pair to the exact check; if so and the
   // cap allows its pairs, reserves them and returns true. In traversal
   // order (the cap is spent as by one thread).
   bool reserveCheck(int target, int source, const Screen& screen, bool smoothAllowed);
 
-  // The exact check of one mixed pair. Reads only.
-  Errors check(int target, int source) const;
+  // The exact check of one mixed pair, into storage (errorRows(target)
+  // doubles). Reads only.
+  Errors check(int target, int source, double* storage) const;
 
   // The admission, in the traversal's order: Zero when the dropped part
   // fits every receiver's remaining budget, else Smooth when `smoothAllowed`
@@ -164,6 +193,7 @@ class MixedPairBudget {
     Index screenedNodePairs = 0, sampledPairs = 0;  // sampledPairs: patch pairs summed by the sample tier
     Index checkedNodePairs = 0, checkedPairs = 0;   // the exact checks
     Index cappedNodePairs = 0;   // left to the check, refused by the cap (refined)
+    Index refinedAfterCapNodePairs = 0;  // screened after the cap was spent, both bounds missing: refined, unsampled
     Index boundAdmittedNodePairs = 0;  // admitted on a screening bound
   };
   const Counts& counts() const { return counts_; }
@@ -172,7 +202,7 @@ class MixedPairBudget {
 
  private:
   // Whether every receiver of the target still has room for `err`
-  bool fits(int target, const std::vector<double>& err) const;
+  bool fits(int target, const double* err) const;
   // Receiver row i against source rows [j0, j1): {zero weighted, smooth
   // weighted, zero unit, smooth unit}, the exact check's sums
   std::array<double, 4> receiverErrors(Index i, Index j0, Index j1) const;

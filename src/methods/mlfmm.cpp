@@ -44,22 +44,27 @@ class MlfmmOperator final : public GatherOperator {
  public:
   MlfmmOperator(const Patches& patches, const MlfmmOptions& options)
       : options_((validate(options), options)), basis_(options.order), points_(basis_.points()) {
-    Timer timer;
+    // Each setup stage timed by name (parameters' setup_stages)
+    Timer timer, stage;
     const KernelFrame frame = kernelFrame(patches);
     const Index n = patches.size();
     Vec3Field centres(n, 3);
     for (Index i = 0; i < n; ++i) centres.row(i) = frame.fromWorld(patches.centre.row(i).transpose()).transpose();
     split_ = normalSplitTree(centres, patches.normal, options_.leafSize);
+    setupLap("tree", stage);
     const BoxTree& t = split_.tree;
     const NodeBoxes boxes = nodeBoxes(t, centres, patches.normal);
+    setupLap("node-boxes", stage);
     if (options_.mixedTolerance > 0.0) {
       const double leaf = options_.leafSize;
       budget_ = std::make_unique<MixedPairBudget>(t, boxes, rowPatches(patches, frame, centres), rowBounds(patches),
                                                   options_.mixedTolerance, kMixedCheckLeafPairs * leaf * leaf,
                                                   options_.mixedCheckLeavesPerPatch * leaf * static_cast<double>(n));
     }
+    setupLap("mixed-budget", stage);
     lists_ = dualTreeLists(split_, boxes, options_.theta, points_, options_.tensorCost, budget_.get());
     if (budget_) budget_->release();
+    setupLap("traversal", stage);
 
     // Patches in tree row order, as the pair loops read them
     Surface s;
@@ -78,7 +83,9 @@ class MlfmmOperator final : public GatherOperator {
     for (int leaf : t.leaves) {
       if (!lists_.direct.of(leaf).empty()) directTargets_.push_back(leaf);
     }
+    setupLap("direct-lists", stage);
     planFarField();
+    setupLap("far-plan", stage);
     setupSeconds_ = timer.seconds();
   }
 
@@ -185,12 +192,22 @@ class MlfmmOperator final : public GatherOperator {
           {"checked_pairs", mixed.checkedPairs},
           {"check_cap_pairs", budget_ ? budget_->maxCheckedPairs() : 0.0},
           {"capped_node_pairs", mixed.cappedNodePairs},
+          {"refined_after_cap_node_pairs", mixed.refinedAfterCapNodePairs},
           {"admitted_node_pairs", budget_ ? budget_->admitted().size() : 0},
           {"admitted_on_bound_node_pairs", mixed.boundAdmittedNodePairs},
           {"largest_budget_spent", budget_ ? budget_->largestSpent() : 0.0},
           {"last_apply_error_bound", lastMixedBound_}}},
         {"tree_setup_seconds", setupSeconds_},
     };
+    nlohmann::json setup = nlohmann::json::object();
+    for (const StageTime& st : setupStages_) setup[st.name] = st.seconds;
+    const DualTreeLists::Stages& ts = lists_.stages;
+    setup["traversal_steps"] = {{"classify_and_screen", ts.classifyAndScreen},
+                                {"reserve", ts.reserve},
+                                {"check", ts.check},
+                                {"visit", ts.visit},
+                                {"lists", ts.lists}};
+    j["setup_stages"] = setup;
     j["summary"] = fmt::format(
         "mlfmm tree: {} normal classes, {} levels, {} nodes, {} leaves (leaf size {}, largest {}); "
         "lists: {} M2L, {} M2P, {} P2L, {} P2P entries; patch pairs: {:.2f}% zero, {:.2f}% facing far field "
@@ -544,6 +561,11 @@ class MlfmmOperator final : public GatherOperator {
     }
   }
 
+  void setupLap(const char* name, Timer& timer) {
+    setupStages_.push_back({name, timer.seconds()});
+    timer.restart();
+  }
+
   void lap(const char* stage, Timer& timer) {
     stages_.push_back({stage, timer.seconds()});
     timer.restart();
@@ -568,7 +590,7 @@ class MlfmmOperator final : public GatherOperator {
   double setupSeconds_ = 0.0;
   std::unique_ptr<MixedPairBudget> budget_;  // null with --mixed-tol 0
   double lastMixedBound_ = 0.0;
-  std::vector<StageTime> stages_;
+  std::vector<StageTime> stages_, setupStages_;
 };
 
 }  // namespace
