@@ -195,16 +195,25 @@ MixedPairBudget::Screen MixedPairBudget::screen(int target, int source, bool smo
       const double bLo = upper(pairB.lo, ownLo - eHi) - pad, bHi = lower(pairB.hi, ownHi - eLo) + pad;
       const double r2 = upper(gap2, kCoincidentSquaredDistance<double>);
       const double cap = 1.0 / r2, inv = cap * cap;
-      const double facing = aHi > 0.0 && bHi > 0.0 ? lower(aHi * bHi * inv, cap) : 0.0;
+      // Every product computed, then selected: no floating-point operation
+      // under a branch, which GCC (trapping math) will not if-convert, so
+      // that the loop vectorises (it ran scalar)
       const double absA = upper(-aLo, aHi), absB = upper(-bLo, bHi);
       const double negA = upper(0.0, -aLo), negB = upper(0.0, -bLo);
-      const bool allFacing = aLo > 0.0 && bLo > 0.0, noneFacing = aHi <= 0.0 || bHi <= 0.0;
-      const double clamped = allFacing ? 0.0 : lower(upper(negA * absB, absA * negB) * inv, cap);
+      const bool someFacing = (aHi > 0.0) & (bHi > 0.0);
+      const bool allFacing = (aLo > 0.0) & (bLo > 0.0), noneFacing = !someFacing;
+      const double facingAll = lower(aHi * bHi * inv, cap);
+      const double clampedAll = lower(upper(negA * absB, absA * negB) * inv, cap);
+      const double facing = someFacing ? facingAll : 0.0;
+      const double clamped = allFacing ? 0.0 : clampedAll;
       const double farInv = kLowerMargin / (far2 * far2);
-      const double minA = aLo > 0.0 ? aLo : (aHi < 0.0 ? -aHi : 0.0);
-      const double minB = bLo > 0.0 ? bLo : (bHi < 0.0 ? -bHi : 0.0);
-      const double zeroLow = allFacing ? aLo * bLo * farInv * weight : 0.0;
-      const double smoothLow = noneFacing ? minA * minB * farInv * weight : 0.0;
+      // The least |a| over the range (0 when it holds 0), and |b|'s
+      const double minA = upper(upper(aLo, -aHi), 0.0);
+      const double minB = upper(upper(bLo, -bHi), 0.0);
+      const double zeroLowAll = aLo * bLo * farInv * weight;
+      const double smoothLowAll = minA * minB * farInv * weight;
+      const double zeroLow = allFacing ? zeroLowAll : 0.0;
+      const double smoothLow = noneFacing ? smoothLowAll : 0.0;
       zeroOut |= spent[i] + zeroLow > tolerance_ ? 1 : 0;
       smoothOut |= spent[i] + smoothLow > tolerance_ ? 1 : 0;
       const double zeroBound = kBoundMargin * facing * weight;
