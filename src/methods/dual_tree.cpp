@@ -48,40 +48,55 @@ class Traversal {
     std::vector<std::pair<int, int>> chunk;
     std::vector<size_t> storageAt;  // per chunk pair: its screen's and check's rows in the buffers
     std::vector<Classified> classified;
-    std::vector<size_t> toCheck;
+    std::vector<size_t> toScreen, toCheck;
     // The per-receiver rows of a chunk's screens and of its checks, reused
-    // from chunk to chunk (they only grow)
+    // from chunk to chunk (they only grow), for the pairs screened only:
+    // rows for every checkable pair (most are zero or facing on scene B)
+    // grew them to 32 MB, zeroed and faulted in
     std::vector<double> screenRows, checkRows;
     Timer timer;
     while (!queue_.empty()) {
       chunk.clear();
-      storageAt.clear();
-      size_t rows = 0;
-      while (!queue_.empty() && chunk.size() < kChunkPairs && rows < kChunkRows) {
+      size_t checkableRows = 0;
+      while (!queue_.empty() && chunk.size() < kChunkPairs && checkableRows < kChunkRows) {
         chunk.push_back(queue_.front());
         queue_.pop_front();
-        storageAt.push_back(rows);
         const auto [target, source] = chunk.back();
-        if (mixed_ && mixed_->checkable(target, source)) rows += mixed_->errorRows(target);
+        if (mixed_ && mixed_->checkable(target, source)) checkableRows += mixed_->errorRows(target);
+      }
+      classified.assign(chunk.size(), {});
+      const auto count = static_cast<Index>(chunk.size());
+#pragma omp parallel for schedule(dynamic, 16)
+      for (Index k = 0; k < count; ++k) {
+        const auto [target, source] = chunk[static_cast<size_t>(k)];
+        Classified& c = classified[static_cast<size_t>(k)];
+        c.bounds = pairBounds(boxes_, target, source);
+        c.cls = classify(c.bounds);
+        c.screened = c.cls == PairClass::Mixed && mixed_ && mixed_->checkable(target, source);
+        if (!c.screened) continue;
+        c.smooth = separated(target, source) &&
+                   farCost(target, source) < static_cast<double>(t_.patchesIn(target) * t_.patchesIn(source));
+      }
+      // The screened pairs' rows in the buffers
+      toScreen.clear();
+      storageAt.assign(chunk.size(), 0);
+      size_t rows = 0;
+      for (size_t k = 0; k < chunk.size(); ++k) {
+        if (!classified[k].screened) continue;
+        toScreen.push_back(k);
+        storageAt[k] = rows;
+        rows += mixed_->errorRows(chunk[k].first);
       }
       if (screenRows.size() < rows) {
         screenRows.resize(rows);
         checkRows.resize(rows);
       }
-      classified.assign(chunk.size(), {});
-      const auto count = static_cast<Index>(chunk.size());
+      const auto screens = static_cast<Index>(toScreen.size());
 #pragma omp parallel for schedule(dynamic, 1)
-      for (Index k = 0; k < count; ++k) {
-        const auto [target, source] = chunk[static_cast<size_t>(k)];
-        Classified& c = classified[static_cast<size_t>(k)];
-        const PairBounds bounds = pairBounds(boxes_, target, source);
-        c.cls = classify(bounds);
-        c.screened = c.cls == PairClass::Mixed && mixed_ && mixed_->checkable(target, source);
-        if (!c.screened) continue;
-        c.smooth = separated(target, source) &&
-                   farCost(target, source) < static_cast<double>(t_.patchesIn(target) * t_.patchesIn(source));
-        double* storage = screenRows.data() + storageAt[static_cast<size_t>(k)];
-        c.screen = mixed_->screen(target, source, c.smooth, storage, bounds);
+      for (Index m = 0; m < screens; ++m) {
+        const size_t k = toScreen[static_cast<size_t>(m)];
+        Classified& c = classified[k];
+        c.screen = mixed_->screen(chunk[k].first, chunk[k].second, c.smooth, screenRows.data() + storageAt[k], c.bounds);
       }
       lap(out_.stages.classifyAndScreen, timer);
       toCheck.clear();
@@ -124,6 +139,7 @@ class Traversal {
   }
 
   struct Classified {
+    PairBounds bounds{};
     PairClass cls = PairClass::Mixed;
     bool screened = false;  // a mixed pair the budget screened
     bool smooth = false;    // and may admit as smooth (separated, far pass cheaper than P2P)
