@@ -5,6 +5,8 @@
 #include <deque>
 #include <utility>
 
+#include "core/timer.hpp"
+
 namespace radfmm {
 namespace {
 
@@ -56,58 +58,98 @@ class Traversal {
     // exact check gets within its cap; those checks in parallel; then the
     // visits in queue order, so that the budget is spent as by one thread
     std::vector<std::pair<int, int>> chunk;
+    std::vector<size_t> storageAt;  // per chunk pair: its screen's and check's rows in the buffers
     std::vector<Classified> classified;
-    std::vector<size_t> toCheck;
+    std::vector<size_t> toScreen, toCheck;
+    // The per-receiver rows of a chunk's screens and of its checks, reused
+    // from chunk to chunk (they only grow), for the pairs screened only:
+    // rows for every checkable pair (most are zero or facing on scene B)
+    // grew them to 32 MB, zeroed and faulted in
+    std::vector<double> screenRows, checkRows;
+    Timer timer;
     while (!queue_.empty()) {
       chunk.clear();
-      Index rows = 0;
-      while (!queue_.empty() && chunk.size() < kChunkPairs && rows < kChunkRows) {
+      size_t checkableRows = 0;
+      while (!queue_.empty() && chunk.size() < kChunkPairs && checkableRows < kChunkRows) {
         chunk.push_back(queue_.front());
         queue_.pop_front();
-        if (mixed_ && mixed_->checkable(chunk.back().first, chunk.back().second)) rows += t_.patchesIn(chunk.back().first);
+        const auto [target, source] = chunk.back();
+        if (mixed_ && mixed_->checkable(target, source)) checkableRows += mixed_->errorRows(target);
       }
       classified.assign(chunk.size(), {});
       const auto count = static_cast<Index>(chunk.size());
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 16)
       for (Index k = 0; k < count; ++k) {
         const auto [target, source] = chunk[static_cast<size_t>(k)];
         Classified& c = classified[static_cast<size_t>(k)];
-        c.cls = classifyPair(boxes_, target, source);
+        c.bounds = pairBounds(boxes_, target, source);
+        c.cls = classify(c.bounds);
         c.screened = c.cls == PairClass::Mixed && mixed_ && mixed_->checkable(target, source);
         if (!c.screened) continue;
         c.smooth = separated(target, source) &&
                    farCost(target, source) < static_cast<double>(t_.patchesIn(target) * t_.patchesIn(source));
-        c.screen = mixed_->screen(target, source, c.smooth);
       }
+      // The screened pairs' rows in the buffers
+      toScreen.clear();
+      storageAt.assign(chunk.size(), 0);
+      size_t rows = 0;
+      for (size_t k = 0; k < chunk.size(); ++k) {
+        if (!classified[k].screened) continue;
+        toScreen.push_back(k);
+        storageAt[k] = rows;
+        rows += mixed_->errorRows(chunk[k].first);
+      }
+      if (screenRows.size() < rows) {
+        screenRows.resize(rows);
+        checkRows.resize(rows);
+      }
+      const auto screens = static_cast<Index>(toScreen.size());
+#pragma omp parallel for schedule(dynamic, 1)
+      for (Index m = 0; m < screens; ++m) {
+        const size_t k = toScreen[static_cast<size_t>(m)];
+        Classified& c = classified[k];
+        c.screen = mixed_->screen(chunk[k].first, chunk[k].second, c.smooth, screenRows.data() + storageAt[k], c.bounds);
+      }
+      lap(out_.stages.classifyAndScreen, timer);
       toCheck.clear();
       for (size_t k = 0; k < chunk.size(); ++k) {
         Classified& c = classified[k];
         if (c.screened && mixed_->reserveCheck(chunk[k].first, chunk[k].second, c.screen, c.smooth)) toCheck.push_back(k);
       }
+      lap(out_.stages.reserve, timer);
       const auto checks = static_cast<Index>(toCheck.size());
 #pragma omp parallel for schedule(dynamic, 1)
       for (Index m = 0; m < checks; ++m) {
         const size_t k = toCheck[static_cast<size_t>(m)];
-        classified[k].check = mixed_->check(chunk[k].first, chunk[k].second);
+        classified[k].check = mixed_->check(chunk[k].first, chunk[k].second, checkRows.data() + storageAt[k]);
         classified[k].checked = true;
       }
+      lap(out_.stages.check, timer);
       for (size_t k = 0; k < chunk.size(); ++k) visit(chunk[k].first, chunk[k].second, classified[k]);
+      lap(out_.stages.visit, timer);
     }
     out_.far = farList(std::move(far_), t_.nodes());
     out_.m2p = farList(std::move(m2p_), t_.nodes());
     out_.p2l = farList(std::move(p2l_), t_.nodes());
     out_.direct = directList(std::move(direct_), t_);
+    lap(out_.stages.lists, timer);
     return std::move(out_);
   }
 
  private:
   // Node pairs per parallel chunk, and the receiver rows of the screens and
-  // exact checks a chunk may hold (four doubles each): 4096 pairs keep two
-  // threads busy, 2^20 rows bound the chunk's screens and checks to 32 MB.
+  // exact checks a chunk may hold (two doubles each in each buffer): 4096
+  // pairs keep two threads busy, 2^21 doubles per buffer bound them to 32 MB.
   static constexpr size_t kChunkPairs = 4096;
-  static constexpr Index kChunkRows = Index(1) << 20;
+  static constexpr size_t kChunkRows = size_t(1) << 21;
+
+  static void lap(double& stage, Timer& timer) {
+    stage += timer.seconds();
+    timer.restart();
+  }
 
   struct Classified {
+    PairBounds bounds{};
     PairClass cls = PairClass::Mixed;
     bool screened = false;  // a mixed pair the budget screened
     bool smooth = false;    // and may admit as smooth (separated, far pass cheaper than P2P)

@@ -47,23 +47,28 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
  public:
   MlfmmOperator(const Patches& patches, const MlfmmOptions& options)
       : options_((validate(options), options)), basis_(options.order), points_(basis_.points()) {
-    Timer timer;
+    // Each setup stage timed by name (parameters' setup_stages)
+    Timer timer, stage;
     const KernelFrame frame = kernelFrame(patches);
     const Index n = patches.size();
     Vec3Field centres(n, 3);
     for (Index i = 0; i < n; ++i) centres.row(i) = frame.fromWorld(patches.centre.row(i).transpose()).transpose();
     split_ = normalSplitTree(centres, patches.normal, options_.leafSize);
+    setupLap("tree", stage);
     const BoxTree& t = split_.tree;
     boxes_ = nodeBoxes(t, centres, patches.normal);
     const NodeBoxes& boxes = boxes_;
+    setupLap("node-boxes", stage);
     if (options_.mixedTolerance > 0.0) {
       const double leaf = options_.leafSize;
       budget_ = std::make_unique<MixedPairBudget>(t, boxes, rowPatches(patches, frame, centres), rowBounds(patches),
                                                   options_.mixedTolerance, kMixedCheckLeafPairs * leaf * leaf,
                                                   options_.mixedCheckLeavesPerPatch * leaf * static_cast<double>(n));
     }
+    setupLap("mixed-budget", stage);
     lists_ = dualTreeLists(split_, boxes, options_.theta, points_, options_.tensorCost, budget_.get());
     if (budget_) budget_->release();
+    setupLap("traversal", stage);
 
     // Patches in tree row order, as the pair loops read them
     Surface s;
@@ -79,7 +84,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     cloud_ = toPointCloud<Real>(s);
     patchRows_ = {t.patchBegin, t.patchEnd};
     compileDirect();
+    setupLap("direct-lists", stage);
     planFarField();
+    setupLap("far-plan", stage);
     setupSeconds_ = timer.seconds();
   }
 
@@ -234,6 +241,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           {"checked_pairs", mixed.checkedPairs},
           {"check_cap_pairs", budget_ ? budget_->maxCheckedPairs() : 0.0},
           {"capped_node_pairs", mixed.cappedNodePairs},
+          {"refined_after_cap_node_pairs", mixed.refinedAfterCapNodePairs},
           {"admitted_node_pairs", budget_ ? budget_->admitted().size() : 0},
           {"admitted_on_bound_node_pairs", mixed.boundAdmittedNodePairs},
           {"largest_budget_spent", budget_ ? budget_->largestSpent() : 0.0},
@@ -242,6 +250,15 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
         {"partition", partitionJson()},
     };
     if (!farVisibility_.is_null()) j["far_visibility"] = farVisibility_;
+    nlohmann::json setup = nlohmann::json::object();
+    for (const StageTime& st : setupStages_) setup[st.name] = st.seconds;
+    const DualTreeLists::Stages& ts = lists_.stages;
+    setup["traversal_steps"] = {{"classify_and_screen", ts.classifyAndScreen},
+                                {"reserve", ts.reserve},
+                                {"check", ts.check},
+                                {"visit", ts.visit},
+                                {"lists", ts.lists}};
+    j["setup_stages"] = setup;
     j["summary"] = fmt::format(
         "mlfmm tree: {} normal classes, {} levels, {} nodes, {} leaves (leaf size {}, largest {}); "
         "lists: {} M2L, {} M2P, {} P2L, {} P2P entries; patch pairs: {:.2f}% zero, {:.2f}% facing far field "
@@ -630,6 +647,11 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     }
   }
 
+  void setupLap(const char* name, Timer& timer) {
+    setupStages_.push_back({name, timer.seconds()});
+    timer.restart();
+  }
+
   void lap(const char* stage, Timer& timer) {
     stages_.push_back({stage, timer.seconds()});
     timer.restart();
@@ -655,7 +677,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   double setupSeconds_ = 0.0;
   std::unique_ptr<MixedPairBudget> budget_;  // null with --mixed-tol 0
   double lastMixedBound_ = 0.0;
-  std::vector<StageTime> stages_;
+  std::vector<StageTime> stages_, setupStages_;
   nlohmann::json farVisibility_;  // the far field's classes once occludeFarField ran
 };
 
