@@ -24,7 +24,7 @@ bin=$3/radfmm
 # The solver's default k and its largest (kMaxVisibilitySamples), as its
 # help gives them: the default is what the trade-off should justify, the
 # largest the reference
-samples_help=$("$bin" solve --help | grep -e '--visibility-samples ')
+samples_help=$("$bin" solve --help | grep -e '--visibility-samples ' || true)
 default=$(sed -n 's/.*--visibility-samples [A-Z]*=\([0-9]*\).*/\1/p' <<< "$samples_help")
 reference=$(sed -n 's/.* to \([0-9]*\) (stratified).*/\1/p' <<< "$samples_help")
 if [ -z "$default" ] || [ -z "$reference" ]; then

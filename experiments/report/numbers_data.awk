@@ -165,7 +165,7 @@ END {
   mac("ScalingRoundApplies", orna(scalingRoundApplies))
   mac("ScalingDriftSentence", scalingDrift == "" ? \
     "No comparison of two earlier runs was given (\\texttt{--drift}), so these intervals hold only the drift within this run." : \
-    sprintf("Two runs half an hour apart differ by more than either run's rounds show, so every interval is at least $\\pm$%.0f\\%% wide: $e^{\\pm 1.96\\sqrt{2}\\,d}$ with $d = %.3f$, the drift per run that \\texttt{make reproducibility} measured between two earlier runs%s ($d^2$ is half the mean square log ratio of their medians: \\texttt{src/experiments/run\\_drift.hpp}); the fits leave it out, as a shift common to a run's sizes moves no exponent.", \
+    sprintf("A run's rounds see only the drift within that run, so every interval is at least $\\pm$%.0f\\%% wide: $e^{\\pm 1.96\\sqrt{2}\\,d}$ with $d = %.3f$, the drift per run that \\texttt{make reproducibility} measured between two earlier runs%s ($d^2$ is half the mean square log ratio of their medians: \\texttt{src/experiments/run\\_drift.hpp}); the fits leave it out, as a shift common to a run's sizes moves no exponent.", \
       100 * (exp(1.96 * sqrt(2) * scalingDrift) - 1), scalingDrift, scalingDriftFrom == "" ? "" : " at commit \\texttt{" substr(scalingDriftFrom, 1, 7) "}"))
   mac("AblationK", orna(ablK)); mac("AblationP", orna(ablP)); mac("AblationM", orna(ablM))
   mac("TradePList", orna(list["P"])); mac("TradeKList", orna(list["K"]))

@@ -65,7 +65,7 @@ END {
   mac("VisSamplesDefault", def)
   mac("VisSamplesReference", ref)
   # Against one centroid ray: the worst error's fall and the rays' time
-  if (one != "" && one != d) {
+  if (one != "" && one != d && mx[d] > 0 && vs[one] > 0) {
     mac("VisCentroidSentence", sprintf("%s one centroid ray per pair ($k = 1$) is off by up to %s (%s steps of 1/255); the default cuts that %s times for %s times the rays' time%s.",
       where, sci(mx[one]), steps(mx[one]), factor(mx[one] / mx[d]), factor(vs[d] / vs[one]),
       top != "" && vs[d] > 0 ? sprintf(", and the reference costs %s times the default's", factor(vs[top] / vs[d])) : ""))
@@ -85,7 +85,7 @@ END {
     mac("VisSmallestSentence", sprintf("The smallest $k$ measured there whose worst patch is within one step is $k = %d$, at %s times the default's rays' time.", small, factor(vs[at[sweep, small]] / vs[d])))
   else
     mac("VisSmallestSentence", "No $k$ measured there below the reference brings the worst patch within one step.")
-  mac("VisNextSentence", next_k == def ? "" : sprintf("Even $k = %d$ is %s (%s steps) from it at worst: the reference has a sampling error of its own, not measured here.", next_k, sci(mx[next_r]), steps(mx[next_r])))
+  mac("VisNextSentence", next_k == def || mx[next_r] + 0 <= VISIBLE ? "" : sprintf("Even $k = %d$ is %s (%s steps) from it at worst: the reference has a sampling error of its own, not measured here.", next_k, sci(mx[next_r]), steps(mx[next_r])))
   # What the trade-off supports: the local rates from one ray to the default,
   # what more rays buy above it, and the verdict below
   support = ""
@@ -124,8 +124,9 @@ END {
     r = at[groups[g], def]
     mk = sc[r] SUBSEP n[r]
     if (!(mk in methods_max) || methods_max[mk] <= 0) continue
-    cmp = sprintf("On %s at $N = %d$ the default's sampling error (%s) is %s times the largest error of a box method against direct with the same rays (%s, %s; Table~\\ref{tab:visibility}): $V$'s samples, not the method, limit the accuracy there.",
-      sname(sc[r]), n[r], sci(mx[r]), factor(mx[r] / methods_max[mk]), label(methods_name[mk]), sci(methods_max[mk]))
+    cmp = sprintf("On %s at $N = %d$ the default's sampling error (%s) is %s times the largest error of a box method against direct with the same rays (%s, %s; Table~\\ref{tab:visibility}): %s the accuracy there.",
+      sname(sc[r]), n[r], sci(mx[r]), factor(mx[r] / methods_max[mk]), label(methods_name[mk]), sci(methods_max[mk]),
+      mx[r] > methods_max[mk] ? "$V$'s samples, not the method, limit" : "the method, not $V$'s samples, limits")
     break
   }
   mac("VisMethodsSentence", cmp)
