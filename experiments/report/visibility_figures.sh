@@ -23,8 +23,9 @@ mkdir -p "$data" "$fig"
 if [ "$mode" = quick ]; then n=1500; width=480; samples=1; else n=5000; width=1024; samples=2; fi
 # As figures.sh: fixed Jacobi steps, the same for the method and its reference
 iterations=20
-# The fast method shown: the single-level FMM (mlfmm takes no --visibility
-# yet; once it does, it is the one to show)
+# The fast method shown: the single-level FMM, which the visibility table
+# measures too (mlfmm models visibility since session 7, but visibility.sh
+# has no mlfmm rows yet; once it has, mlfmm is the one to show)
 method=slfmm
 # The error map's scale: logarithmic, 4 decades up to one step of an 8-bit
 # channel (the seed's visible threshold; larger errors show its colour)
