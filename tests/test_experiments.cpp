@@ -33,6 +33,14 @@ fs::path tempDir(const std::string& name) {
   return fs::temp_directory_path() / (name + "_" + std::to_string(getpid()));
 }
 
+// A results folder of this process with an empty runs/ in it.
+fs::path freshRunsDir(const std::string& name) {
+  const fs::path dir = tempDir(name);
+  fs::remove_all(dir);
+  fs::create_directories(dir / "runs");
+  return dir;
+}
+
 std::string experiment(const std::string& body) {
   return R"({"format": "radfmm-experiment", "version": 1, "name": "t", )" + body + "}";
 }
@@ -213,9 +221,7 @@ TEST(Summary, ExtrapolatesDirectAsTheSquareOfN) {
   // A stored direct run at N0 = 1000 with median 10 ms and quartiles 9 and
   // 12 ms: at N = 3000 the summary gives 9x each, marked extrapolated; the
   // largest measured run (not the first) is the one extrapolated from.
-  const fs::path dir = tempDir("radfmm_summary_test");
-  fs::remove_all(dir);
-  fs::create_directories(dir / "runs");
+  const fs::path dir = freshRunsDir("radfmm_summary_test");
   const ExperimentSpec spec = parseExperiment(
       experiment(R"("scenes": ["a"], "n": [500, 1000, 3000], "methods": ["direct"],
                     "direct_max_n": 1000)"),
@@ -247,9 +253,7 @@ TEST(Summary, AnExtrapolatedIntervalHoldsTheErrorOfTheAssumedSquare) {
   // must hold the 2.2 the data show, so the log half-width grows from the
   // repeat's 1.96 sqrt(2) 0.01 by ln(16000 / 8000) (|2.2 - 2| + h) in
   // quadrature, h the fitted exponent's 95% half-width.
-  const fs::path dir = tempDir("radfmm_summary_extrapolation_test");
-  fs::remove_all(dir);
-  fs::create_directories(dir / "runs");
+  const fs::path dir = freshRunsDir("radfmm_summary_extrapolation_test");
   const ExperimentSpec spec = parseExperiment(
       experiment(R"("scenes": ["a"], "n": [1000, 2000, 4000, 8000, 16000], "methods": ["direct"],
                     "direct_max_n": 8000)"),
@@ -287,9 +291,7 @@ TEST(Summary, ReportsTheRepeatIntervalOfTheSpreadPooledOverSizes) {
   // 10 degrees of freedom pooled. The last one's own rounds agree exactly,
   // yet its interval and log error are the pool's: its agreement on 2
   // degrees of freedom is luck, not precision.
-  const fs::path dir = tempDir("radfmm_summary_pool_test");
-  fs::remove_all(dir);
-  fs::create_directories(dir / "runs");
+  const fs::path dir = freshRunsDir("radfmm_summary_pool_test");
   const ExperimentSpec spec = parseExperiment(
       experiment(R"("scenes": ["a"], "n": [1000, 2000, 3000, 4000, 5000], "methods": ["direct"])"),
       "t.json");
