@@ -1,11 +1,15 @@
 # Writes OUT (a C++ file) with the commit of SRC and whether the tree is
-# dirty; configure_file leaves OUT untouched when nothing changed.
+# dirty; configure_file leaves OUT untouched when nothing changed. The
+# harness's own outputs (results/, paper/) do not count: make experiments
+# rewrites them in place, and a build after it (make reproducibility's
+# rerun) would otherwise call the same sources dirty.
 execute_process(COMMAND git rev-parse HEAD WORKING_DIRECTORY ${SRC}
   OUTPUT_VARIABLE RADFMM_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT RADFMM_GIT_COMMIT)
   set(RADFMM_GIT_COMMIT "unknown")
 endif()
-execute_process(COMMAND git status --porcelain --untracked-files=no
+execute_process(COMMAND git status --porcelain --untracked-files=no --
+  . ":(exclude)results" ":(exclude)paper"
   WORKING_DIRECTORY ${SRC} OUTPUT_VARIABLE _status ERROR_QUIET)
 if(_status)
   set(RADFMM_GIT_DIRTY true)
