@@ -467,11 +467,34 @@ END {
   print "\\end{tabular}"
 }
 AWK
-table "$gen/reproducibility-numbers.tex" "$results/reproducibility/summary.csv" <<'AWK'
+table "$gen/reproducibility-numbers.tex" "$results/scaling/exponents.csv" \
+  "$results/reproducibility/summary_exponents.csv" "$results/reproducibility/summary.csv" <<'AWK'
+# exponents.csv first: each series' expected exponent. Then per series of
+# the comparison: whether the verdicts agree, the exponents' difference and,
+# where the verdicts differ, how far the nearer run's deciding boundary lies
+# (an interval's end from the expected exponent, or its width from the
+# decided width 0.2: src/analysis/power_law.hpp).
+FILENAME ~ /scaling\/exponents/ { expected[v("scene") SUBSEP v("method") SUBSEP v("boxes")] = v("expected"); next }
+FILENAME ~ /summary_exponents/ {
+  series++; e1 = v("exponent_1"); e2 = v("exponent_2"); h1 = v("ci95_1"); h2 = v("ci95_2")
+  d = e1 - e2; if (d < 0) d = -d; if (d > dmax) dmax = d
+  if (v("verdict_1") == v("verdict_2")) { agree++; next }
+  x = expected[v("scene") SUBSEP v("method") SUBSEP v("boxes")] + 0
+  m = margin(e1, h1, x); m2 = margin(e2, h2, x); if (m2 < m) m = m2
+  if (m > mmax) mmax = m
+  next
+}
 { n++; a += v("second_in_first"); b += v("first_in_second"); r = v("log_ratio"); s += r; ss += r * r }
+function margin(e, h, x,   m) {
+  m = abs(e - h - x); if (abs(e + h - x) < m) m = abs(e + h - x)
+  if (abs(2 * h - 0.2) < m) m = abs(2 * h - 0.2)
+  return m
+}
 END {
   printf "\\newcommand{\\ReproConfigs}{%d}\n\\newcommand{\\ReproSecondInFirst}{%d}\n\\newcommand{\\ReproFirstInSecond}{%d}\n", n, a, b
   printf "\\newcommand{\\ReproLogRatioSd}{%.3f}\n", (n > 0 ? sqrt(ss / n - (s / n) ^ 2) : 0)
+  printf "\\newcommand{\\ReproSeries}{%d}\n\\newcommand{\\ReproVerdictsAgree}{%d}\n", series, agree
+  printf "\\newcommand{\\ReproExponentDiffMax}{%.3f}\n\\newcommand{\\ReproVerdictMarginMax}{%.3f}\n", dmax, mmax
 }
 AWK
 fi
