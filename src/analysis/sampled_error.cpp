@@ -5,12 +5,13 @@
 #include <random>
 
 #include "methods/direct.hpp"
+#include "parallel/mpi_session.hpp"
 
 namespace radfmm {
 
 ErrorReport sampledApplyError(GatherOperator& op, const Patches& patches, const RgbField& x,
                               long count, const FormFactorOptions& formFactor,
-                              const ReferenceCorrection& correction) {
+                              const ReferenceCorrection& correction, bool overRanks) {
   std::vector<Index> all(static_cast<size_t>(patches.size()));
   std::iota(all.begin(), all.end(), Index{0});
   std::vector<Index> rows;
@@ -20,8 +21,20 @@ ErrorReport sampledApplyError(GatherOperator& op, const Patches& patches, const 
   op.apply(x, y);
   RgbField sampled(static_cast<Index>(rows.size()), 3);
   for (size_t k = 0; k < rows.size(); ++k) sampled.row(static_cast<Index>(k)) = y.row(rows[k]);
-  RgbField reference = directGatherRows(patches, rows, x, formFactor);
-  if (correction) reference += correction(rows, x);
+  // The reference at this rank's share of the sample (all of it in one process)
+  const int ranks = overRanks ? mpiSize() : 1;
+  const std::vector<Index> starts = rowStarts(static_cast<Index>(rows.size()), ranks);
+  const auto first = static_cast<size_t>(starts[static_cast<size_t>(overRanks ? mpiRank() : 0)]);
+  const auto last = static_cast<size_t>(starts[static_cast<size_t>(overRanks ? mpiRank() : 0) + 1]);
+  const std::vector<Index> mine(rows.begin() + static_cast<std::ptrdiff_t>(first),
+                                rows.begin() + static_cast<std::ptrdiff_t>(last));
+  RgbField reference = RgbField::Zero(static_cast<Index>(rows.size()), 3);
+  if (!mine.empty()) {
+    RgbField part = directGatherRows(patches, mine, x, formFactor);
+    if (correction) part += correction(mine, x);
+    reference.middleRows(static_cast<Index>(first), static_cast<Index>(mine.size())) = part;
+  }
+  if (ranks > 1) allgatherRows(reference, starts);
   return compareRadiosity(sampled, reference);
 }
 

@@ -25,8 +25,13 @@ using ReferenceCorrection = std::function<RgbField(const std::vector<Index>& row
 // `count` distinct receivers drawn with kSampleSeed (all when count >= N);
 // the direct sum uses `formFactor`, the form factor `op` was built with,
 // plus `correction` when given (direct with the run's visibility).
+// overRanks: every MPI rank calls this together (solve under mpirun, op
+// split over them): each computes the reference at its share of the
+// sampled receivers and the shares are exchanged, so the report is the
+// one process's, to the bit (each receiver's sum is the same code). Not
+// under `run --shard`, whose ranks run different configurations.
 ErrorReport sampledApplyError(GatherOperator& op, const Patches& patches, const RgbField& x,
                               long count, const FormFactorOptions& formFactor,
-                              const ReferenceCorrection& correction = {});
+                              const ReferenceCorrection& correction = {}, bool overRanks = false);
 
 }  // namespace radfmm

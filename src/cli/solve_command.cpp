@@ -87,7 +87,9 @@ nlohmann::json sampledApplyErrorJson(GatherOperator& op, const GeneratedScene& s
       return correctionAtRows(patches, formFactor, visibility.samples, audit ? &*audit : nullptr, rows, x);
     };
   }
-  nlohmann::json j = toJson(sampledApplyError(op, patches, r, count, formFactor, correction));
+  // Under mpirun every rank is here, with op split over them: the ranks share the reference too
+  nlohmann::json j = toJson(
+      sampledApplyError(op, patches, r, count, formFactor, correction, /*overRanks=*/true));
   j["seed"] = kSampleSeed;
   j["what"] = rays ? fmt::format("one apply y = F R at the solution R, on sampled receivers, against the "
                                  "direct sum with --visibility {} (k = {})",

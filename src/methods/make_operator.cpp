@@ -47,7 +47,9 @@ std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& optio
 std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const Patches& patches) {
   auto op = makePointRuleOperator(options, patches);
   if (options.formFactor.rule == FormFactorRule::Point) return op;
-  return withNearField(std::move(op), patches, options.formFactor, options.precision);
+  // The near field for the same receivers as the method (one rank's share under MPI)
+  return withNearField(std::move(op), patches, options.formFactor, options.precision,
+                       options.rows);
 }
 
 }  // namespace radfmm

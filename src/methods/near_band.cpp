@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numeric>
+#include <stdexcept>
 
 #include "core/timer.hpp"
 #include "kernel/form_factor.hpp"
@@ -150,9 +151,13 @@ template <typename Real>
 class NearBandImpl final : public NearBand {
  public:
   NearBandImpl(const Patches& patches, double inner, double fine, double mid,
-               const NearRadii& radii) {
+               const NearRadii& radii, RowRange rows)
+      : begin_(rows.begin), end_(rows.end < 0 ? patches.size() : rows.end) {
     Timer timer;
     const Index n = patches.size();
+    if (begin_ < 0 || begin_ > end_ || end_ > n) {
+      throw std::invalid_argument("NearBand: rows outside the patches");
+    }
     const KernelFrame frame = kernelFrame(patches);
     const double inv = 1.0 / frame.scale;
     const Eigen::VectorXd size = triangleSizes(patches) * inv;
@@ -305,14 +310,27 @@ class NearBandImpl final : public NearBand {
     // receiver tests only those.
 #pragma omp parallel for schedule(dynamic, 4) reduction(+ : count)
     for (Index t = 0; t < nBlocks; ++t) {
+      auto& mine = tileVisits_[static_cast<size_t>(t)];
+      const Index s0 = t * kBandBlock, s1 = std::min(n, (t + 1) * kBandBlock);
+      // A tile with none of this share's receivers: no visits, no search
+      bool any = false;
+      for (Index s = s0; s < s1; ++s) any = any || owns(order_[static_cast<size_t>(s)]);
+      if (!any) {
+        for (Index s = s0; s < s1; ++s) visitEnd_[static_cast<size_t>(s)] = 0;
+        continue;
+      }
       std::vector<size_t> candidates;
       tileCandidates(blocks_[static_cast<size_t>(t)].centres, candidates);
       // Reserved for the most visits the tile can have: pages beyond its
       // use are never touched (page faults cost more than the traversal)
-      auto& mine = tileVisits_[static_cast<size_t>(t)];
       mine.reserve(candidates.size() * static_cast<size_t>(kBandBlock));
-      for (Index s = t * kBandBlock; s < std::min(n, (t + 1) * kBandBlock); ++s) {
+      for (Index s = s0; s < s1; ++s) {
         const auto k = static_cast<size_t>(s);
+        // Another share's receiver: no visits (an empty range of the list)
+        if (!owns(order_[k])) {
+          visitEnd_[k] = static_cast<std::uint32_t>(mine.size());
+          continue;
+        }
         const std::array<double, 3> p = {px[k], py[k], pz[k]};
         const double nr[3] = {patches.normal(order_[static_cast<size_t>(s)], 0),
                               patches.normal(order_[static_cast<size_t>(s)], 1),
@@ -387,6 +405,7 @@ class NearBandImpl final : public NearBand {
 #pragma omp parallel for schedule(dynamic, 64)
     for (Index s = 0; s < n; ++s) {
       const auto k = static_cast<size_t>(s);
+      if (!owns(order_[k])) continue;  // another share's row: left as it is
       const Receiver& rc = recv_[k];
       alignas(64) Real acc[3][kBandBlock] = {};
       const std::uint32_t* visits = tileVisits_[k / kBandBlock].data();
@@ -431,6 +450,9 @@ class NearBandImpl final : public NearBand {
   struct Receiver {
     Real x, y, z, nx, ny, nz;
   };
+
+  // Whether patch i is one of the receivers this band corrects.
+  bool owns(Index i) const { return i >= begin_ && i < end_; }
 
   // The blocks some receiver with a centre in `tile` may have band pairs
   // with, into out.
@@ -536,6 +558,7 @@ class NearBandImpl final : public NearBand {
     }
   }
 
+  Index begin_, end_;         // the receivers corrected: patches [begin_, end_)
   std::vector<Index> order_;  // sorted index -> patch
   std::vector<Real> aop_;     // A_j / (pi scale^2), sorted
   std::vector<Receiver> recv_;
@@ -580,11 +603,12 @@ double nearMomentRadius(const FormFactorOptions& options) {
 }
 
 std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double fine,
-                                       double mid, const NearRadii& outer, Precision precision) {
+                                       double mid, const NearRadii& outer, Precision precision,
+                                       RowRange rows) {
   if (precision == Precision::Float) {
-    return std::make_unique<NearBandImpl<float>>(patches, inner, fine, mid, outer);
+    return std::make_unique<NearBandImpl<float>>(patches, inner, fine, mid, outer, rows);
   }
-  return std::make_unique<NearBandImpl<double>>(patches, inner, fine, mid, outer);
+  return std::make_unique<NearBandImpl<double>>(patches, inner, fine, mid, outer, rows);
 }
 
 }  // namespace radfmm

@@ -66,8 +66,13 @@ double nearFineRadius(const FormFactorOptions& options);
 double nearMomentRadius(const FormFactorOptions& options);
 
 // inner <= fine <= mid < outer.band, in source sizes (longest edges); inner
-// may be 0; each source's outer radius is outer.bandAt(its size).
+// may be 0; each source's outer radius is outer.bandAt(its size). rows: the
+// receivers addTo corrects (all of them, or one MPI rank's share; the other
+// rows of y are left as they are, and pairs() counts the share's pairs).
+// A receiver's sum is the same, to the bit, whatever the share: its visits
+// and their order depend only on its tile and itself.
 std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double fine,
-                                       double mid, const NearRadii& outer, Precision precision);
+                                       double mid, const NearRadii& outer, Precision precision,
+                                       RowRange rows = {});
 
 }  // namespace radfmm

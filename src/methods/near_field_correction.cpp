@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 
 #include "boxes/box_grid.hpp"
 #include "core/error.hpp"
@@ -129,12 +130,15 @@ class SetupProgress {
 
 class ExactNearFieldOperator final : public GatherOperator, public OperatorWrapper {
  public:
+  // C's row r is receiver firstRow + r (C holds a contiguous share of rows).
   ExactNearFieldOperator(std::unique_ptr<GatherOperator> inner, NearFieldCorrection correction,
-                         std::unique_ptr<NearBand> band, FormFactorOptions options)
+                         std::unique_ptr<NearBand> band, FormFactorOptions options,
+                         Index firstRow = 0)
       : inner_(std::move(inner)),
         correction_(std::move(correction)),
         band_(std::move(band)),
-        options_(options) {}
+        options_(options),
+        firstRow_(firstRow) {}
 
   std::string name() const override { return inner_->name(); }
 
@@ -177,9 +181,9 @@ class ExactNearFieldOperator final : public GatherOperator, public OperatorWrapp
         g += value[k] * x(j, 1);
         b += value[k] * x(j, 2);
       }
-      y(i, 0) += r;
-      y(i, 1) += g;
-      y(i, 2) += b;
+      y(firstRow_ + i, 0) += r;
+      y(firstRow_ + i, 1) += g;
+      y(firstRow_ + i, 2) += b;
     }
   }
 
@@ -209,6 +213,7 @@ class ExactNearFieldOperator final : public GatherOperator, public OperatorWrapp
   NearFieldCorrection correction_;
   std::unique_ptr<NearBand> band_;
   FormFactorOptions options_;
+  Index firstRow_;
   std::vector<StageTime> stages_;
 };
 
@@ -339,23 +344,39 @@ std::unique_ptr<GatherOperator> withExactNearField(std::unique_ptr<GatherOperato
 std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> inner,
                                               const Patches& patches,
                                               const FormFactorOptions& options,
-                                              Precision precision) {
+                                              Precision precision, RowRange rows) {
   const NearRadii radii = nearRadii(options);
+  const Index begin = rows.begin, end = rows.end < 0 ? patches.size() : rows.end;
+  if (begin < 0 || begin > end || end > patches.size()) {
+    throw std::invalid_argument("withNearField: rows outside the patches");
+  }
   // With a band, C is exact - quadrature and the band covers every pair
   // closer than its outer radius: a pair is exact or quadrature whichever
   // side of the inner radius rounding puts it (C's search runs in world
   // coordinates, the band in the kernel frame and maybe float), never both
   // or neither.
   const bool withBand = radii.band > radii.exact;
-  NearFieldCorrection correction = makeNearFieldCorrection(
-      patches, radii.exact, {}, withBand ? NearBase::Quadrature : NearBase::Point);
+  const NearBase base = withBand ? NearBase::Quadrature : NearBase::Point;
+  NearFieldCorrection correction;
+  if (begin == 0 && end == patches.size()) {
+    correction = makeNearFieldCorrection(patches, radii.exact, {}, base);
+  } else if (begin < end) {
+    // The share's receivers only: C's setup is split like its rows
+    std::vector<Index> share(static_cast<size_t>(end - begin));
+    std::iota(share.begin(), share.end(), begin);
+    correction = makeNearFieldCorrection(patches, radii.exact, share, base);
+  } else {
+    // No rows (more ranks than patches): an empty C ({} would mean all rows)
+    correction.threshold = radii.exact;
+    correction.c.resize(0, patches.size());
+  }
   std::unique_ptr<NearBand> band;
   if (withBand) {
     band = makeNearBand(patches, 0.0, nearFineRadius(options), nearMomentRadius(options), radii,
-                        precision);
+                        precision, {begin, end});
   }
   return std::make_unique<ExactNearFieldOperator>(std::move(inner), std::move(correction),
-                                                  std::move(band), options);
+                                                  std::move(band), options, begin);
 }
 
 }  // namespace radfmm

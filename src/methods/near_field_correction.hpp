@@ -58,9 +58,13 @@ std::unique_ptr<GatherOperator> withExactNearField(std::unique_ptr<GatherOperato
 // tolerance rule the quadrature band (methods/near_band) on the fly, timed
 // as "near-band". Every method gets the same two corrections, so a fast
 // method differs from direct only by its far-field approximation of Eq. (2).
+// rows: the receivers both corrections are built and applied for, those
+// `inner` computes (all, or one MPI rank's share of direct's rows,
+// parallel/distributed_rows.hpp); each row's correction is the same to the
+// bit whatever the share, and the counts in parameters() are the share's.
 std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> inner,
                                               const Patches& patches,
                                               const FormFactorOptions& options,
-                                              Precision precision);
+                                              Precision precision, RowRange rows = {});
 
 }  // namespace radfmm

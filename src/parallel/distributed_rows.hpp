@@ -6,10 +6,13 @@
 // runs the same Jacobi iteration. Each row is summed by the same code in
 // the same order as in one process, so the result is identical to it.
 //
-// The near-field corrections added on top (methods/near_field_correction)
-// still run for every row on every rank: correct, but not split (their cost
-// is the band's, about as much as the point sum at N = 2e4 with the default
-// rule; the point rule splits completely).
+// The near-field corrections of the polygon form factor
+// (methods/near_field_correction: C and the quadrature band) are built and
+// applied for the same rows only, inside op, so setup and apply split
+// alike; the metrics sum their pair counts over the ranks and give each
+// rank's (rank_near_exact_pairs, ...). The occlusion correction of
+// --visibility rays or auto still runs for every row on every rank
+// (correct, not split).
 
 #include <memory>
 #include <vector>

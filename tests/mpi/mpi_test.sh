@@ -3,7 +3,13 @@
 #   tests/mpi/mpi_test.sh RADFMM SOURCE_DIR
 # 1. direct split over 2 ranks writes the same result file, byte for byte,
 #    as one process: each rank sums its rows in the same order (the rows are
-#    only exchanged), so not even float rounding may differ;
+#    only exchanged), so not even float rounding may differ. With the
+#    default form factor on scene B at N = 1500 the near field (C and the
+#    quadrature band) has pairs on both ranks' rows, each rank builds and
+#    applies it for its own rows only, and the ranks' pair counts add up to
+#    one process's: a rank that skipped its near-field rows fails both.
+#    The sampled apply error (--sample-error: the ranks share its direct
+#    reference) is one process's to the bit;
 # 2. `run` under 2 ranks runs every configuration exactly once, on the rank
 #    its index names, and rank 0 writes the complete summary;
 # 3. a method that does not split over ranks is refused with exit 2 (the
@@ -29,13 +35,26 @@ fail() { echo "mpi_test: FAIL: $*" >&2; exit 1; }
 
 # 1. Direct over 2 ranks against one process (default polygon form factor)
 "$radfmm" solve --scene "$src/scenes/b.json" --n 1500 --method direct --iterations 3 \
-  --out "$dir/one.csv" -q
+  --sample-error 200 --out "$dir/one.csv" --metrics "$dir/one.json" -q
 $mpirun "$radfmm" solve --scene "$src/scenes/b.json" --n 1500 --method direct --iterations 3 \
-  --out "$dir/two.csv" --metrics "$dir/two.json" -q
+  --sample-error 200 --out "$dir/two.csv" --metrics "$dir/two.json" -q
 cmp -s "$dir/one.csv" "$dir/two.csv" || fail "2-rank direct differs from one process"
 grep -q '"ranks": 2' "$dir/two.json" || fail "metrics do not say 2 ranks"
 grep -q '"rank_apply_seconds"' "$dir/two.json" || fail "metrics have no per-rank times"
-echo "mpi_test: 2-rank direct equals one process byte for byte"
+# The near field is split, not skipped: pairs on each rank's rows, as many
+# in all as one process's
+for key in near_exact_pairs near_band_pairs; do
+  one=$(jq ".parameters.$key" "$dir/one.json")
+  two=$(jq ".parameters.$key" "$dir/two.json")
+  ranks=$(jq -r ".parameters.rank_$key | map(tostring) | join(\" \")" "$dir/two.json")
+  [ "$one" -gt 0 ] || fail "$key is $one in one process: this check needs a near field"
+  [ "$two" = "$one" ] || fail "$key: $two over 2 ranks ($ranks), $one in one process"
+  echo "$ranks" | awk '{ exit !(NF == 2 && $1 > 0 && $2 > 0) }' \
+    || fail "rank_$key is '$ranks': not 2 ranks each with pairs"
+done
+[ "$(jq -cS .sampled_apply_error "$dir/one.json")" = "$(jq -cS .sampled_apply_error "$dir/two.json")" ] \
+  || fail "sampled apply error over 2 ranks differs from one process's: $(jq -c .sampled_apply_error.all "$dir/two.json")"
+echo "mpi_test: 2-rank direct equals one process byte for byte, near field and sampled reference split over the ranks"
 
 # 2. A sweep under 2 ranks: each configuration once, rank 0 writes the summary
 cat > "$dir/t.json" <<'JSON'
