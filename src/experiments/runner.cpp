@@ -4,11 +4,11 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdlib>
 #include <deque>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <optional>
 
 #include "analysis/sampled_error.hpp"
@@ -18,6 +18,7 @@
 #include "core/timer.hpp"
 #include "experiments/reference_store.hpp"
 #include "experiments/summary.hpp"
+#include "experiments/sweep_eta.hpp"
 #include "experiments/timing_stats.hpp"
 #include "io/provenance_json.hpp"
 #include "methods/method_descriptor.hpp"
@@ -366,32 +367,6 @@ bool reusable(const std::filesystem::path& file, int rounds) {
   }
 }
 
-// The expected wall time of configuration c from the runs measured so far:
-// the measured run of the same method nearest in log N, scaled by (N/N0)^b
-// with the method's expected exponent (methods/method_descriptor.hpp); with
-// no run of that method yet, the nearest run of any method.
-// Returns 0 before any run.
-double expectedSeconds(const RunConfig& c, const std::vector<std::pair<const RunConfig*, double>>& done) {
-  const auto pick = [&](bool sameMethod) -> const std::pair<const RunConfig*, double>* {
-    const std::pair<const RunConfig*, double>* best = nullptr;
-    double bestDistance = INFINITY;
-    for (const auto& d : done) {
-      if (sameMethod && d.first->method.method != c.method.method) continue;
-      const double distance = std::abs(std::log(static_cast<double>(c.n) / d.first->n));
-      if (distance < bestDistance) {
-        best = &d;
-        bestDistance = distance;
-      }
-    }
-    return best;
-  };
-  const auto* d = pick(true);
-  if (d == nullptr) d = pick(false);
-  if (d == nullptr) return 0.0;
-  const double b = methodDescriptor(c.method.method).expectedExponent;
-  return d->second * std::pow(static_cast<double>(c.n) / d->first->n, b);
-}
-
 // The batch allocation this process runs in (Slurm's job, array task and
 // nodes), empty outside one.
 nlohmann::json allocation() {
@@ -505,9 +480,13 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
   // shards compute different references side by side; only when every
   // configuration left has been deferred since the last one ran does this
   // one wait.
+  // A configuration's reference time (its references computed, read from
+  // the store or waited for, over every deferral, with the scene generated
+  // when they are the first to need it) is before its run's timer: recorded
+  // beside its wall time, and counted by the estimate of the time left.
   std::vector<nlohmann::json> runs(todo.size());
-  std::vector<std::pair<const RunConfig*, double>> done;  // measured wall times
-  double wallDone = 0.0, timingDone = 0.0;  // of round 1, and the share a later round repeats
+  std::vector<double> referenceSeconds(todo.size(), 0.0);
+  SweepEta eta(spec, rounds);
   std::deque<size_t> queue;
   for (size_t k = 0; k < todo.size(); ++k) queue.push_back(k);
   size_t started = 0, deferredInARow = 0;
@@ -515,23 +494,24 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
     const size_t k = queue.front();
     queue.pop_front();
     const RunConfig& c = *todo[k];
-    if (!cache.prepare(c, spec, deferredInARow > queue.size())) {
+    Timer referenceTimer;
+    const bool ready = cache.prepare(c, spec, deferredInARow > queue.size());
+    referenceSeconds[k] += referenceTimer.seconds();
+    if (!ready) {
       queue.push_back(k);
       ++deferredInARow;
       continue;
     }
     deferredInARow = 0;
-    std::string eta;
-    if (!done.empty()) {
-      double left = expectedSeconds(c, done);
-      for (size_t j : queue) left += expectedSeconds(*todo[j], done);
-      // Later rounds repeat the setup and the timed applies only
-      const double later = (rounds - 1) * (timingDone + left * timingDone / wallDone);
-      eta = fmt::format(", about {} left", clock(left + later));
+    std::string timeLeft;
+    if (!eta.empty()) {
+      std::vector<const RunConfig*> pending;
+      for (size_t j : queue) pending.push_back(todo[j]);
+      timeLeft = fmt::format(", about {} left", clock(eta.secondsLeft(c, pending)));
     }
     fmt::print(stderr, "[{}/{}] {}{} (elapsed {}{})\n", ++started, todo.size(), configLabel(c),
                rounds > 1 ? fmt::format(", round 1 of {}", rounds) : "",
-               clock(total.seconds()), eta);
+               clock(total.seconds()), timeLeft);
     Timer timer;
     nlohmann::json& run = runs[k];
     run = {{"experiment", spec.name}, {"key", configKey(c)}, {"config", toJson(c)}};
@@ -557,12 +537,12 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
                       {"count", options.shard.count},
                       {"text", fmt::format("{}/{}", options.shard.index, options.shard.count)}};
     }
-    run["wall_seconds"] = timer.seconds();
+    const double wall = timer.seconds();
+    run["wall_seconds"] = wall;
+    run["reference_seconds"] = referenceSeconds[k];  // not in wall_seconds
     write(k, run);
     if (run["status"] == "ok") {
-      done.emplace_back(&c, timer.seconds());
-      wallDone += timer.seconds();
-      timingDone += roundSeconds(run["result"], timedApplies);
+      eta.ran(c, wall, roundSeconds(run["result"], timedApplies), referenceSeconds[k]);
     }
     ++report.ran;
   }
@@ -614,10 +594,10 @@ RunnerReport runExperiment(const ExperimentSpec& spec, const RunnerOptions& opti
                                                                          : "";
   const std::string counts =
       fmt::format("{} run, {} reused, {} failed in {}; direct references: {} computed, {} read "
-                  "from {}{}{}",
+                  "from {}{} in {}{}",
                   report.ran, report.reused, report.failed, clock(total.seconds()),
                   store.computed(), store.loaded(), (dir.parent_path() / "references").string(),
-                  sharing,
+                  sharing, clock(std::accumulate(referenceSeconds.begin(), referenceSeconds.end(), 0.0)),
                   store.busy() > 0
                       ? fmt::format("; {} deferral(s) of a configuration while another "
                                     "process computed its reference", store.busy())
