@@ -102,9 +102,10 @@ class FarFieldClassifier {
   // crossings of all segments between the boxes lie in the convex hull of
   // those 64: for a fixed end, the crossing is a central projection of the
   // other end, which keeps convex combinations convex); or by a convex
-  // solid of such shapes around one group (enclosed, in the .cpp). Never
-  // for groups closer than nearReach when `nearTerms` is given, nor for a
-  // shape pair the audit clears (V = 1 in the per-pair rule).
+  // solid of such shapes around one group (enclosed, in
+  // far_field_hidden_proofs.cpp). Never for groups closer than nearReach
+  // when `nearTerms` is given, nor for a shape pair the audit clears (V = 1
+  // in the per-pair rule).
   bool provedHidden(int a, int b) const;
 
   // culled, else the rays' verdict. Thread-safe; counts are added to.
