@@ -17,14 +17,10 @@
 # repository root.
 set -euo pipefail
 here=$(dirname "$0")
-mode=$1
-bin=$2/radfmm
-gen=$3
-fig=$4
-data=$gen/data
-mkdir -p "$data" "$fig"
+# shellcheck source=experiments/report/figure_args.sh
+. "$here/figure_args.sh" "$@"
 
-if [ "$mode" = quick ]; then n=5000; width=480; samples=1; else n=20000; width=1024; samples=2; fi
+if [ "$mode" = quick ]; then n=5000; else n=20000; fi
 # Fixed Jacobi steps for every solve here: the update size is about 1e-5
 # after 20 on both scenes, and the errors shown compare methods after the
 # same steps, as the experiments do.
@@ -49,8 +45,6 @@ render_report() {
 }
 # The largest absolute error of result $1 against $2 (radfmm compare's "all" row).
 max_error() { "$bin" compare "$1" "$2" | awk '$1 == "all" {print $2}'; }
-sci() { awk -v x="$1" -f "$here/csv.awk" -f <(echo 'BEGIN { print sci(x); exit }'); }
-macro() { printf '\\newcommand{\\%s}{%s}\n' "$1" "$2" >> "$gen/numbers.tex"; }
 
 # Figures 1-2: the scenes, flat (each patch its radiosity) and smooth
 for s in a b; do

@@ -13,14 +13,10 @@
 # pixel. Run from the repository root.
 set -euo pipefail
 here=$(dirname "$0")
-mode=$1
-bin=$2/radfmm
-gen=$3
-fig=$4
-data=$gen/data
-mkdir -p "$data" "$fig"
+# shellcheck source=experiments/report/figure_args.sh
+. "$here/figure_args.sh" "$@"
 
-if [ "$mode" = quick ]; then n=1500; width=480; samples=1; else n=5000; width=1024; samples=2; fi
+if [ "$mode" = quick ]; then n=1500; else n=5000; fi
 # As figures.sh: fixed Jacobi steps, the same for the method and its reference
 iterations=20
 # The fast method shown: the single-level FMM, which the visibility table
@@ -34,8 +30,6 @@ error_decades=4
 
 solve() { "$bin" solve -q --scene scenes/c.json --n "$n" --iterations "$iterations" "$@"; }
 render() { "$bin" render -q --scene scenes/c.json --n "$n" --width "$width" --samples "$samples" "$@"; }
-sci() { awk -v x="$1" -f "$here/csv.awk" -f <(echo 'BEGIN { print sci(x); exit }'); }
-macro() { printf '\\newcommand{\\%s}{%s}\n' "$1" "$2" >> "$gen/numbers.tex"; }
 
 for v in none rays; do
   solve --method direct --visibility "$v" --out "$data/visibility-c-direct-$v.csv"
