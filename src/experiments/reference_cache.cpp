@@ -50,9 +50,11 @@ const RgbField* ReferenceCache::solvedByDirect(const std::string& name, long n,
                                                const Solve& solve, bool wait) {
   const auto key = fmt::format("{}/{}/{}/{}", solve.how, formFactorRuleName(formFactor.rule),
                                formFactor.threshold, formFactor.nearTol);
+  // The references kept are of the scene kept: (name, n) first, so that a
+  // reference of the previous N is never taken for this one's
+  const GeneratedScene& s = scene(name, n);
   auto it = reference_.find(key);
   if (it == reference_.end()) {
-    const GeneratedScene& s = scene(name, n);
     const std::string description = fmt::format(
         "direct double scene={} scene_file={} n={} patches={} iterations={} tolerance={} "
         "max_iterations={} form_factor={}",
