@@ -44,9 +44,9 @@ double farPassCost(const BoxTree& t, int target, int source, int points, double 
 class Traversal {
  public:
   Traversal(const NormalSplitTree& split, const NodeBoxes& boxes, double theta, int points,
-            double tensorCost, MixedPairBudget* mixed)
+            double tensorCost, MixedPairBudget* mixed, const ZeroByShape* byShape)
       : t_(split.tree), boxes_(boxes), theta_(theta), points_(points),
-        tensorCost_(tensorCost), mixed_(mixed) {}
+        tensorCost_(tensorCost), mixed_(mixed), byShape_(byShape) {}
 
   DualTreeLists run(const std::vector<int>& roots) {
     for (int a : roots) {
@@ -84,6 +84,13 @@ class Traversal {
         Classified& c = classified[static_cast<size_t>(k)];
         c.bounds = pairBounds(boxes_, target, source);
         c.cls = classify(c.bounds);
+        if (byShape_ && byShape_->zero(target, source)) {
+          // Zero whatever the bounds say (their class kept for the metrics)
+          c.byShape = true;
+          c.boundsCls = c.cls;
+          c.cls = PairClass::Zero;
+          continue;
+        }
         c.screened = c.cls == PairClass::Mixed && mixed_ && mixed_->checkable(target, source);
         if (!c.screened) continue;
         c.smooth = separated(target, source) &&
@@ -151,6 +158,8 @@ class Traversal {
   struct Classified {
     PairBounds bounds{};
     PairClass cls = PairClass::Mixed;
+    bool byShape = false;   // zero by its shapes (ZeroByShape)
+    PairClass boundsCls = PairClass::Mixed;  // then: the class its bounds gave
     bool screened = false;  // a mixed pair the budget screened
     bool smooth = false;    // and may admit as smooth (separated, far pass cheaper than P2P)
     MixedPairBudget::Screen screen;
@@ -164,6 +173,13 @@ class Traversal {
     const PairClass cls = c.cls;
     if (cls == PairClass::Zero) {
       out_.zeroPairs += pairs;
+      if (c.byShape) {
+        out_.shapeZeroPairs += pairs;
+        ++out_.shapeZeroNodePairs;
+        ++(c.boundsCls == PairClass::Zero     ? out_.shapeZeroBoundsZero
+           : c.boundsCls == PairClass::Mixed ? out_.shapeZeroBoundsMixed
+                                             : out_.shapeZeroBoundsFacing);
+      }
       return;
     }
     if (cls == PairClass::Facing && separated(target, source)) {
@@ -254,6 +270,7 @@ class Traversal {
   int points_;
   double tensorCost_;
   MixedPairBudget* mixed_;
+  const ZeroByShape* byShape_;
   std::deque<std::pair<int, int>> queue_;  // the pairs to visit, a queue (breadth first)
   std::vector<std::pair<int, int>> far_, m2p_, p2l_, direct_;
   DualTreeLists out_;
@@ -284,8 +301,9 @@ InteractionList directList(std::vector<std::pair<int, int>> pairs, const BoxTree
 }
 
 DualTreeLists dualTreeLists(const NormalSplitTree& split, const NodeBoxes& boxes, double theta,
-                            int interpolationPoints, double tensorCost, MixedPairBudget* mixed) {
-  return Traversal(split, boxes, theta, interpolationPoints, tensorCost, mixed).run(split.roots);
+                            int interpolationPoints, double tensorCost, MixedPairBudget* mixed,
+                            const ZeroByShape* byShape) {
+  return Traversal(split, boxes, theta, interpolationPoints, tensorCost, mixed, byShape).run(split.roots);
 }
 
 }  // namespace radfmm

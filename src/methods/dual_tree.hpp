@@ -3,7 +3,9 @@
 // section 5): from every pair of normal-class roots, a pair of nodes
 // (target T, source S) is
 //
-//   dropped      when it is Zero (boxes/admissibility.hpp): exact and free
+//   dropped      when it is zero by its shapes (methods/zero_by_shape.hpp,
+//                when given: before the bounds, screens and budget), or
+//                Zero (boxes/admissibility.hpp): exact and free
 //   far          when it is Facing and well separated: the cells' bounding
 //                spheres satisfy sqrt(3) (h_T + h_S) <= theta |c_T - c_S|;
 //                by the cheapest of M2L (P^2 tensor evaluations, P the
@@ -30,6 +32,7 @@
 #include "boxes/interaction_lists.hpp"
 #include "boxes/normal_split.hpp"
 #include "methods/mixed_pairs.hpp"
+#include "methods/zero_by_shape.hpp"
 
 namespace radfmm {
 
@@ -46,6 +49,13 @@ struct DualTreeLists {
   // Patch pairs (receiver, source) in each class: they add up to N^2
   Index zeroPairs = 0, farPairs = 0, directPairs = 0;  // farPairs: M2L, M2P and P2L
   Index directMixedPairs = 0;  // of directPairs: those whose node pair was Mixed
+  // Of zeroPairs: those dropped by their shapes (ZeroByShape), and their
+  // node pairs, by the class the bounds give them (Facing would be a
+  // contradiction: the bounds prove both cosines positive, the shapes that
+  // one is not; the metrics show it as a check)
+  Index shapeZeroPairs = 0;
+  Index shapeZeroNodePairs = 0, shapeZeroBoundsZero = 0, shapeZeroBoundsMixed = 0,
+        shapeZeroBoundsFacing = 0;
   // Mixed pairs admitted by the budget: dropped, or through the far field
   // (not in farPairs)
   Index mixedZeroPairs = 0, mixedFarPairs = 0;
@@ -82,9 +92,9 @@ InteractionList directList(std::vector<std::pair<int, int>> pairs, const BoxTree
 
 // tensorCost: kTensorCostPerPair, or what a test asks for. mixed: null
 // (every mixed pair refined to P2P, exact) or the budget, which the
-// traversal spends.
+// traversal spends. byShape: null (the bounds alone) or the nodes' shapes.
 DualTreeLists dualTreeLists(const NormalSplitTree& split, const NodeBoxes& boxes, double theta,
                             int interpolationPoints, double tensorCost = kTensorCostPerPair,
-                            MixedPairBudget* mixed = nullptr);
+                            MixedPairBudget* mixed = nullptr, const ZeroByShape* byShape = nullptr);
 
 }  // namespace radfmm

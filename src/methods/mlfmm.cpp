@@ -18,6 +18,7 @@
 #include "methods/mixed_pairs.hpp"
 #include "methods/morton_partition.hpp"
 #include "methods/occluded_lists.hpp"
+#include "methods/zero_by_shape.hpp"
 #include "surfaces/surface.hpp"
 
 namespace radfmm {
@@ -66,7 +67,10 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
                                                   options_.mixedCheckLeavesPerPatch * leaf * static_cast<double>(n));
     }
     setupLap("mixed-budget", stage);
-    lists_ = dualTreeLists(split_, boxes, options_.theta, points_, options_.tensorCost, budget_.get());
+    if (options_.zeroByShape) byShape_ = std::make_unique<ZeroByShape>(zeroByShape(t, patches));
+    setupLap("zero-by-shape", stage);
+    lists_ = dualTreeLists(split_, boxes, options_.theta, points_, options_.tensorCost, budget_.get(),
+                           byShape_.get());
     if (budget_) budget_->release();
     setupLap("traversal", stage);
 
@@ -218,6 +222,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           {"local_nodes", localNodes_}}},
         {"patch_pairs",
          {{"zero", lists_.zeroPairs},
+          {"zero_by_shape", lists_.shapeZeroPairs},
           {"facing_far_field", lists_.farPairs},
           {"mixed_dropped", lists_.mixedZeroPairs},
           {"mixed_far_field", lists_.mixedFarPairs},
@@ -226,6 +231,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           {"hidden", lists_.hiddenPairs}}},
         {"pair_shares",
          {{"zero", share(lists_.zeroPairs)},
+          {"zero_by_shape", share(lists_.shapeZeroPairs)},
           {"facing_far_field", share(lists_.farPairs)},
           {"mixed_dropped", share(lists_.mixedZeroPairs)},
           {"mixed_far_field", share(lists_.mixedFarPairs)},
@@ -246,6 +252,16 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           {"admitted_on_bound_node_pairs", mixed.boundAdmittedNodePairs},
           {"largest_budget_spent", budget_ ? budget_->largestSpent() : 0.0},
           {"last_apply_error_bound", lastMixedBound_}}},
+        {"zero_by_shape",
+         {{"enabled", byShape_ != nullptr},
+          {"shapes", byShape_ ? byShape_->facing.shapes : 0},
+          {"shape_pairs_never_facing", byShape_ ? byShape_->facing.pairsNever : 0},
+          {"shape_proof_seconds", byShape_ ? byShape_->facing.seconds : 0.0},
+          {"patch_pairs", lists_.shapeZeroPairs},
+          {"node_pairs", lists_.shapeZeroNodePairs},
+          {"node_pairs_bounds_zero", lists_.shapeZeroBoundsZero},
+          {"node_pairs_bounds_mixed", lists_.shapeZeroBoundsMixed},
+          {"node_pairs_bounds_facing", lists_.shapeZeroBoundsFacing}}},
         {"tree_setup_seconds", setupSeconds_},
         {"partition", partitionJson()},
     };
@@ -261,14 +277,16 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     j["setup_stages"] = setup;
     j["summary"] = fmt::format(
         "mlfmm tree: {} normal classes, {} levels, {} nodes, {} leaves (leaf size {}, largest {}); "
-        "lists: {} M2L, {} M2P, {} P2L, {} P2P entries; patch pairs: {:.2f}% zero, {:.2f}% facing far field "
+        "lists: {} M2L, {} M2P, {} P2L, {} P2P entries; patch pairs: {:.2f}% zero ({:.2f}% by shape, "
+        "{} node pairs, {} of them mixed by their bounds), {:.2f}% facing far field "
         "(order {}), {:.3f}% direct ({:.1f} per patch, {:.1f} of them mixed); mixed pairs admitted "
         "(--mixed-tol {:g}): {:.3f}% dropped, {:.3f}% far field; {} mixed node pairs screened, {} admitted "
         "on their bounds, {} checked exactly ({:.1f} pairs per patch of a cap of {:.0f}), {} refused by the cap",
         split_.roots.size(), split_.depth + 1, t.nodes(), t.leaves.size(), options_.leafSize,
         largestLeaf, lists_.far.entries(), lists_.m2p.entries(), lists_.p2l.entries(),
-        lists_.direct.entries(), 100 * share(lists_.zeroPairs),
-        100 * share(lists_.farPairs), options_.order, 100 * share(lists_.directPairs),
+        lists_.direct.entries(), 100 * share(lists_.zeroPairs), 100 * share(lists_.shapeZeroPairs),
+        lists_.shapeZeroNodePairs, lists_.shapeZeroBoundsMixed, 100 * share(lists_.farPairs),
+        options_.order, 100 * share(lists_.directPairs),
         cloud_.size() ? static_cast<double>(lists_.directPairs) / static_cast<double>(cloud_.size()) : 0.0,
         cloud_.size() ? static_cast<double>(lists_.directMixedPairs) / static_cast<double>(cloud_.size()) : 0.0,
         options_.mixedTolerance, 100 * share(lists_.mixedZeroPairs), 100 * share(lists_.mixedFarPairs),
@@ -676,6 +694,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   std::array<std::vector<Real>, 3> unit_;
   double setupSeconds_ = 0.0;
   std::unique_ptr<MixedPairBudget> budget_;  // null with --mixed-tol 0
+  std::unique_ptr<ZeroByShape> byShape_;     // null when options_.zeroByShape is off
   double lastMixedBound_ = 0.0;
   std::vector<StageTime> stages_, setupStages_;
   nlohmann::json farVisibility_;  // the far field's classes once occludeFarField ran

@@ -3,7 +3,8 @@
 // adaptive octree (boxes/normal_split.hpp), with clamp-aware admissibility
 // (boxes/admissibility.hpp) and a dual-tree traversal (methods/dual_tree.hpp):
 //
-//   zero pairs     dropped (exact)
+//   zero pairs     dropped (exact): by the nodes' shapes (two nodes of one
+//                  sphere, methods/zero_by_shape.hpp), or by their bounds
 //   facing, far    the smooth kernel (10), F_ij = -A_j n_i^T T(d) n_j,
 //                  through Chebyshev interpolation (methods/chebyshev.hpp):
 //                  P2M (A_j x_j n_j onto each leaf's p^3 points), M2M, M2L
@@ -55,6 +56,9 @@ struct MlfmmOptions {
   // (mixed_pairs.hpp); tests set 0 (every pair decided by its screen) or
   // infinity.
   double mixedCheckLeavesPerPatch = kMixedCheckLeavesPerPatch;
+  // Node pairs of shapes that cannot face each other dropped before the
+  // bounds (methods/zero_by_shape.hpp); tests turn it off to compare.
+  bool zeroByShape = true;
 };
 
 // InputError naming the option (--leaf-size, --order, --theta, --mixed-tol) when out of range.

@@ -137,6 +137,7 @@ struct Block {
   double minOuter2 = INFINITY, maxMomentLo2 = 0;  // for blocks wholly in the moment range
   bool planar = false;
   double plane[4] = {0, 0, 0, 0};  // n, n . x on the plane
+  int shape = kSeveralShapes;      // the one shape of its sources
 };
 
 // A receiver's visit of a block: the block's index and which loops run.
@@ -150,12 +151,14 @@ template <typename Real>
 class NearBandImpl final : public NearBand {
  public:
   NearBandImpl(const Patches& patches, double inner, double fine, double mid,
-               const NearRadii& radii) {
+               const NearRadii& radii, const ShapeFacing* facing) {
     Timer timer;
     const Index n = patches.size();
     const KernelFrame frame = kernelFrame(patches);
     const double inv = 1.0 / frame.scale;
     const Eigen::VectorXd size = triangleSizes(patches) * inv;
+    // The shapes' proof, when given and the patches have shapes
+    const bool byShape = facing && facing->shapes > 0;
     // Morton order of the centres
     std::vector<std::uint64_t> key(static_cast<size_t>(n));
     for (Index i = 0; i < n; ++i) {
@@ -260,9 +263,11 @@ class NearBandImpl final : public NearBand {
       const auto k0 = static_cast<size_t>(b0);
       const double off = pn[0] * px[k0] + pn[1] * py[k0] + pn[2] * pz[k0];
       b.planar = true;
+      if (byShape) b.shape = patches.shape[static_cast<size_t>(first)];
       for (Index s = b.begin; s < b.end; ++s) {
         const auto k = static_cast<size_t>(s);
         const Index i = order_[k];
+        if (byShape && patches.shape[static_cast<size_t>(i)] != b.shape) b.shape = kSeveralShapes;
         b.centres.add(px[k], py[k], pz[k]);
         const auto& v = vert[k];
         for (int cc = 0; cc < 3; ++cc) {
@@ -298,12 +303,12 @@ class NearBandImpl final : public NearBand {
     // and the band's pairs
     tileVisits_.resize(static_cast<size_t>(nBlocks));
     visitEnd_.resize(un);
-    Index count = 0;
+    Index count = 0, zeroByShape = 0;
     const double lo = 1.0 - kRangeSlack, hi = 1.0 + kRangeSlack;
     // Receivers in tiles of kBandBlock (the blocks of sources, sorted the
     // same way): a tile's candidate blocks once, box against box; each
     // receiver tests only those.
-#pragma omp parallel for schedule(dynamic, 4) reduction(+ : count)
+#pragma omp parallel for schedule(dynamic, 4) reduction(+ : count, zeroByShape)
     for (Index t = 0; t < nBlocks; ++t) {
       std::vector<size_t> candidates;
       tileCandidates(blocks_[static_cast<size_t>(t)].centres, candidates);
@@ -318,15 +323,20 @@ class NearBandImpl final : public NearBand {
                               patches.normal(order_[static_cast<size_t>(s)], 1),
                               patches.normal(order_[static_cast<size_t>(s)], 2)};
         const double p0 = p[0], p1 = p[1], p2 = p[2];
+        const int shape = byShape ? patches.shape[static_cast<size_t>(order_[static_cast<size_t>(s)])]
+                                  : kSeveralShapes;
         for (size_t bi : candidates) {
           const Block& b = blocks_[bi];
           const double near2 = b.centres.near2(p.data()), far2 = b.centres.far2(p.data());
           if (!mayHavePairs(b, near2, far2, p.data(), nr)) continue;
+          // Sources of a shape the receiver's cannot face: every rule is 0
+          // (the pairs are counted, not visited)
+          const bool zero = byShape && facing->groupsCannotFace(shape, b.shape);
           // Wholly inside the moment range (most blocks of a wide band):
           // no per-pair test
           if (near2 >= hi * b.maxMomentLo2 && far2 < lo * b.minOuter2) {
-            count += b.end - b.begin;
-            mine.push_back(static_cast<std::uint32_t>(bi) << kVisitShift | kMomentLoop);
+            (zero ? zeroByShape : count) += b.end - b.begin;
+            if (!zero) mine.push_back(static_cast<std::uint32_t>(bi) << kVisitShift | kMomentLoop);
             continue;
           }
           int inBand = 0, inFine = 0, inOuter = 0, inMoment = 0;
@@ -348,6 +358,10 @@ class NearBandImpl final : public NearBand {
             inOuter += (r2 >= lo * bol[j]) & (r2 < hi * bml[j]);
             inMoment += (r2 >= lo * bml[j]) & (r2 < hi * bou[j]);
           }
+          if (zero) {
+            zeroByShape += inBand;
+            continue;
+          }
           count += inBand;
           const std::uint32_t loops = (inFine > 0 ? kFineLoop : 0u) |
                                       (inOuter > 0 ? kOuterLoop : 0u) |
@@ -364,6 +378,7 @@ class NearBandImpl final : public NearBand {
       recv_[s] = {L.cx[l], L.cy[l], L.cz[l], L.nx[l], L.ny[l], L.nz[l]};
     }
     pairs_ = count;
+    pairsZeroByShape_ = zeroByShape;
     seconds_ = timer.seconds();
   }
 
@@ -409,6 +424,7 @@ class NearBandImpl final : public NearBand {
   }
 
   Index pairs() const override { return pairs_; }
+  Index pairsZeroByShape() const override { return pairsZeroByShape_; }
   std::size_t bytes() const override {
     return order_.size() * (sizeof(Index) + sizeof(Real) + sizeof(Receiver) + sizeof(std::uint32_t)) +
            lanes_.size() * (sizeof(LaneBlock<Real>) + sizeof(FineBlock<Real>) + sizeof(OuterBlock<Real>)) +
@@ -549,7 +565,7 @@ class NearBandImpl final : public NearBand {
   // tile's first receiver)
   std::vector<std::vector<std::uint32_t>> tileVisits_;
   std::vector<std::uint32_t> visitEnd_;
-  Index pairs_ = 0;
+  Index pairs_ = 0, pairsZeroByShape_ = 0;
   double seconds_ = 0;
 };
 
@@ -580,11 +596,12 @@ double nearMomentRadius(const FormFactorOptions& options) {
 }
 
 std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double fine,
-                                       double mid, const NearRadii& outer, Precision precision) {
+                                       double mid, const NearRadii& outer, Precision precision,
+                                       const ShapeFacing* facing) {
   if (precision == Precision::Float) {
-    return std::make_unique<NearBandImpl<float>>(patches, inner, fine, mid, outer);
+    return std::make_unique<NearBandImpl<float>>(patches, inner, fine, mid, outer, facing);
   }
-  return std::make_unique<NearBandImpl<double>>(patches, inner, fine, mid, outer);
+  return std::make_unique<NearBandImpl<double>>(patches, inner, fine, mid, outer, facing);
 }
 
 }  // namespace radfmm

@@ -11,8 +11,9 @@
 // closer than mid * size_j, the moment rule beyond) and F_point Eq. (2). Nothing per pair is stored: sources are
 // sorted along a Morton curve into blocks of kBandBlock with bounding
 // boxes; setup lists, per receiver, the blocks that have pairs in the band
-// (skipping blocks out of reach, behind its tangent plane, or
-// coplanar-behind: a flat wall's own blocks), found per tile of receivers
+// (skipping blocks out of reach, behind its tangent plane,
+// coplanar-behind: a flat wall's own blocks, or of one shape that cannot
+// face the receiver's: a sphere's own blocks), found per tile of receivers
 // box against box and then per receiver; an apply runs over each
 // receiver's list a fixed-length vectorised loop per rule (7 kernel
 // evaluations a pair for the 6-point rule, 4 for the outer rule, one and a
@@ -30,6 +31,7 @@
 #include "methods/direct.hpp"
 #include "methods/form_factor_rule.hpp"
 #include "scene/patches.hpp"
+#include "visibility/shape_facing.hpp"
 
 namespace radfmm {
 
@@ -40,6 +42,9 @@ class NearBand {
   virtual void addTo(const RgbField& x, RgbField& y) const = 0;
   // Pairs in the band with a non-zero kernel (counted in setup).
   virtual Index pairs() const = 0;
+  // Pairs in the band left out because their shapes cannot face each
+  // other (visibility/shape_facing.hpp): every rule of the band is 0 there.
+  virtual Index pairsZeroByShape() const = 0;
   virtual std::size_t bytes() const = 0;
   virtual double setupSeconds() const = 0;
 };
@@ -66,8 +71,11 @@ double nearFineRadius(const FormFactorOptions& options);
 double nearMomentRadius(const FormFactorOptions& options);
 
 // inner <= fine <= mid < outer.band, in source sizes (longest edges); inner
-// may be 0; each source's outer radius is outer.bandAt(its size).
+// may be 0; each source's outer radius is outer.bandAt(its size). facing:
+// null, or the shape pairs whose blocks a receiver skips (a block of
+// sources of one shape that cannot face the receiver's).
 std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double fine,
-                                       double mid, const NearRadii& outer, Precision precision);
+                                       double mid, const NearRadii& outer, Precision precision,
+                                       const ShapeFacing* facing = nullptr);
 
 }  // namespace radfmm

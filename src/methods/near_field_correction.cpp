@@ -194,10 +194,12 @@ class ExactNearFieldOperator final : public GatherOperator, public OperatorWrapp
       p["near_exact_radius"] = radii.exact;
       p["near_band_radius"] = radii.band;
       p["near_band_pairs"] = band_ ? band_->pairs() : 0;
+      p["near_band_pairs_zero_by_shape"] = band_ ? band_->pairsZeroByShape() : 0;
       p["near_band_bytes"] = band_ ? band_->bytes() : 0;
       p["near_band_setup_seconds"] = band_ ? band_->setupSeconds() : 0.0;
     }
     p["near_pairs"] = correction_.candidatePairs;
+    p["near_pairs_zero_by_shape"] = correction_.zeroByShapePairs;
     p["near_exact_pairs"] = correction_.pairs();
     p["near_exact_bytes"] = correction_.bytes();
     p["near_exact_setup_seconds"] = correction_.setupSeconds;
@@ -232,7 +234,8 @@ Eigen::VectorXd triangleSizes(const Patches& patches) {
 }
 
 NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double threshold,
-                                            const std::vector<Index>& rows, NearBase base) {
+                                            const std::vector<Index>& rows, NearBase base,
+                                            const ShapeFacing* facing) {
   if (!(threshold > 0.0)) {
     throw InputError(fmt::format("--polygon-threshold must be > 0 (got {})", threshold));
   }
@@ -286,13 +289,21 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   for (Index j = 0; j < patches.size(); ++j) inFrame[static_cast<size_t>(j)] = framePatch(patches, frame, j);
   std::vector<std::vector<std::pair<int, double>>> entries(static_cast<size_t>(count));
   SetupProgress progress(count);
-#pragma omp parallel for schedule(dynamic, 64)
+  const bool byShape = facing && facing->shapes > 0;
+  Index zeroByShape = 0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : zeroByShape)
   for (Index r = 0; r < count; ++r) {
     const Index i = receivers[static_cast<size_t>(r)];
     const FramePatch& pi = inFrame[static_cast<size_t>(i)];
+    const int si = byShape ? patches.shape[static_cast<size_t>(i)] : kSeveralShapes;
     auto& row = entries[static_cast<size_t>(r)];
     row.reserve(static_cast<size_t>(rowPairs[static_cast<size_t>(r) + 1] - rowPairs[static_cast<size_t>(r)]));
     search.forEachNear(i, [&](Index j) {
+      // Both rules 0 (a sphere's own neighbours): nothing to store
+      if (byShape && facing->cannotFace(si, patches.shape[static_cast<size_t>(j)])) {
+        ++zeroByShape;
+        return;
+      }
       const FramePatch& pj = inFrame[static_cast<size_t>(j)];
       const double exact = polygonFormFactor(pi.c, pi.n, pj.v);
       const double point = base == NearBase::Point
@@ -310,6 +321,7 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   NearFieldCorrection out;
   out.threshold = threshold;
   out.candidatePairs = rowPairs.back();
+  out.zeroByShapePairs = zeroByShape;
   out.c.resize(count, patches.size());
   Index stored = 0;
   for (const auto& row : entries) stored += static_cast<Index>(row.size());
@@ -347,12 +359,13 @@ std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> in
   // coordinates, the band in the kernel frame and maybe float), never both
   // or neither.
   const bool withBand = radii.band > radii.exact;
+  const ShapeFacing facing = shapeFacing(patches);
   NearFieldCorrection correction = makeNearFieldCorrection(
-      patches, radii.exact, {}, withBand ? NearBase::Quadrature : NearBase::Point);
+      patches, radii.exact, {}, withBand ? NearBase::Quadrature : NearBase::Point, &facing);
   std::unique_ptr<NearBand> band;
   if (withBand) {
     band = makeNearBand(patches, 0.0, nearFineRadius(options), nearMomentRadius(options), radii,
-                        precision);
+                        precision, &facing);
   }
   return std::make_unique<ExactNearFieldOperator>(std::move(inner), std::move(correction),
                                                   std::move(band), options);

@@ -22,6 +22,7 @@
 #include "methods/form_factor_rule.hpp"
 #include "methods/gather_operator.hpp"
 #include "scene/patches.hpp"
+#include "visibility/shape_facing.hpp"
 
 namespace radfmm {
 
@@ -29,6 +30,9 @@ struct NearFieldCorrection {
   Eigen::SparseMatrix<double, Eigen::RowMajor> c;  // #rows by N
   double threshold = 0.0;
   Index candidatePairs = 0;  // pairs within the threshold; C stores those where the rules differ
+  // Of candidatePairs: not evaluated, their shapes cannot face each other
+  // (visibility/shape_facing.hpp; both rules are 0 there)
+  Index zeroByShapePairs = 0;
   double setupSeconds = 0.0;
 
   Index pairs() const { return c.nonZeros(); }
@@ -42,9 +46,11 @@ enum class NearBase { Point, Quadrature };
 // C for receivers `rows` (all patches when empty), in the order given.
 // Throws InputError when the pairs would not fit in memory (threshold too
 // large for N), before allocating them.
+// facing: null, or the shape pairs whose patch pairs are skipped.
 NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double threshold,
                                             const std::vector<Index>& rows = {},
-                                            NearBase base = NearBase::Point);
+                                            NearBase base = NearBase::Point,
+                                            const ShapeFacing* facing = nullptr);
 
 // The longest edge of each triangle: the "size" the threshold counts in. #N.
 Eigen::VectorXd triangleSizes(const Patches& patches);
@@ -56,7 +62,8 @@ std::unique_ptr<GatherOperator> withExactNearField(std::unique_ptr<GatherOperato
 // `inner` (a point-rule operator) with the near field of `options` (rule
 // polygon): C over the exact radius of nearRadii(options), and with the
 // tolerance rule the quadrature band (methods/near_band) on the fly, timed
-// as "near-band". Every method gets the same two corrections, so a fast
+// as "near-band". Both skip the pairs of shapes that cannot face each other
+// (zero under every rule). Every method gets the same two corrections, so a fast
 // method differs from direct only by its far-field approximation of Eq. (2).
 std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> inner,
                                               const Patches& patches,

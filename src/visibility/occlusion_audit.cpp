@@ -7,87 +7,15 @@
 #include <numbers>
 
 #include "core/timer.hpp"
-#include "visibility/support_tree.hpp"
+#include "visibility/shape_geometry.hpp"
 
 namespace radfmm {
 
 namespace {
 
-// Slack of every inequality, in kernel-frame units (the scene spans
-// [-1, 1]): rounding of vertices that lie on a plane by construction (a
-// quad's grid, two walls sharing an edge), far below any real offset
-// (scene B's 3.2 mm non-planar wall is 1e-2 here).
-constexpr double kTolerance = 1e-9;
 // Fixed directions tried as separating-plane normals, besides the
 // pair-specific ones.
 constexpr int kFixedDirections = 64;
-
-struct ShapeGeometry {
-  std::vector<Vec3> vertices;  // 3 per triangle, kernel frame
-  std::vector<Vec3> normals;   // 1 per triangle
-  SupportTree support{{}};     // over the vertices
-  Vec3 centre = Vec3::Zero();
-  bool planar = false;
-  Vec3 planeNormal = Vec3::Zero();
-  double planeOffset = 0.0;    // planeNormal . x on the plane
-  bool convexOutward = false;  // every vertex behind every triangle's plane
-  bool convexInward = false;   // every vertex in front of every triangle's plane
-
-  double maxAlong(const Vec3& u) const { return support.maxAlong(u); }
-  double minAlong(const Vec3& u) const { return -support.maxAlong(-u); }
-  // Every vertex of `other` in front of (>= -tol) every triangle plane of this shape.
-  bool containsInFront(const ShapeGeometry& other) const {
-    for (std::size_t f = 0; f < normals.size(); ++f) {
-      if (other.support.anyAbove(-normals[f], -normals[f].dot(vertices[3 * f]) + kTolerance)) {
-        return false;
-      }
-    }
-    return true;
-  }
-};
-
-std::vector<ShapeGeometry> shapeGeometries(const Patches& patches, int shapes) {
-  const KernelFrame frame = kernelFrame(patches);
-  std::vector<ShapeGeometry> g(static_cast<std::size_t>(shapes));
-  for (Index i = 0; i < patches.size(); ++i) {
-    ShapeGeometry& s = g[static_cast<std::size_t>(patches.shape[static_cast<std::size_t>(i)])];
-    for (int c = 0; c < 3; ++c) {
-      s.vertices.push_back(frame.fromWorld(Vec3(patches.vertices(i, 3 * c),
-                                                patches.vertices(i, 3 * c + 1),
-                                                patches.vertices(i, 3 * c + 2))));
-    }
-    s.normals.push_back(patches.normal.row(i).transpose());
-  }
-#pragma omp parallel for schedule(dynamic, 1)
-  for (int k = 0; k < shapes; ++k) {
-    ShapeGeometry& s = g[static_cast<std::size_t>(k)];
-    if (s.vertices.empty()) continue;
-    for (const Vec3& v : s.vertices) s.centre += v;
-    s.centre /= static_cast<double>(s.vertices.size());
-    // Planar: every vertex on the first triangle's plane, every triangle facing its way
-    const Vec3 n = s.normals[0];
-    const double a = n.dot(s.vertices[0]);
-    s.planar = true;
-    for (const Vec3& v : s.vertices) s.planar = s.planar && std::abs(n.dot(v) - a) <= kTolerance;
-    for (const Vec3& m : s.normals) s.planar = s.planar && m.dot(n) > 0.0;
-    if (s.planar) {
-      s.planeNormal = n;
-      s.planeOffset = a;
-    }
-    // Convex from outside or from inside
-    s.support = SupportTree(s.vertices);
-    bool out = true, in = true;
-    for (std::size_t f = 0; f < s.normals.size() && (out || in); ++f) {
-      const Vec3& m = s.normals[f];
-      const double b = m.dot(s.vertices[3 * f]);
-      out = out && !s.support.anyAbove(m, b + kTolerance);
-      in = in && !s.support.anyAbove(-m, -b + kTolerance);
-    }
-    s.convexOutward = out && !s.planar;
-    s.convexInward = in && !s.planar;
-  }
-  return g;
-}
 
 // Deterministic, nearly uniform directions: a Fibonacci sphere.
 std::vector<Vec3> fixedDirections() {
@@ -101,16 +29,6 @@ std::vector<Vec3> fixedDirections() {
   return u;
 }
 
-// s and t cannot exchange: no point of one is in front of the other.
-bool cannotFace(const ShapeGeometry& s, const ShapeGeometry& t, bool same) {
-  if (same) return s.planar || s.convexOutward;
-  const auto behind = [](const ShapeGeometry& plane, const ShapeGeometry& other) {
-    return plane.planar &&
-           !other.support.anyAbove(plane.planeNormal, plane.planeOffset + kTolerance);
-  };
-  return behind(s, t) || behind(t, s);
-}
-
 // A plane with o on its closed low side and s, t on the closed high side
 // along u.
 bool separates(const Vec3& u, const ShapeGeometry& o, const ShapeGeometry& s,
@@ -118,7 +36,7 @@ bool separates(const Vec3& u, const ShapeGeometry& o, const ShapeGeometry& s,
   const double norm = u.norm();
   if (!(norm > 0.0)) return false;
   const Vec3 unit = u / norm;
-  return o.maxAlong(unit) <= std::min(s.minAlong(unit), t.minAlong(unit)) + kTolerance;
+  return o.maxAlong(unit) <= std::min(s.minAlong(unit), t.minAlong(unit)) + kShapeTolerance;
 }
 
 // Whether o may cut a segment between facing points of s and t (facts 1-3

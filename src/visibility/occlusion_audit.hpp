@@ -21,7 +21,9 @@
 //     cut", never "cuts".
 //
 // Pairs that cannot face each other at all (t wholly behind planar s, or a
-// convex shape with itself) need nothing. The answer is per pair of shapes,
+// convex shape with itself; facts 1 and 2 and that one are
+// visibility/shape_geometry.hpp's, shared with the fast methods' zero pairs,
+// visibility/shape_facing.hpp) need nothing. The answer is per pair of shapes,
 // so visibility rays are cast only where the proof fails.
 
 #include <cstdint>

@@ -1,0 +1,43 @@
+#pragma once
+// Which pairs of shapes cannot face each other (shape_geometry.hpp,
+// cannotFace): a convex shape seen from outside or a planar one with
+// itself, a shape wholly behind a planar one. Every patch pair between
+// two such shapes has F_ij = 0 in Eq. (2) (its two cosines are never both
+// positive), whatever the boxes around the patches bound: mlfmm drops the
+// node pairs made of them before its bounds (methods/zero_by_shape.hpp).
+// The same proof the visibility audit makes first, without its occluder
+// search over shape triples.
+
+#include <cstdint>
+#include <vector>
+
+#include "scene/patches.hpp"
+
+namespace radfmm {
+
+// The shape of a group of patches (a tree node, a block of sources) that
+// belong to more than one shape: never proved zero.
+constexpr int kSeveralShapes = -1;
+
+struct ShapeFacing {
+  int shapes = 0;
+  // #shapes x #shapes, symmetric: 1 where the two shapes cannot face each other
+  std::vector<std::uint8_t> never;
+  Index pairsNever = 0;  // shape pairs (s <= t) that cannot face
+  double seconds = 0.0;
+
+  bool cannotFace(int s, int t) const {
+    return s >= 0 && t >= 0 && s < shapes && t < shapes &&
+           never[static_cast<std::size_t>(s * shapes + t)] != 0;
+  }
+  // Two groups of patches, each of one shape or kSeveralShapes
+  bool groupsCannotFace(int s, int t) const {
+    return s != kSeveralShapes && t != kSeveralShapes && cannotFace(s, t);
+  }
+};
+
+// Shapes: 1 + the largest patches.shape; none (every pair may face) when
+// there are no patches or the patches carry no valid shape per patch.
+ShapeFacing shapeFacing(const Patches& patches);
+
+}  // namespace radfmm
