@@ -5,7 +5,9 @@
 
 #include "core/error.hpp"
 #include "methods/method_descriptor.hpp"
+#include "methods/mlfmm.hpp"
 #include "methods/near_field_correction.hpp"
+#include "visibility/shape_facing.hpp"
 
 namespace radfmm {
 
@@ -20,8 +22,9 @@ const std::vector<std::string>& methodNames() {
 
 namespace {
 
+// facing: the shapes' proof, for mlfmm and the near field (one for both).
 std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& options,
-                                                      const Patches& patches) {
+                                                      const Patches& patches, const ShapeFacing& facing) {
   if (methodDescriptor(options.method).reference) {
     return makeDirectOperator(patches, options.precision, options.rows);
   }
@@ -32,7 +35,7 @@ std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& optio
                                  "(direct does): run it as one process",
                                  options.method));
   }
-  if (options.method == "mlfmm") return makeMlfmm(patches, options.mlfmm, options.precision);
+  if (options.method == "mlfmm") return makeMlfmm(patches, options.mlfmm, options.precision, &facing);
   for (BoxMethod m : {BoxMethod::PreFmmS, BoxMethod::PreFmmR, BoxMethod::Slfmm}) {
     if (options.method == boxMethodName(m)) {
       return makeBoxMethod(m, patches, options.box, options.precision);
@@ -45,9 +48,12 @@ std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& optio
 }  // namespace
 
 std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const Patches& patches) {
-  auto op = makePointRuleOperator(options, patches);
+  // Only mlfmm and the near field read it
+  const bool needed = options.method == "mlfmm" || options.formFactor.rule != FormFactorRule::Point;
+  const ShapeFacing facing = needed ? shapeFacing(patches) : ShapeFacing{};
+  auto op = makePointRuleOperator(options, patches, facing);
   if (options.formFactor.rule == FormFactorRule::Point) return op;
-  return withNearField(std::move(op), patches, options.formFactor, options.precision);
+  return withNearField(std::move(op), patches, options.formFactor, options.precision, &facing);
 }
 
 }  // namespace radfmm

@@ -46,7 +46,7 @@ size_t at(int i) { return static_cast<size_t>(i); }
 template <typename Real>
 class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
  public:
-  MlfmmOperator(const Patches& patches, const MlfmmOptions& options)
+  MlfmmOperator(const Patches& patches, const MlfmmOptions& options, const ShapeFacing* facing)
       : options_((validate(options), options)), basis_(options.order), points_(basis_.points()) {
     // Each setup stage timed by name (parameters' setup_stages)
     Timer timer, stage;
@@ -67,7 +67,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
                                                   options_.mixedCheckLeavesPerPatch * leaf * static_cast<double>(n));
     }
     setupLap("mixed-budget", stage);
-    if (options_.zeroByShape) byShape_ = std::make_unique<ZeroByShape>(zeroByShape(t, patches));
+    if (options_.zeroByShape) {
+      byShape_ = std::make_unique<ZeroByShape>(zeroByShape(t, patches, facing ? *facing : shapeFacing(patches)));
+    }
     setupLap("zero-by-shape", stage);
     lists_ = dualTreeLists(split_, boxes, options_.theta, points_, options_.tensorCost, budget_.get(),
                            byShape_.get());
@@ -703,9 +705,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
 }  // namespace
 
 std::unique_ptr<GatherOperator> makeMlfmm(const Patches& patches, const MlfmmOptions& options,
-                                          Precision precision) {
-  if (precision == Precision::Float) return std::make_unique<MlfmmOperator<float>>(patches, options);
-  return std::make_unique<MlfmmOperator<double>>(patches, options);
+                                          Precision precision, const ShapeFacing* facing) {
+  if (precision == Precision::Float) return std::make_unique<MlfmmOperator<float>>(patches, options, facing);
+  return std::make_unique<MlfmmOperator<double>>(patches, options, facing);
 }
 
 }  // namespace radfmm

@@ -24,6 +24,7 @@
 
 #include "methods/direct.hpp"
 #include "methods/dual_tree.hpp"
+#include "visibility/shape_facing.hpp"
 
 namespace radfmm {
 
@@ -64,7 +65,9 @@ struct MlfmmOptions {
 // InputError naming the option (--leaf-size, --order, --theta, --mixed-tol) when out of range.
 void validate(const MlfmmOptions& options);
 
+// facing: the shapes' proof (visibility/shape_facing.hpp) when the caller
+// has it (makeOperator shares one with the near field), else computed here.
 std::unique_ptr<GatherOperator> makeMlfmm(const Patches& patches, const MlfmmOptions& options,
-                                          Precision precision);
+                                          Precision precision, const ShapeFacing* facing = nullptr);
 
 }  // namespace radfmm

@@ -351,7 +351,7 @@ std::unique_ptr<GatherOperator> withExactNearField(std::unique_ptr<GatherOperato
 std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> inner,
                                               const Patches& patches,
                                               const FormFactorOptions& options,
-                                              Precision precision) {
+                                              Precision precision, const ShapeFacing* given) {
   const NearRadii radii = nearRadii(options);
   // With a band, C is exact - quadrature and the band covers every pair
   // closer than its outer radius: a pair is exact or quadrature whichever
@@ -359,7 +359,7 @@ std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> in
   // coordinates, the band in the kernel frame and maybe float), never both
   // or neither.
   const bool withBand = radii.band > radii.exact;
-  const ShapeFacing facing = shapeFacing(patches);
+  const ShapeFacing facing = given ? *given : shapeFacing(patches);
   NearFieldCorrection correction = makeNearFieldCorrection(
       patches, radii.exact, {}, withBand ? NearBase::Quadrature : NearBase::Point, &facing);
   std::unique_ptr<NearBand> band;

@@ -65,9 +65,11 @@ std::unique_ptr<GatherOperator> withExactNearField(std::unique_ptr<GatherOperato
 // as "near-band". Both skip the pairs of shapes that cannot face each other
 // (zero under every rule). Every method gets the same two corrections, so a fast
 // method differs from direct only by its far-field approximation of Eq. (2).
+// facing: shapeFacing(patches) when the caller has it, else computed here.
 std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> inner,
                                               const Patches& patches,
                                               const FormFactorOptions& options,
-                                              Precision precision);
+                                              Precision precision,
+                                              const ShapeFacing* facing = nullptr);
 
 }  // namespace radfmm

@@ -1,13 +1,15 @@
 #include "methods/zero_by_shape.hpp"
 
+#include <utility>
+
 #include "core/timer.hpp"
 
 namespace radfmm {
 
-ZeroByShape zeroByShape(const BoxTree& tree, const Patches& patches) {
+ZeroByShape zeroByShape(const BoxTree& tree, const Patches& patches, ShapeFacing facing) {
   Timer timer;
   ZeroByShape z;
-  z.facing = shapeFacing(patches);
+  z.facing = std::move(facing);
   const int nodes = tree.nodes();
   z.nodeShape.assign(static_cast<std::size_t>(nodes), kSeveralShapes);
   if (z.facing.shapes == 0) return z;  // no shapes to prove anything with

@@ -21,7 +21,7 @@ namespace radfmm {
 struct ZeroByShape {
   std::vector<int> nodeShape;  // #nodes: the one shape of the node's patches, or kSeveralShapes
   ShapeFacing facing;
-  double seconds = 0.0;  // the whole setup: the shapes' proof and the nodes' shapes
+  double seconds = 0.0;  // the nodes' shapes (the proof's own: facing.seconds)
 
   // Every patch pair of (target, source) is zero by the shapes.
   bool zero(int target, int source) const {
@@ -30,7 +30,8 @@ struct ZeroByShape {
   }
 };
 
-// tree over `patches` (tree.order: patch id of each row).
-ZeroByShape zeroByShape(const BoxTree& tree, const Patches& patches);
+// tree over `patches` (tree.order: patch id of each row); facing:
+// shapeFacing(patches).
+ZeroByShape zeroByShape(const BoxTree& tree, const Patches& patches, ShapeFacing facing);
 
 }  // namespace radfmm

@@ -41,8 +41,12 @@ std::vector<ShapeGeometry> shapeGeometries(const Patches& patches, int shapes) {
       s.planeNormal = n;
       s.planeOffset = a;
     }
-    // Convex from outside or from inside
+    // Convex from outside or from inside; not asked of a planar shape (it
+    // is neither), where every vertex lies on every plane, so that no
+    // support query could stop early: O(#triangles^2), 21 s for scene B's
+    // walls at N = 1e5
     s.support = SupportTree(s.vertices);
+    if (s.planar) continue;
     bool out = true, in = true;
     for (std::size_t f = 0; f < s.normals.size() && (out || in); ++f) {
       const Vec3& m = s.normals[f];
@@ -50,8 +54,8 @@ std::vector<ShapeGeometry> shapeGeometries(const Patches& patches, int shapes) {
       out = out && !s.support.anyAbove(m, b + kShapeTolerance);
       in = in && !s.support.anyAbove(-m, -b + kShapeTolerance);
     }
-    s.convexOutward = out && !s.planar;
-    s.convexInward = in && !s.planar;
+    s.convexOutward = out;
+    s.convexInward = in;
   }
   return g;
 }
