@@ -198,10 +198,12 @@ class ExactNearFieldOperator final : public GatherOperator, public OperatorWrapp
       p["near_exact_radius"] = radii.exact;
       p["near_band_radius"] = radii.band;
       p["near_band_pairs"] = band_ ? band_->pairs() : 0;
+      p["near_band_pairs_zero_by_shape"] = band_ ? band_->pairsZeroByShape() : 0;
       p["near_band_bytes"] = band_ ? band_->bytes() : 0;
       p["near_band_setup_seconds"] = band_ ? band_->setupSeconds() : 0.0;
     }
     p["near_pairs"] = correction_.candidatePairs;
+    p["near_pairs_zero_by_shape"] = correction_.zeroByShapePairs;
     p["near_exact_pairs"] = correction_.pairs();
     p["near_exact_bytes"] = correction_.bytes();
     p["near_exact_setup_seconds"] = correction_.setupSeconds;
@@ -237,7 +239,8 @@ Eigen::VectorXd triangleSizes(const Patches& patches) {
 }
 
 NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double threshold,
-                                            const std::vector<Index>& rows, NearBase base) {
+                                            const std::vector<Index>& rows, NearBase base,
+                                            const ShapeFacing* facing) {
   if (!(threshold > 0.0)) {
     throw InputError(fmt::format("--polygon-threshold must be > 0 (got {})", threshold));
   }
@@ -291,13 +294,21 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   for (Index j = 0; j < patches.size(); ++j) inFrame[static_cast<size_t>(j)] = framePatch(patches, frame, j);
   std::vector<std::vector<std::pair<int, double>>> entries(static_cast<size_t>(count));
   SetupProgress progress(count);
-#pragma omp parallel for schedule(dynamic, 64)
+  const bool byShape = facing && facing->shapes > 0;
+  Index zeroByShape = 0;
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : zeroByShape)
   for (Index r = 0; r < count; ++r) {
     const Index i = receivers[static_cast<size_t>(r)];
     const FramePatch& pi = inFrame[static_cast<size_t>(i)];
+    const int si = byShape ? patches.shape[static_cast<size_t>(i)] : kSeveralShapes;
     auto& row = entries[static_cast<size_t>(r)];
     row.reserve(static_cast<size_t>(rowPairs[static_cast<size_t>(r) + 1] - rowPairs[static_cast<size_t>(r)]));
     search.forEachNear(i, [&](Index j) {
+      // Both rules 0 (a sphere's own neighbours): nothing to store
+      if (byShape && facing->cannotFace(si, patches.shape[static_cast<size_t>(j)])) {
+        ++zeroByShape;
+        return;
+      }
       const FramePatch& pj = inFrame[static_cast<size_t>(j)];
       const double exact = polygonFormFactor(pi.c, pi.n, pj.v);
       const double point = base == NearBase::Point
@@ -315,6 +326,7 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   NearFieldCorrection out;
   out.threshold = threshold;
   out.candidatePairs = rowPairs.back();
+  out.zeroByShapePairs = zeroByShape;
   out.c.resize(count, patches.size());
   Index stored = 0;
   for (const auto& row : entries) stored += static_cast<Index>(row.size());
@@ -344,7 +356,8 @@ std::unique_ptr<GatherOperator> withExactNearField(std::unique_ptr<GatherOperato
 std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> inner,
                                               const Patches& patches,
                                               const FormFactorOptions& options,
-                                              Precision precision, RowRange rows) {
+                                              Precision precision, RowRange rows,
+                                              const ShapeFacing* given) {
   const NearRadii radii = nearRadii(options);
   const Index begin = rows.begin, end = rows.end < 0 ? patches.size() : rows.end;
   if (begin < 0 || begin > end || end > patches.size()) {
@@ -357,14 +370,15 @@ std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> in
   // or neither.
   const bool withBand = radii.band > radii.exact;
   const NearBase base = withBand ? NearBase::Quadrature : NearBase::Point;
+  const ShapeFacing facing = given ? *given : shapeFacing(patches);
   NearFieldCorrection correction;
   if (begin == 0 && end == patches.size()) {
-    correction = makeNearFieldCorrection(patches, radii.exact, {}, base);
+    correction = makeNearFieldCorrection(patches, radii.exact, {}, base, &facing);
   } else if (begin < end) {
     // The share's receivers only: C's setup is split like its rows
     std::vector<Index> share(static_cast<size_t>(end - begin));
     std::iota(share.begin(), share.end(), begin);
-    correction = makeNearFieldCorrection(patches, radii.exact, share, base);
+    correction = makeNearFieldCorrection(patches, radii.exact, share, base, &facing);
   } else {
     // No rows (more ranks than patches): an empty C ({} would mean all rows)
     correction.threshold = radii.exact;
@@ -373,7 +387,7 @@ std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> in
   std::unique_ptr<NearBand> band;
   if (withBand) {
     band = makeNearBand(patches, 0.0, nearFineRadius(options), nearMomentRadius(options), radii,
-                        precision, {begin, end});
+                        precision, {begin, end}, &facing);
   }
   return std::make_unique<ExactNearFieldOperator>(std::move(inner), std::move(correction),
                                                   std::move(band), options, begin);
