@@ -13,6 +13,14 @@ constexpr int kLeafSize = 16;
 }  // namespace
 
 SupportTree::SupportTree(std::vector<Vec3> points) : points_(std::move(points)) {
+  // Each point once: a mesh's vertices come once per triangle (about six
+  // copies each on a closed surface), and a support query's answer does not
+  // depend on copies, only its cost
+  const auto less = [](const Vec3& a, const Vec3& b) {
+    return a.x() != b.x() ? a.x() < b.x() : a.y() != b.y() ? a.y() < b.y() : a.z() < b.z();
+  };
+  std::sort(points_.begin(), points_.end(), less);
+  points_.erase(std::unique(points_.begin(), points_.end()), points_.end());
   if (!points_.empty()) build(0, static_cast<int>(points_.size()));
 }
 
