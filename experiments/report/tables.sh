@@ -479,7 +479,14 @@ FILENAME ~ /summary_exponents/ {
   series++; e1 = v("exponent_1"); e2 = v("exponent_2"); h1 = v("ci95_1"); h2 = v("ci95_2")
   d = e1 - e2; if (d < 0) d = -d; if (d > dmax) dmax = d
   if (v("verdict_1") == v("verdict_2")) { agree++; next }
-  x = expected[v("scene") SUBSEP v("method") SUBSEP v("boxes")] + 0
+  # A difference in the chi-squared test is not a margin of the interval
+  if (v("verdict_1") == "curved" || v("verdict_2") == "curved") { curvedDiff++; next }
+  key = v("scene") SUBSEP v("method") SUBSEP v("boxes")
+  if (!(key in expected)) {
+    printf "report: %s, %s (boxes %s) is not in scaling/exponents.csv\n", v("scene"), v("method"), v("boxes") > "/dev/stderr"
+    exit 2
+  }
+  x = expected[key] + 0
   m = margin(e1, h1, x); m2 = margin(e2, h2, x); if (m2 < m) m = m2
   if (m > mmax) mmax = m
   next
@@ -495,6 +502,8 @@ END {
   printf "\\newcommand{\\ReproLogRatioSd}{%.3f}\n", (n > 0 ? sqrt(ss / n - (s / n) ^ 2) : 0)
   printf "\\newcommand{\\ReproSeries}{%d}\n\\newcommand{\\ReproVerdictsAgree}{%d}\n", series, agree
   printf "\\newcommand{\\ReproExponentDiffMax}{%.3f}\n\\newcommand{\\ReproVerdictMarginMax}{%.3f}\n", dmax, mmax
+  printf "\\newcommand{\\ReproVerdictsCurved}{%d}\n", curvedDiff
+  printf "\\newcommand{\\ReproVerdictsOnBoundary}{%d}\n", series - agree - curvedDiff
 }
 AWK
 fi

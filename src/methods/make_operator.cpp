@@ -48,8 +48,9 @@ std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& optio
 }  // namespace
 
 std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const Patches& patches) {
-  // Only mlfmm and the near field read it
-  const bool needed = options.method == "mlfmm" || options.formFactor.rule != FormFactorRule::Point;
+  // Only mlfmm (unless its rule is off) and the near field read it
+  const bool needed = (options.method == "mlfmm" && options.mlfmm.zeroByShape) ||
+                      options.formFactor.rule != FormFactorRule::Point;
   const ShapeFacing facing = needed ? shapeFacing(patches) : ShapeFacing{};
   auto op = makePointRuleOperator(options, patches, facing);
   if (options.formFactor.rule == FormFactorRule::Point) return op;

@@ -347,7 +347,8 @@ class NearBandImpl final : public NearBand {
           const Block& b = blocks_[bi];
           const double near2 = b.centres.near2(p.data()), far2 = b.centres.far2(p.data());
           if (!mayHavePairs(b, near2, far2, p.data(), nr)) continue;
-          // Sources of a shape the receiver's cannot face: every rule is 0
+          // Sources of a shape the receiver's cannot face: every rule is 0 (up to
+          // the slack of visibility/shape_geometry.hpp)
           // (the pairs are counted, not visited)
           const bool zero = byShape && facing->groupsCannotFace(shape, b.shape);
           // Wholly inside the moment range (most blocks of a wide band):

@@ -43,7 +43,8 @@ class NearBand {
   // Pairs in the band with a non-zero kernel (counted in setup).
   virtual Index pairs() const = 0;
   // Pairs in the band left out because their shapes cannot face each
-  // other (visibility/shape_facing.hpp): every rule of the band is 0 there.
+  // other (visibility/shape_facing.hpp): every rule of the band is 0 there (up to
+  // rounding slack: visibility/shape_geometry.hpp).
   virtual Index pairsZeroByShape() const = 0;
   virtual std::size_t bytes() const = 0;
   virtual double setupSeconds() const = 0;

@@ -16,8 +16,10 @@ namespace {
 // process's; the sum of the bytes, more than one process's as every rank
 // holds the band's per-source data; the slowest rank's seconds) and each
 // rank's value, "rank_" + name.
-constexpr const char* kShareCounts[] = {"near_pairs", "near_exact_pairs", "near_exact_bytes",
-                                        "near_band_pairs", "near_band_bytes"};
+constexpr const char* kShareCounts[] = {"near_pairs",          "near_exact_pairs",
+                                        "near_exact_bytes",    "near_band_pairs",
+                                        "near_band_bytes",     "near_pairs_zero_by_shape",
+                                        "near_band_pairs_zero_by_shape"};
 constexpr const char* kShareSeconds[] = {"near_exact_setup_seconds", "near_band_setup_seconds"};
 
 class DistributedRows final : public GatherOperator {

@@ -48,8 +48,13 @@ std::vector<ShapeGeometry> shapeGeometries(const Patches& patches, int shapes);
 // other planar. For every patch pair (i on s, j on t) it bounds both clamps
 // of Eq. (2) by the slack: n_i.(c_j - c_i) <= tol or -n_j.(c_j - c_i) <= tol
 // (the centres are convex combinations of vertices), so the point kernel,
-// the quadrature rules and the exact factor of the pair are 0, or at most
-// A_j tol^2 / (pi r^4) where a vertex lies within tol of the plane's front.
+// the quadrature rules and the exact factor of the pair are 0 where no
+// vertex lies in front of the plane. Where one lies within tol of its front
+// (a shape bent by rounding), the point kernel is at most
+// A_j tol^2 / (pi r^4), but the exact (polygon) factor of two adjacent
+// triangles only O(tol / h), h their size: about 1e-8 at tol = 1e-9, which
+// the skip drops. Bit-identity with the old near field is measured (scenes A
+// and B, tests/test_zero_by_shape.cpp), not guaranteed.
 bool cannotFace(const ShapeGeometry& s, const ShapeGeometry& t, bool same);
 
 }  // namespace radfmm
