@@ -63,9 +63,10 @@ std::unique_ptr<GatherOperator> withExactNearField(std::unique_ptr<GatherOperato
 // polygon): C over the exact radius of nearRadii(options), and with the
 // tolerance rule the quadrature band (methods/near_band) on the fly, timed
 // as "near-band". Both skip the pairs of shapes that cannot face each other
-// (zero under every rule, up to the rounding
-// slack of visibility/shape_geometry.hpp). Every method gets the same two corrections, so a fast
-// method differs from direct only by its far-field approximation of Eq. (2).
+// (zero under every rule, up to the rounding slack of
+// visibility/shape_geometry.hpp). Every method gets the same two
+// corrections, so a fast method differs from direct only by its far-field
+// approximation of Eq. (2).
 // rows: the receivers both corrections are built and applied for, those
 // `inner` computes (all, or one MPI rank's share of direct's rows,
 // parallel/distributed_rows.hpp); each row's correction is the same to the
