@@ -23,9 +23,9 @@ ErrorReport sampledApplyError(GatherOperator& op, const Patches& patches, const 
   for (size_t k = 0; k < rows.size(); ++k) sampled.row(static_cast<Index>(k)) = y.row(rows[k]);
   // The reference at this rank's share of the sample (all of it in one process)
   const int ranks = overRanks ? mpiSize() : 1;
+  const auto me = static_cast<size_t>(overRanks ? mpiRank() : 0);
   const std::vector<Index> starts = rowStarts(static_cast<Index>(rows.size()), ranks);
-  const auto first = static_cast<size_t>(starts[static_cast<size_t>(overRanks ? mpiRank() : 0)]);
-  const auto last = static_cast<size_t>(starts[static_cast<size_t>(overRanks ? mpiRank() : 0) + 1]);
+  const auto first = static_cast<size_t>(starts[me]), last = static_cast<size_t>(starts[me + 1]);
   const std::vector<Index> mine(rows.begin() + static_cast<std::ptrdiff_t>(first),
                                 rows.begin() + static_cast<std::ptrdiff_t>(last));
   RgbField reference = RgbField::Zero(static_cast<Index>(rows.size()), 3);

@@ -350,7 +350,7 @@ class NearBandImpl final : public NearBand {
           // Sources of a shape the receiver's cannot face: every rule is 0 (up to
           // the slack of visibility/shape_geometry.hpp)
           // (the pairs are counted, not visited)
-          const bool zero = byShape && facing->groupsCannotFace(shape, b.shape);
+          const bool zero = byShape && facing->cannotFace(shape, b.shape);
           // Wholly inside the moment range (most blocks of a wide band):
           // no per-pair test
           if (near2 >= hi * b.maxMomentLo2 && far2 < lo * b.minOuter2) {

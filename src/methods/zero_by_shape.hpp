@@ -25,8 +25,8 @@ struct ZeroByShape {
 
   // Every patch pair of (target, source) is zero by the shapes.
   bool zero(int target, int source) const {
-    return facing.groupsCannotFace(nodeShape[static_cast<std::size_t>(target)],
-                                   nodeShape[static_cast<std::size_t>(source)]);
+    return facing.cannotFace(nodeShape[static_cast<std::size_t>(target)],
+                             nodeShape[static_cast<std::size_t>(source)]);
   }
 };
 

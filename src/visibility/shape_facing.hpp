@@ -18,6 +18,7 @@ namespace radfmm {
 // The shape of a group of patches (a tree node, a block of sources) that
 // belong to more than one shape: never proved zero.
 constexpr int kSeveralShapes = -1;
+static_assert(kSeveralShapes < 0, "ShapeFacing::cannotFace never proves a negative shape");
 
 struct ShapeFacing {
   int shapes = 0;
@@ -26,13 +27,11 @@ struct ShapeFacing {
   Index pairsNever = 0;  // shape pairs (s <= t) that cannot face
   double seconds = 0.0;
 
+  // s and t: shapes, or kSeveralShapes for a group of patches of several
+  // (never proved: it is negative)
   bool cannotFace(int s, int t) const {
     return s >= 0 && t >= 0 && s < shapes && t < shapes &&
            never[static_cast<std::size_t>(s * shapes + t)] != 0;
-  }
-  // Two groups of patches, each of one shape or kSeveralShapes
-  bool groupsCannotFace(int s, int t) const {
-    return s != kSeveralShapes && t != kSeveralShapes && cannotFace(s, t);
   }
 };
 
