@@ -312,7 +312,7 @@ TEST(Summary, ReportsTheRepeatIntervalOfTheSpreadPooledOverSizes) {
   writeSummary(spec, spec.configs, dir / "runs", dir / "summary.csv");
   const CsvTable t = readCsvTable(dir / "summary.csv");
   ASSERT_EQ(t.rows.size(), 5u);
-  const RepeatInterval want = repeatInterval(0.005, kMinLogError, 3, expected.sd(), expected.dof());
+  const RepeatInterval want = repeatInterval(0.005, kMinLogError, 3, expected.sd(), expected.tDof());
   const auto& r = t.rows[4];
   // Rounded to 6 digits by the summary
   EXPECT_NEAR(std::stod(r[t.column("apply_log_se")]), want.logError, 1e-6 * want.logError);
@@ -522,29 +522,40 @@ TEST(PowerLaw, RecoversAKnownExponent) {
 
 TEST(RepeatInterval, PoolsTheRoundSpreadOverConfigurations) {
   // Four configurations of three rounds each, log medians m + (-d, 0, +d):
-  // each adds 2 d^2 over 2 degrees of freedom, so the pooled sd is the
-  // root mean square of the d's; fewer than kMinPooledDof (8) degrees of
-  // freedom give no pooled sd.
+  // each has variance d^2 on 2 degrees of freedom. The pool is the median
+  // of d^2 / c, c = chiSquareMedianOverDof(2) (the median of chi^2_2 / 2:
+  // ln 2 exactly, 0.702 by the approximation), here the mean of the middle
+  // two; fewer than kMinPooledDof (8) degrees of freedom give no pooled sd.
   PooledRoundSpread spread;
   const std::vector<double> d = {0.02, 0.04, 0.06, 0.08};
-  double meanSquare = 0.0;
   for (size_t k = 0; k < d.size(); ++k) {
     const double m = std::log(0.001 * static_cast<double>(k + 1));  // any scale: logs only
     spread.add({std::exp(m - d[k]), std::exp(m), std::exp(m + d[k])});
-    meanSquare += d[k] * d[k] / d.size();
     if (k < 3) {
       EXPECT_EQ(spread.sd(), 0.0) << "only " << spread.dof() << " degrees of freedom";
     }
   }
   EXPECT_EQ(spread.dof(), 8);
-  EXPECT_NEAR(spread.sd(), std::sqrt(meanSquare), 1e-12);
+  EXPECT_EQ(spread.tDof(), 4);  // half: a median of variances is half as efficient as their mean
+  const double c = chiSquareMedianOverDof(2);
+  EXPECT_NEAR(c, std::log(2.0), 0.014 * std::log(2.0));  // the approximation's stated accuracy
+  const double middle = std::sqrt((0.04 * 0.04 + 0.06 * 0.06) / 2.0 / c);
+  EXPECT_NEAR(spread.sd(), middle, 1e-12);
   spread.add({0.5});  // one round: nothing to pool
   EXPECT_EQ(spread.dof(), 8);
   // A failed timer's zero or NaN median is left out, not a NaN pool
   spread.add({0.0, 0.01, 0.02});
   spread.add({0.01, std::nan(""), 0.02});
   EXPECT_EQ(spread.dof(), 8);
-  EXPECT_NEAR(spread.sd(), std::sqrt(meanSquare), 1e-12);
+  EXPECT_NEAR(spread.sd(), middle, 1e-12);
+  // A disturbed configuration (one round twice the others: log spread
+  // 0.4) moves the median to the next variance, d = 0.06, where the mean
+  // of the variances (the pool before) would give sd 0.19 instead of 0.07
+  // (the case of 9d75839's A slfmm: 0.146 against 0.015)
+  spread.add({0.001, 0.001, 0.002});
+  EXPECT_EQ(spread.dof(), 10);
+  EXPECT_NEAR(spread.sd(), 0.06 / std::sqrt(c), 1e-12);
+  EXPECT_EQ(spread.tDof(), 5);
 }
 
 TEST(RepeatInterval, IsAPredictionIntervalForARepeatRunsMedian) {

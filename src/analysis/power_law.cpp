@@ -90,6 +90,12 @@ double chiSquare95(int dof) {
   return k * c * c * c;
 }
 
+double chiSquareMedianOverDof(int dof) {
+  if (dof < 1) throw std::invalid_argument("chiSquareMedianOverDof: at least 1 degree of freedom");
+  const double c = 1.0 - 2.0 / (9.0 * dof);
+  return c * c * c;
+}
+
 bool powerLawRejected(const PowerLawFit& fit) { return fit.chi2 > chiSquare95(fit.points - 2); }
 
 std::string verdict(const PowerLawFit& fit, double expected) {

@@ -58,6 +58,11 @@ inline constexpr double kDecidedWidth = 0.2;
 // 3% at 1).
 double chiSquare95(int dof);
 
+// The median of chi^2 / dof with `dof` degrees of freedom, by the same
+// approximation, (1 - 2 / (9 dof))^3: 0.702 at 2 (exactly ln 2 = 0.693),
+// within 1.4% from 2 degrees of freedom and 3.5% at 1.
+double chiSquareMedianOverDof(int dof);
+
 // True when the weighted residuals reject a single power law at 5%: their
 // chi^2 exceeds chiSquare95(points - 2). Meaningful only where the log
 // errors are calibrated (a summary's apply_log_se: the between-round

@@ -16,12 +16,23 @@ void PooledRoundSpread::add(const std::vector<double>& roundMedians) {
   double mean = 0.0;
   for (double m : roundMedians) mean += std::log(m);
   mean /= static_cast<double>(roundMedians.size());
-  for (double m : roundMedians) sumSquares_ += (std::log(m) - mean) * (std::log(m) - mean);
-  dof_ += static_cast<int>(roundMedians.size()) - 1;
+  double sumSquares = 0.0;
+  for (double m : roundMedians) sumSquares += (std::log(m) - mean) * (std::log(m) - mean);
+  const int dof = static_cast<int>(roundMedians.size()) - 1;
+  normalisedVariances_.push_back(sumSquares / dof / chiSquareMedianOverDof(dof));
+  dof_ += dof;
 }
 
 double PooledRoundSpread::sd() const {
-  return dof_ >= kMinPooledDof ? std::sqrt(sumSquares_ / dof_) : 0.0;
+  if (dof_ < kMinPooledDof) return 0.0;
+  std::vector<double> v = normalisedVariances_;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  double median = v[mid];
+  if (v.size() % 2 == 0) {
+    median = 0.5 * (median + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid)));
+  }
+  return std::sqrt(median);
 }
 
 RepeatInterval repeatInterval(double median, double ownLogError, int rounds, double pooledSd,

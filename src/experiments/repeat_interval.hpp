@@ -12,8 +12,20 @@
 // time (86 of 208 at fdbc43a). The drift is a property of the machine and of
 // how long a configuration runs, not of the configuration, so the spread is
 // pooled over the summary's configurations of one scene and method (tens of
-// degrees of freedom): the pooled variance of the log round medians about
-// each configuration's mean.
+// degrees of freedom).
+//
+// The pool is robust: the median over configurations of each one's variance
+// of its log round medians (normalised by the median of chi^2 / dof, so that
+// for a normal spread it estimates the same variance), not the mean. One
+// round disturbed by other work (a round median twice the others) gives its
+// configuration a variance a hundred times the typical one; the mean then
+// takes it for every configuration (at 9d75839 one scene and method pooled
+// sd 0.146 where the median of the 32 configurations gives 0.015), while the
+// configuration's median time, a median over its rounds, hardly moved. The
+// disturbed configuration itself keeps its own, larger error
+// (CombinedTiming::logError includes its own between-round spread). The
+// median of variances is about half as efficient as their mean, so the t
+// quantile takes half the pooled degrees of freedom (tDof).
 //
 // A configuration's standard error of its log median is then the larger of
 // its own (CombinedTiming::logError) and the pooled one,
@@ -30,6 +42,7 @@
 // from where repeats put them. logError stays the run's own estimate, which
 // the exponent fits weigh by.
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <vector>
 
@@ -45,20 +58,27 @@ inline constexpr int kMinPooledDof = 8;
 // and a few values (the factor combineRounds uses for three or more rounds).
 inline constexpr double kMedianOverMean = 1.2;
 
-// The between-round spread of the log round medians, pooled over configurations.
+// The between-round spread of the log round medians, pooled over
+// configurations by the median of their variances.
 class PooledRoundSpread {
  public:
   // One configuration's round medians (seconds); fewer than 2 add nothing,
   // nor do medians that are not positive and finite (a failed timer; their
   // log would turn the pool into NaN).
   void add(const std::vector<double>& roundMedians);
+  // The degrees of freedom added (rounds - 1 per configuration).
   int dof() const { return dof_; }
+  // The degrees of freedom of the pooled sd for Student's t: half of dof()
+  // (the median's efficiency), at least 1.
+  int tDof() const { return std::max(1, dof_ / 2); }
   // The pooled standard deviation of one round's log median; 0 when fewer
   // than kMinPooledDof degrees of freedom were added.
   double sd() const;
 
  private:
-  double sumSquares_ = 0.0;
+  // Each configuration's variance of its log round medians over the median
+  // of chi^2 / dof at its degrees of freedom.
+  std::vector<double> normalisedVariances_;
   int dof_ = 0;
 };
 

@@ -126,7 +126,7 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     const PooledRoundSpread& pool = spread[group(configs[k])];
     const RepeatInterval i =
         repeatInterval(r["apply_median_seconds"].get<double>() * scale, r["apply_log_error"].get<double>(),
-                       r.value("timing_rounds", 1), pool.sd(), pool.dof(), drift.logSd);
+                       r.value("timing_rounds", 1), pool.sd(), pool.tDof(), drift.logSd);
     const double median = r["apply_median_seconds"].get<double>() * scale;
     const double half = std::hypot(std::log(i.hi / median), extraHalf);
     col["apply_lo_s"] = fmt::format("{:.6g}", median * std::exp(-half));
