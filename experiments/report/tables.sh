@@ -500,6 +500,9 @@ function margin(e, h, x,   m) {
 END {
   printf "\\newcommand{\\ReproConfigs}{%d}\n\\newcommand{\\ReproSecondInFirst}{%d}\n\\newcommand{\\ReproFirstInSecond}{%d}\n", n, a, b
   printf "\\newcommand{\\ReproLogRatioSd}{%.3f}\n", (n > 0 ? sqrt(ss / n - (s / n) ^ 2) : 0)
+  # What 95% intervals should hold: each is a prediction interval for the
+  # other run's median, so about one in twenty falls outside
+  printf "\\newcommand{\\ReproExpectedInside}{%d}\n", int(0.95 * n + 0.5)
   printf "\\newcommand{\\ReproSeries}{%d}\n\\newcommand{\\ReproVerdictsAgree}{%d}\n", series, agree
   printf "\\newcommand{\\ReproExponentDiffMax}{%.3f}\n\\newcommand{\\ReproVerdictMarginMax}{%.3f}\n", dmax, mmax
   printf "\\newcommand{\\ReproVerdictsCurved}{%d}\n", curvedDiff
