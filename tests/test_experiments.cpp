@@ -318,12 +318,12 @@ TEST(Summary, ReportsTheRepeatIntervalOfTheSpreadPooledOverSizes) {
   EXPECT_NEAR(std::stod(r[t.column("apply_log_se")]), want.logError, 1e-6 * want.logError);
   EXPECT_NEAR(std::stod(r[t.column("apply_lo_s")]), want.lo, 1e-6 * want.lo);
   EXPECT_NEAR(std::stod(r[t.column("apply_hi_s")]), want.hi, 1e-6 * want.hi);
-  EXPECT_GT(want.hi / want.lo, 1.1);  // the pool's 8% spread, not the run's 0%
+  EXPECT_GT(want.hi / want.lo, 1.1);  // the pool's 12% spread (the median of 0.1, 0.1, 0.1, 0.1, 0), not the run's 0%
   EXPECT_EQ(r[t.column("apply_drift_sd")], "");  // no drift given
   // A drift between runs wider than the pool floors every interval; the
   // log error the fits weigh by stays the run's own
   const double drift = 0.2;
-  ASSERT_GT(1.96 * drift, 2.31 * want.logError);  // wider than the pool's interval
+  ASSERT_GT(1.96 * drift, studentT975(expected.tDof()) * want.logError);  // wider than the pool's interval
   RunDrift known;
   known.logSd = drift;
   writeSummary(spec, spec.configs, dir / "runs", dir / "summary.csv", known);
@@ -518,6 +518,14 @@ TEST(PowerLaw, RecoversAKnownExponent) {
   EXPECT_GT(noisy.halfWidth95, 0.0);
   EXPECT_LT(std::abs(noisy.exponent - 1.5), noisy.halfWidth95);
   EXPECT_DOUBLE_EQ(studentT975(2), 4.303);
+  // Beyond the table, Cornish-Fisher: t(31) = 2.0395, t(60) = 2.0003,
+  // t(120) = 1.9799 (scipy.stats.t.ppf(0.975, v)), within 1e-4; the step
+  // from the table's last entry is the true one (2.0423 -> 2.0395)
+  EXPECT_NEAR(studentT975(31), 2.0395, 1e-4);
+  EXPECT_NEAR(studentT975(60), 2.0003, 1e-4);
+  EXPECT_NEAR(studentT975(120), 1.9799, 1e-4);
+  EXPECT_LT(studentT975(31), studentT975(30));
+  EXPECT_GT(studentT975(31), 2.03);
 }
 
 TEST(RepeatInterval, PoolsTheRoundSpreadOverConfigurations) {
@@ -556,6 +564,31 @@ TEST(RepeatInterval, PoolsTheRoundSpreadOverConfigurations) {
   EXPECT_EQ(spread.dof(), 10);
   EXPECT_NEAR(spread.sd(), 0.06 / std::sqrt(c), 1e-12);
   EXPECT_EQ(spread.tDof(), 5);
+}
+
+TEST(RepeatInterval, PoolsTwoRoundConfigurationsOnOneDegreeOfFreedom) {
+  // Two rounds each, log medians m +- d/2: variance d^2 / 2 on 1 degree
+  // of freedom, normalised by chiSquareMedianOverDof(1) (0.455 exactly,
+  // 0.470 by the approximation: a c of 2 degrees, 0.702, would be 49% off).
+  // Eight of them: the median of 0.01 .. 0.08 is the mean of the middle
+  // two; t takes 0.37 of the 8 degrees of freedom (the median's
+  // efficiency at 1), not half.
+  PooledRoundSpread spread;
+  std::vector<double> normalised;
+  const double c1 = chiSquareMedianOverDof(1);
+  EXPECT_NEAR(c1, 0.4549, 0.035 * 0.4549);  // the stated accuracy at 1 degree
+  for (int k = 1; k <= 8; ++k) {
+    const double d = 0.01 * k;
+    spread.add({std::exp(-d / 2.0), std::exp(d / 2.0)});
+    normalised.push_back(d * d / 2.0 / c1);
+  }
+  EXPECT_EQ(spread.dof(), 8);
+  EXPECT_NEAR(spread.sd(), std::sqrt((normalised[3] + normalised[4]) / 2.0), 1e-12);
+  EXPECT_EQ(spread.tDof(), 2);  // 8 x 0.37 = 2.96, rounded down
+  // One three-round configuration adds its half of 2
+  spread.add({1.0, 1.1, 1.2});
+  EXPECT_EQ(spread.dof(), 10);
+  EXPECT_EQ(spread.tDof(), 3);  // 2.96 + 1
 }
 
 TEST(RepeatInterval, IsAPredictionIntervalForARepeatRunsMedian) {

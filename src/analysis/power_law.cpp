@@ -9,13 +9,17 @@
 namespace radfmm {
 
 double studentT975(int dof) {
-  // Tabulated (any statistics table); beyond 30 the normal 1.96 is within 2%.
+  // Tabulated (any statistics table) to 30; beyond, the Cornish-Fisher
+  // expansion about the normal's z (within 1e-4 of the table's 2.042 at
+  // 30, where the normal's 1.96 would be 4% short).
   static constexpr std::array<double, 30> table = {
       12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
       2.201,  2.179, 2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086,
       2.080,  2.074, 2.069, 2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
   if (dof < 1) return INFINITY;
-  return dof <= 30 ? table[static_cast<size_t>(dof - 1)] : 1.96;
+  if (dof <= 30) return table[static_cast<size_t>(dof - 1)];
+  const double z = 1.959964, v = dof, z3 = z * z * z;
+  return z + (z3 + z) / (4.0 * v) + (5.0 * z3 * z * z + 16.0 * z3 + 3.0 * z) / (96.0 * v * v);
 }
 
 double logMedianError(double q1, double q3, int n) {

@@ -21,6 +21,8 @@ void PooledRoundSpread::add(const std::vector<double>& roundMedians) {
   const int dof = static_cast<int>(roundMedians.size()) - 1;
   normalisedVariances_.push_back(sumSquares / dof / chiSquareMedianOverDof(dof));
   dof_ += dof;
+  // The median's share of them (the header): 0.37 at 1, half from 2
+  effectiveDof_ += dof == 1 ? kMedianEfficiencyOneDof : 0.5 * dof;
 }
 
 double PooledRoundSpread::sd() const {

@@ -24,17 +24,24 @@
 // configuration's median time, a median over its rounds, hardly moved. The
 // disturbed configuration itself keeps its own, larger error
 // (CombinedTiming::logError includes its own between-round spread). The
-// median of variances is about half as efficient as their mean, so the t
-// quantile takes half the pooled degrees of freedom (tDof).
+// median estimates the common variance of configurations that share one;
+// where the spread differs between configurations (longer runs drift
+// more), it is the typical configuration's, and the drift floor below holds
+// the shift between runs. A median of variances is less efficient than
+// their mean: for 2 degrees of freedom per configuration (3 rounds) its
+// asymptotic relative efficiency is (ln 2)^2 = 0.48, for 1 (2 rounds)
+// 0.37, so Student's t takes that share of the pooled degrees of freedom
+// (tDof: half of 2 per configuration, 0.37 of 1; a simulation of normal
+// spreads gives 95.5-97.6% coverage with it at 8-32 pooled degrees).
 //
 // A configuration's standard error of its log median is then the larger of
 // its own (CombinedTiming::logError) and the pooled one,
 // kMedianOverMean * sd / sqrt(rounds); a repeat's median differs from this
 // one's by the error of both, so the interval is
 // median * exp(+-q * sqrt(2) * se), q the two-sided 95% quantile of
-// Student's t at the pooled spread's degrees of freedom (the spread is an
-// estimate: with 8-30 degrees of freedom t's quantile is 2.04-2.31, not the
-// normal's 1.96), the normal's when there is no pool.
+// Student's t at tDof (the spread is an estimate: at 4-32 degrees of
+// freedom t's quantile is 2.78-2.04, not the normal's 1.96), the normal's
+// when there is no pool.
 //
 // That interval sees only the drift inside one run. Where a past pair of
 // runs measured the drift between runs (run_drift.hpp, sd on the log scale),
@@ -57,6 +64,11 @@ inline constexpr int kMinPooledDof = 8;
 // The standard error of a median over that of a mean, for a normal spread
 // and a few values (the factor combineRounds uses for three or more rounds).
 inline constexpr double kMedianOverMean = 1.2;
+// The asymptotic relative efficiency of the median of chi^2_1 variances
+// against their mean, 4 m / (pi e^m) = 0.37, m = 0.455 the median of
+// chi^2_1 (2 rounds per configuration; the header). It is 0.48 at 2
+// degrees of freedom, 0.53 at 3 and tends to 2 / pi: half is safe from 2.
+inline constexpr double kMedianEfficiencyOneDof = 0.37;
 
 // The between-round spread of the log round medians, pooled over
 // configurations by the median of their variances.
@@ -68,9 +80,9 @@ class PooledRoundSpread {
   void add(const std::vector<double>& roundMedians);
   // The degrees of freedom added (rounds - 1 per configuration).
   int dof() const { return dof_; }
-  // The degrees of freedom of the pooled sd for Student's t: half of dof()
-  // (the median's efficiency), at least 1.
-  int tDof() const { return std::max(1, dof_ / 2); }
+  // The degrees of freedom of the pooled sd for Student's t: the median's
+  // efficiency times dof() (above), at least 1.
+  int tDof() const { return std::max(1, static_cast<int>(effectiveDof_)); }
   // The pooled standard deviation of one round's log median; 0 when fewer
   // than kMinPooledDof degrees of freedom were added.
   double sd() const;
@@ -80,6 +92,7 @@ class PooledRoundSpread {
   // of chi^2 / dof at its degrees of freedom.
   std::vector<double> normalisedVariances_;
   int dof_ = 0;
+  double effectiveDof_ = 0.0;
 };
 
 struct RepeatInterval {
