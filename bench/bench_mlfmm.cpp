@@ -11,9 +11,13 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <map>
+#include <string>
 
 #include "analysis/sampled_error.hpp"
+#include "core/timer.hpp"
 #include "methods/make_operator.hpp"
 #include "scene/generate.hpp"
 #include "scene/scene_file.hpp"
@@ -49,6 +53,20 @@ void traversalCounters(benchmark::State& state, const nlohmann::json& p, radfmm:
   state.counters["node_pairs_visited"] = p["lists"]["node_pairs_visited"].get<double>();
   state.counters["direct_pairs_per_patch"] = p["patch_pairs"]["direct"].get<double>() * perPatch;
   state.counters["screened_node_pairs"] = p["mixed_criterion"]["screened_node_pairs"].get<double>();
+  // How often M2L entries share an operator (methods/m2l_offsets.hpp)
+  const auto& m2l = p["m2l_offsets"];
+  state.counters["m2l_entries"] = m2l["entries"].get<double>();
+  state.counters["m2l_same_class_entries"] = m2l["same_class_entries"].get<double>();
+  state.counters["m2l_scale_free_keys"] = m2l["scale_free_keys"].get<double>();
+  state.counters["m2l_symmetric_keys"] = m2l["symmetric_keys"].get<double>();
+  const auto& per = p["m2l_per_offset"];
+  if (per["operators"].get<double>() > 0) {
+    state.counters["m2l_operators"] = per["operators"].get<double>();
+    state.counters["m2l_covered_entries"] = per["covered_entries"].get<double>();
+    state.counters["m2l_operator_bytes"] = per["bytes"].get<double>();
+    state.counters["m2l_operator_setup_seconds"] = per["setup_seconds"].get<double>();
+    state.counters["m2l_mean_rank"] = per["mean_rank"].get<double>();
+  }
 }
 
 void mlfmmSetup(benchmark::State& state, const std::string& scene) {
@@ -68,16 +86,22 @@ void mlfmmSetup(benchmark::State& state, const std::string& scene) {
   traversalCounters(state, p, patches.size());
 }
 
-void mlfmmApply(benchmark::State& state, const std::string& scene) {
-  omp_set_num_threads(omp_get_num_procs());
+// threads: 0 for all cores
+void mlfmmApply(benchmark::State& state, const std::string& scene,
+                const radfmm::MethodOptions& options = mlfmmOptions(), int threads = 0) {
+  omp_set_num_threads(threads > 0 ? threads : omp_get_num_procs());
   const radfmm::Patches& patches = scenePatches(scene, state.range(0));
-  const radfmm::MethodOptions options = mlfmmOptions();
+  radfmm::Timer setup;
   auto op = radfmm::makeOperator(options, patches);
+  state.counters["setup_seconds"] = setup.seconds();
   const radfmm::RgbField& x = patches.emission;  // one apply is the direct light
   radfmm::RgbField y;
   for (auto _ : state) {
     op->apply(x, y);
     benchmark::DoNotOptimize(y.data());
+  }
+  for (const radfmm::StageTime& st : op->lastApplyStages()) {
+    if (st.name == "M2L") state.counters["m2l_seconds"] = st.seconds;  // of the last apply
   }
   const radfmm::ErrorReport e = radfmm::sampledApplyError(*op, patches, x, kSampledReceivers, options.formFactor);
   const nlohmann::json p = op->parameters();
@@ -101,3 +125,40 @@ void sizes(benchmark::internal::Benchmark* b) {
 
 RADFMM_MLFMM_BENCH("a", mlfmmA);
 RADFMM_MLFMM_BENCH("b", mlfmmB);
+
+// Issue 11's M2L per offset, an experiment (not in make bench: set
+// RADFMM_BENCH_M2L_EXPERIMENT): at N = 1e5 on A and B, the default tree
+// and the shared cube (MlfmmOptions::sharedCube) with M2L on the fly, and
+// the shared cube with per-offset operators (methods/m2l_per_offset.hpp)
+// for keys of >= 2 entries (or the variable's value), dense and truncated
+// at 1e-6, and per key up to the cube symmetries, dense and truncated at
+// 1e-7. Args: N and the threads (1, 2).
+const bool kM2lExperiment = [] {
+  const char* env = std::getenv("RADFMM_BENCH_M2L_EXPERIMENT");
+  if (env == nullptr) return false;
+  // Its value: the least entries of a key given an operator (at least 2)
+  const int least = std::max(2, std::atoi(env));
+  struct Variant {
+    const char* name;
+    int minEntries;
+    double tolerance;
+    bool bySymmetry = false;
+  };
+  for (const char* scene : {"a", "b"}) {
+    for (const Variant v : {Variant{"OwnCubesOnTheFly", -1, 0.0}, Variant{"SharedCubeOnTheFly", 0, 0.0},
+                            Variant{"SharedCubeDense", least, 0.0}, Variant{"SharedCubeRank1e-6", least, 1e-6},
+                            Variant{"SharedCubeSymmetricDense", least, 0.0, true},
+                            Variant{"SharedCubeSymmetricRank1e-7", least, 1e-7, true}}) {
+      radfmm::MethodOptions o = mlfmmOptions();
+      o.mlfmm.sharedCube = v.minEntries >= 0;
+      o.mlfmm.m2lPerOffsetMinEntries = std::max(0, v.minEntries);
+      o.mlfmm.m2lRankTolerance = v.tolerance;
+      o.mlfmm.m2lBySymmetry = v.bySymmetry;
+      const std::string name = std::string("m2lExperiment_") + scene + "_" + v.name;
+      benchmark::RegisterBenchmark(name.c_str(), [scene = std::string(scene), o](benchmark::State& state) {
+        mlfmmApply(state, scene, o, static_cast<int>(state.range(1)));
+      })->Args({100000, 1})->Args({100000, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+    }
+  }
+  return true;
+}();

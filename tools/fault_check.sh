@@ -33,6 +33,9 @@ FAULTS='mean-error-per-patch|src/analysis/errors.cpp|s/s\.meanAbs = diff\.abs\(\
 pseudo-inverse-cutoff|src/surfaces/fit.cpp|s/const double threshold = cutoff \* stats\.sigmaMax;/const double threshold = 1e3 * cutoff * stats.sigmaMax;/
 box-neighbourhood-off-by-one|src/boxes/box_grid.cpp|s/for \(int dz = -1; dz <= 1; \+\+dz\)/for (int dz = -1; dz < 1; ++dz)/
 near-field-sign|src/methods/near_field_correction.cpp|s/y\.noalias\(\) \+= correction_\.c \* x;/y.noalias() -= correction_.c * x;/
+m2l-offset-key-without-size-ratio|src/methods/m2l_offsets.cpp|s/quantise\(tree\.halfWidth\[s\] \/ ht\)\}/0}/
+m2l-per-offset-scale|src/methods/m2l_per_offset.cpp|s/1\.0 \/ \(h \* h\)/1.0 \/ h/
+m2l-dense-offset-sign|src/methods/m2l_kernel.hpp|s/dc\[0\] \+ hs \* u\.x\[b\]/-dc[0] + hs * u.x[b]/
 two-sided-source-clamp|src/kernel/form_factor.hpp|s/const Real cb = b > Real\(0\) \? b : Real\(0\);/const Real cb = b > Real(0) ? b : -b;/
 two-sided-receiver-clamp|src/kernel/form_factor.hpp|s/const Real ca = a > Real\(0\) \? a : Real\(0\);/const Real ca = a > Real(0) ? a : -a;/'
 

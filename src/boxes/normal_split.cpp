@@ -40,7 +40,8 @@ void append(BoxTree& f, const BoxTree& t, const std::vector<Index>& ids) {
 
 }  // namespace
 
-NormalSplitTree normalSplitTree(const Vec3Field& centres, const Vec3Field& normals, int leafSize) {
+NormalSplitTree normalSplitTree(const Vec3Field& centres, const Vec3Field& normals, int leafSize, bool sharedCube) {
+  const OctreeCube all = boundingCube(centres);
   std::vector<std::vector<Index>> ids(kNormalClasses);
   for (Index i = 0; i < centres.rows(); ++i) {
     ids[static_cast<size_t>(normalClass(normals.row(i).transpose()))].push_back(i);
@@ -51,7 +52,7 @@ NormalSplitTree normalSplitTree(const Vec3Field& centres, const Vec3Field& norma
     if (members.empty()) continue;
     Vec3Field sub(static_cast<Index>(members.size()), 3);
     for (size_t k = 0; k < members.size(); ++k) sub.row(static_cast<Index>(k)) = centres.row(members[k]);
-    const BoxTree t = adaptiveOctree(sub, leafSize);
+    const BoxTree t = sharedCube ? adaptiveOctree(sub, leafSize, all) : adaptiveOctree(sub, leafSize);
     out.roots.push_back(out.tree.nodes());
     out.rootClass.push_back(c);
     for (int l : t.level) out.depth = std::max(out.depth, l);

@@ -34,7 +34,12 @@ struct NormalSplitTree {
   int depth = 0;           // the deepest level of any class's tree
 };
 
-// centres (kernel frame) and normals: #N by 3. leafSize >= 1.
-NormalSplitTree normalSplitTree(const Vec3Field& centres, const Vec3Field& normals, int leafSize);
+// centres (kernel frame) and normals: #N by 3. leafSize >= 1. sharedCube:
+// every class's octree over the bounding cube of all the centres instead of
+// its own, so that the nodes of one level, of any class, lie on one lattice
+// and far pairs of equal nodes repeat their offsets (methods/m2l_offsets.hpp;
+// experimental, off by default).
+NormalSplitTree normalSplitTree(const Vec3Field& centres, const Vec3Field& normals, int leafSize,
+                                bool sharedCube = false);
 
 }  // namespace radfmm

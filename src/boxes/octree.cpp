@@ -49,21 +49,30 @@ void appendNode(BoxTree& t, const Vec3& centre, double halfWidth, int level,
 
 }  // namespace
 
-BoxTree adaptiveOctree(const Vec3Field& centres, int leafSize) {
-  if (leafSize < 1) throw InputError(fmt::format("leaf size {}: must be >= 1", leafSize));
-  const Index n = centres.rows();
-  BoxTree t;
-  Vec3 lo = Vec3::Zero();
-  double side = 1.0;
-  if (n > 0) {
+OctreeCube boundingCube(const Vec3Field& centres) {
+  OctreeCube c;
+  if (centres.rows() > 0) {
     // Bounding cube of the centres, as makeBoxGrid
     const Vec3 cmin = centres.colwise().minCoeff().transpose();
     const Vec3 cmax = centres.colwise().maxCoeff().transpose();
-    side = (cmax - cmin).maxCoeff();
-    if (!(side > 0.0)) side = 1.0;  // one patch, or all centres coincident
-    side *= 1.0 + kCubeGrowth;
-    lo = 0.5 * (cmin + cmax) - Vec3::Constant(0.5 * side);
+    c.side = (cmax - cmin).maxCoeff();
+    if (!(c.side > 0.0)) c.side = 1.0;  // one patch, or all centres coincident
+    c.side *= 1.0 + kCubeGrowth;
+    c.lo = 0.5 * (cmin + cmax) - Vec3::Constant(0.5 * c.side);
   }
+  return c;
+}
+
+BoxTree adaptiveOctree(const Vec3Field& centres, int leafSize) {
+  return adaptiveOctree(centres, leafSize, boundingCube(centres));
+}
+
+BoxTree adaptiveOctree(const Vec3Field& centres, int leafSize, const OctreeCube& cube) {
+  if (leafSize < 1) throw InputError(fmt::format("leaf size {}: must be >= 1", leafSize));
+  const Index n = centres.rows();
+  BoxTree t;
+  const Vec3 lo = cube.lo;
+  const double side = cube.side;
 
   // Finest-level cell and Morton key of each patch; rows sorted by key
   std::vector<std::uint64_t> keyOf(static_cast<size_t>(n));

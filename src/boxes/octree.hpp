@@ -27,6 +27,19 @@ constexpr int kMaxOctreeDepth = 20;
 // root leaf holding nothing, the only empty node.
 BoxTree adaptiveOctree(const Vec3Field& centres, int leafSize);
 
+// The cube an octree divides: low corner and side.
+struct OctreeCube {
+  Vec3 lo = Vec3::Zero();
+  double side = 1.0;
+};
+// The bounding cube of the centres (#N by 3), as makeBoxGrid makes it: the
+// one adaptiveOctree(centres, leafSize) divides. {0, 1} for no centres.
+OctreeCube boundingCube(const Vec3Field& centres);
+// The same octree over a given cube, which must hold every centre (those
+// outside are clamped into its boundary cells): several trees over one cube
+// put their nodes of a level on one lattice (boxes/normal_split.hpp).
+BoxTree adaptiveOctree(const Vec3Field& centres, int leafSize, const OctreeCube& cube);
+
 // Node `node` covers, at the finest level L = kMaxOctreeDepth, the integer
 // cells [lo, lo + size) per axis, lo = cell << (L - level).
 struct FinestCells {

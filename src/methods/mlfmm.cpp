@@ -15,6 +15,9 @@
 #include "methods/dual_tree.hpp"
 #include "methods/far_field_occlusion.hpp"
 #include "methods/fmm_passes.hpp"
+#include "methods/m2l_kernel.hpp"
+#include "methods/m2l_offsets.hpp"
+#include "methods/m2l_per_offset.hpp"
 #include "methods/mixed_pairs.hpp"
 #include "methods/morton_partition.hpp"
 #include "methods/occluded_lists.hpp"
@@ -36,6 +39,10 @@ void validate(const MlfmmOptions& o) {
     throw InputError(fmt::format("--mixed-tol {}: must be in [0, 1)", o.mixedTolerance));
   }
   if (!(o.radiosityBound >= 0.0)) throw InputError("mlfmm radiosity bound must be >= 0");
+  if (o.m2lPerOffsetMinEntries < 0) throw InputError("mlfmm per-offset M2L: minimum entries must be >= 0");
+  if (!(o.m2lRankTolerance >= 0.0 && o.m2lRankTolerance < 1.0)) {
+    throw InputError("mlfmm per-offset M2L: rank tolerance must be in [0, 1)");
+  }
   if (!(o.mixedCheckLeavesPerPatch >= 0.0)) throw InputError("mlfmm mixed check cap must be >= 0");
 }
 
@@ -54,7 +61,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     const Index n = patches.size();
     Vec3Field centres(n, 3);
     for (Index i = 0; i < n; ++i) centres.row(i) = frame.fromWorld(patches.centre.row(i).transpose()).transpose();
-    split_ = normalSplitTree(centres, patches.normal, options_.leafSize);
+    split_ = normalSplitTree(centres, patches.normal, options_.leafSize, options_.sharedCube);
     setupLap("tree", stage);
     const BoxTree& t = split_.tree;
     boxes_ = nodeBoxes(t, centres, patches.normal);
@@ -93,6 +100,8 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     setupLap("direct-lists", stage);
     planFarField();
     setupLap("far-plan", stage);
+    planM2l();
+    setupLap("m2l-operators", stage);
     setupSeconds_ = timer.seconds();
   }
 
@@ -129,6 +138,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     lists_ = std::move(o.lists);
     compileDirect();
     planFarField();
+    planM2l();
     FarFieldOcclusionResult out;
     out.direct.pairs = std::move(o.pairByPair);
     out.direct.directed = true;
@@ -192,6 +202,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     bytes += sizeof(int) * static_cast<std::size_t>(lists_.far.entries() + lists_.m2p.entries() +
                                                     lists_.p2l.entries() + lists_.direct.entries());
     for (const Ranges& r : directSources_) bytes += sizeof(Ranges::value_type) * r.size();
+    if (perOffset_) bytes += perOffset_->bytes();
     return bytes;
   }
 
@@ -210,6 +221,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
         {"theta", options_.theta},
         {"tree",
          {{"normal_classes", split_.roots.size()},
+          {"shared_cube", options_.sharedCube},
           {"levels", split_.depth + 1},
           {"nodes", t.nodes()},
           {"leaves", t.leaves.size()},
@@ -267,6 +279,18 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
         {"tree_setup_seconds", setupSeconds_},
         {"partition", partitionJson()},
     };
+    j["m2l_offsets"] = m2lOffsetsJson();
+    j["m2l_per_offset"] = {{"min_entries", options_.m2lPerOffsetMinEntries},
+                           {"rank_tolerance", options_.m2lRankTolerance},
+                           {"by_symmetry", options_.m2lBySymmetry},
+                           {"relabels", perOffset_ ? perOffset_->relabels() : 0},
+                           {"operators", perOffset_ ? perOffset_->operators() : 0},
+                           {"covered_entries", perOffset_ ? perOffset_->coveredEntries() : 0},
+                           {"mean_rank", perOffset_ && perOffset_->operators() > 0
+                                             ? static_cast<double>(perOffset_->rankSum()) / static_cast<double>(perOffset_->operators())
+                                             : 0.0},
+                           {"bytes", perOffset_ ? perOffset_->bytes() : 0},
+                           {"setup_seconds", perOffset_ ? perOffset_->setupSeconds() : 0.0}};
     if (!farVisibility_.is_null()) j["far_visibility"] = farVisibility_;
     nlohmann::json setup = nlohmann::json::object();
     for (const StageTime& st : setupStages_) setup[st.name] = st.seconds;
@@ -321,6 +345,24 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     return {{"values_per_multipole", 9 * points_},
             {"bytes_per_value", sizeof(Real)},
             {"by_ranks", ranks}};
+  }
+
+  // How often the M2L entries share an operator (methods/m2l_offsets.hpp),
+  // and what one dense operator per distinct key would hold
+  nlohmann::json m2lOffsetsJson() const {
+    const M2lOffsetCount c = countM2lOffsets(split_.tree, lists_.far, split_.roots);
+    const std::size_t perKey = sizeof(Real) * 9 * static_cast<std::size_t>(points_) * static_cast<std::size_t>(points_);
+    return {{"entries", c.entries},
+            {"same_class_entries", c.sameClassEntries},
+            {"absolute_keys", c.absoluteKeys},
+            {"scale_free_keys", c.scaleFreeKeys},
+            {"symmetric_keys", c.symmetricKeys},
+            {"entries_sharing_a_scale_free_key", c.entriesSharingKey},
+            {"largest_scale_free_key_entries", c.largestKeyEntries},
+            {"largest_symmetric_key_entries", c.largestSymmetricKeyEntries},
+            {"dense_operator_bytes_per_key", perKey},
+            {"dense_operator_bytes_scale_free", perKey * static_cast<std::size_t>(c.scaleFreeKeys)},
+            {"dense_operator_bytes_symmetric", perKey * static_cast<std::size_t>(c.symmetricKeys)}};
   }
 
   // The patches in tree row order for the mixed pairs' exact check
@@ -494,49 +536,39 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     }
   }
 
+  // The experimental per-offset operators (methods/m2l_per_offset.hpp), when asked
+  void planM2l() {
+    perOffset_.reset();
+    if (options_.m2lPerOffsetMinEntries > 0) {
+      perOffset_ = std::make_unique<M2lPerOffset<Real>>(split_.tree, lists_.far, basis_, options_.m2lPerOffsetMinEntries,
+                                                        options_.m2lRankTolerance, options_.m2lBySymmetry);
+    }
+  }
+
   // M2L: L_a += sum_b d (d . M_b) / r^4, d = y_b - x_a (source point minus
-  // target point), for every far pair, each target's sources in list order.
+  // target point), for every far pair, each target's sources in list order
+  // (after the per-offset operators' entries, when there are any).
   void m2l() {
     std::fill(locals_.begin(), locals_.end(), Real(0));
+    if (perOffset_) perOffset_->apply(multipoles_.data(), mSlot_, locals_.data(), lSlot_);
+    const char* covered = perOffset_ ? perOffset_->covered().data() : nullptr;
     const auto count = static_cast<Index>(farTargets_.size());
 #pragma omp parallel for schedule(dynamic, 1)
     for (Index k = 0; k < count; ++k) {
       const int target = farTargets_[static_cast<size_t>(k)];
-      for (int source : lists_.far.of(target)) m2lPair(target, source);
+      const Index first = lists_.far.begin[static_cast<size_t>(target)];
+      const auto sources = lists_.far.of(target);
+      for (size_t j = 0; j < sources.size(); ++j) {
+        if (!covered || !covered[static_cast<size_t>(first) + j]) m2lPair(target, sources[j]);
+      }
     }
   }
 
   void m2lPair(int target, int source) {
     const BoxTree& t = split_.tree;
-    const int points = points_;
-    const Real* __restrict m = multipole(source);
-    Real* __restrict l = local(target);
-    const Real* __restrict ux = unit_[0].data();
-    const Real* __restrict uy = unit_[1].data();
-    const Real* __restrict uz = unit_[2].data();
-    const Vec3 dc = t.centre[at(source)] - t.centre[at(target)];
-    const Real hs = static_cast<Real>(t.halfWidth[at(source)]);
-    const Real ht = static_cast<Real>(t.halfWidth[at(target)]);
-    for (int a = 0; a < points; ++a) {
-      const Real ox = static_cast<Real>(dc[0]) - ht * ux[a];
-      const Real oy = static_cast<Real>(dc[1]) - ht * uy[a];
-      const Real oz = static_cast<Real>(dc[2]) - ht * uz[a];
-      Real l0 = 0, l1 = 0, l2 = 0, l3 = 0, l4 = 0, l5 = 0, l6 = 0, l7 = 0, l8 = 0;
-#pragma omp simd reduction(+ : l0, l1, l2, l3, l4, l5, l6, l7, l8)
-      for (int b = 0; b < points; ++b) {
-        const Real dx = ox + hs * ux[b], dy = oy + hs * uy[b], dz = oz + hs * uz[b];
-        const Real r2 = dx * dx + dy * dy + dz * dz;
-        const Real inv = Real(1) / (r2 * r2);
-        const Real s0 = (dx * m[b] + dy * m[points + b] + dz * m[2 * points + b]) * inv;
-        const Real s1 = (dx * m[3 * points + b] + dy * m[4 * points + b] + dz * m[5 * points + b]) * inv;
-        const Real s2 = (dx * m[6 * points + b] + dy * m[7 * points + b] + dz * m[8 * points + b]) * inv;
-        l0 += dx * s0; l1 += dy * s0; l2 += dz * s0;
-        l3 += dx * s1; l4 += dy * s1; l5 += dz * s1;
-        l6 += dx * s2; l7 += dy * s2; l8 += dz * s2;
-      }
-      const Real sums[9] = {l0, l1, l2, l3, l4, l5, l6, l7, l8};
-      for (int comp = 0; comp < 9; ++comp) l[comp * points + a] += sums[comp];
-    }
+    const UnitGrid<Real> grid{unit_[0].data(), unit_[1].data(), unit_[2].data(), points_};
+    m2lOnTheFly(grid, t.centre[at(source)] - t.centre[at(target)], static_cast<Real>(t.halfWidth[at(source)]),
+                static_cast<Real>(t.halfWidth[at(target)]), multipole(source), local(target));
   }
 
   // P2L: L_a += sum_j d (d . n_j) w_j / r^4, d = c_j - x_a, for the
@@ -697,6 +729,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   double setupSeconds_ = 0.0;
   std::unique_ptr<MixedPairBudget> budget_;  // null with --mixed-tol 0
   std::unique_ptr<ZeroByShape> byShape_;     // null when options_.zeroByShape is off
+  std::unique_ptr<M2lPerOffset<Real>> perOffset_;  // null unless options_.m2lPerOffsetMinEntries > 0
   double lastMixedBound_ = 0.0;
   std::vector<StageTime> stages_, setupStages_;
   nlohmann::json farVisibility_;  // the far field's classes once occludeFarField ran

@@ -1,0 +1,206 @@
+#include "methods/m2l_per_offset.hpp"
+
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <array>
+#include <map>
+
+#include "core/timer.hpp"
+#include "methods/m2l_kernel.hpp"
+#include "methods/m2l_offsets.hpp"
+
+namespace radfmm {
+namespace {
+
+// Entries per matrix product: their multipoles and locals (3P x 3 each)
+// are two blocks of 288 KB in float at P = 125, beside the operator's 562 KB
+constexpr size_t kBatchEntries = 64;
+
+// A signed permutation R of the axes, (R d)_k = sign_k d_axis[k], and the
+// entry's key in R's frame: R maps the offset to its canonical form (|q|
+// sorted descending, all >= 0; ties in axis order), the symmetric key of
+// m2l_offsets.hpp.
+struct AxisMap {
+  std::array<int, 3> axis{0, 1, 2};
+  std::array<int, 3> sign{1, 1, 1};
+  int id() const { return ((axis[0] * 3 + axis[1]) * 3 + axis[2]) * 8 + (sign[0] < 0) * 4 + (sign[1] < 0) * 2 + (sign[2] < 0); }
+};
+
+AxisMap canonical(const M2lKey& key) {
+  AxisMap r;
+  const auto mag = [&](int d) { return key[static_cast<size_t>(d)] < 0 ? -key[static_cast<size_t>(d)] : key[static_cast<size_t>(d)]; };
+  std::stable_sort(r.axis.begin(), r.axis.end(), [&](int x, int y) { return mag(x) > mag(y); });
+  for (int k = 0; k < 3; ++k) r.sign[static_cast<size_t>(k)] = key[static_cast<size_t>(r.axis[static_cast<size_t>(k)])] < 0 ? -1 : 1;
+  return r;
+}
+
+}  // namespace
+
+template <typename Real>
+M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far, const ChebyshevBasis& basis,
+                                 int minEntries, double rankTolerance, bool bySymmetry)
+    : rows_(3 * basis.points()) {
+  Timer timer;
+  const int p = basis.points(), q = basis.order();
+  // The far entries by key (by symmetric key: each with the map into its
+  // key's frame), in entry order within a key
+  const auto nodes = static_cast<int>(far.begin.size()) - 1;
+  std::vector<int> targetOf(static_cast<size_t>(far.entries()));
+  std::vector<AxisMap> mapOf(static_cast<size_t>(far.entries()));
+  std::map<M2lKey, std::vector<Index>> groups;
+  for (int t = 0; t < nodes; ++t) {
+    for (Index k = far.begin[static_cast<size_t>(t)]; k < far.begin[static_cast<size_t>(t) + 1]; ++k) {
+      const auto u = static_cast<size_t>(k);
+      targetOf[u] = t;
+      M2lKey key = scaleFreeKey(tree, t, far.source[u]);
+      if (bySymmetry) {
+        mapOf[u] = canonical(key);
+        const M2lKey original = key;
+        for (int d = 0; d < 3; ++d) {
+          key[static_cast<size_t>(d)] = mapOf[u].sign[static_cast<size_t>(d)] * original[static_cast<size_t>(mapOf[u].axis[static_cast<size_t>(d)])];
+        }
+      }
+      groups[key].push_back(k);
+    }
+  }
+  // Each map used, as row indices: v'[r'] = sign[r'] v[from[r']] takes a
+  // 3P vector (component i at point a in row i P + a) into R's frame, and
+  // v[from[r']] = sign[r'] v'[r'] back. R takes point a, u_a, to point
+  // sigma(a), R u_a: per axis k, digit a_axis[k], mirrored where sign_k < 0
+  // (the Chebyshev points are symmetric about 0).
+  const auto addMap = [&](const AxisMap& r) {
+    const int id = r.id();
+    if (mapIndex_.count(id)) return mapIndex_[id];
+    Relabel m;
+    m.from.resize(static_cast<size_t>(rows_));
+    m.sign.resize(static_cast<size_t>(rows_));
+    for (int a = 0; a < p; ++a) {
+      const int digit[3] = {a / (q * q), (a / q) % q, a % q};
+      int c[3];
+      for (int k = 0; k < 3; ++k) {
+        const int dgt = digit[r.axis[static_cast<size_t>(k)]];
+        c[k] = r.sign[static_cast<size_t>(k)] > 0 ? dgt : q - 1 - dgt;
+      }
+      const int sigma = (c[0] * q + c[1]) * q + c[2];
+      for (int k = 0; k < 3; ++k) {
+        const auto row = static_cast<size_t>(k * p + sigma);
+        m.from[row] = r.axis[static_cast<size_t>(k)] * p + a;
+        m.sign[row] = static_cast<Real>(r.sign[static_cast<size_t>(k)]);
+      }
+    }
+    const int index = static_cast<int>(relabels_.size());
+    relabels_.push_back(std::move(m));
+    mapIndex_[id] = index;
+    return index;
+  };
+  covered_.assign(static_cast<size_t>(far.entries()), 0);
+  std::array<std::vector<double>, 3> axes;
+  for (int d = 0; d < 3; ++d) {
+    for (int a = 0; a < p; ++a) axes[static_cast<size_t>(d)].push_back(basis.unit(a, d));
+  }
+  const UnitGrid<double> grid{axes[0].data(), axes[1].data(), axes[2].data(), p};
+
+  // One operator per key with enough entries: the unit pair of its first
+  for (const auto& [key, entries] : groups) {
+    if (static_cast<Index>(entries.size()) < minEntries) continue;
+    const auto first = static_cast<size_t>(entries.front());
+    const auto t0 = static_cast<size_t>(targetOf[first]), s0 = static_cast<size_t>(far.source[first]);
+    const double ht = tree.halfWidth[t0];
+    const Vec3 offset = (tree.centre[s0] - tree.centre[t0]) / ht;
+    Vec3 inFrame = offset;  // R offset
+    for (int d = 0; d < 3; ++d) inFrame[d] = mapOf[first].sign[static_cast<size_t>(d)] * offset[mapOf[first].axis[static_cast<size_t>(d)]];
+    const Eigen::MatrixXd k = m2lMatrix(grid, inFrame, tree.halfWidth[s0] / ht, 1.0);
+    Operator op;
+    if (rankTolerance > 0.0) {
+      const Eigen::BDCSVD<Eigen::MatrixXd> svd(k, Eigen::ComputeThinU | Eigen::ComputeThinV);
+      const Eigen::VectorXd& sigma = svd.singularValues();
+      Eigen::Index rank = 0;
+      while (rank < sigma.size() && sigma[rank] > rankTolerance * sigma[0]) ++rank;
+      op.left = (svd.matrixU().leftCols(rank) * sigma.head(rank).asDiagonal()).cast<Real>();
+      op.right = svd.matrixV().leftCols(rank).transpose().cast<Real>();
+      rankSum_ += rank;
+    } else {
+      op.left = k.cast<Real>();
+      rankSum_ += rows_;
+    }
+    for (Index e : entries) {
+      const auto u = static_cast<size_t>(e);
+      const double h = tree.halfWidth[static_cast<size_t>(targetOf[u])];
+      const AxisMap& r = mapOf[u];
+      const bool identity = r.axis == std::array<int, 3>{0, 1, 2} && r.sign == std::array<int, 3>{1, 1, 1};
+      op.entries.push_back({targetOf[u], far.source[u], static_cast<Real>(1.0 / (h * h)), identity ? -1 : addMap(r)});
+      covered_[u] = 1;
+    }
+    coveredEntries_ += static_cast<Index>(entries.size());
+    ops_.push_back(std::move(op));
+  }
+  setupSeconds_ = timer.seconds();
+}
+
+template <typename Real>
+std::size_t M2lPerOffset<Real>::bytes() const {
+  std::size_t b = covered_.size();
+  for (const Relabel& r : relabels_) b += r.from.size() * sizeof(int) + r.sign.size() * sizeof(Real);
+  for (const Operator& op : ops_) {
+    b += sizeof(Real) * static_cast<std::size_t>(op.left.size() + op.right.size()) + sizeof(Entry) * op.entries.size();
+  }
+  return b;
+}
+
+template <typename Real>
+void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& mSlot, Real* locals,
+                               const std::vector<int>& lSlot) const {
+  const auto block = static_cast<size_t>(3 * rows_);  // 9P values per node
+  Matrix m(rows_, 3 * static_cast<Eigen::Index>(kBatchEntries)), l(rows_, m.cols()), mid;
+  using Map = Eigen::Map<Matrix>;
+  using ConstMap = Eigen::Map<const Matrix>;
+  for (const Operator& op : ops_) {
+    for (size_t b0 = 0; b0 < op.entries.size(); b0 += kBatchEntries) {
+      const size_t n = std::min(kBatchEntries, op.entries.size() - b0);
+      const auto cols = 3 * static_cast<Eigen::Index>(n);
+      // Gather (into the key's frame), multiply, scatter (back)
+      for (size_t e = 0; e < n; ++e) {
+        const Entry& x = op.entries[b0 + e];
+        const ConstMap from(multipoles + static_cast<size_t>(mSlot[static_cast<size_t>(x.source)]) * block, rows_, 3);
+        const auto col = 3 * static_cast<Eigen::Index>(e);
+        if (x.relabel < 0) {
+          m.middleCols(col, 3) = from;
+          continue;
+        }
+        const Relabel& r = relabels_[static_cast<size_t>(x.relabel)];
+        for (int ch = 0; ch < 3; ++ch) {
+          for (int row = 0; row < rows_; ++row) {
+            m(row, col + ch) = r.sign[static_cast<size_t>(row)] * from(r.from[static_cast<size_t>(row)], ch);
+          }
+        }
+      }
+      if (op.right.size() > 0) {
+        mid.noalias() = op.right * m.leftCols(cols);
+        l.leftCols(cols).noalias() = op.left * mid;
+      } else {
+        l.leftCols(cols).noalias() = op.left * m.leftCols(cols);
+      }
+      for (size_t e = 0; e < n; ++e) {
+        const Entry& x = op.entries[b0 + e];
+        Map to(locals + static_cast<size_t>(lSlot[static_cast<size_t>(x.target)]) * block, rows_, 3);
+        const auto col = 3 * static_cast<Eigen::Index>(e);
+        if (x.relabel < 0) {
+          to += x.scale * l.middleCols(col, 3);
+          continue;
+        }
+        const Relabel& r = relabels_[static_cast<size_t>(x.relabel)];
+        for (int ch = 0; ch < 3; ++ch) {
+          for (int row = 0; row < rows_; ++row) {
+            to(r.from[static_cast<size_t>(row)], ch) += x.scale * r.sign[static_cast<size_t>(row)] * l(row, col + ch);
+          }
+        }
+      }
+    }
+  }
+}
+
+template class M2lPerOffset<float>;
+template class M2lPerOffset<double>;
+
+}  // namespace radfmm

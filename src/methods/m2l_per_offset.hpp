@@ -1,0 +1,84 @@
+#pragma once
+// Experimental (issue 11, part 5): mlfmm's M2L precomputed per relative
+// offset, as PVFMM and exafmm-t do. The far entries are grouped by their
+// scale-free key (methods/m2l_offsets.hpp); every key with at least
+// `minEntries` entries gets one operator K of the key's unit pair
+// (h_T = 1; methods/m2l_kernel.hpp), dense, or truncated by SVD where
+// rankTolerance > 0 (the singular values above rankTolerance x the
+// largest kept: K ~ (U S) V^T). Each entry's M2L is then h_T^-2 K M, applied in
+// batches of a key's entries (their multipoles gathered into one block,
+// one matrix product, the locals scattered back in entry order).
+//
+// What it costs and saves is measured in bench/bench_m2l.cpp (per entry)
+// and bench/bench_mlfmm.cpp (the whole apply, RADFMM_BENCH_M2L_EXPERIMENT);
+// it pays only where keys repeat, which needs the shared cube
+// (MlfmmOptions::sharedCube): with each class's own cube almost every
+// entry has a key of its own.
+
+#include <Eigen/Core>
+
+#include <map>
+#include <vector>
+
+#include "boxes/box_tree.hpp"
+#include "boxes/interaction_lists.hpp"
+#include "methods/chebyshev.hpp"
+
+namespace radfmm {
+
+template <typename Real>
+class M2lPerOffset {
+ public:
+  // bySymmetry: keys up to the 48 signed axis permutations (the symmetric
+  // key of m2l_offsets.hpp): each entry's multipoles are relabelled into
+  // its key's frame before the product and its locals back after it.
+  M2lPerOffset(const BoxTree& tree, const InteractionList& far, const ChebyshevBasis& basis, int minEntries,
+               double rankTolerance, bool bySymmetry = false);
+
+  // Per entry of far (far.source's order): 1 when an operator here covers
+  // it (the caller evaluates the others on the fly).
+  const std::vector<char>& covered() const { return covered_; }
+
+  // locals += the covered entries' M2L. Node n's multipole (local) is the
+  // 9P values at multipoles + mSlot[n] 9P (locals + lSlot[n] 9P), as mlfmm
+  // stores them. One thread's loop; the products are Eigen's (which may use
+  // OpenMP's threads).
+  void apply(const Real* multipoles, const std::vector<int>& mSlot, Real* locals, const std::vector<int>& lSlot) const;
+
+  Index operators() const { return static_cast<Index>(ops_.size()); }
+  Index coveredEntries() const { return coveredEntries_; }
+  Index rankSum() const { return rankSum_; }  // of the truncated operators (3P each when dense)
+  std::size_t bytes() const;
+  Index relabels() const { return static_cast<Index>(relabels_.size()); }
+  double setupSeconds() const { return setupSeconds_; }
+
+ private:
+  using Matrix = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>;
+  struct Entry {
+    int target, source;
+    Real scale;   // h_T^-2
+    int relabel;  // into relabels_, -1 for none (the key's own frame)
+  };
+  struct Relabel {
+    std::vector<int> from;   // 3P rows
+    std::vector<Real> sign;  // +-1
+  };
+  struct Operator {
+    Matrix left;   // K (3P x 3P), or U S (3P x r)
+    Matrix right;  // empty, or V^T (r x 3P)
+    std::vector<Entry> entries;  // by target, then source
+  };
+
+  int rows_;  // 3P
+  std::vector<Operator> ops_;
+  std::vector<Relabel> relabels_;
+  std::map<int, int> mapIndex_;  // AxisMap id -> relabels_
+  std::vector<char> covered_;
+  Index coveredEntries_ = 0, rankSum_ = 0;
+  double setupSeconds_ = 0.0;
+};
+
+extern template class M2lPerOffset<float>;
+extern template class M2lPerOffset<double>;
+
+}  // namespace radfmm
