@@ -16,6 +16,7 @@
 #include <map>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "boxes/admissibility.hpp"
@@ -26,12 +27,15 @@
 #include "scene/generate.hpp"
 #include "scene/scene_file.hpp"
 #include "solver/jacobi.hpp"
+#include "mixed_budget_inputs.hpp"
 #include "scene_fields.hpp"
 
 namespace radfmm {
 namespace {
 
 using testing::applyOnce;
+using testing::BudgetInputs;
+using testing::budgetInputs;
 using testing::testField;
 
 const GeneratedScene& scene(const std::string& file, Index n) { return testing::cachedScene(file, n); }
@@ -101,48 +105,6 @@ TEST(MixedPairs, SmoothPairsAddNoMoreThanTheBudgetToTheFarFieldsError) {
   RecordProperty("max_abs", std::to_string(maxAbs(y, direct)));
   RecordProperty("bound", std::to_string(bound));
   EXPECT_LE(maxAbs(y, direct), bound + farField);
-}
-
-// A scene's patches in tree row order, as mlfmm hands them to the budget
-struct RowInputs {
-  RowPatches rows;
-  std::vector<double> weights;
-};
-RowInputs rowInputs(const Patches& p, const BoxTree& t) {
-  RowInputs in;
-  const std::vector<double> byId = radiosityBounds(p);
-  for (Index r = 0; r < p.size(); ++r) {
-    const Index id = t.order[static_cast<size_t>(r)];
-    in.rows.x.push_back(p.centre(id, 0));
-    in.rows.y.push_back(p.centre(id, 1));
-    in.rows.z.push_back(p.centre(id, 2));
-    in.rows.nx.push_back(p.normal(id, 0));
-    in.rows.ny.push_back(p.normal(id, 1));
-    in.rows.nz.push_back(p.normal(id, 2));
-    in.rows.areaOverPi.push_back(p.area(id) * std::numbers::inv_pi);
-    in.weights.push_back(byId[static_cast<size_t>(id)]);
-  }
-  return in;
-}
-
-// A scene's tree at leaf size 16 with its node boxes and rows: what a
-// budget reads (which must not outlive it)
-struct BudgetInputs {
-  static constexpr int kLeafSize = 16;
-  NormalSplitTree split;
-  NodeBoxes boxes;
-  RowInputs in;
-  MixedPairBudget budget(double tolerance, double cap) const {
-    return MixedPairBudget(split.tree, boxes, in.rows, in.weights, tolerance,
-                           kMixedCheckLeafPairs * kLeafSize * kLeafSize, cap);
-  }
-};
-BudgetInputs budgetInputs(const Patches& p) {
-  BudgetInputs b;
-  b.split = normalSplitTree(p.centre, p.normal, BudgetInputs::kLeafSize);
-  b.boxes = nodeBoxes(b.split.tree, p.centre, p.normal);
-  b.in = rowInputs(p, b.split.tree);
-  return b;
 }
 
 TEST(MixedPairs, ScreenBoundsHoldReceiverByReceiver) {
@@ -265,15 +227,24 @@ TEST(MixedPairs, ScreenedAdmissionsStayWithinTheReportedBoundOfADirectApply) {
   // class's cosines below 1e-12 of |d| and summation order, 1e-12 of the
   // largest |y| (as test_mlfmm.cpp's root-leaf test). With the exact
   // checks' cap at 0 every admission rests on the screen's bounds alone; with
-  // an unlimited cap the exact checks decide what the screen leaves.
+  // an unlimited cap the exact checks decide what the screen leaves. Both
+  // orders of admission (methods/mixed_order.hpp): the guarantee must not
+  // depend on which pairs get the budget first.
   const double tolerance = 1e-3;
   for (const char* file : {"b.json", "a.json"}) {
     const Patches& p = scene(file, 3000).patches;
     const RgbField x = testField(p.size());
     const RgbField direct = applyOnce(*makeDirectOperator(p, Precision::Double), x);
-    for (const double cap : {0.0, std::numeric_limits<double>::infinity()}) {
-      SCOPED_TRACE(std::string(file) + " cap " + std::to_string(cap));
+    const double unlimited = std::numeric_limits<double>::infinity();
+    const std::pair<double, MixedOrder> runs[] = {{0.0, MixedOrder::BreadthFirst},
+                                                  {0.0, MixedOrder::SavedWorkPerError},
+                                                  {unlimited, MixedOrder::BreadthFirst},
+                                                  {unlimited, MixedOrder::SavedWorkPerError}};
+    for (const auto& [cap, order] : runs) {
+      SCOPED_TRACE(std::string(file) + " cap " + std::to_string(cap) +
+                   (order == MixedOrder::BreadthFirst ? " breadth first" : " saved work per error"));
       MlfmmOptions o;
+      o.mixedOrder = order;
       o.leafSize = 16;
       o.theta = 1e-3;
       o.mixedTolerance = tolerance;

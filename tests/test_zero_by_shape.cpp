@@ -172,18 +172,36 @@ TEST(ZeroByShape, MlfmmDropsThemAndStillMatchesDirect) {
     EXPECT_LT((y - y0).cwiseAbs().maxCoeff() / scale, 1e-12);
     EXPECT_LT((y - direct).cwiseAbs().maxCoeff() / scale, c.maxRel);
   }
-  // On A at the default options, fewer mixed direct pairs
+  // On A at the default options, no more mixed direct pairs and fewer
+  // mixed candidates to screen. Breadth first, strictly fewer mixed direct
+  // pairs: the shapes' zeros no longer take the budget and the exact
+  // checks' cap from the pairs after them. By work saved per unit of error
+  // (methods/mixed_order.hpp) the budget reaches the sphere's own pairs
+  // (exactly 0, admitted as zero) last, after the pairs that matter, so
+  // the count is the same at N = 3000 (1,350,403 both, measured).
   const Patches& a = cachedScene("a.json", 3000).patches;
-  MlfmmOptions o;
-  o.leafSize = 16;
-  const auto with = makeMlfmm(a, o, Precision::Float)->parameters();
-  o.zeroByShape = false;
-  const auto without = makeMlfmm(a, o, Precision::Float)->parameters();
-  EXPECT_LT(with["patch_pairs"]["direct_mixed"].get<Index>(),
-            without["patch_pairs"]["direct_mixed"].get<Index>());
-  RecordProperty("a_direct_mixed_with", std::to_string(with["patch_pairs"]["direct_mixed"].get<Index>()));
-  RecordProperty("a_direct_mixed_without",
-                 std::to_string(without["patch_pairs"]["direct_mixed"].get<Index>()));
+  for (const MixedOrder order : {MixedOrder::BreadthFirst, MixedOrder::SavedWorkPerError}) {
+    const bool breadth = order == MixedOrder::BreadthFirst;
+    SCOPED_TRACE(breadth ? "breadth first" : "saved work per error");
+    MlfmmOptions o;
+    o.leafSize = 16;
+    o.mixedOrder = order;
+    const auto with = makeMlfmm(a, o, Precision::Float)->parameters();
+    o.zeroByShape = false;
+    const auto without = makeMlfmm(a, o, Precision::Float)->parameters();
+    const auto withMixed = with["patch_pairs"]["direct_mixed"].get<Index>();
+    const auto withoutMixed = without["patch_pairs"]["direct_mixed"].get<Index>();
+    if (breadth) {
+      EXPECT_LT(withMixed, withoutMixed);
+    } else {
+      EXPECT_LE(withMixed, withoutMixed);
+      EXPECT_LT(with["mixed_criterion"]["candidates"].get<Index>(),
+                without["mixed_criterion"]["candidates"].get<Index>());
+    }
+    const std::string name = breadth ? "breadth_first" : "saved_work_per_error";
+    RecordProperty("a_direct_mixed_with_" + name, std::to_string(withMixed));
+    RecordProperty("a_direct_mixed_without_" + name, std::to_string(withoutMixed));
+  }
 }
 
 TEST(ZeroByShape, NearFieldSkipChangesNoBit) {

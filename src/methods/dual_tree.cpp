@@ -43,21 +43,31 @@ double farPassCost(const BoxTree& t, int target, int source, int points, double 
 
 class Traversal {
  public:
+  // What the traversal does with a screenable mixed pair (mixed_order.hpp):
+  //   Greedy   screens it and lets the budget decide, in queue order
+  //   Survey   records it as a candidate and refines it (no budget spent)
+  //   Planned  admits it as `plan` says, else refines it (no screens)
+  enum class Mode { Greedy, Survey, Planned };
+
   Traversal(const NormalSplitTree& split, const NodeBoxes& boxes, double theta, int points,
-            double tensorCost, MixedPairBudget* mixed, const ZeroByShape* byShape)
+            double tensorCost, MixedPairBudget* mixed, const ZeroByShape* byShape, Mode mode = Mode::Greedy,
+            const MixedPlan* plan = nullptr)
       : t_(split.tree), boxes_(boxes), theta_(theta), points_(points),
-        tensorCost_(tensorCost), mixed_(mixed), byShape_(byShape) {}
+        tensorCost_(tensorCost), mixed_(mixed), byShape_(byShape), mode_(mode), plan_(plan) {}
+
+  // The survey's candidates (Mode::Survey), in visit order
+  std::vector<MixedCandidate>& candidates() { return candidates_; }
 
   DualTreeLists run(const std::vector<int>& roots) {
     for (int a : roots) {
-      for (int b : roots) queue_.emplace_back(a, b);
+      for (int b : roots) queue_.push_back({a, b, -1});
     }
     // In chunks of the queue: the classification and the mixed pairs'
     // screens (pure functions of the pair and of the budget spent before the
     // chunk) in parallel; then, in queue order, which screened pairs the
     // exact check gets within its cap; those checks in parallel; then the
     // visits in queue order, so that the budget is spent as by one thread
-    std::vector<std::pair<int, int>> chunk;
+    std::vector<Queued> chunk;
     std::vector<size_t> storageAt;  // per chunk pair: its screen's and check's rows in the buffers
     std::vector<Classified> classified;
     std::vector<size_t> toScreen, toCheck;
@@ -73,14 +83,14 @@ class Traversal {
       while (!queue_.empty() && chunk.size() < kChunkPairs && checkableRows < kChunkRows) {
         chunk.push_back(queue_.front());
         queue_.pop_front();
-        const auto [target, source] = chunk.back();
-        if (mixed_ && mixed_->checkable(target, source)) checkableRows += mixed_->errorRows(target);
+        const Queued& q = chunk.back();
+        if (screening() && mixed_->checkable(q.target, q.source)) checkableRows += mixed_->errorRows(q.target);
       }
       classified.assign(chunk.size(), {});
       const auto count = static_cast<Index>(chunk.size());
 #pragma omp parallel for schedule(dynamic, 16)
       for (Index k = 0; k < count; ++k) {
-        const auto [target, source] = chunk[static_cast<size_t>(k)];
+        const int target = chunk[static_cast<size_t>(k)].target, source = chunk[static_cast<size_t>(k)].source;
         Classified& c = classified[static_cast<size_t>(k)];
         c.bounds = pairBounds(boxes_, target, source);
         c.cls = classify(c.bounds);
@@ -96,15 +106,15 @@ class Traversal {
         c.smooth = separated(target, source) &&
                    farCost(target, source) < static_cast<double>(t_.patchesIn(target) * t_.patchesIn(source));
       }
-      // The screened pairs' rows in the buffers
+      // The screened pairs' rows in the buffers (breadth first only)
       toScreen.clear();
       storageAt.assign(chunk.size(), 0);
       size_t rows = 0;
       for (size_t k = 0; k < chunk.size(); ++k) {
-        if (!classified[k].screened) continue;
+        if (!classified[k].screened || !screening()) continue;
         toScreen.push_back(k);
         storageAt[k] = rows;
-        rows += mixed_->errorRows(chunk[k].first);
+        rows += mixed_->errorRows(chunk[k].target);
       }
       if (screenRows.size() < rows) {
         screenRows.resize(rows);
@@ -115,26 +125,29 @@ class Traversal {
       for (Index m = 0; m < screens; ++m) {
         const size_t k = toScreen[static_cast<size_t>(m)];
         Classified& c = classified[k];
-        c.screen = mixed_->screen(chunk[k].first, chunk[k].second, c.smooth, screenRows.data() + storageAt[k], c.bounds);
+        c.screen = mixed_->screen(chunk[k].target, chunk[k].source, c.smooth, screenRows.data() + storageAt[k], c.bounds);
       }
       lap(out_.stages.classifyAndScreen, timer);
       toCheck.clear();
       for (size_t k = 0; k < chunk.size(); ++k) {
         Classified& c = classified[k];
-        if (c.screened && mixed_->reserveCheck(chunk[k].first, chunk[k].second, c.screen, c.smooth)) toCheck.push_back(k);
+        if (c.screened && screening() && mixed_->reserveCheck(chunk[k].target, chunk[k].source, c.screen, c.smooth)) {
+          toCheck.push_back(k);
+        }
       }
       lap(out_.stages.reserve, timer);
       const auto checks = static_cast<Index>(toCheck.size());
 #pragma omp parallel for schedule(dynamic, 1)
       for (Index m = 0; m < checks; ++m) {
         const size_t k = toCheck[static_cast<size_t>(m)];
-        classified[k].check = mixed_->check(chunk[k].first, chunk[k].second, checkRows.data() + storageAt[k]);
+        classified[k].check = mixed_->check(chunk[k].target, chunk[k].source, checkRows.data() + storageAt[k]);
         classified[k].checked = true;
       }
       lap(out_.stages.check, timer);
-      for (size_t k = 0; k < chunk.size(); ++k) visit(chunk[k].first, chunk[k].second, classified[k]);
+      for (size_t k = 0; k < chunk.size(); ++k) visit(chunk[k], classified[k]);
       lap(out_.stages.visit, timer);
     }
+    if (mode_ == Mode::Survey) return std::move(out_);  // its counts only: the lists are the planned traversal's
     out_.far = farList(std::move(far_), t_.nodes());
     out_.m2p = farList(std::move(m2p_), t_.nodes());
     out_.p2l = farList(std::move(p2l_), t_.nodes());
@@ -149,6 +162,14 @@ class Traversal {
   // pairs keep two threads busy, 2^21 doubles per buffer bound them to 32 MB.
   static constexpr size_t kChunkPairs = 4096;
   static constexpr size_t kChunkRows = size_t(1) << 21;
+
+  // A node pair to visit, and the candidate (Mode::Survey) it descends from, -1 for none
+  struct Queued {
+    int target, source, owner;
+  };
+
+  // Breadth first only: the survey and the planned traversal screen nothing
+  bool screening() const { return mixed_ != nullptr && mode_ == Mode::Greedy; }
 
   static void lap(double& stage, Timer& timer) {
     stage += timer.seconds();
@@ -167,7 +188,9 @@ class Traversal {
     MixedPairBudget::Errors check;
   };
 
-  void visit(int target, int source, const Classified& c) {
+  void visit(const Queued& q, const Classified& c) {
+    const int target = q.target, source = q.source;
+    int owner = q.owner;
     ++out_.nodePairsVisited;
     const Index pairs = t_.patchesIn(target) * t_.patchesIn(source);
     const PairClass cls = c.cls;
@@ -183,11 +206,29 @@ class Traversal {
       return;
     }
     if (cls == PairClass::Facing && separated(target, source)) {
-      farOrDirect(target, source, pairs);
+      charge(owner, farOrDirect(target, source, pairs));
       return;
     }
-    if (c.screened) {
-      switch (mixed_->admit(target, source, c.screen, c.checked ? &c.check : nullptr, c.smooth)) {
+    if (c.screened && mode_ == Mode::Survey) {
+      MixedCandidate m;
+      m.target = target;
+      m.source = source;
+      m.parent = owner;
+      m.smoothAllowed = c.smooth;
+      const ErrorEstimates e = mixedErrorEstimates(boxes_, target, source, c.bounds, mixed_->sourceWeight(source));
+      m.zeroError = static_cast<float>(e.zero);
+      m.smoothError = static_cast<float>(e.smooth);
+      m.farCost = c.smooth ? static_cast<float>(farCost(target, source)) : 0.0f;
+      owner = static_cast<int>(candidates_.size());
+      candidates_.push_back(m);
+    } else if (c.screened) {
+      MixedPairBudget::Treatment treatment = MixedPairBudget::Treatment::Refine;
+      if (mode_ == Mode::Greedy) {
+        treatment = mixed_->admit(target, source, c.screen, c.checked ? &c.check : nullptr, c.smooth);
+      } else if (const auto planned = plan_->find(pairKey(target, source)); planned != plan_->end()) {
+        treatment = planned->second;
+      }
+      switch (treatment) {
         case MixedPairBudget::Treatment::Zero:
           out_.mixedZeroPairs += pairs;
           return;
@@ -202,6 +243,7 @@ class Traversal {
     const bool tLeaf = t_.isLeaf(target), sLeaf = t_.isLeaf(source);
     if (tLeaf && sLeaf) {
       addDirect(target, source, cls);
+      charge(owner, static_cast<double>(pairs));
       return;
     }
     const double ht = t_.halfWidth[at(target)], hs = t_.halfWidth[at(source)];
@@ -213,22 +255,28 @@ class Traversal {
     const auto [t0, t1] = children(target, splitT);
     const auto [s0, s1] = children(source, splitS);
     for (int a = t0; a < t1; ++a) {
-      for (int b = s0; b < s1; ++b) queue_.emplace_back(a, b);
+      for (int b = s0; b < s1; ++b) queue_.push_back({a, b, owner});
     }
+  }
+
+  // A product's cost for one apply, to the candidate it descends from (Mode::Survey)
+  void charge(int owner, double cost) {
+    if (owner >= 0) candidates_[static_cast<size_t>(owner)].work += cost;
   }
 
   double farCost(int target, int source) const {
     return farPassCost(t_, target, source, points_, tensorCost_, cheapestFarPass(t_, target, source, points_, tensorCost_));
   }
 
-  // The cheapest pass for a facing, separated pair (dual_tree.hpp)
-  void farOrDirect(int target, int source, Index pairs) {
+  // The cheapest pass for a facing, separated pair (dual_tree.hpp); returns its cost
+  double farOrDirect(int target, int source, Index pairs) {
     if (cheapestPass(t_, target, source, points_, tensorCost_) == FarPass::P2P) {
       addDirect(target, source, PairClass::Facing);
-      return;
+      return static_cast<double>(pairs);
     }
     out_.farPairs += pairs;
     addFar(target, source);
+    return farCost(target, source);
   }
 
   // Into the cheapest far pass's list
@@ -271,7 +319,10 @@ class Traversal {
   double tensorCost_;
   MixedPairBudget* mixed_;
   const ZeroByShape* byShape_;
-  std::deque<std::pair<int, int>> queue_;  // the pairs to visit, a queue (breadth first)
+  Mode mode_;
+  const MixedPlan* plan_;  // Mode::Planned
+  std::vector<MixedCandidate> candidates_;  // Mode::Survey
+  std::deque<Queued> queue_;  // the pairs to visit, a queue (breadth first)
   std::vector<std::pair<int, int>> far_, m2p_, p2l_, direct_;
   DualTreeLists out_;
 };
@@ -302,8 +353,35 @@ InteractionList directList(std::vector<std::pair<int, int>> pairs, const BoxTree
 
 DualTreeLists dualTreeLists(const NormalSplitTree& split, const NodeBoxes& boxes, double theta,
                             int interpolationPoints, double tensorCost, MixedPairBudget* mixed,
-                            const ZeroByShape* byShape) {
-  return Traversal(split, boxes, theta, interpolationPoints, tensorCost, mixed, byShape).run(split.roots);
+                            const ZeroByShape* byShape, MixedOrder order) {
+  if (!mixed || order == MixedOrder::BreadthFirst) {
+    return Traversal(split, boxes, theta, interpolationPoints, tensorCost, mixed, byShape).run(split.roots);
+  }
+  // Survey, plan, then the traversal that admits the plan (mixed_order.hpp)
+  Timer timer;
+  std::vector<MixedCandidate> candidates;
+  Index surveyed = 0;
+  {
+    Traversal survey(split, boxes, theta, interpolationPoints, tensorCost, mixed, byShape, Traversal::Mode::Survey);
+    surveyed = survey.run(split.roots).nodePairsVisited;
+    candidates = std::move(survey.candidates());
+  }
+  const double surveySeconds = timer.seconds();
+  const std::vector<double> priorities = mixedPriorities(candidates, split.tree);
+  double screen = 0.0, check = 0.0, admit = 0.0;
+  const MixedPlan plan = planMixedPairs(*mixed, candidates, priorities, &screen, &check, &admit);
+  const auto count = static_cast<Index>(candidates.size());
+  candidates = {};
+  DualTreeLists out = Traversal(split, boxes, theta, interpolationPoints, tensorCost, mixed, byShape,
+                                Traversal::Mode::Planned, &plan)
+                          .run(split.roots);
+  out.mixedCandidates = count;
+  out.surveyNodePairsVisited = surveyed;
+  out.stages.survey = surveySeconds;
+  out.stages.planScreen = screen;
+  out.stages.planCheck = check;
+  out.stages.planAdmit = admit;
+  return out;
 }
 
 }  // namespace radfmm

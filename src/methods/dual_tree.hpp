@@ -19,11 +19,13 @@
 //   refined      otherwise: the node with the larger cell is split (both
 //                when equal), and the children's pairs are classified anew
 //
-// Pairs are visited breadth first (coarsest first), which decides only
-// which mixed pairs get the budget first: without a budget the lists do not
-// depend on the order. Every patch pair (i, j) of the scene, i = j
-// included, is in exactly one dropped, admitted, far or direct node pair
-// (the counts add up to N^2).
+// Pairs are visited breadth first (coarsest first). With a budget, `order`
+// decides which mixed pairs get it first: BreadthFirst in that visiting
+// order, SavedWorkPerError by work saved per unit of error
+// (methods/mixed_order.hpp: a survey, a plan, then this traversal admitting
+// the plan). Without a budget the lists do not depend on the order. Every
+// patch pair (i, j) of the scene, i = j included, is in exactly one
+// dropped, admitted, far or direct node pair (the counts add up to N^2).
 
 #include <utility>
 #include <vector>
@@ -31,6 +33,7 @@
 #include "boxes/admissibility.hpp"
 #include "boxes/interaction_lists.hpp"
 #include "boxes/normal_split.hpp"
+#include "methods/mixed_order.hpp"
 #include "methods/mixed_pairs.hpp"
 #include "methods/zero_by_shape.hpp"
 
@@ -61,6 +64,8 @@ struct DualTreeLists {
   Index mixedZeroPairs = 0, mixedFarPairs = 0;
   Index hiddenPairs = 0;  // dropped as hidden by visibility (methods/occluded_lists.hpp)
   Index nodePairsVisited = 0;
+  // MixedOrder::SavedWorkPerError: the survey's node pairs and candidates (mixed_order.hpp)
+  Index surveyNodePairsVisited = 0, mixedCandidates = 0;
   // Wall seconds of the traversal's steps, summed over its chunks
   struct Stages {
     double classifyAndScreen = 0.0;  // parallel: classes, and the mixed pairs' screens
@@ -68,6 +73,11 @@ struct DualTreeLists {
     double check = 0.0;              // parallel: the exact checks
     double visit = 0.0;              // serial: admissions, lists, refinement
     double lists = 0.0;              // the lists sorted into compressed rows
+    // MixedOrder::SavedWorkPerError (mixed_order.hpp): the survey (a whole
+    // traversal), and the plan's parallel screens, parallel exact checks
+    // and serial reserves and admissions; the steps above are then the
+    // planned traversal's, with no screens
+    double survey = 0.0, planScreen = 0.0, planCheck = 0.0, planAdmit = 0.0;
   } stages;
 };
 
@@ -92,9 +102,11 @@ InteractionList directList(std::vector<std::pair<int, int>> pairs, const BoxTree
 
 // tensorCost: kTensorCostPerPair, or what a test asks for. mixed: null
 // (every mixed pair refined to P2P, exact) or the budget, which the
-// traversal spends. byShape: null (the bounds alone) or the nodes' shapes.
+// traversal spends in `order`. byShape: null (the bounds alone) or the
+// nodes' shapes.
 DualTreeLists dualTreeLists(const NormalSplitTree& split, const NodeBoxes& boxes, double theta,
                             int interpolationPoints, double tensorCost = kTensorCostPerPair,
-                            MixedPairBudget* mixed = nullptr, const ZeroByShape* byShape = nullptr);
+                            MixedPairBudget* mixed = nullptr, const ZeroByShape* byShape = nullptr,
+                            MixedOrder order = MixedOrder::BreadthFirst);
 
 }  // namespace radfmm

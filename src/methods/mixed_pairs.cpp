@@ -301,7 +301,7 @@ bool MixedPairBudget::reserveCheck(int target, int source, const Screen& sc, boo
 }
 
 MixedPairBudget::Treatment MixedPairBudget::admit(int target, int source, const Screen& sc,
-                                                  const Errors* exact, bool smoothAllowed) {
+                                                  const Errors* exact, bool smoothAllowed, double priority) {
   if (sc.decidedRefine) return Treatment::Refine;  // its rows are incomplete
   const auto i0 = static_cast<size_t>(tree_.patchBegin[static_cast<size_t>(target)]);
   if (exact) {
@@ -311,7 +311,7 @@ MixedPairBudget::Treatment MixedPairBudget::admit(int target, int source, const 
   const auto spend = [&](const double* err, Treatment treatment, double unit) {
     const auto rows = static_cast<size_t>(tree_.patchesIn(target));
     for (size_t k = 0; k < rows; ++k) spent_[i0 + k] += err[k];
-    admitted_.push_back({target, source, treatment, unit, exact == nullptr});
+    admitted_.push_back({target, source, treatment, unit, exact == nullptr, priority});
     if (!exact) ++counts_.boundAdmittedNodePairs;
     return treatment;
   };

@@ -20,8 +20,9 @@
 // this holds when sum_S sum_j d_ij w_j <= tolerance, which the budget
 // enforces greedily: a pair is admitted if, for every receiver of T, what
 // it already spent plus the pair's weighted error (or an upper bound of it)
-// fits; then that is spent. Pairs come coarsest first (the traversal is
-// breadth first), so budget goes first to the pairs that save the most work.
+// fits; then that is spent. Which pairs come first is the order's
+// (methods/mixed_order.hpp): by default coarsest first (the traversal is
+// breadth first), or by work saved per unit of error.
 // For the x of an actual apply receiver i's error is at most spent_i times
 // the largest |x_j| / w_j over the sources of its admitted pairs
 // (realisedBound): reported per apply, it holds whatever the w were, and is
@@ -103,6 +104,7 @@ class MixedPairBudget {
     Treatment treatment;
     double unitError;  // max_i sum_{j in S} d_ij (or its bound): the error per unit of max |x_j| over S
     bool onBound;      // admitted on the screening bound, not on the exact check
+    double priority;   // the order's key when admitted (methods/mixed_order.hpp); 0 breadth first
   };
 
   // rows: #N patches in tree row order; weights: w of each row (#N);
@@ -172,9 +174,16 @@ class MixedPairBudget {
   // and its clamped part fits, else Refine; each model judged by the exact
   // check when there is one (`exact`, else null), else by its screening
   // bound unless a sample rejected it. Spends what it admits.
-  Treatment admit(int target, int source, const Screen& screen, const Errors* exact, bool smoothAllowed);
+  // `priority`: recorded with the admission (mixed_order.hpp).
+  Treatment admit(int target, int source, const Screen& screen, const Errors* exact, bool smoothAllowed,
+                  double priority = 0.0);
 
   const std::vector<Admitted>& admitted() const { return admitted_; }
+  // W_S = sum_{j in S} w_j A_j / pi, until release()
+  double sourceWeight(int source) const {
+    const auto s = static_cast<size_t>(source);
+    return weightPrefix_[static_cast<size_t>(tree_.patchEnd[s])] - weightPrefix_[static_cast<size_t>(tree_.patchBegin[s])];
+  }
   double tolerance() const { return tolerance_; }
   // The largest budget spent by any receiver (<= tolerance), in y's units
   // with the bounds w.

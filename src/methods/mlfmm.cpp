@@ -72,7 +72,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     }
     setupLap("zero-by-shape", stage);
     lists_ = dualTreeLists(split_, boxes, options_.theta, points_, options_.tensorCost, budget_.get(),
-                           byShape_.get());
+                           byShape_.get(), options_.mixedOrder);
     if (budget_) budget_->release();
     setupLap("traversal", stage);
 
@@ -252,6 +252,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           {"refined_after_cap_node_pairs", mixed.refinedAfterCapNodePairs},
           {"admitted_node_pairs", budget_ ? budget_->admitted().size() : 0},
           {"admitted_on_bound_node_pairs", mixed.boundAdmittedNodePairs},
+          {"order", options_.mixedOrder == MixedOrder::BreadthFirst ? "breadth first" : "saved work per error"},
+          {"candidates", lists_.mixedCandidates},
+          {"survey_node_pairs_visited", lists_.surveyNodePairsVisited},
           {"largest_budget_spent", budget_ ? budget_->largestSpent() : 0.0},
           {"last_apply_error_bound", lastMixedBound_}}},
         {"zero_by_shape",
@@ -275,7 +278,11 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
                                 {"reserve", ts.reserve},
                                 {"check", ts.check},
                                 {"visit", ts.visit},
-                                {"lists", ts.lists}};
+                                {"lists", ts.lists},
+                                {"survey", ts.survey},
+                                {"plan_screen", ts.planScreen},
+                                {"plan_check", ts.planCheck},
+                                {"plan_admit", ts.planAdmit}};
     j["setup_stages"] = setup;
     j["summary"] = fmt::format(
         "mlfmm tree: {} normal classes, {} levels, {} nodes, {} leaves (leaf size {}, largest {}); "

@@ -57,6 +57,13 @@ struct MlfmmOptions {
   // (mixed_pairs.hpp); tests set 0 (every pair decided by its screen) or
   // infinity.
   double mixedCheckLeavesPerPatch = kMixedCheckLeavesPerPatch;
+  // Which mixed pairs get the budget first (methods/mixed_order.hpp).
+  // Breadth first by default: by work saved per unit of error, scene A at
+  // N = 1e5 keeps 5% fewer direct pairs (9% fewer mixed) and a 4.6 times
+  // smaller sampled error, B the same pairs, but setup grows by about a
+  // second (the survey visits the whole exact refinement; README, "Mixed
+  // pairs"). Not reachable from the CLI; tests compare the two.
+  MixedOrder mixedOrder = MixedOrder::BreadthFirst;
   // Node pairs of shapes that cannot face each other dropped before the
   // bounds (methods/zero_by_shape.hpp); tests turn it off to compare.
   bool zeroByShape = true;
