@@ -197,7 +197,10 @@ TEST(MixedOrder, SceneAAdmitsByDescendingPriorityWithinTheBudget) {
   EXPECT_EQ(lists.zeroPairs + lists.farPairs + lists.mixedZeroPairs + lists.mixedFarPairs + lists.directPairs,
             p.size() * p.size());
   EXPECT_GT(lists.mixedCandidates, static_cast<Index>(admitted.size()));
-  // Against breadth first on the same inputs: fewer mixed direct pairs
+  // Against breadth first on the same inputs (no shapes' zeros): fewer
+  // mixed direct pairs, measured 1,573,963 against 1,592,777 (with the
+  // shapes' zeros, as mlfmm runs, 1,348,403 against 1,450,972:
+  // test_zero_by_shape.cpp)
   MixedPairBudget breadth = inputs.budget(tolerance, cap);
   const DualTreeLists old = dualTreeLists(inputs.split, inputs.boxes, kDefaultTheta, 125, kTensorCostPerPair,
                                           &breadth, nullptr, MixedOrder::BreadthFirst);

@@ -172,13 +172,12 @@ TEST(ZeroByShape, MlfmmDropsThemAndStillMatchesDirect) {
     EXPECT_LT((y - y0).cwiseAbs().maxCoeff() / scale, 1e-12);
     EXPECT_LT((y - direct).cwiseAbs().maxCoeff() / scale, c.maxRel);
   }
-  // On A at the default options, no more mixed direct pairs and fewer
-  // mixed candidates to screen. Breadth first, strictly fewer mixed direct
-  // pairs: the shapes' zeros no longer take the budget and the exact
-  // checks' cap from the pairs after them. By work saved per unit of error
-  // (methods/mixed_order.hpp) the budget reaches the sphere's own pairs
-  // (exactly 0, admitted as zero) last, after the pairs that matter, so
-  // the count is the same at N = 3000 (1,350,403 both, measured).
+  // On A at the default options, fewer mixed direct pairs in either order
+  // of the budget (methods/mixed_order.hpp): the shapes' zeros no longer
+  // take the budget and the exact checks' cap from the other pairs.
+  // Measured at N = 3000: 1,450,972 with, 1,592,777 without, breadth
+  // first; 1,348,403 and 1,573,963 by work saved per unit of error, which
+  // also surveys fewer candidates with the rule.
   const Patches& a = cachedScene("a.json", 3000).patches;
   for (const MixedOrder order : {MixedOrder::BreadthFirst, MixedOrder::SavedWorkPerError}) {
     const bool breadth = order == MixedOrder::BreadthFirst;
@@ -191,10 +190,8 @@ TEST(ZeroByShape, MlfmmDropsThemAndStillMatchesDirect) {
     const auto without = makeMlfmm(a, o, Precision::Float)->parameters();
     const auto withMixed = with["patch_pairs"]["direct_mixed"].get<Index>();
     const auto withoutMixed = without["patch_pairs"]["direct_mixed"].get<Index>();
-    if (breadth) {
-      EXPECT_LT(withMixed, withoutMixed);
-    } else {
-      EXPECT_LE(withMixed, withoutMixed);
+    EXPECT_LT(withMixed, withoutMixed);
+    if (!breadth) {
       EXPECT_LT(with["mixed_criterion"]["candidates"].get<Index>(),
                 without["mixed_criterion"]["candidates"].get<Index>());
     }
