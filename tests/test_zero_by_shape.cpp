@@ -172,18 +172,33 @@ TEST(ZeroByShape, MlfmmDropsThemAndStillMatchesDirect) {
     EXPECT_LT((y - y0).cwiseAbs().maxCoeff() / scale, 1e-12);
     EXPECT_LT((y - direct).cwiseAbs().maxCoeff() / scale, c.maxRel);
   }
-  // On A at the default options, fewer mixed direct pairs
+  // On A at the default options, fewer mixed direct pairs in either order
+  // of the budget (methods/mixed_order.hpp): the shapes' zeros no longer
+  // take the budget and the exact checks' cap from the other pairs.
+  // Measured at N = 3000: 1,450,972 with, 1,592,777 without, breadth
+  // first; 1,348,403 and 1,573,963 by work saved per unit of error, which
+  // also surveys fewer candidates with the rule.
   const Patches& a = cachedScene("a.json", 3000).patches;
-  MlfmmOptions o;
-  o.leafSize = 16;
-  const auto with = makeMlfmm(a, o, Precision::Float)->parameters();
-  o.zeroByShape = false;
-  const auto without = makeMlfmm(a, o, Precision::Float)->parameters();
-  EXPECT_LT(with["patch_pairs"]["direct_mixed"].get<Index>(),
-            without["patch_pairs"]["direct_mixed"].get<Index>());
-  RecordProperty("a_direct_mixed_with", std::to_string(with["patch_pairs"]["direct_mixed"].get<Index>()));
-  RecordProperty("a_direct_mixed_without",
-                 std::to_string(without["patch_pairs"]["direct_mixed"].get<Index>()));
+  for (const MixedOrder order : {MixedOrder::BreadthFirst, MixedOrder::SavedWorkPerError}) {
+    const bool breadth = order == MixedOrder::BreadthFirst;
+    SCOPED_TRACE(breadth ? "breadth first" : "saved work per error");
+    MlfmmOptions o;
+    o.leafSize = 16;
+    o.mixedOrder = order;
+    const auto with = makeMlfmm(a, o, Precision::Float)->parameters();
+    o.zeroByShape = false;
+    const auto without = makeMlfmm(a, o, Precision::Float)->parameters();
+    const auto withMixed = with["patch_pairs"]["direct_mixed"].get<Index>();
+    const auto withoutMixed = without["patch_pairs"]["direct_mixed"].get<Index>();
+    EXPECT_LT(withMixed, withoutMixed);
+    if (!breadth) {
+      EXPECT_LT(with["mixed_criterion"]["candidates"].get<Index>(),
+                without["mixed_criterion"]["candidates"].get<Index>());
+    }
+    const std::string name = breadth ? "breadth_first" : "saved_work_per_error";
+    RecordProperty("a_direct_mixed_with_" + name, std::to_string(withMixed));
+    RecordProperty("a_direct_mixed_without_" + name, std::to_string(withoutMixed));
+  }
 }
 
 TEST(ZeroByShape, NearFieldSkipChangesNoBit) {
