@@ -5,6 +5,7 @@
 // `run` on a tiny experiment, the chosen K and the OpenMP wait policy.
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <vector>
@@ -134,6 +135,23 @@ TEST_F(Cli, ABoxMethodMatchesTheClosedFormToo) {
               1e-2 * kPerpendicularSquares);
   // The K it used is in the first lines
   EXPECT_NE(r.err.find("setup slfmm, K = 3 (--boxes)"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, MlfmmWithTheSavedWorkOrderMatchesTheClosedForm) {
+  // --mixed-order saved-work spends the same budget (1e-4 per receiver) in
+  // another order: the closed form within 1%, as SLFMM above, and the
+  // metrics name the order used (a wrongly wired option would say
+  // breadth-first).
+  const auto file = write("s.json", scene(kFloor + "," + kWallLight + "," + kCeilingLightFacingAway));
+  const fs::path out = dir_ / "r.csv", metrics = dir_ / "m.json";
+  const RunResult r = run("solve --scene " + file.string() +
+                          " --n 1500 --method mlfmm --mixed-order saved-work --out " + out.string() +
+                          " --metrics " + metrics.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NEAR(meanReflectorRadiosity(out) / 0.5, kPerpendicularSquares,
+              1e-2 * kPerpendicularSquares);
+  const auto m = nlohmann::json::parse(slurp(metrics));
+  EXPECT_EQ(m["parameters"]["mixed_criterion"]["order"], "saved-work") << m["parameters"].dump();
 }
 
 TEST_F(Cli, TheChosenKIsPrinted) {

@@ -63,6 +63,7 @@ struct SolveArgs {
   double order = kDefaultChebyshevOrder;
   double theta = kDefaultTheta;
   double mixedTol = kDefaultMixedTolerance;
+  std::string mixedOrder = "breadth-first";
   long sampleError = 0;
   // none until scene B is settled (methods/visibility_correction.hpp says
   // why; issue 12)
@@ -113,7 +114,7 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
     }
   }
   if (args.method != "mlfmm") {
-    for (const char* option : {"--leaf-size", "--order", "--theta", "--mixed-tol"}) {
+    for (const char* option : {"--leaf-size", "--order", "--theta", "--mixed-tol", "--mixed-order"}) {
       if (given(option)) {
         throw InputError(fmt::format("{} applies to --method mlfmm, not to --method {}", option, args.method));
       }
@@ -254,6 +255,7 @@ void runSolve(SolveArgs args) {
   }
   methodOptions.mlfmm = {static_cast<int>(args.leafSize), static_cast<int>(args.order), args.theta};
   methodOptions.mlfmm.mixedTolerance = args.mixedTol;
+  methodOptions.mlfmm.mixedOrder = parseMixedOrder(args.mixedOrder);
   validate(methodOptions.mlfmm);
   if (args.boxes < 0) throw InputError("--boxes must be >= 1 (or 0: chosen from N)");
   if (!(args.fitCutoff >= 0.0 && args.fitCutoff < 1.0)) {
@@ -496,6 +498,13 @@ void addSolveCommand(CLI::App& app) {
                   "is dropped or sent through the far field instead of P2P, assuming each source's "
                   "radiosity below E + rho H (H from the scene's power balance); each apply reports "
                   "the bound for its actual x. 0: every mixed pair refined to P2P (exact)")
+      ->capture_default_str()
+      ->group(mlGroup);
+  cmd->add_option("--mixed-order", args->mixedOrder,
+                  "Order in which --mixed-tol's budget is spent: breadth-first (coarsest pairs "
+                  "first) | saved-work (a survey of the exact refinement first, then the pairs by "
+                  "work saved per unit of error: on scene A at N = 1e5 9% fewer mixed direct pairs "
+                  "and a 4.6x smaller sampled error, for about a second more setup)")
       ->capture_default_str()
       ->group(mlGroup);
   cmd->add_option("--out", args->out, "Per-patch result CSV (id, geometry, rho, E, R)")

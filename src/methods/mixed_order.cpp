@@ -4,10 +4,22 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/error.hpp"
 #include "core/timer.hpp"
 #include "kernel/form_factor.hpp"
 
 namespace radfmm {
+
+const char* mixedOrderName(MixedOrder order) {
+  return order == MixedOrder::BreadthFirst ? "breadth-first" : "saved-work";
+}
+
+MixedOrder parseMixedOrder(const std::string& name) {
+  for (MixedOrder o : {MixedOrder::BreadthFirst, MixedOrder::SavedWorkPerError}) {
+    if (name == mixedOrderName(o)) return o;
+  }
+  throw InputError("--mixed-order: '" + name + "' is not one of breadth-first, saved-work");
+}
 
 ErrorEstimates mixedErrorEstimates(const NodeBoxes& boxes, int target, int source, const PairBounds& pair,
                                    double sourceWeight) {

@@ -48,6 +48,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include <string>
+
 #include "boxes/admissibility.hpp"
 #include "boxes/box_tree.hpp"
 #include "methods/mixed_pairs.hpp"
@@ -55,6 +57,11 @@
 namespace radfmm {
 
 enum class MixedOrder { BreadthFirst, SavedWorkPerError };
+
+// The CLI's names (`--mixed-order`): breadth-first, saved-work.
+const char* mixedOrderName(MixedOrder order);
+// From a name above; InputError naming the option otherwise.
+MixedOrder parseMixedOrder(const std::string& name);
 
 struct MixedCandidate {
   int target = 0, source = 0;

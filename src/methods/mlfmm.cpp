@@ -264,7 +264,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           {"refined_after_cap_node_pairs", mixed.refinedAfterCapNodePairs},
           {"admitted_node_pairs", budget_ ? budget_->admitted().size() : 0},
           {"admitted_on_bound_node_pairs", mixed.boundAdmittedNodePairs},
-          {"order", options_.mixedOrder == MixedOrder::BreadthFirst ? "breadth first" : "saved work per error"},
+          {"order", mixedOrderName(options_.mixedOrder)},
           {"candidates", lists_.mixedCandidates},
           {"survey_node_pairs_visited", lists_.surveyNodePairsVisited},
           {"largest_budget_spent", budget_ ? budget_->largestSpent() : 0.0},
