@@ -140,8 +140,8 @@ TEST_F(Cli, ABoxMethodMatchesTheClosedFormToo) {
 TEST_F(Cli, MlfmmWithTheSavedWorkOrderMatchesTheClosedForm) {
   // --mixed-order saved-work spends the same budget (1e-4 per receiver) in
   // another order: the closed form within 1%, as SLFMM above, and the
-  // metrics name the order used (a wrongly wired option would say
-  // breadth-first).
+  // metrics name the order used and show its survey (an option read but
+  // not passed on would show none).
   const auto file = write("s.json", scene(kFloor + "," + kWallLight + "," + kCeilingLightFacingAway));
   const fs::path out = dir_ / "r.csv", metrics = dir_ / "m.json";
   const RunResult r = run("solve --scene " + file.string() +
@@ -151,7 +151,11 @@ TEST_F(Cli, MlfmmWithTheSavedWorkOrderMatchesTheClosedForm) {
   EXPECT_NEAR(meanReflectorRadiosity(out) / 0.5, kPerpendicularSquares,
               1e-2 * kPerpendicularSquares);
   const auto m = nlohmann::json::parse(slurp(metrics));
-  EXPECT_EQ(m["parameters"]["mixed_criterion"]["order"], "saved-work") << m["parameters"].dump();
+  const auto& mixed = m["parameters"]["mixed_criterion"];
+  EXPECT_EQ(mixed["order"], "saved-work") << m["parameters"].dump();
+  // and it was used: breadth first surveys nothing (two plates have no
+  // mixed pair, so no candidates either way; measured 756 node pairs surveyed)
+  EXPECT_GT(mixed["survey_node_pairs_visited"].get<double>(), 0) << mixed.dump();
 }
 
 TEST_F(Cli, TheChosenKIsPrinted) {

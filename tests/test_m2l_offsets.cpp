@@ -261,6 +261,14 @@ TEST(M2lOffsets, PerOffsetOperatorsGiveTheOnTheFlyResults) {
     EXPECT_EQ(per["covered_entries"].get<Index>(), params["m2l_offsets"]["entries"].get<Index>());
     EXPECT_EQ(per["operators"].get<Index>(), params["m2l_offsets"]["scale_free_keys"].get<Index>());
     EXPECT_LT((dense - fly).cwiseAbs().maxCoeff() / scale, 1e-12);
+    // Keys of at least 16 entries on B, 4 on A (at 3000 patches keys
+    // average 11.6 entries on B, 2.4 on A): the others stay on the fly, the
+    // same sums
+    const RgbField partly = run(std::string(file) == "b.json" ? 16 : 4, 0.0, Precision::Double, &params);
+    EXPECT_GT(params["m2l_per_offset"]["covered_entries"].get<Index>(), 0);
+    EXPECT_LT(params["m2l_per_offset"]["covered_entries"].get<Index>(),
+              params["m2l_offsets"]["entries"].get<Index>()) << "a mix of covered and on-the-fly entries";
+    EXPECT_LT((partly - fly).cwiseAbs().maxCoeff() / scale, 1e-12);
     const RgbField flyF = run(0, 0.0, Precision::Float);
     const RgbField denseF = run(1, 0.0, Precision::Float);
     EXPECT_LT((denseF - flyF).cwiseAbs().maxCoeff() / scale, 3e-6);

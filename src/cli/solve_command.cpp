@@ -120,6 +120,10 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
       }
     }
   }
+  // Without a budget every mixed pair is refined: there is nothing to order
+  if (given("--mixed-order") && args.mixedTol == 0.0) {
+    throw InputError("--mixed-order applies to a mixed-pair budget, --mixed-tol > 0, not to --mixed-tol 0");
+  }
   for (const char* option : {"--polygon-threshold", "--near-tol"}) {
     if (given(option) && args.formFactor != "polygon") {
       throw InputError(fmt::format("{} applies to --form-factor polygon, not {}", option,

@@ -40,6 +40,12 @@ void validate(const MlfmmOptions& o) {
   }
   if (!(o.radiosityBound >= 0.0)) throw InputError("mlfmm radiosity bound must be >= 0");
   if (o.m2lPerOffsetMinEntries < 0) throw InputError("mlfmm per-offset M2L: minimum entries must be >= 0");
+  // Over each class's own cube, entries share a key only when their offsets
+  // agree to the key's rounding, not exactly: the per-offset operators are
+  // exact on the shared cube's lattice alone
+  if (o.m2lPerOffsetMinEntries > 0 && !o.sharedCube) {
+    throw InputError("mlfmm per-offset M2L needs the shared cube (MlfmmOptions::sharedCube)");
+  }
   if (!(o.m2lRankTolerance >= 0.0 && o.m2lRankTolerance < 1.0)) {
     throw InputError("mlfmm per-offset M2L: rank tolerance must be in [0, 1)");
   }

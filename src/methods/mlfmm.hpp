@@ -62,7 +62,7 @@ struct MlfmmOptions {
   // N = 1e5 keeps 5% fewer direct pairs (9% fewer mixed) and a 4.6 times
   // smaller sampled error, B the same pairs, but setup grows by about a
   // second (the survey visits the whole exact refinement; README, "Mixed
-  // pairs"). Not reachable from the CLI; tests compare the two.
+  // pairs"). `--mixed-order`; tests compare the two.
   MixedOrder mixedOrder = MixedOrder::BreadthFirst;
   // Node pairs of shapes that cannot face each other dropped before the
   // bounds (methods/zero_by_shape.hpp); tests turn it off to compare.
