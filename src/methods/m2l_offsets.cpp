@@ -76,4 +76,18 @@ M2lOffsetCount countM2lOffsets(const BoxTree& tree, const InteractionList& far, 
   return c;
 }
 
+nlohmann::json toJson(const M2lOffsetCount& c, std::size_t bytesPerKey) {
+  return {{"entries", c.entries},
+          {"same_class_entries", c.sameClassEntries},
+          {"absolute_keys", c.absoluteKeys},
+          {"scale_free_keys", c.scaleFreeKeys},
+          {"symmetric_keys", c.symmetricKeys},
+          {"entries_sharing_a_scale_free_key", c.entriesSharingKey},
+          {"largest_scale_free_key_entries", c.largestKeyEntries},
+          {"largest_symmetric_key_entries", c.largestSymmetricKeyEntries},
+          {"dense_operator_bytes_per_key", bytesPerKey},
+          {"dense_operator_bytes_scale_free", bytesPerKey * static_cast<std::size_t>(c.scaleFreeKeys)},
+          {"dense_operator_bytes_symmetric", bytesPerKey * static_cast<std::size_t>(c.symmetricKeys)}};
+}
+
 }  // namespace radfmm

@@ -21,6 +21,8 @@
 
 #include <array>
 #include <cstdint>
+#include <cstddef>
+#include <nlohmann/json.hpp>
 #include <span>
 
 #include "boxes/box_tree.hpp"
@@ -52,5 +54,9 @@ struct M2lOffsetCount {
 // the first node of each normal class, ascending (NormalSplitTree::roots;
 // {0} for a single tree).
 M2lOffsetCount countM2lOffsets(const BoxTree& tree, const InteractionList& far, std::span<const int> classBegin);
+
+// The metrics' "m2l_offsets": the counts, and what one dense operator per
+// distinct key would hold at `bytesPerKey` each.
+nlohmann::json toJson(const M2lOffsetCount& c, std::size_t bytesPerKey);
 
 }  // namespace radfmm

@@ -200,7 +200,25 @@ void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& m
   }
 }
 
+template <typename Real>
+nlohmann::json toJson(const M2lPerOffset<Real>* op) {
+  if (!op) {
+    return {{"relabels", 0}, {"operators", 0}, {"covered_entries", 0}, {"mean_rank", 0.0}, {"bytes", 0},
+            {"setup_seconds", 0.0}};
+  }
+  return {{"relabels", op->relabels()},
+          {"operators", op->operators()},
+          {"covered_entries", op->coveredEntries()},
+          {"mean_rank", op->operators() > 0
+                            ? static_cast<double>(op->rankSum()) / static_cast<double>(op->operators())
+                            : 0.0},
+          {"bytes", op->bytes()},
+          {"setup_seconds", op->setupSeconds()}};
+}
+
 template class M2lPerOffset<float>;
 template class M2lPerOffset<double>;
+template nlohmann::json toJson(const M2lPerOffset<float>*);
+template nlohmann::json toJson(const M2lPerOffset<double>*);
 
 }  // namespace radfmm

@@ -18,6 +18,7 @@
 #include <Eigen/Core>
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "boxes/box_tree.hpp"
@@ -78,7 +79,14 @@ class M2lPerOffset {
   double setupSeconds_ = 0.0;
 };
 
+// The metrics' counts of `op` (relabels, operators, covered entries, mean
+// rank, bytes, setup seconds); zeros for none (null: the experiment off).
+template <typename Real>
+nlohmann::json toJson(const M2lPerOffset<Real>* op);
+
 extern template class M2lPerOffset<float>;
 extern template class M2lPerOffset<double>;
+extern template nlohmann::json toJson(const M2lPerOffset<float>*);
+extern template nlohmann::json toJson(const M2lPerOffset<double>*);
 
 }  // namespace radfmm

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <numbers>
+#include <optional>
 
 #include "boxes/admissibility.hpp"
 #include "boxes/normal_split.hpp"
@@ -286,20 +287,14 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           {"node_pairs_bounds_mixed", lists_.shapeZeroBoundsMixed},
           {"node_pairs_bounds_facing", lists_.shapeZeroBoundsFacing}}},
         {"tree_setup_seconds", setupSeconds_},
-        {"partition", partitionJson()},
+        {"partition", partitionJson(split_.tree, lists_, points_, options_.tensorCost, sizeof(Real))},
     };
-    j["m2l_offsets"] = m2lOffsetsJson();
-    j["m2l_per_offset"] = {{"min_entries", options_.m2lPerOffsetMinEntries},
-                           {"rank_tolerance", options_.m2lRankTolerance},
-                           {"by_symmetry", options_.m2lBySymmetry},
-                           {"relabels", perOffset_ ? perOffset_->relabels() : 0},
-                           {"operators", perOffset_ ? perOffset_->operators() : 0},
-                           {"covered_entries", perOffset_ ? perOffset_->coveredEntries() : 0},
-                           {"mean_rank", perOffset_ && perOffset_->operators() > 0
-                                             ? static_cast<double>(perOffset_->rankSum()) / static_cast<double>(perOffset_->operators())
-                                             : 0.0},
-                           {"bytes", perOffset_ ? perOffset_->bytes() : 0},
-                           {"setup_seconds", perOffset_ ? perOffset_->setupSeconds() : 0.0}};
+    j["m2l_offsets"] = toJson(m2lOffsets(), sizeof(Real) * 9 * static_cast<std::size_t>(points_) *
+                                                static_cast<std::size_t>(points_));
+    j["m2l_per_offset"] = toJson(perOffset_.get());
+    j["m2l_per_offset"].update({{"min_entries", options_.m2lPerOffsetMinEntries},
+                                {"rank_tolerance", options_.m2lRankTolerance},
+                                {"by_symmetry", options_.m2lBySymmetry}});
     if (!farVisibility_.is_null()) j["far_visibility"] = farVisibility_;
     nlohmann::json setup = nlohmann::json::object();
     for (const StageTime& st : setupStages_) setup[st.name] = st.seconds;
@@ -337,45 +332,11 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   }
 
  private:
-  // What P ranks would each compute and receive under a Morton partition
-  // of these lists (methods/morton_partition.hpp; the report's "Beyond one
-  // machine" reads it): a few P, powers of 2 up to 64.
-  nlohmann::json partitionJson() const {
-    nlohmann::json ranks = nlohmann::json::array();
-    for (int p = 2; p <= 64; p *= 2) {
-      const PartitionEstimate e =
-          estimatePartition(split_.tree, lists_, p, points_, options_.tensorCost);
-      nlohmann::json perRank = nlohmann::json::array();
-      for (const RankShare& r : e.perRank) {
-        perRank.push_back({{"rows", r.rows}, {"p2p", r.p2p}, {"m2l", r.m2l}, {"m2p", r.m2p},
-                           {"p2l", r.p2l}, {"nodes", r.m2m},
-                           {"remote_multipoles", r.remoteMultipoles},
-                           {"remote_patches", r.remotePatches}, {"shared_nodes", r.sharedNodes},
-                           {"peers", r.peers}});
-      }
-      ranks.push_back({{"ranks", p}, {"per_rank", perRank}});
-    }
-    return {{"values_per_multipole", 9 * points_},
-            {"bytes_per_value", sizeof(Real)},
-            {"by_ranks", ranks}};
-  }
-
-  // How often the M2L entries share an operator (methods/m2l_offsets.hpp),
-  // and what one dense operator per distinct key would hold
-  nlohmann::json m2lOffsetsJson() const {
-    const M2lOffsetCount c = countM2lOffsets(split_.tree, lists_.far, split_.roots);
-    const std::size_t perKey = sizeof(Real) * 9 * static_cast<std::size_t>(points_) * static_cast<std::size_t>(points_);
-    return {{"entries", c.entries},
-            {"same_class_entries", c.sameClassEntries},
-            {"absolute_keys", c.absoluteKeys},
-            {"scale_free_keys", c.scaleFreeKeys},
-            {"symmetric_keys", c.symmetricKeys},
-            {"entries_sharing_a_scale_free_key", c.entriesSharingKey},
-            {"largest_scale_free_key_entries", c.largestKeyEntries},
-            {"largest_symmetric_key_entries", c.largestSymmetricKeyEntries},
-            {"dense_operator_bytes_per_key", perKey},
-            {"dense_operator_bytes_scale_free", perKey * static_cast<std::size_t>(c.scaleFreeKeys)},
-            {"dense_operator_bytes_symmetric", perKey * static_cast<std::size_t>(c.symmetricKeys)}};
+  // How often the M2L entries share an operator (methods/m2l_offsets.hpp):
+  // counted once per list of far entries (planM2l clears it), when asked
+  const M2lOffsetCount& m2lOffsets() const {
+    if (!m2lOffsets_) m2lOffsets_ = countM2lOffsets(split_.tree, lists_.far, split_.roots);
+    return *m2lOffsets_;
   }
 
   // The patches in tree row order for the mixed pairs' exact check
@@ -552,6 +513,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   // The experimental per-offset operators (methods/m2l_per_offset.hpp), when asked
   void planM2l() {
     perOffset_.reset();
+    m2lOffsets_.reset();
     if (options_.m2lPerOffsetMinEntries > 0) {
       perOffset_ = std::make_unique<M2lPerOffset<Real>>(split_.tree, lists_.far, basis_, options_.m2lPerOffsetMinEntries,
                                                         options_.m2lRankTolerance, options_.m2lBySymmetry);
@@ -742,6 +704,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   double setupSeconds_ = 0.0;
   std::unique_ptr<MixedPairBudget> budget_;  // null with --mixed-tol 0
   std::unique_ptr<ZeroByShape> byShape_;     // null when options_.zeroByShape is off
+  mutable std::optional<M2lOffsetCount> m2lOffsets_;  // m2lOffsets(), of lists_.far
   std::unique_ptr<M2lPerOffset<Real>> perOffset_;  // null unless options_.m2lPerOffsetMinEntries > 0
   double lastMixedBound_ = 0.0;
   std::vector<StageTime> stages_, setupStages_;

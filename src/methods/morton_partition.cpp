@@ -147,4 +147,22 @@ PartitionEstimate estimatePartition(const BoxTree& t, const DualTreeLists& lists
   return out;
 }
 
+nlohmann::json partitionJson(const BoxTree& tree, const DualTreeLists& lists, int points, double tensorCost,
+                             std::size_t bytesPerValue) {
+  nlohmann::json ranks = nlohmann::json::array();
+  for (int p = 2; p <= 64; p *= 2) {
+    const PartitionEstimate e = estimatePartition(tree, lists, p, points, tensorCost);
+    nlohmann::json perRank = nlohmann::json::array();
+    for (const RankShare& r : e.perRank) {
+      perRank.push_back({{"rows", r.rows}, {"p2p", r.p2p}, {"m2l", r.m2l}, {"m2p", r.m2p},
+                         {"p2l", r.p2l}, {"nodes", r.m2m},
+                         {"remote_multipoles", r.remoteMultipoles},
+                         {"remote_patches", r.remotePatches}, {"shared_nodes", r.sharedNodes},
+                         {"peers", r.peers}});
+    }
+    ranks.push_back({{"ranks", p}, {"per_rank", perRank}});
+  }
+  return {{"values_per_multipole", 9 * points}, {"bytes_per_value", bytesPerValue}, {"by_ranks", ranks}};
+}
+
 }  // namespace radfmm

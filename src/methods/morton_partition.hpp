@@ -19,6 +19,8 @@
 // interpolation point), and the patches of P2P and P2L sources held by
 // other ranks (geometry once at setup, 3 radiosity values per apply).
 
+#include <cstddef>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "boxes/box_tree.hpp"
@@ -48,5 +50,11 @@ struct PartitionEstimate {
 // parts). points: interpolation points per node; tensorCost as in dualTreeLists.
 PartitionEstimate estimatePartition(const BoxTree& tree, const DualTreeLists& lists, int ranks,
                                     int points, double tensorCost);
+
+// The metrics' "partition": the estimate for a few P, powers of 2 up to 64
+// (the report's "Beyond one machine" reads it), and the multipoles' size
+// (9 values per interpolation point, `bytesPerValue` each).
+nlohmann::json partitionJson(const BoxTree& tree, const DualTreeLists& lists, int points, double tensorCost,
+                             std::size_t bytesPerValue);
 
 }  // namespace radfmm
