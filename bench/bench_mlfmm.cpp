@@ -1,7 +1,7 @@
 // mlfmm's setup (the operator built: normal-split tree, node boxes, the
-// dual-tree traversal with the mixed pairs' budget, the lists) and its
-// apply, on scenes A and B at N = 2e4 and 1e5, default options with the
-// point rule (as bench_box_methods.cpp: these track mlfmm's own work;
+// dual-tree traversal with the mixed pairs' budget, the lists) at N = 2e4
+// and 1e5, and its apply at 2e4, 1e5 and 1e6 (issue 11's targets are at
+// 1e6), on scenes A and B, default options with the point rule (as bench_box_methods.cpp: these track mlfmm's own work;
 // bench_form_factor.cpp times the near field every method adds). Counters:
 // the error of one apply of the emission on 1,000 sampled receivers against
 // the direct sum (analysis/sampled_error.hpp), the bound the mixed pairs'
@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <map>
+#include <memory>
 #include <string>
 
 #include "analysis/sampled_error.hpp"
@@ -86,27 +87,59 @@ void mlfmmSetup(benchmark::State& state, const std::string& scene) {
   traversalCounters(state, p, patches.size());
 }
 
-// threads: 0 for all cores
+// An operator, its setup time and its sampled error, built once per
+// benchmark and size and kept for the benchmark's repetitions: at N = 1e6
+// scene A's setup (46 s on the quiet 2-core machine) would otherwise be
+// paid again by each of make bench's 5 repetitions.
+struct BuiltOperator {
+  std::unique_ptr<radfmm::GatherOperator> op;
+  double setupSeconds = 0.0;
+  radfmm::ErrorReport error;
+};
+
+// The last operator built, released when another is asked for, so that at
+// most one (about 2 GB for scene A at N = 1e6) is alive at a time.
+BuiltOperator& builtOperator(const std::string& key, const radfmm::Patches& patches,
+                             const radfmm::MethodOptions& options) {
+  static std::string builtKey;
+  static BuiltOperator built;
+  if (builtKey != key || !built.op) {
+    built = BuiltOperator{};
+    radfmm::Timer setup;
+    built.op = radfmm::makeOperator(options, patches);
+    built.setupSeconds = setup.seconds();
+    // One apply of the emission is the direct light
+    built.error = radfmm::sampledApplyError(*built.op, patches, patches.emission, kSampledReceivers,
+                                            options.formFactor);
+    builtKey = key;
+  }
+  return built;
+}
+
+// threads: 0 for all cores; variant: names the options (the operator's key
+// with the scene, N and the threads: setup_seconds is its own run's)
 void mlfmmApply(benchmark::State& state, const std::string& scene,
-                const radfmm::MethodOptions& options = mlfmmOptions(), int threads = 0) {
+                const radfmm::MethodOptions& options = mlfmmOptions(), int threads = 0,
+                const std::string& variant = "default") {
   omp_set_num_threads(threads > 0 ? threads : omp_get_num_procs());
   const radfmm::Patches& patches = scenePatches(scene, state.range(0));
-  radfmm::Timer setup;
-  auto op = radfmm::makeOperator(options, patches);
-  state.counters["setup_seconds"] = setup.seconds();
-  const radfmm::RgbField& x = patches.emission;  // one apply is the direct light
+  const std::string key = scene + "/" + std::to_string(state.range(0)) + "/" + std::to_string(threads) + "/" + variant;
+  BuiltOperator& built = builtOperator(key, patches, options);
+  const radfmm::RgbField& x = patches.emission;
   radfmm::RgbField y;
   for (auto _ : state) {
-    op->apply(x, y);
+    built.op->apply(x, y);
     benchmark::DoNotOptimize(y.data());
   }
-  for (const radfmm::StageTime& st : op->lastApplyStages()) {
+  state.counters["setup_seconds"] = built.setupSeconds;
+  for (const radfmm::StageTime& st : built.op->lastApplyStages()) {
     if (st.name == "M2L") state.counters["m2l_seconds"] = st.seconds;  // of the last apply
+    if (st.name == "P2P") state.counters["p2p_seconds"] = st.seconds;
   }
-  const radfmm::ErrorReport e = radfmm::sampledApplyError(*op, patches, x, kSampledReceivers, options.formFactor);
-  const nlohmann::json p = op->parameters();
-  state.counters["sampled_max_abs_error"] = e.all.maxAbs;
-  state.counters["sampled_rel_l2_error"] = e.all.relL2;
+  const nlohmann::json p = built.op->parameters();
+  state.counters["sampled_max_abs_error"] = built.error.all.maxAbs;
+  state.counters["sampled_mean_abs_error"] = built.error.all.meanAbs;
+  state.counters["sampled_rel_l2_error"] = built.error.all.relL2;
   state.counters["error_bound"] = p["mixed_criterion"]["last_apply_error_bound"].get<double>();
   traversalCounters(state, p, patches.size());
 }
@@ -115,13 +148,17 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->Arg(20000)->Arg(100000)->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 
+void applySizes(benchmark::internal::Benchmark* b) {
+  b->Arg(20000)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
 }  // namespace
 
 #define RADFMM_MLFMM_BENCH(scene, id)                                            \
   void id##Setup(benchmark::State& state) { mlfmmSetup(state, scene); }          \
   BENCHMARK(id##Setup)->Apply(sizes);                                            \
   void id##Apply(benchmark::State& state) { mlfmmApply(state, scene); }          \
-  BENCHMARK(id##Apply)->Apply(sizes)
+  BENCHMARK(id##Apply)->Apply(applySizes)
 
 RADFMM_MLFMM_BENCH("a", mlfmmA);
 RADFMM_MLFMM_BENCH("b", mlfmmB);
@@ -155,8 +192,8 @@ const bool kM2lExperiment = [] {
       o.mlfmm.m2lRankTolerance = v.tolerance;
       o.mlfmm.m2lBySymmetry = v.bySymmetry;
       const std::string name = std::string("m2lExperiment_") + scene + "_" + v.name;
-      benchmark::RegisterBenchmark(name.c_str(), [scene = std::string(scene), o](benchmark::State& state) {
-        mlfmmApply(state, scene, o, static_cast<int>(state.range(1)));
+      benchmark::RegisterBenchmark(name.c_str(), [scene = std::string(scene), o, name](benchmark::State& state) {
+        mlfmmApply(state, scene, o, static_cast<int>(state.range(1)), name);
       })->Args({100000, 1})->Args({100000, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
     }
   }
