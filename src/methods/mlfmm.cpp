@@ -19,7 +19,6 @@
 #include "methods/m2l_kernel.hpp"
 #include "methods/m2l_offsets.hpp"
 #include "methods/m2l_per_offset.hpp"
-#include "methods/mirrored_p2p.hpp"
 #include "methods/mixed_pairs.hpp"
 #include "methods/morton_partition.hpp"
 #include "methods/occluded_lists.hpp"
@@ -173,7 +172,6 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     RgbField ys = RgbField::Zero(n, 3);
 
     gatherList(cloud_, patchRows_, directTargets_, cloud_, weights_, directSources_, ys);
-    applyMirrored(mirrored_, t, cloud_, weights_, ys, mirrorBuffer_);
     lap("P2P", timer);
     if (multipoleNodes_ > 0) {
       p2m();
@@ -211,7 +209,6 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     bytes += sizeof(int) * static_cast<std::size_t>(lists_.far.entries() + lists_.m2p.entries() +
                                                     lists_.p2l.entries() + lists_.direct.entries());
     for (const Ranges& r : directSources_) bytes += sizeof(Ranges::value_type) * r.size();
-    bytes += mirrored_.bytes();
     if (perOffset_) bytes += perOffset_->bytes();
     return bytes;
   }
@@ -241,8 +238,6 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           {"far_m2p_entries", lists_.m2p.entries()},
           {"far_p2l_entries", lists_.p2l.entries()},
           {"direct_p2p_entries", lists_.direct.entries()},
-          {"direct_mirrored_leaf_pairs", mirrored_.pairs.size()},
-          {"direct_mirrored_patch_pairs", mirrored_.patchPairs},
           {"node_pairs_visited", lists_.nodePairsVisited},
           {"multipole_nodes", multipoleNodes_},
           {"local_nodes", localNodes_}}},
@@ -374,22 +369,12 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     return rows;
   }
 
-  // The P2P lists compiled against the patch rows, and their targets; the
-  // leaf pairs present in both directions go to the mirrored pass
-  // (methods/mirrored_p2p.hpp) unless the options turn it off.
+  // The P2P lists compiled against the patch rows, and their targets
   void compileDirect() {
-    InteractionList gathered;
-    if (options_.mirroredP2p) {
-      mirrored_ = mirroredPairs(lists_.direct, split_.tree, gathered);
-      mirrorBuffer_.assign(3 * static_cast<std::size_t>(mirrored_.bufferRows), 0.0);  // touched here, not in the first apply
-    } else {
-      mirrored_ = MirroredPairs{};
-      gathered = lists_.direct;
-    }
-    directSources_ = compileList(gathered, patchRows_);
+    directSources_ = compileList(lists_.direct, patchRows_);
     directTargets_.clear();
     for (int leaf : split_.tree.leaves) {
-      if (!gathered.of(leaf).empty()) directTargets_.push_back(leaf);
+      if (!lists_.direct.of(leaf).empty()) directTargets_.push_back(leaf);
     }
   }
 
@@ -709,8 +694,6 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   SourceWeights<Real> weights_;
   NodeRows patchRows_;
   std::vector<Ranges> directSources_;
-  MirroredPairs mirrored_;            // P2P's leaf pairs summed in both directions at once
-  std::vector<double> mirrorBuffer_;  // the mirrored pass's column sums, one chunk at a time
   std::vector<int> directTargets_, farTargets_, p2lTargets_, m2pTargets_, p2mLeaves_, l2pLeaves_;
   std::vector<std::vector<int>> m2mLevels_, l2lLevels_;  // inner nodes with multipoles; nodes taking their parent's local
   std::vector<int> mSlot_, lSlot_, octant_;

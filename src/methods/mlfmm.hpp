@@ -64,9 +64,6 @@ struct MlfmmOptions {
   // second (the survey visits the whole exact refinement; README, "Mixed
   // pairs"). `--mixed-order`; tests compare the two.
   MixedOrder mixedOrder = MixedOrder::BreadthFirst;
-  // P2P's leaf pairs present in both directions summed by one loop
-  // (methods/mirrored_p2p.hpp); tests turn it off to compare.
-  bool mirroredP2p = true;
   // Node pairs of shapes that cannot face each other dropped before the
   // bounds (methods/zero_by_shape.hpp); tests turn it off to compare.
   bool zeroByShape = true;
