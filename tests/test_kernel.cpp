@@ -7,8 +7,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <numbers>
+#include <utility>
 
 #include "kernel/form_factor.hpp"
+#include "kernel/p2p.hpp"
+#include "kernel/point_cloud.hpp"
 #include "methods/direct.hpp"
 #include "scene/random_patches.hpp"
 
@@ -106,6 +109,40 @@ TEST(PointKernel, CoincidentCentresGiveZeroNotNaN) {
 }
 
 class DirectPrecision : public ::testing::TestWithParam<Precision> {};
+
+template <typename Real>
+RgbField gatherFourAtATime(const Patches& p, const RgbField& x) {
+  const PointCloud<Real> c = makePointCloud<Real>(p, kernelFrame(p));
+  SourceWeights<Real> w;
+  setWeights(c, x, w);
+  RgbField y = RgbField::Zero(p.size(), 3);
+  // Receivers four at a time over sources in two ranges (each receiver is
+  // among the sources: its own term must be 0)
+  const Index n = p.size(), half = n / 2 + 3;
+  for (Index i = 0; i + kGatherRows <= n; i += kGatherRows) {
+    const Index rows[kGatherRows] = {i, i + 1, i + 2, i + 3};
+    for (const auto& [j0, j1] : {std::pair<Index, Index>{0, half}, std::pair<Index, Index>{half, n}}) {
+      Real part[kGatherRows][3];
+      p2pGather4(c, rows, c, w, j0, j1, part);
+      for (int k = 0; k < kGatherRows; ++k) {
+        for (int ch = 0; ch < 3; ++ch) y(i + k, ch) += part[k][ch];
+      }
+    }
+  }
+  return y;
+}
+
+TEST_P(DirectPrecision, FourReceiverLoopMatchesScalarReference) {
+  // p2pGather4 (the box methods' P2P, four receivers per pass over the
+  // sources) against the plain double loop; N a multiple of four. The
+  // tolerances and their reasons are the direct loop's (test above):
+  // ranges here are up to 752 sources, below its 1024-source blocks.
+  const Patches p = randomPatches(1500, 6, 0.02);
+  const RgbField x = randomField(p.size(), 7);
+  const RgbField y = GetParam() == Precision::Double ? gatherFourAtATime<double>(p, x) : gatherFourAtATime<float>(p, x);
+  const double tolerance = GetParam() == Precision::Double ? 1e-12 : 2e-5;
+  EXPECT_LT(relativeDifference(y, referenceGather(p, x)), tolerance);
+}
 
 TEST_P(DirectPrecision, VectorisedLoopMatchesScalarReference) {
   // N above the source block (1024) so that blocking and the tail both run.

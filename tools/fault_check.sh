@@ -36,6 +36,7 @@ near-field-sign|src/methods/near_field_correction.cpp|s/y\.noalias\(\) \+= corre
 m2l-offset-key-without-size-ratio|src/methods/m2l_offsets.cpp|s/quantise\(tree\.halfWidth\[s\] \/ ht\)\}/0}/
 m2l-per-offset-scale|src/methods/m2l_per_offset.cpp|s/1\.0 \/ \(h \* h\)/1.0 \/ h/
 m2l-dense-offset-sign|src/methods/m2l_kernel.hpp|s/dc\[0\] \+ hs \* u\.x\[b\]/-dc[0] + hs * u.x[b]/
+gather4-receiver-normal|src/kernel/p2p.hpp|s/sz\[j\] - pz\[1\], qx\[1\]/sz[j] - pz[1], qx[0]/
 m2l-partly-covered-index|src/methods/mlfmm.cpp|s/covered\[static_cast<size_t>\(first\) \+ j\]/covered[j]/
 two-sided-source-clamp|src/kernel/form_factor.hpp|s/const Real cb = b > Real\(0\) \? b : Real\(0\);/const Real cb = b > Real(0) ? b : -b;/
 two-sided-receiver-clamp|src/kernel/form_factor.hpp|s/const Real ca = a > Real\(0\) \? a : Real\(0\);/const Real ca = a > Real(0) ? a : -a;/'

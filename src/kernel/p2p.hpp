@@ -66,4 +66,48 @@ inline void p2pGather(Real xi, Real yi, Real zi, Real nxi, Real nyi, Real nzi,
   out[2] = accB;
 }
 
+// The gathers of kGatherRows receivers (rows i[0..3] of `t`) from one
+// range at once: each source's data is loaded once for the four. On the
+// box methods' short ranges (a node's list) this is a fifth faster than
+// four calls of p2pGather (README, "Fast methods"); on the direct method's
+// ranges of kSourceBlock sources it gains nothing, so direct keeps
+// p2pGather. out[k][c]: receiver k's sum for channel c, the same terms as
+// p2pGather's, summed in a vector order of their own.
+constexpr int kGatherRows = 4;
+
+template <typename Real>
+inline void p2pGather4(const PointCloud<Real>& t, const Index i[kGatherRows], const PointCloud<Real>& s,
+                       const SourceWeights<Real>& w, Index j0, Index j1, Real out[kGatherRows][3]) {
+  const Real* __restrict sx = s.x.data();
+  const Real* __restrict sy = s.y.data();
+  const Real* __restrict sz = s.z.data();
+  const Real* __restrict snx = s.nx.data();
+  const Real* __restrict sny = s.ny.data();
+  const Real* __restrict snz = s.nz.data();
+  const Real* __restrict wr = w.r.data();
+  const Real* __restrict wg = w.g.data();
+  const Real* __restrict wb = w.b.data();
+  Real px[kGatherRows], py[kGatherRows], pz[kGatherRows], qx[kGatherRows], qy[kGatherRows], qz[kGatherRows];
+  for (int k = 0; k < kGatherRows; ++k) {
+    const auto u = static_cast<size_t>(i[k]);
+    px[k] = t.x[u], py[k] = t.y[u], pz[k] = t.z[u], qx[k] = t.nx[u], qy[k] = t.ny[u], qz[k] = t.nz[u];
+  }
+  Real r0 = 0, g0 = 0, b0 = 0, r1 = 0, g1 = 0, b1 = 0, r2 = 0, g2 = 0, b2 = 0, r3 = 0, g3 = 0, b3 = 0;
+#pragma omp simd reduction(+ : r0, g0, b0, r1, g1, b1, r2, g2, b2, r3, g3, b3)
+  for (Index j = j0; j < j1; ++j) {
+    const Real k0 = pointKernel(sx[j] - px[0], sy[j] - py[0], sz[j] - pz[0], qx[0], qy[0], qz[0], snx[j], sny[j], snz[j]);
+    const Real k1 = pointKernel(sx[j] - px[1], sy[j] - py[1], sz[j] - pz[1], qx[1], qy[1], qz[1], snx[j], sny[j], snz[j]);
+    const Real k2 = pointKernel(sx[j] - px[2], sy[j] - py[2], sz[j] - pz[2], qx[2], qy[2], qz[2], snx[j], sny[j], snz[j]);
+    const Real k3 = pointKernel(sx[j] - px[3], sy[j] - py[3], sz[j] - pz[3], qx[3], qy[3], qz[3], snx[j], sny[j], snz[j]);
+    r0 += k0 * wr[j], g0 += k0 * wg[j], b0 += k0 * wb[j];
+    r1 += k1 * wr[j], g1 += k1 * wg[j], b1 += k1 * wb[j];
+    r2 += k2 * wr[j], g2 += k2 * wg[j], b2 += k2 * wb[j];
+    r3 += k3 * wr[j], g3 += k3 * wg[j], b3 += k3 * wb[j];
+  }
+  out[0][0] = r0, out[0][1] = g0, out[0][2] = b0;
+  out[1][0] = r1, out[1][1] = g1, out[1][2] = b1;
+  out[2][0] = r2, out[2][1] = g2, out[2][2] = b2;
+  out[3][0] = r3, out[3][1] = g3, out[3][2] = b3;
+}
+
 }  // namespace radfmm

@@ -69,7 +69,31 @@ template <typename Real, typename Out>
 void gatherRanges(const PointCloud<Real>& targets, Index r0, Index r1,
                   const PointCloud<Real>& sources, const SourceWeights<Real>& w,
                   const Ranges& ranges, Out&& out) {
-  for (Index r = r0; r < r1; ++r) {
+  // Four rows at a time (p2pGather4: each source loaded once for the four;
+  // the lists' ranges are short, so the per-call work of one row's gather
+  // is shared too), then the rest one by one
+  Index r = r0;
+  for (; r + kGatherRows <= r1; r += kGatherRows) {
+    const Index rows[kGatherRows] = {r, r + 1, r + 2, r + 3};
+    double acc[kGatherRows][3] = {};
+    for (const auto& [first, last] : ranges) {
+      for (Index j0 = first; j0 < last; j0 += kSourceBlock) {
+        Real part[kGatherRows][3];
+        p2pGather4(targets, rows, sources, w, j0, std::min(last, j0 + kSourceBlock), part);
+        for (int k = 0; k < kGatherRows; ++k) {
+          acc[k][0] += part[k][0];
+          acc[k][1] += part[k][1];
+          acc[k][2] += part[k][2];
+        }
+      }
+    }
+    for (int k = 0; k < kGatherRows; ++k) {
+      out(r + k, 0) += acc[k][0];
+      out(r + k, 1) += acc[k][1];
+      out(r + k, 2) += acc[k][2];
+    }
+  }
+  for (; r < r1; ++r) {
     const auto i = static_cast<size_t>(r);
     double acc[3] = {0, 0, 0};
     for (const auto& [first, last] : ranges) {
