@@ -78,12 +78,13 @@ struct SolveArgs {
 nlohmann::json sampledApplyErrorJson(GatherOperator& op, const GeneratedScene& scene,
                                      const RgbField& r, long count,
                                      const FormFactorOptions& formFactor,
-                                     const VisibilityOptions& visibility, bool rays) {
+                                     const VisibilityOptions& visibility, bool rays,
+                                     const SharedShapeGeometries& shapes) {
   const Patches& patches = scene.patches;
   ReferenceCorrection correction;
   std::optional<OcclusionAudit> audit;
   if (rays) {
-    if (visibility.mode == VisibilityMode::Auto) audit = auditOcclusion(patches, scene.shapeNames);
+    if (visibility.mode == VisibilityMode::Auto) audit = auditOcclusion(shapes, scene.shapeNames);
     correction = [&](const std::vector<Index>& rows, const RgbField& x) {
       return correctionAtRows(patches, formFactor, visibility.samples, audit ? &*audit : nullptr, rows, x);
     };
@@ -315,12 +316,14 @@ void runSolve(SolveArgs args) {
   Timer setupTimer;
   const std::vector<Index> starts = rowStarts(scene.patches.size(), mpiSize());
   if (ranks) methodOptions.rows = {starts[mpiRank()], starts[mpiRank() + 1]};
-  auto op = makeOperator(methodOptions, scene.patches);
+  // The shapes' geometries made once, by the first of the zero pairs and the audit to ask
+  const SharedShapeGeometries shapes(scene.patches);
+  auto op = makeOperator(methodOptions, scene.patches, &shapes);
   visibility.shapeNames = scene.shapeNames;
   VisibilityDecision decided;
   // The occlusion correction (every row) inside the rank's share, the exchange outside
   op = withVisibility(std::move(op), args.method, scene.patches, methodOptions.formFactor,
-                      visibility, decided);
+                      visibility, decided, &shapes);
   if (ranks) op = distributeRows(std::move(op), starts);
   const double setupSeconds = setupTimer.seconds();
   if (ranks && !args.quiet) {
@@ -383,7 +386,7 @@ void runSolve(SolveArgs args) {
   nlohmann::json sampled;
   if (args.sampleError > 0) {
     sampled = sampledApplyErrorJson(*op, scene, result.radiosity, args.sampleError,
-                                    methodOptions.formFactor, visibility, decided.rays);
+                                    methodOptions.formFactor, visibility, decided.rays, shapes);
     if (!args.quiet) {
       fmt::print(stderr, "apply error on {} sampled receivers: max abs {:.3e}, rel L2 {:.3e}\n",
                  sampled["patches"].get<long>(), sampled["all"]["max_abs"].get<double>(),

@@ -47,11 +47,14 @@ std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& optio
 
 }  // namespace
 
-std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const Patches& patches) {
+std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const Patches& patches,
+                                             const SharedShapeGeometries* shapes) {
   // Only mlfmm (unless its rule is off) and the near field read it
   const bool needed = (options.method == "mlfmm" && options.mlfmm.zeroByShape) ||
                       options.formFactor.rule != FormFactorRule::Point;
-  const ShapeFacing facing = needed ? shapeFacing(patches) : ShapeFacing{};
+  const ShapeFacing facing = !needed ? ShapeFacing{}
+                             : shapes ? shapeFacing(*shapes)
+                                      : shapeFacing(patches);
   auto op = makePointRuleOperator(options, patches, facing);
   if (options.formFactor.rule == FormFactorRule::Point) return op;
   // The near field for the same receivers as the method (one rank's share under MPI)

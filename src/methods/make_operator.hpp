@@ -10,6 +10,7 @@
 #include "methods/direct.hpp"
 #include "methods/form_factor_rule.hpp"
 #include "methods/mlfmm.hpp"
+#include "visibility/shared_shape_geometries.hpp"
 
 namespace radfmm {
 
@@ -27,7 +28,10 @@ const std::vector<std::string>& methodNames();
 
 // Throws InputError for an unknown method (listing the known ones). With the
 // polygon form factor the method (a point-rule operator) is wrapped with the
-// exact near field (methods/near_field_correction.hpp).
-std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const Patches& patches);
+// exact near field (methods/near_field_correction.hpp). shapes: the solve's
+// shape geometries when the caller shares them with the visibility audit
+// (withVisibility), else made here if needed.
+std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const Patches& patches,
+                                             const SharedShapeGeometries* shapes = nullptr);
 
 }  // namespace radfmm

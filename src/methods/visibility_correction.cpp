@@ -135,7 +135,8 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
                                                const std::string& method, const Patches& patches,
                                                const FormFactorOptions& formFactor,
                                                const VisibilityOptions& options,
-                                               VisibilityDecision& decision) {
+                                               VisibilityDecision& decision,
+                                               const SharedShapeGeometries* shapes) {
   decision = {};
   decision.json = {{"mode", visibilityModeName(options.mode)}, {"samples", options.samples}};
   FarFieldOcclusion* far = farFieldOcclusionOf(*inner);
@@ -151,12 +152,17 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
   std::optional<OcclusionAudit> audit;
   // The fast methods' culling needs the audit's proofs under rays too
   if (options.mode == VisibilityMode::Auto || far) {
-    audit = auditOcclusion(patches, names);
+    const SharedShapeGeometries own(patches);
+    const SharedShapeGeometries& geometries = shapes ? *shapes : own;
+    audit = auditOcclusion(geometries, names);
+    // seconds: the audit's own, with the geometries only if it made them
+    // (under mlfmm and the polygon rule the zero pairs did, before)
     nlohmann::json a = {{"shape_pairs_proved", audit->pairsProved},
                         {"shape_pairs_needing_rays", audit->pairsNeeding},
                         {"reasons", audit->reasons},
                         {"occluders", audit->occluders},
-                        {"seconds", audit->seconds}};
+                        {"seconds", audit->seconds},
+                        {"shape_geometry_seconds", geometries.seconds()}};
     decision.json["audit"] = a;
   }
   if (options.mode == VisibilityMode::Auto) {

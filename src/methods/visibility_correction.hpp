@@ -45,6 +45,7 @@
 #include "methods/gather_operator.hpp"
 #include "scene/patches.hpp"
 #include "visibility/occlusion_audit.hpp"
+#include "visibility/shared_shape_geometries.hpp"
 
 namespace radfmm {
 
@@ -143,11 +144,14 @@ struct VisibilityDecision {
 
 // `inner` with visibility as `options` and the method allow; decision is
 // filled in. method: the CLI name. A fast method's far field is classified
-// through farFieldOcclusionOf(*inner) (its lists change).
+// through farFieldOcclusionOf(*inner) (its lists change). shapes: the
+// solve's shape geometries when the caller shares them with makeOperator's
+// zero pairs, else made here for the audit.
 std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> inner,
                                                const std::string& method, const Patches& patches,
                                                const FormFactorOptions& formFactor,
                                                const VisibilityOptions& options,
-                                               VisibilityDecision& decision);
+                                               VisibilityDecision& decision,
+                                               const SharedShapeGeometries* shapes = nullptr);
 
 }  // namespace radfmm

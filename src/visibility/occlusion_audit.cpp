@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "core/timer.hpp"
 #include "visibility/shape_geometry.hpp"
@@ -66,17 +67,30 @@ bool mayCut(const ShapeGeometry& o, const ShapeGeometry& s, const ShapeGeometry&
 }  // namespace
 
 OcclusionAudit auditOcclusion(const Patches& patches, const std::vector<std::string>& shapeNames) {
+  return auditOcclusion(SharedShapeGeometries(patches), shapeNames);
+}
+
+OcclusionAudit auditOcclusion(const SharedShapeGeometries& shapes,
+                              const std::vector<std::string>& shapeNames) {
+  if (!shapes.valid() || static_cast<int>(shapeNames.size()) < shapes.shapes()) {
+    throw std::invalid_argument("auditOcclusion: a patch without a shape, or a shape without a name");
+  }
   Timer timer;
   OcclusionAudit audit;
   audit.shapes = static_cast<int>(shapeNames.size());
   const int n = audit.shapes;
   audit.needsRays.assign(static_cast<std::size_t>(n * n), 0);
   audit.cutters.assign(static_cast<std::size_t>(n * n), {});
-  const std::vector<ShapeGeometry> g = shapeGeometries(patches, n);
-  for (const ShapeGeometry& s : g) audit.convexOutward.push_back(s.convexOutward ? 1 : 0);
+  // Named shapes beyond the patches' have no triangles: empty, as every reader expects
+  const std::vector<ShapeGeometry>& made = shapes.get().shapes;
+  static const ShapeGeometry kEmpty;
+  const auto geometry = [&](int k) -> const ShapeGeometry& {
+    return k < static_cast<int>(made.size()) ? made[static_cast<std::size_t>(k)] : kEmpty;
+  };
+  for (int k = 0; k < n; ++k) audit.convexOutward.push_back(geometry(k).convexOutward ? 1 : 0);
   // Directions: fixed ones and every planar shape's normal, both ways
   std::vector<Vec3> directions = fixedDirections();
-  for (const ShapeGeometry& s : g) {
+  for (const ShapeGeometry& s : made) {
     if (!s.planar) continue;
     directions.push_back(s.planeNormal);
     directions.push_back(-s.planeNormal);
@@ -86,14 +100,14 @@ OcclusionAudit auditOcclusion(const Patches& patches, const std::vector<std::str
 #pragma omp parallel for schedule(dynamic, 1)
   for (int s = 0; s < n; ++s) {
     for (int t = s; t < n; ++t) {
-      const ShapeGeometry& gs = g[static_cast<std::size_t>(s)];
-      const ShapeGeometry& gt = g[static_cast<std::size_t>(t)];
+      const ShapeGeometry& gs = geometry(s);
+      const ShapeGeometry& gt = geometry(t);
       if (gs.vertices.empty() || gt.vertices.empty() || cannotFace(gs, gt, s == t)) continue;
       // Every shape that may cut (the far field's culling needs them all);
       // the first one found is the reason given
       std::vector<int>& cut = audit.cutters[static_cast<std::size_t>(s * n + t)];
       for (int o = 0; o < n; ++o) {
-        if (!mayCut(g[static_cast<std::size_t>(o)], gs, gt, o == s, o == t, directions)) continue;
+        if (!mayCut(geometry(o), gs, gt, o == s, o == t, directions)) continue;
         if (cut.empty()) {
           audit.needsRays[static_cast<std::size_t>(s * n + t)] = 1;
           audit.needsRays[static_cast<std::size_t>(t * n + s)] = 1;

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "scene/patches.hpp"
+#include "visibility/shared_shape_geometries.hpp"
 
 namespace radfmm {
 
@@ -64,7 +65,13 @@ struct OcclusionAudit {
   }
 };
 
-// shapeNames: index = Patches::shape value.
+// shapeNames: index = Patches::shape value, at least one name per shape
+// (std::invalid_argument otherwise, or for a patch without a shape).
+// shapes: the solve's geometries, shared with its zero pairs; seconds
+// counts their making only if the audit is the first to get() them.
+OcclusionAudit auditOcclusion(const SharedShapeGeometries& shapes,
+                              const std::vector<std::string>& shapeNames);
+// As above, with geometries of its own.
 OcclusionAudit auditOcclusion(const Patches& patches, const std::vector<std::string>& shapeNames);
 
 }  // namespace radfmm

@@ -1,22 +1,20 @@
 #include "visibility/shape_facing.hpp"
 
-#include <algorithm>
-
 #include "core/timer.hpp"
 #include "visibility/shape_geometry.hpp"
 
 namespace radfmm {
 
-ShapeFacing shapeFacing(const Patches& patches) {
+ShapeFacing shapeFacing(const Patches& patches) { return shapeFacing(SharedShapeGeometries(patches)); }
+
+ShapeFacing shapeFacing(const SharedShapeGeometries& shapes) {
   Timer timer;
   ShapeFacing f;
-  const bool valid = static_cast<Index>(patches.shape.size()) == patches.size() &&
-                     std::none_of(patches.shape.begin(), patches.shape.end(), [](int s) { return s < 0; });
-  if (!valid) return f;
-  for (int s : patches.shape) f.shapes = std::max(f.shapes, s + 1);
+  if (!shapes.valid()) return f;
+  f.shapes = shapes.shapes();
   const int n = f.shapes;
   f.never.assign(static_cast<std::size_t>(n) * static_cast<std::size_t>(n), 0);
-  const std::vector<ShapeGeometry> g = shapeGeometries(patches, n);
+  const std::vector<ShapeGeometry>& g = shapes.get().shapes;
   for (int s = 0; s < n; ++s) {
     for (int t = s; t < n; ++t) {
       const ShapeGeometry& gs = g[static_cast<std::size_t>(s)];

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "scene/patches.hpp"
+#include "visibility/shared_shape_geometries.hpp"
 
 namespace radfmm {
 
@@ -38,5 +39,8 @@ struct ShapeFacing {
 // Shapes: 1 + the largest patches.shape; none (every pair may face) when
 // there are no patches or the patches carry no valid shape per patch.
 ShapeFacing shapeFacing(const Patches& patches);
+// The same from a solve's shared geometries (seconds counts their making
+// only if this is the first get()).
+ShapeFacing shapeFacing(const SharedShapeGeometries& shapes);
 
 }  // namespace radfmm

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "visibility/closed_convexity.hpp"
+
 namespace radfmm {
 
 bool ShapeGeometry::containsInFront(const ShapeGeometry& other) const {
@@ -45,14 +47,25 @@ std::vector<ShapeGeometry> shapeGeometries(const Patches& patches, int shapes) {
     // is neither), where every vertex lies on every plane, so that no
     // support query could stop early: O(#triangles^2), 21 s for scene B's
     // walls at N = 1e5
-    s.support = SupportTree(s.vertices);
+    // The distinct points once, for the support tree and the convexity proof
+    WeldedTriangles welded = weldTriangles(s.vertices);
+    s.support = SupportTree(welded.points);
     if (s.planar) continue;
+    // A closed convex mesh proved so in linear time (a sphere: one support
+    // query per triangle cost O(sqrt n) each, most of the audit); the other
+    // direction, or both where that proof does not apply (a border, a
+    // rotated box's rounded flat creases), by the scan per triangle, whose
+    // answers these are either way: a convex shape's first query finds a
+    // vertex well behind its plane and ends the scan of "inward"
+    const ClosedConvexity closed = closedConvexity(s.vertices, welded, s.normals, kShapeTolerance);
+    const bool scanOut = closed != ClosedConvexity::Outward;
+    const bool scanIn = closed != ClosedConvexity::Inward;
     bool out = true, in = true;
-    for (std::size_t f = 0; f < s.normals.size() && (out || in); ++f) {
+    for (std::size_t f = 0; f < s.normals.size() && ((out && scanOut) || (in && scanIn)); ++f) {
       const Vec3& m = s.normals[f];
       const double b = m.dot(s.vertices[3 * f]);
-      out = out && !s.support.anyAbove(m, b + kShapeTolerance);
-      in = in && !s.support.anyAbove(-m, -b + kShapeTolerance);
+      out = out && (!scanOut || !s.support.anyAbove(m, b + kShapeTolerance));
+      in = in && (!scanIn || !s.support.anyAbove(-m, -b + kShapeTolerance));
     }
     s.convexOutward = out;
     s.convexInward = in;

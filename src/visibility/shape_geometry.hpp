@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "scene/patches.hpp"
+#include "visibility/shared_shape_geometries.hpp"
 #include "visibility/support_tree.hpp"
 
 namespace radfmm {
@@ -41,6 +42,13 @@ struct ShapeGeometry {
 // One per shape value 0 .. shapes - 1 of patches.shape (empty where a shape
 // has no patch); the per-shape facts in parallel over the shapes.
 std::vector<ShapeGeometry> shapeGeometries(const Patches& patches, int shapes);
+
+// shapeGeometries' answer as one type, for SharedShapeGeometries
+// (visibility/shared_shape_geometries.hpp), whose header cannot name
+// ShapeGeometry (scene/scene_file.hpp has its own, a variant of shape specs).
+struct ShapeGeometries {
+  std::vector<ShapeGeometry> shapes;
+};
 
 // s and t cannot exchange: no point of one is in front of the other
 // (`same`: s is t). A shape with itself when planar or convex from outside;

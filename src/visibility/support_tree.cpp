@@ -19,7 +19,8 @@ SupportTree::SupportTree(std::vector<Vec3> points) : points_(std::move(points)) 
   const auto less = [](const Vec3& a, const Vec3& b) {
     return a.x() != b.x() ? a.x() < b.x() : a.y() != b.y() ? a.y() < b.y() : a.z() < b.z();
   };
-  std::sort(points_.begin(), points_.end(), less);
+  // (already so when welded: visibility/closed_convexity.hpp)
+  if (!std::is_sorted(points_.begin(), points_.end(), less)) std::sort(points_.begin(), points_.end(), less);
   points_.erase(std::unique(points_.begin(), points_.end()), points_.end());
   if (!points_.empty()) build(0, static_cast<int>(points_.size()));
 }
