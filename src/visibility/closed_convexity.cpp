@@ -22,6 +22,9 @@ constexpr double kNormalAgreement = 1e-11;
 // projections' angles at the vertex are computed to ~1e-12 (the normals'
 // error is 1e-11, far below the margin).
 constexpr double kStarCosine = 1e-3;
+// A star's cycle is found in O(k^2) (k ~ 6 on a generator's mesh); a vertex
+// with more triangles (a cone's apex fan) is left to the scan
+constexpr int kMaxStar = 256;
 // Shewchuk, "Adaptive precision floating-point arithmetic and fast robust
 // geometric predicates" (1997), orient3d's first error bound:
 // |computed - exact| <= this times the permanent, for double inputs
@@ -158,7 +161,7 @@ ClosedConvexity closedConvexity(const std::vector<Vec3>& vertices, const WeldedT
     const int begin = start[static_cast<std::size_t>(v)];
     const int k = start[static_cast<std::size_t>(v) + 1] - begin;
     const Corner* star = corners.data() + begin;
-    if (k < 3) return ClosedConvexity::Unproved;
+    if (k < 3 || k > kMaxStar) return ClosedConvexity::Unproved;
     // The star as one cycle: the triangle after (v, p, q) is (v, q, r). With
     // every next and every prev once at v, each edge at v has exactly two
     // triangles, oppositely oriented (closed, oriented, manifold at v)
