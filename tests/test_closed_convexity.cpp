@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -18,6 +19,7 @@
 
 #include "visibility/closed_convexity.hpp"
 #include "visibility/shape_geometry.hpp"
+#include "scene_fields.hpp"
 
 namespace radfmm {
 namespace {
@@ -247,6 +249,26 @@ TEST(ClosedConvexity, ShapeGeometriesGiveTheScansAnswersOpenOrClosed) {
   EXPECT_TRUE(shapeGeometries(asPatches(meshes[0]), 1)[0].convexOutward);
   EXPECT_TRUE(shapeGeometries(asPatches(meshes[1]), 1)[0].convexOutward);
   EXPECT_TRUE(shapeGeometries(asPatches(meshes[2]), 1)[0].convexInward);
+}
+
+TEST(ClosedConvexity, ProvesSceneASpheresInTheKernelFrame) {
+  // The speed-up itself: the spheres of scene A, as shapeGeometries holds
+  // them (kernel frame, the patches' stored normals), are proved by the
+  // closed proof, not left to the scan (which gives the same answer, only
+  // in O(T sqrt T)). A proof that stopped firing there would pass every
+  // other test.
+  const Patches& p = testing::cachedScene("a.json", 3000).patches;
+  int shapes = 0;
+  for (int s : p.shape) shapes = std::max(shapes, s + 1);
+  ASSERT_EQ(shapes, 5);
+  const std::vector<ShapeGeometry> g = shapeGeometries(p, shapes);
+  for (int s = 0; s < shapes; ++s) {
+    SCOPED_TRACE(s);
+    const ShapeGeometry& shape = g[static_cast<std::size_t>(s)];
+    EXPECT_EQ(closedConvexity(shape.vertices, weldTriangles(shape.vertices), shape.normals, kShapeTolerance),
+              ClosedConvexity::Outward);
+    EXPECT_TRUE(shape.convexOutward);
+  }
 }
 
 }  // namespace

@@ -52,6 +52,7 @@ std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const
   // Only mlfmm (unless its rule is off) and the near field read it
   const bool needed = (options.method == "mlfmm" && options.mlfmm.zeroByShape) ||
                       options.formFactor.rule != FormFactorRule::Point;
+  if (shapes) shapes->requireFor(patches);
   const ShapeFacing facing = !needed ? ShapeFacing{}
                              : shapes ? shapeFacing(*shapes)
                                       : shapeFacing(patches);

@@ -152,6 +152,7 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
   std::optional<OcclusionAudit> audit;
   // The fast methods' culling needs the audit's proofs under rays too
   if (options.mode == VisibilityMode::Auto || far) {
+    if (shapes) shapes->requireFor(patches);
     const SharedShapeGeometries own(patches);
     const SharedShapeGeometries& geometries = shapes ? *shapes : own;
     audit = auditOcclusion(geometries, names);

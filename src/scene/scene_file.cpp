@@ -205,7 +205,7 @@ ShapeSpec readShape(const JsonField& field, std::size_t index, const std::string
 
 std::string shapeTypeName(const ShapeSpec& shape) {
   constexpr std::array<const char*, 5> kNames = {"sphere", "quad", "disk", "box", "mesh"};
-  static_assert(std::variant_size_v<ShapeGeometry> == kNames.size());
+  static_assert(std::variant_size_v<ShapeForm> == kNames.size());
   return kNames[shape.geometry.index()];
 }
 

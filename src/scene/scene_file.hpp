@@ -103,13 +103,13 @@ struct MeshSpec {
   Index degenerateDropped = 0;                  // zero-area faces left out (mesh_file.hpp)
 };
 
-using ShapeGeometry = std::variant<SphereSpec, QuadSpec, DiskSpec, BoxSpec, MeshSpec>;
+using ShapeForm = std::variant<SphereSpec, QuadSpec, DiskSpec, BoxSpec, MeshSpec>;  // a shape's kind and parameters
 
 struct ShapeSpec {
   std::string name;
   Vec3 reflectance = Vec3::Zero();  // RGB, each in [0, 1)
   Vec3 emission = Vec3::Zero();     // RGB, >= 0
-  ShapeGeometry geometry;
+  ShapeForm geometry;
 };
 
 // "sphere", "quad", "disk", "box" or "mesh".

@@ -204,6 +204,7 @@ ClosedConvexity closedConvexity(const std::vector<Vec3>& vertices, const WeldedT
     Vec3 a = Vec3::Zero();
     for (int f : faces) a += unit[static_cast<std::size_t>(f)];
     const double aNorm = a.norm();
+    if (!(aNorm > 0.0)) return ClosedConvexity::Unproved;  // normals that cancel: no such direction
     for (int f : faces) {
       if (!(a.dot(unit[static_cast<std::size_t>(f)]) >= kStarCosine * aNorm)) return ClosedConvexity::Unproved;
     }

@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "scene/patches.hpp"
-#include "visibility/shared_shape_geometries.hpp"
 #include "visibility/support_tree.hpp"
 
 namespace radfmm {
@@ -43,9 +42,9 @@ struct ShapeGeometry {
 // has no patch); the per-shape facts in parallel over the shapes.
 std::vector<ShapeGeometry> shapeGeometries(const Patches& patches, int shapes);
 
-// shapeGeometries' answer as one type, for SharedShapeGeometries
-// (visibility/shared_shape_geometries.hpp), whose header cannot name
-// ShapeGeometry (scene/scene_file.hpp has its own, a variant of shape specs).
+// shapeGeometries' answer as one type, which SharedShapeGeometries
+// (visibility/shared_shape_geometries.hpp) declares forward so that its
+// readers need not include this header.
 struct ShapeGeometries {
   std::vector<ShapeGeometry> shapes;
 };

@@ -1,6 +1,7 @@
 #include "visibility/shared_shape_geometries.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
 #include "core/timer.hpp"
 #include "visibility/shape_geometry.hpp"
@@ -15,6 +16,11 @@ SharedShapeGeometries::SharedShapeGeometries(const Patches& patches) : patches_(
 }
 
 SharedShapeGeometries::~SharedShapeGeometries() = default;
+
+void SharedShapeGeometries::requireFor(const Patches& patches) const {
+  // Another scene's (or another copy's) geometries would prove the wrong shapes
+  if (&patches != patches_) throw std::logic_error("shape geometries made of other patches than the operator's");
+}
 
 const ShapeGeometries& SharedShapeGeometries::get() const {
   std::call_once(once_, [this] {

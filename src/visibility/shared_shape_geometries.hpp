@@ -25,10 +25,14 @@ class SharedShapeGeometries {
   SharedShapeGeometries& operator=(const SharedShapeGeometries&) = delete;
 
   bool valid() const { return valid_; }
+  // The patches they are made of: a reader given other patches refuses them
+  // (requireFor)
+  const Patches& patches() const { return *patches_; }
+  void requireFor(const Patches& patches) const;
   int shapes() const { return shapes_; }
   // shapeGeometries(patches, shapes()), made once (thread-safe); no shapes when not valid
   const ShapeGeometries& get() const;
-  // The time get() took to make them (0 before)
+  // The time get() took to make them (0 before; read after get() returned)
   double seconds() const { return seconds_; }
 
  private:
