@@ -132,7 +132,8 @@ RADFMM_MLFMM_BENCH("b", mlfmmB);
 // the shared cube with per-offset operators (methods/m2l_per_offset.hpp)
 // for keys of >= 2 entries (or the variable's value), dense and truncated
 // at 1e-6, and per key up to the cube symmetries, dense and truncated at
-// 1e-7. Args: N and the threads (1, 2).
+// 1e-7, and as the CLI's --m2l per-offset (PerOffsetCli). Args: N and the
+// threads (1, 2).
 const bool kM2lExperiment = [] {
   const char* env = std::getenv("RADFMM_BENCH_M2L_EXPERIMENT");
   if (env == nullptr) return false;
@@ -148,8 +149,17 @@ const bool kM2lExperiment = [] {
     for (const Variant v : {Variant{"OwnCubesOnTheFly", -1, 0.0}, Variant{"SharedCubeOnTheFly", 0, 0.0},
                             Variant{"SharedCubeDense", least, 0.0}, Variant{"SharedCubeRank1e-6", least, 1e-6},
                             Variant{"SharedCubeSymmetricDense", least, 0.0, true},
-                            Variant{"SharedCubeSymmetricRank1e-7", least, 1e-7, true}}) {
+                            Variant{"SharedCubeSymmetricRank1e-7", least, 1e-7, true},
+                            Variant{"PerOffsetCli", -2, 0.0}}) {
       radfmm::MethodOptions o = mlfmmOptions();
+      if (v.minEntries == -2) {  // the CLI's --m2l per-offset
+        radfmm::setM2lMode(o.mlfmm, "per-offset", radfmm::kDefaultM2lRankTolerance);
+        const std::string name = std::string("m2lExperiment_") + scene + "_" + v.name;
+        benchmark::RegisterBenchmark(name.c_str(), [scene = std::string(scene), o](benchmark::State& state) {
+          mlfmmApply(state, scene, o, static_cast<int>(state.range(1)));
+        })->Args({100000, 1})->Args({100000, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
+        continue;
+      }
       o.mlfmm.sharedCube = v.minEntries >= 0;
       o.mlfmm.m2lPerOffsetMinEntries = std::max(0, v.minEntries);
       o.mlfmm.m2lRankTolerance = v.tolerance;

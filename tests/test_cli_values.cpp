@@ -158,6 +158,26 @@ TEST_F(Cli, MlfmmWithTheSavedWorkOrderMatchesTheClosedForm) {
   EXPECT_GT(mixed["survey_node_pairs_visited"].get<double>(), 0) << mixed.dump();
 }
 
+TEST_F(Cli, MlfmmWithPerOffsetM2lMatchesTheClosedForm) {
+  // --m2l per-offset (experimental) builds the shared-cube tree and its
+  // truncated operators: the closed form within 1%, as above, and the
+  // metrics show the mode, the shared cube and the --m2l-tol given (an
+  // option read but not passed on would show the default 1e-7).
+  const auto file = write("s.json", scene(kFloor + "," + kWallLight + "," + kCeilingLightFacingAway));
+  const fs::path out = dir_ / "r.csv", metrics = dir_ / "m.json";
+  const RunResult r = run("solve --scene " + file.string() +
+                          " --n 1500 --method mlfmm --m2l per-offset --m2l-tol 1e-6 --out " + out.string() +
+                          " --metrics " + metrics.string());
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_NEAR(meanReflectorRadiosity(out) / 0.5, kPerpendicularSquares,
+              1e-2 * kPerpendicularSquares);
+  const auto m = nlohmann::json::parse(slurp(metrics));
+  const auto& per = m["parameters"]["m2l_per_offset"];
+  EXPECT_EQ(per["mode"], "per-offset") << per.dump();
+  EXPECT_EQ(per["rank_tolerance"].get<double>(), 1e-6) << per.dump();
+  EXPECT_TRUE(m["parameters"]["tree"]["shared_cube"].get<bool>());
+}
+
 TEST_F(Cli, TheChosenKIsPrinted) {
   const auto file = write("s.json", scene(kFloor + "," + kWallLight));
   const RunResult r = run("solve --scene " + file.string() +

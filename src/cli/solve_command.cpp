@@ -64,6 +64,8 @@ struct SolveArgs {
   double theta = kDefaultTheta;
   double mixedTol = kDefaultMixedTolerance;
   std::string mixedOrder = "breadth-first";
+  std::string m2l = "on-the-fly";
+  double m2lTol = kDefaultM2lRankTolerance;
   long sampleError = 0;
   // none until scene B is settled (methods/visibility_correction.hpp says
   // why; issue 12)
@@ -114,7 +116,7 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
     }
   }
   if (args.method != "mlfmm") {
-    for (const char* option : {"--leaf-size", "--order", "--theta", "--mixed-tol", "--mixed-order"}) {
+    for (const char* option : {"--leaf-size", "--order", "--theta", "--mixed-tol", "--mixed-order", "--m2l", "--m2l-tol"}) {
       if (given(option)) {
         throw InputError(fmt::format("{} applies to --method mlfmm, not to --method {}", option, args.method));
       }
@@ -123,6 +125,9 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
   // Without a budget every mixed pair is refined: there is nothing to order
   if (given("--mixed-order") && args.mixedTol == 0.0) {
     throw InputError("--mixed-order applies to a mixed-pair budget, --mixed-tol > 0, not to --mixed-tol 0");
+  }
+  if (given("--m2l-tol") && args.m2l != "per-offset") {
+    throw InputError("--m2l-tol applies to --m2l per-offset, not to --m2l " + args.m2l);
   }
   for (const char* option : {"--polygon-threshold", "--near-tol"}) {
     if (given(option) && args.formFactor != "polygon") {
@@ -260,6 +265,7 @@ void runSolve(SolveArgs args) {
   methodOptions.mlfmm = {static_cast<int>(args.leafSize), static_cast<int>(args.order), args.theta};
   methodOptions.mlfmm.mixedTolerance = args.mixedTol;
   methodOptions.mlfmm.mixedOrder = parseMixedOrder(args.mixedOrder);
+  setM2lMode(methodOptions.mlfmm, args.m2l, args.m2lTol);
   validate(methodOptions.mlfmm);
   if (args.boxes < 0) throw InputError("--boxes must be >= 1 (or 0: chosen from N)");
   if (!(args.fitCutoff >= 0.0 && args.fitCutoff < 1.0)) {
@@ -509,6 +515,18 @@ void addSolveCommand(CLI::App& app) {
                   "first) | saved-work (a survey of the exact refinement first, then the pairs by "
                   "work saved per unit of error: on scene A at N = 1e5 9% fewer mixed direct pairs "
                   "and a 4.6x smaller sampled error, for about a second more setup)")
+      ->capture_default_str()
+      ->group(mlGroup);
+  cmd->add_option("--m2l", args->m2l,
+                  "Experimental. How M2L is made: on-the-fly (each far pair's tensor sums; the "
+                  "default) | per-offset (every normal class's octree over one shared cube, so that "
+                  "offsets repeat; one operator per offset up to the cube's 48 symmetries, truncated "
+                  "at --m2l-tol, for offsets of at least 8 entries: a different tree, so a different "
+                  "error, and a setup cost; parameters.m2l_per_offset in the metrics)")
+      ->capture_default_str()
+      ->group(mlGroup);
+  cmd->add_option("--m2l-tol", args->m2lTol,
+                  "With --m2l per-offset: relative singular-value cut of each operator, in (0, 1)")
       ->capture_default_str()
       ->group(mlGroup);
   cmd->add_option("--out", args->out, "Per-patch result CSV (id, geometry, rho, E, R)")

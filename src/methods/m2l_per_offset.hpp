@@ -5,9 +5,19 @@
 // `minEntries` entries gets one operator K of the key's unit pair
 // (h_T = 1; methods/m2l_kernel.hpp), dense, or truncated by SVD where
 // rankTolerance > 0 (the singular values above rankTolerance x the
-// largest kept: K ~ (U S) V^T). Each entry's M2L is then h_T^-2 K M, applied in
-// batches of a key's entries (their multipoles gathered into one block,
-// one matrix product, the locals scattered back in entry order).
+// largest kept: K ~ (U S) V^T, by the randomised range finder of
+// methods/m2l_low_rank.hpp, the keys spread over OpenMP's threads). Each
+// entry's M2L is then h_T^-2 K M, applied in batches of a key's entries
+// (their multipoles gathered into one block, one matrix product, the
+// locals scattered back).
+//
+// Threads: the targets are cut into tasks of consecutive nodes holding about
+// taskEntries covered entries each, a cut fixed at setup; a task's entries
+// are batched per key (keys in order, entries in far's order within one).
+// A task writes only its own targets' locals, one thread at a time, and its
+// batches and their order do not depend on the thread count, nor do
+// Eigen's products inside (single-threaded inside a parallel region): the
+// sums are bit-identical for any number of threads.
 //
 // What it costs and saves is measured in bench/bench_m2l.cpp (per entry)
 // and bench/bench_mlfmm.cpp (the whole apply, RADFMM_BENCH_M2L_EXPERIMENT);
@@ -34,7 +44,7 @@ class M2lPerOffset {
   // key of m2l_offsets.hpp): each entry's multipoles are relabelled into
   // its key's frame before the product and its locals back after it.
   M2lPerOffset(const BoxTree& tree, const InteractionList& far, const ChebyshevBasis& basis, int minEntries,
-               double rankTolerance, bool bySymmetry = false);
+               double rankTolerance, bool bySymmetry, int taskEntries);
 
   // Per entry of far (far.source's order): 1 when an operator here covers
   // it (the caller evaluates the others on the fly).
@@ -42,8 +52,7 @@ class M2lPerOffset {
 
   // locals += the covered entries' M2L. Node n's multipole (local) is the
   // 9P values at multipoles + mSlot[n] 9P (locals + lSlot[n] 9P), as mlfmm
-  // stores them. One thread's loop; the products are Eigen's (which may use
-  // OpenMP's threads).
+  // stores them. The tasks spread over OpenMP's threads.
   void apply(const Real* multipoles, const std::vector<int>& mSlot, Real* locals, const std::vector<int>& lSlot) const;
 
   Index operators() const { return static_cast<Index>(ops_.size()); }
@@ -51,6 +60,10 @@ class M2lPerOffset {
   Index rankSum() const { return rankSum_; }  // of the truncated operators (3P each when dense)
   std::size_t bytes() const;
   Index relabels() const { return static_cast<Index>(relabels_.size()); }
+  Index tasks() const { return static_cast<Index>(taskBegin_.size()) - 1; }
+  Index batches() const { return static_cast<Index>(batches_.size()); }
+  Index sampleSum() const { return sampleSum_; }  // of the range finder's sketches (truncated operators)
+  double largestResidual() const { return largestResidual_; }  // the range finders' |K - Q Q^T K|_F / s_0
   double setupSeconds() const { return setupSeconds_; }
 
  private:
@@ -66,16 +79,25 @@ class M2lPerOffset {
   };
   struct Operator {
     Matrix left;   // K (3P x 3P), or U S (3P x r)
-    Matrix right;  // empty, or V^T (r x 3P)
-    std::vector<Entry> entries;  // by target, then source
+    Matrix right;  // V^T (r x 3P) when truncated
+    bool truncated = false;
+  };
+  struct Batch {
+    int op;
+    Index begin, end;  // into entries_
   };
 
   int rows_;  // 3P
-  std::vector<Operator> ops_;
+  Eigen::Index maxRank_ = 0;
+  std::vector<Operator> ops_;  // one per key
+  std::vector<Entry> entries_;  // by task, then operator, then far's order
+  std::vector<Batch> batches_;  // by task
+  std::vector<Index> taskBegin_{0};  // task k: batches_[taskBegin_[k], taskBegin_[k + 1])
   std::vector<Relabel> relabels_;
   std::map<int, int> mapIndex_;  // AxisMap id -> relabels_
   std::vector<char> covered_;
-  Index coveredEntries_ = 0, rankSum_ = 0;
+  Index coveredEntries_ = 0, rankSum_ = 0, sampleSum_ = 0;
+  double largestResidual_ = 0.0;
   double setupSeconds_ = 0.0;
 };
 

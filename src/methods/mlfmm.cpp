@@ -40,6 +40,7 @@ void validate(const MlfmmOptions& o) {
     throw InputError(fmt::format("--mixed-tol {}: must be in [0, 1)", o.mixedTolerance));
   }
   if (!(o.radiosityBound >= 0.0)) throw InputError("mlfmm radiosity bound must be >= 0");
+  if (o.m2lTaskEntries < 1) throw InputError("mlfmm per-offset M2L: task entries must be >= 1");
   if (o.m2lPerOffsetMinEntries < 0) throw InputError("mlfmm per-offset M2L: minimum entries must be >= 0");
   // Over each class's own cube, entries share a key only when their offsets
   // agree to the key's rounding, not exactly: the per-offset operators are
@@ -51,6 +52,18 @@ void validate(const MlfmmOptions& o) {
     throw InputError("mlfmm per-offset M2L: rank tolerance must be in [0, 1)");
   }
   if (!(o.mixedCheckLeavesPerPatch >= 0.0)) throw InputError("mlfmm mixed check cap must be >= 0");
+}
+
+void setM2lMode(MlfmmOptions& o, const std::string& name, double tolerance) {
+  if (name != "on-the-fly" && name != "per-offset") {
+    throw InputError("--m2l: '" + name + "' is not one of on-the-fly, per-offset");
+  }
+  if (!(tolerance > 0.0 && tolerance < 1.0)) throw InputError(fmt::format("--m2l-tol {}: must be in (0, 1)", tolerance));
+  if (name == "on-the-fly") return;
+  o.sharedCube = true;
+  o.m2lBySymmetry = true;
+  o.m2lPerOffsetMinEntries = kPerOffsetMinEntries;
+  o.m2lRankTolerance = tolerance;
 }
 
 namespace {
@@ -294,7 +307,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     j["m2l_per_offset"] = toJson(perOffset_.get());
     j["m2l_per_offset"].update({{"min_entries", options_.m2lPerOffsetMinEntries},
                                 {"rank_tolerance", options_.m2lRankTolerance},
-                                {"by_symmetry", options_.m2lBySymmetry}});
+                                {"by_symmetry", options_.m2lBySymmetry},
+                                {"task_entries", options_.m2lTaskEntries},
+                                {"mode", perOffset_ ? "per-offset" : "on-the-fly"}});
     if (!farVisibility_.is_null()) j["far_visibility"] = farVisibility_;
     nlohmann::json setup = nlohmann::json::object();
     for (const StageTime& st : setupStages_) setup[st.name] = st.seconds;
@@ -516,7 +531,8 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     m2lOffsets_.reset();
     if (options_.m2lPerOffsetMinEntries > 0) {
       perOffset_ = std::make_unique<M2lPerOffset<Real>>(split_.tree, lists_.far, basis_, options_.m2lPerOffsetMinEntries,
-                                                        options_.m2lRankTolerance, options_.m2lBySymmetry);
+                                                        options_.m2lRankTolerance, options_.m2lBySymmetry,
+                                                        options_.m2lTaskEntries);
     }
   }
 

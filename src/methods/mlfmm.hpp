@@ -21,6 +21,7 @@
 // (methods/occluded_lists.hpp, through methods/far_field_occlusion.hpp).
 
 #include <memory>
+#include <string>
 
 #include "methods/direct.hpp"
 #include "methods/dual_tree.hpp"
@@ -39,6 +40,12 @@ constexpr double kDefaultTheta = 0.5;
 // of issue 11's largest-error target on scene B; 0 refines every mixed
 // pair exactly (measured in the README, "mlfmm").
 constexpr double kDefaultMixedTolerance = 1e-4;
+
+// Covered entries per task of the per-offset M2L (the unit of the
+// threads' work, methods/m2l_per_offset.hpp): enough that a task's batches
+// are full on the common keys, few enough for two threads to share the
+// work evenly
+constexpr int kM2lTaskEntries = 4096;
 
 struct MlfmmOptions {
   int leafSize = kDefaultLeafSize;
@@ -81,7 +88,22 @@ struct MlfmmOptions {
   int m2lPerOffsetMinEntries = 0;
   double m2lRankTolerance = 0.0;
   bool m2lBySymmetry = false;
+  // Covered entries per task of the per-offset apply's threads
+  // (methods/m2l_per_offset.hpp); tests set a few so that small trees
+  // have many tasks.
+  int m2lTaskEntries = kM2lTaskEntries;
 };
+
+// Experimental, `--m2l per-offset` (issue 11, part 5): the shared cube, keys
+// up to the cube's symmetries, operators truncated at `--m2l-tol` for the
+// keys of at least kPerOffsetMinEntries entries (the rest on the fly).
+// Not the default: a different tree (hence error), and a setup cost
+// (README, "mlfmm").
+constexpr double kDefaultM2lRankTolerance = 1e-7;
+constexpr int kPerOffsetMinEntries = 8;
+// name: on-the-fly (the default, nothing changed) | per-offset; tolerance
+// in (0, 1). InputError naming --m2l or --m2l-tol otherwise.
+void setM2lMode(MlfmmOptions& options, const std::string& name, double tolerance);
 
 // InputError naming the option (--leaf-size, --order, --theta, --mixed-tol) when out of range.
 void validate(const MlfmmOptions& options);

@@ -1,0 +1,77 @@
+#include "methods/m2l_low_rank.hpp"
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+namespace radfmm {
+namespace {
+
+constexpr Eigen::Index kFirstSamples = 64;  // rank ~45 at 1e-7 on the keys of order 5 (note9)
+
+using Svd = Eigen::BDCSVD<Eigen::MatrixXd>;
+
+// Keeps s_i > tolerance s_0 of B = U S V^T; L = basis U_r S_r.
+void truncate(const Eigen::MatrixXd& basis, const Svd& svd, double tolerance, LowRank& out) {
+  const Eigen::VectorXd& s = svd.singularValues();
+  Eigen::Index rank = 0;
+  while (rank < s.size() && s[rank] > tolerance * s[0]) ++rank;
+  out.left = basis * (svd.matrixU().leftCols(rank) * s.head(rank).asDiagonal());
+  out.right = svd.matrixV().leftCols(rank).transpose();
+}
+
+// A lower bound on s_0(B): the Rayleigh quotient of B B^T (l x l) after a
+// few power steps (any vector's quotient is below the largest eigenvalue),
+// so that the residual check is never looser than with the exact s_0.
+double largestSingularValueBelow(const Eigen::MatrixXd& b) {
+  const Eigen::MatrixXd gram = b * b.transpose();
+  Eigen::VectorXd v = Eigen::VectorXd::Ones(gram.rows());
+  double quotient = 0.0;
+  for (int step = 0; step < 20; ++step) {
+    const double norm = v.norm();
+    if (!(norm > 0.0)) return 0.0;
+    v /= norm;
+    const Eigen::VectorXd w = gram * v;
+    quotient = v.dot(w);
+    v = w;
+  }
+  return std::sqrt(std::max(quotient, 0.0));
+}
+
+}  // namespace
+
+LowRank lowRank(const Eigen::MatrixXd& k, double tolerance, std::uint64_t seed) {
+  const Eigen::Index m = k.rows(), n = k.cols(), full = std::min(m, n);
+  std::mt19937_64 random(seed);
+  Eigen::MatrixXd signs(n, 0);
+  LowRank out;
+  // Samples doubled while below half of full: beyond, the full SVD costs
+  // about as much as the sketch and its checks
+  for (Eigen::Index l = std::min(kFirstSamples, full); 2 * l <= full; l *= 2) {
+    // The new columns of W only: the earlier draws are kept
+    const Eigen::Index old = signs.cols();
+    signs.conservativeResize(n, l);
+    for (Eigen::Index c = old; c < l; ++c) {
+      for (Eigen::Index r = 0; r < n; ++r) signs(r, c) = (random() >> 63) ? 1.0 : -1.0;
+    }
+    const Eigen::HouseholderQR<Eigen::MatrixXd> qr(k * signs);
+    const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(m, l);
+    const Eigen::MatrixXd b = q.transpose() * k;
+    const double s0 = largestSingularValueBelow(b);
+    const double residual = (k - q * b).norm();  // Frobenius: bounds the spectral norm
+    if (!(residual <= 0.5 * tolerance * s0)) continue;
+    const Svd svd(b, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    truncate(q, svd, tolerance, out);
+    out.samples = l;
+    out.residual = residual / svd.singularValues()[0];
+    return out;
+  }
+  truncate(Eigen::MatrixXd::Identity(m, m), Svd(k, Eigen::ComputeThinU | Eigen::ComputeThinV), tolerance, out);
+  out.samples = full;
+  return out;
+}
+
+}  // namespace radfmm

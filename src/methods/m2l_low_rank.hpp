@@ -1,0 +1,36 @@
+#pragma once
+// A truncated factorisation K ~ L R (L: m x r, R: r x n) of one M2L
+// operator (methods/m2l_per_offset.hpp) to a relative tolerance, by a
+// randomised range finder (Halko, Martinsson & Tropp 2011, algorithms 4.1
+// and 5.1) checked against K itself:
+//
+//   Y = K W (W: n x l random signs), Q = an orthonormal basis of Y,
+//   E = K - Q Q^T K, l doubled from 64 until |E|_F <= tol s_0 / 2,
+//   B = Q^T K = U S V^T (l x n, small), kept where s_i > tol s_0,
+//   L = Q U_r S_r, R = V_r^T
+//
+// so |K - L R|_2 <= |E|_F + s_r+1(B) <= 1.5 tol s_0 (s_0 of B, which
+// approximates K's largest singular value from below; the check uses a
+// lower bound on it). Most of scene B's M2L keys at order 5 (K 375 x 375)
+// have rank ~41-45 at 1e-7: l = 64 samples cost ~7 ms against a full SVD's
+// 55 ms (1 thread); the nearest keys (rank 120-150) reach the full SVD
+// (when 2 l would exceed min(m, n): the same bound, exactly).
+
+#include <Eigen/Core>
+
+#include <cstdint>
+
+namespace radfmm {
+
+struct LowRank {
+  Eigen::MatrixXd left;   // m x r: Q U_r S_r
+  Eigen::MatrixXd right;  // r x n: V_r^T
+  Eigen::Index samples = 0;  // columns of the final sketch (min(m, n): the full SVD)
+  double residual = 0.0;     // |K - Q Q^T K|_F / s_0 of the accepted sketch (0 for the full SVD)
+};
+
+// tolerance in (0, 1); seed fixes the random signs, so that a key's
+// factorisation does not depend on which thread makes it.
+LowRank lowRank(const Eigen::MatrixXd& k, double tolerance, std::uint64_t seed);
+
+}  // namespace radfmm

@@ -1,0 +1,134 @@
+// mlfmm's per-offset M2L made fast (issue 11, part 5; `--m2l per-offset`):
+// the randomised range finder of methods/m2l_low_rank.hpp meets its bound
+// on real M2L keys, and the per-offset apply spread over tasks
+// (methods/m2l_per_offset.hpp) is bit-identical for 1 and 2 threads and
+// gives the on-the-fly M2L's sums on the same tree.
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <Eigen/SVD>
+
+#include <string>
+#include <vector>
+
+#include "methods/chebyshev.hpp"
+#include "methods/m2l_kernel.hpp"
+#include "methods/m2l_low_rank.hpp"
+#include "methods/make_operator.hpp"
+#include "methods/mlfmm.hpp"
+#include "scene_fields.hpp"
+
+namespace radfmm {
+namespace {
+
+using testing::applyOnce;
+using testing::testField;
+
+// The largest singular value (the spectral norm) of a.
+double spectral(const Eigen::MatrixXd& a) { return Eigen::BDCSVD<Eigen::MatrixXd>(a).singularValues()[0]; }
+
+TEST(M2lLowRank, MeetsItsBoundOnM2lKeys) {
+  // Order 5 (P = 125, K 375 x 375), keys of the shared cube's far field:
+  // the nearest admissible offsets at theta 0.5 (4, 0, 0) and (3, 3, 2), a
+  // far one, and a source twice the target's size. The bound of
+  // m2l_low_rank.hpp, |K - L R|_2 <= 1.5 tol s_0, is a guarantee of the
+  // residual check, not a measurement: asserted as it stands. At 1e-12 the
+  // ranks (> 100) outgrow the first 64 samples, so the growth is exercised.
+  // The rank must not exceed the full SVD's truncated rank by more than a
+  // few (the sketch's s_i approximate K's from below): +2 allowed.
+  const ChebyshevBasis basis(5);
+  std::array<std::vector<double>, 3> axes;
+  for (int d = 0; d < 3; ++d) {
+    for (int a = 0; a < basis.points(); ++a) axes[static_cast<size_t>(d)].push_back(basis.unit(a, d));
+  }
+  const UnitGrid<double> grid{axes[0].data(), axes[1].data(), axes[2].data(), basis.points()};
+  struct Key {
+    Vec3 offset;
+    double ratio;
+  };
+  bool grew = false, sketched = false;
+  for (const Key& key : {Key{{4, 0, 0}, 1.0}, Key{{3, 3, 2}, 1.0}, Key{{9, -5, 7}, 1.0}, Key{{6, 2, 0}, 2.0}}) {
+    const Eigen::MatrixXd k = m2lMatrix(grid, key.offset, key.ratio, 1.0);
+    const Eigen::VectorXd s = Eigen::BDCSVD<Eigen::MatrixXd>(k).singularValues();
+    for (const double tol : {1e-4, 1e-7, 1e-12}) {
+      SCOPED_TRACE(::testing::Message() << key.offset.transpose() << " ratio " << key.ratio << " tol " << tol);
+      const LowRank f = lowRank(k, tol, 7);
+      ASSERT_EQ(f.left.cols(), f.right.rows());
+      EXPECT_LE(spectral(k - f.left * f.right), 1.5 * tol * s[0]);
+      Eigen::Index exact = 0;
+      while (exact < s.size() && s[exact] > tol * s[0]) ++exact;
+      EXPECT_LE(f.left.cols(), exact + 2);
+      EXPECT_GE(f.left.cols(), exact - 2);
+      sketched |= f.samples < k.rows();
+      grew |= f.samples > 64 && f.samples < k.rows();
+    }
+  }
+  EXPECT_TRUE(sketched) << "the randomised path is exercised";
+  EXPECT_TRUE(grew) << "the sketch's growth is exercised";
+}
+
+// --m2l per-offset's options on a small tree with every facing separated
+// pair through the far field, in tasks of `taskEntries` covered entries.
+MlfmmOptions perOffset(int taskEntries) {
+  MlfmmOptions o;
+  o.leafSize = 16;
+  o.tensorCost = 1e-9;
+  o.mixedTolerance = 0.0;
+  setM2lMode(o, "per-offset", kDefaultM2lRankTolerance);
+  o.m2lPerOffsetMinEntries = 1;  // every key: as many covered entries as there are
+  o.m2lTaskEntries = taskEntries;
+  return o;
+}
+
+TEST(M2lPerOffsetThreads, OneAndTwoThreadsAgreeBitForBit) {
+  // Each task owns its targets and its batches are fixed at setup: the
+  // thread count changes the schedule, not one sum. Tasks of 16 entries so
+  // that B at N = 3000 (about 2,000 M2L entries over the shared cube) has
+  // over a hundred of them; tolerance 0: any difference fails.
+  const Patches& p = testing::cachedScene("b.json", 3000).patches;
+  const RgbField x = testField(p.size());
+  auto op = makeMlfmm(p, perOffset(16), Precision::Float);
+  const auto params = op->parameters();
+  EXPECT_GT(params["m2l_per_offset"]["tasks"].get<Index>(), 50) << "many tasks";
+  EXPECT_GT(params["m2l_per_offset"]["relabels"].get<Index>(), 0) << "relabelling is exercised";
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const RgbField one = applyOnce(*op, x);
+  omp_set_num_threads(2);
+  const RgbField two = applyOnce(*op, x), again = applyOnce(*op, x);
+  omp_set_num_threads(saved);
+  EXPECT_EQ((one - two).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((one - again).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(M2lPerOffsetThreads, TasksGiveTheOnTheFlySumsOnTheSameTree) {
+  // The same shared-cube tree with M2L on the fly, double: the per-offset
+  // sums differ by the operators' truncation at 1e-7 (relative to each
+  // key's s_0; measured 9.9e-9 of max |y| at order 3 with a full SVD,
+  // test_m2l_offsets.cpp) and by the order of the sums (1e-12): bound 1e-7
+  // of max |y|, the one of PerOffsetOperatorsGiveTheOnTheFlyResults, for
+  // one task and for tasks of 16 entries (which must agree to 1e-12: the
+  // same products, batched differently). Order 3 as there.
+  for (const char* file : {"b.json", "a.json"}) {
+    SCOPED_TRACE(file);
+    const Patches& p = testing::cachedScene(file, 3000).patches;
+    const RgbField x = testField(p.size());
+    MlfmmOptions fly = perOffset(16);
+    fly.order = 3;
+    fly.m2lPerOffsetMinEntries = 0;
+    const RgbField reference = applyOnce(*makeMlfmm(p, fly, Precision::Double), x);
+    const double scale = reference.cwiseAbs().maxCoeff();
+    MlfmmOptions many = perOffset(16), single = perOffset(1 << 30);
+    many.order = single.order = 3;
+    auto manyOp = makeMlfmm(p, many, Precision::Double);
+    const RgbField yMany = applyOnce(*manyOp, x);
+    const RgbField ySingle = applyOnce(*makeMlfmm(p, single, Precision::Double), x);
+    EXPECT_GT(manyOp->parameters()["m2l_per_offset"]["covered_entries"].get<Index>(), 0);
+    EXPECT_LT((yMany - reference).cwiseAbs().maxCoeff() / scale, 1e-7);
+    EXPECT_LT((yMany - ySingle).cwiseAbs().maxCoeff() / scale, 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace radfmm
