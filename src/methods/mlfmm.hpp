@@ -77,12 +77,14 @@ struct MlfmmOptions {
   // Experimental (issue 11, part 5): every normal class's octree over one
   // bounding cube (boxes/normal_split.hpp), so that M2L offsets repeat
   // across classes (methods/m2l_offsets.hpp; the metrics' m2l_offsets).
-  // No option of the CLI: a different tree, hence a different error.
+  // A different tree, hence a different error: set with --m2l per-offset
+  // only (setM2lMode below).
   bool sharedCube = false;
   // Experimental (issue 11, part 5; methods/m2l_per_offset.hpp): M2L entries
   // whose offset key has at least this many entries through one
   // precomputed operator per key (0: every entry on the fly), dense or, with
-  // m2lRankTolerance in (0, 1), truncated by SVD at that relative tolerance.
+  // m2lRankTolerance in (0, 1), truncated at that relative tolerance
+  // (methods/m2l_low_rank.hpp: a randomised range finder, checked against K).
   // m2lBySymmetry: keys up to the cube's 48 symmetries (fewer operators,
   // each entry relabelled into its key's frame).
   int m2lPerOffsetMinEntries = 0;
