@@ -37,6 +37,8 @@ m2l-offset-key-without-size-ratio|src/methods/m2l_offsets.cpp|s/quantise\(tree\.
 m2l-per-offset-scale|src/methods/m2l_per_offset.cpp|s/1\.0 \/ \(h \* h\)/1.0 \/ h/
 m2l-dense-offset-sign|src/methods/m2l_kernel.hpp|s/dc\[0\] \+ hs \* u\.x\[b\]/-dc[0] + hs * u.x[b]/
 gather4-receiver-normal|src/kernel/p2p.hpp|s/sz\[j\] - pz\[1\], qx\[1\]/sz[j] - pz[1], qx[0]/
+m2l-tasks-split-targets|src/methods/m2l_per_offset.cpp|s/if \(covered_\[static_cast<size_t>\(k\)\]\) task\.push_back\(k\);/if (covered_[static_cast<size_t>(k)]) task.push_back(k);\n      if (task.size() >= static_cast<size_t>(taskEntries)) closeTask();/
+range-finder-no-residual-check|src/methods/m2l_low_rank.cpp|s/if \(!\(residual <= 0\.5 \* tolerance \* s0\)\) continue;/(void)residual;/
 m2l-partly-covered-index|src/methods/mlfmm.cpp|s/covered\[static_cast<size_t>\(first\) \+ j\]/covered[j]/
 two-sided-source-clamp|src/kernel/form_factor.hpp|s/const Real cb = b > Real\(0\) \? b : Real\(0\);/const Real cb = b > Real(0) ? b : -b;/
 two-sided-receiver-clamp|src/kernel/form_factor.hpp|s/const Real ca = a > Real\(0\) \? a : Real\(0\);/const Real ca = a > Real(0) ? a : -a;/'
