@@ -100,6 +100,16 @@ TEST(M2lPerOffsetThreads, OneAndTwoThreadsAgreeBitForBit) {
   omp_set_num_threads(saved);
   EXPECT_EQ((one - two).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ((one - again).cwiseAbs().maxCoeff(), 0.0);
+  // The operators factorised in parallel (seeded per key): built on one
+  // thread, the same operator to the bit
+  omp_set_num_threads(1);
+  auto serial = makeMlfmm(p, perOffset(16), Precision::Float);
+  omp_set_num_threads(2);
+  const RgbField built = applyOnce(*serial, x);
+  omp_set_num_threads(saved);
+  EXPECT_EQ((built - two).cwiseAbs().maxCoeff(), 0.0) << "setup on 1 and 2 threads";
+  EXPECT_EQ(serial->parameters()["m2l_per_offset"]["largest_range_residual"],
+            params["m2l_per_offset"]["largest_range_residual"]);
 }
 
 TEST(M2lPerOffsetThreads, TasksGiveTheOnTheFlySumsOnTheSameTree) {

@@ -127,6 +127,11 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
   if (given("--mixed-order") && args.mixedTol == 0.0) {
     throw InputError("--mixed-order applies to a mixed-pair budget, --mixed-tol > 0, not to --mixed-tol 0");
   }
+  {
+    // A bad --m2l value is named as such before --m2l-tol is checked against it
+    MlfmmOptions probe;
+    setM2lMode(probe, args.m2l, kDefaultM2lRankTolerance);
+  }
   if (given("--m2l-tol") && args.m2l != "per-offset") {
     throw InputError("--m2l-tol applies to --m2l per-offset, not to --m2l " + args.m2l);
   }

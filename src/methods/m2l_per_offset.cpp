@@ -202,8 +202,12 @@ void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& m
   const Index tasks = this->tasks();
 #pragma omp parallel
   {
-    // Each thread's blocks; Eigen's products inside are single-threaded
-    // (it does not nest in a parallel region)
+    // Each thread's blocks. Eigen keeps its products serial inside a team
+    // of more than one thread, or when one thread is allowed: mlfmm calls
+    // this from serial code, so one of the two holds and the blocking (hence
+    // the sums) is the same for any thread count. Called from a team of one
+    // while more threads are allowed (nested, or OMP_DYNAMIC), Eigen would
+    // thread a product and block it otherwise.
     const auto width = 3 * static_cast<Eigen::Index>(kBatchEntries);
     Matrix m(rows_, width), l(rows_, width), mid(maxRank_, width);
 #pragma omp for schedule(dynamic, 1)
