@@ -137,45 +137,47 @@ TEST_F(Cli, ABoxMethodMatchesTheClosedFormToo) {
   EXPECT_NE(r.err.find("setup slfmm, K = 3 (--boxes)"), std::string::npos) << r.err;
 }
 
-TEST_F(Cli, MlfmmWithTheSavedWorkOrderMatchesTheClosedForm) {
+// mlfmm with extra options on the perpendicular plates: the closed form
+// within 1%, as SLFMM above; returns the metrics' parameters (empty, with a
+// failure recorded, when the solve failed).
+class CliMlfmmPlates : public Cli {
+ protected:
+  nlohmann::json solvePlates(const std::string& options) {
+    const auto file = write("s.json", scene(kFloor + "," + kWallLight + "," + kCeilingLightFacingAway));
+    const fs::path out = dir_ / "r.csv", metrics = dir_ / "m.json";
+    const RunResult r = run("solve --scene " + file.string() + " --n 1500 --method mlfmm " + options +
+                            " --out " + out.string() + " --metrics " + metrics.string());
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    if (r.exitCode != 0) return {};
+    EXPECT_NEAR(meanReflectorRadiosity(out) / 0.5, kPerpendicularSquares, 1e-2 * kPerpendicularSquares);
+    return nlohmann::json::parse(slurp(metrics))["parameters"];
+  }
+};
+
+TEST_F(CliMlfmmPlates, TheSavedWorkOrderMatchesTheClosedForm) {
   // --mixed-order saved-work spends the same budget (1e-4 per receiver) in
-  // another order: the closed form within 1%, as SLFMM above, and the
-  // metrics name the order used and show its survey (an option read but
-  // not passed on would show none).
-  const auto file = write("s.json", scene(kFloor + "," + kWallLight + "," + kCeilingLightFacingAway));
-  const fs::path out = dir_ / "r.csv", metrics = dir_ / "m.json";
-  const RunResult r = run("solve --scene " + file.string() +
-                          " --n 1500 --method mlfmm --mixed-order saved-work --out " + out.string() +
-                          " --metrics " + metrics.string());
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NEAR(meanReflectorRadiosity(out) / 0.5, kPerpendicularSquares,
-              1e-2 * kPerpendicularSquares);
-  const auto m = nlohmann::json::parse(slurp(metrics));
-  const auto& mixed = m["parameters"]["mixed_criterion"];
-  EXPECT_EQ(mixed["order"], "saved-work") << m["parameters"].dump();
+  // another order; the metrics name the order used and show its survey (an
+  // option read but not passed on would show none).
+  const nlohmann::json p = solvePlates("--mixed-order saved-work");
+  ASSERT_FALSE(p.is_null());
+  const auto& mixed = p["mixed_criterion"];
+  EXPECT_EQ(mixed["order"], "saved-work") << p.dump();
   // and it was used: breadth first surveys nothing (two plates have no
   // mixed pair, so no candidates either way; measured 756 node pairs surveyed)
   EXPECT_GT(mixed["survey_node_pairs_visited"].get<double>(), 0) << mixed.dump();
 }
 
-TEST_F(Cli, MlfmmWithPerOffsetM2lMatchesTheClosedForm) {
+TEST_F(CliMlfmmPlates, PerOffsetM2lMatchesTheClosedForm) {
   // --m2l per-offset (experimental) builds the shared-cube tree and its
-  // truncated operators: the closed form within 1%, as above, and the
-  // metrics show the mode, the shared cube and the --m2l-tol given (an
-  // option read but not passed on would show the default 1e-7).
-  const auto file = write("s.json", scene(kFloor + "," + kWallLight + "," + kCeilingLightFacingAway));
-  const fs::path out = dir_ / "r.csv", metrics = dir_ / "m.json";
-  const RunResult r = run("solve --scene " + file.string() +
-                          " --n 1500 --method mlfmm --m2l per-offset --m2l-tol 1e-6 --out " + out.string() +
-                          " --metrics " + metrics.string());
-  ASSERT_EQ(r.exitCode, 0) << r.err;
-  EXPECT_NEAR(meanReflectorRadiosity(out) / 0.5, kPerpendicularSquares,
-              1e-2 * kPerpendicularSquares);
-  const auto m = nlohmann::json::parse(slurp(metrics));
-  const auto& per = m["parameters"]["m2l_per_offset"];
+  // truncated operators; the metrics show the mode, the shared cube and the
+  // --m2l-tol given (an option read but not passed on would show the
+  // default 1e-7).
+  const nlohmann::json p = solvePlates("--m2l per-offset --m2l-tol 1e-6");
+  ASSERT_FALSE(p.is_null());
+  const auto& per = p["m2l_per_offset"];
   EXPECT_EQ(per["mode"], "per-offset") << per.dump();
   EXPECT_EQ(per["rank_tolerance"].get<double>(), 1e-6) << per.dump();
-  EXPECT_TRUE(m["parameters"]["tree"]["shared_cube"].get<bool>());
+  EXPECT_TRUE(p["tree"]["shared_cube"].get<bool>());
 }
 
 TEST_F(Cli, TheChosenKIsPrinted) {

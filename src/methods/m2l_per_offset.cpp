@@ -268,18 +268,18 @@ nlohmann::json toJson(const M2lPerOffset<Real>* op) {
             {"tasks", 0}, {"batches", 0}, {"mean_samples", 0.0}, {"largest_range_residual", 0.0},
             {"setup_seconds", 0.0}};
   }
+  // A sum over the operators as a mean per operator
+  const auto perOperator = [&](Index sum) {
+    return op->operators() > 0 ? static_cast<double>(sum) / static_cast<double>(op->operators()) : 0.0;
+  };
   return {{"relabels", op->relabels()},
           {"operators", op->operators()},
           {"covered_entries", op->coveredEntries()},
-          {"mean_rank", op->operators() > 0
-                            ? static_cast<double>(op->rankSum()) / static_cast<double>(op->operators())
-                            : 0.0},
+          {"mean_rank", perOperator(op->rankSum())},
           {"bytes", op->bytes()},
           {"tasks", op->tasks()},
           {"batches", op->batches()},
-          {"mean_samples", op->operators() > 0
-                               ? static_cast<double>(op->sampleSum()) / static_cast<double>(op->operators())
-                               : 0.0},
+          {"mean_samples", perOperator(op->sampleSum())},
           {"largest_range_residual", op->largestResidual()},
           {"setup_seconds", op->setupSeconds()}};
 }
