@@ -39,9 +39,16 @@ made=$(date -u '+%Y-%m-%d %H:%M UTC')
 # (empty when the key is absent: grep's status would end the script under pipefail)
 json_field() { tr -d '\n ' < experiments/scaling.json | { grep -o "\"$1\":[0-9]*" || true; } | sed 's/.*://'; }
 direct_max=$(json_field direct_max_n)
-# mlfmm's own limit (its entry in method_max_n) and its defaults, from
-# `radfmm solve --help` (the report quotes them in the methods paragraph)
-mlfmm_max=$(json_field mlfmm)
+# mlfmm's largest N per scene, from the rows it ran (its caps in
+# method_max_n differ by scene), and its defaults, from `radfmm solve
+# --help` (the report quotes them in the methods paragraph)
+mlfmm_max_of() {
+  awk -F, -v S="$1" 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
+    $c["scene"] == S && $c["method"] == "mlfmm" && $c["status"] == "ok" && $c["n_requested"] + 0 > m { m = $c["n_requested"] + 0 }
+    END { if (m > 0) print m }' "$results/scaling/summary.csv"
+}
+mlfmm_max_a=$(mlfmm_max_of a)
+mlfmm_max_b=$(mlfmm_max_of b)
 solve_default() { "$build/radfmm" solve --help | sed -n "s/.*--$1 [A-Z]*=\([^ ]*\).*/\1/p"; }
 mlfmm_leaf=$(solve_default leaf-size)
 mlfmm_order=$(solve_default order)
@@ -104,7 +111,8 @@ done
   printf '\\newcommand{\\LoadNote}{%s}\n' "$load"
   printf '\\newcommand{\\DirectMaxN}{%s}\n' "${direct_max:-n/a}"
   printf '\\newcommand{\\SampleCount}{%s}\n' "${samples:-n/a}"
-  printf '\\newcommand{\\MlfmmMaxN}{%s}\n' "${mlfmm_max:-n/a}"
+  printf '\\newcommand{\\MlfmmMaxNA}{%s}\n' "${mlfmm_max_a:-n/a}"
+  printf '\\newcommand{\\MlfmmMaxNB}{%s}\n' "${mlfmm_max_b:-n/a}"
   printf '\\newcommand{\\MlfmmLeafSize}{%s}\n' "${mlfmm_leaf:-n/a}"
   printf '\\newcommand{\\MlfmmOrder}{%s}\n' "${mlfmm_order:-n/a}"
   printf '\\newcommand{\\MlfmmTheta}{%s}\n' "${mlfmm_theta:-n/a}"
