@@ -217,6 +217,27 @@ TEST(ExperimentFile, MethodMaxNDropsTheLargerSizesOfThatMethod) {
                InputError);
 }
 
+TEST(ExperimentFile, MethodMaxNPerSceneLimitsOnlyTheScenesNamed) {
+  // mlfmm to 2000 on a, unlimited on b (left out); direct on both at every N
+  const ExperimentSpec spec = parseExperiment(
+      experiment(R"("scenes": ["a", "b"], "n": [1000, 2000, 4000], "methods": ["direct", "mlfmm"],
+                    "method_max_n": {"mlfmm": {"a": 2000}})"),
+      "t.json");
+  EXPECT_EQ(spec.configs.size(), 6u + 2u + 3u);
+  for (const auto& c : spec.configs) {
+    EXPECT_TRUE(c.method.method == "direct" || c.scene == "b" || c.n <= 2000) << c.scene << " " << c.n;
+  }
+  // A scene the file does not run is refused, naming it
+  try {
+    parseExperiment(experiment(R"("scenes": ["a"], "n": [10], "methods": ["mlfmm"],
+                                  "method_max_n": {"mlfmm": {"c": 5}})"),
+                    "t.json");
+    ADD_FAILURE() << "a limit for scene c, which the file does not run, was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'c' is not one of this file's scenes"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Summary, ExtrapolatesDirectAsTheSquareOfN) {
   // A stored direct run at N0 = 1000 with median 10 ms and quartiles 9 and
   // 12 ms: at N = 3000 the summary gives 9x each, marked extrapolated; the

@@ -228,9 +228,13 @@ TEST(ZeroByShape, NearFieldSkipChangesNoBit) {
                                    precision);
       const bool a = std::string(file) == "a.json";
       if (a) {
-        EXPECT_GT(bw->pairsZeroByShape(), 0);
+        EXPECT_GT(b0->pairs(), bw->pairs()) << "A's band has pairs of a sphere with itself";
       }
-      EXPECT_EQ(bw->pairs() + bw->pairsZeroByShape(), b0->pairs());
+      // Only pairs are left out, and each of them was counted as a
+      // candidate (the count is of candidates, so it may exceed them)
+      EXPECT_LE(bw->pairs(), b0->pairs());
+      EXPECT_GE(bw->candidatesZeroByShape(), b0->pairs() - bw->pairs());
+      EXPECT_EQ(b0->candidatesZeroByShape(), 0);
       RgbField yw = RgbField::Zero(p.size(), 3), y0 = RgbField::Zero(p.size(), 3);
       bw->addTo(x, yw);
       b0->addTo(x, y0);

@@ -151,15 +151,27 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
     spec.convergedTol = c->number();
     if (!(spec.convergedTol > 0.0) || !(spec.convergedTol < 1.0)) c->fail("must be in (0, 1)");
   }
-  std::map<std::string, long> methodMaxN;
+  // A method's largest N: one for every scene, or one per scene (a scene
+  // left out has no limit), keyed by (method, scene)
+  std::map<std::pair<std::string, std::string>, long> methodMaxN;
   if (auto m = root.find("method_max_n")) {
-    if (!m->json().is_object()) m->fail("must be an object {\"method\": N}");
+    if (!m->json().is_object()) m->fail("must be an object {\"method\": N or {\"scene\": N}}");
     for (const auto& [name, value] : m->json().items()) {
       const JsonField f = m->at(name);
       if (std::find(methods.begin(), methods.end(), name) == methods.end()) {
         f.fail(fmt::format("'{}' is not one of this file's methods", name));
       }
-      methodMaxN[name] = static_cast<long>(f.integer());
+      if (!value.is_object()) {
+        for (const auto& scene : scenes) methodMaxN[{name, scene}] = static_cast<long>(f.integer());
+        continue;
+      }
+      for (const auto& [scene, limit] : value.items()) {
+        const JsonField g = f.at(scene);
+        if (std::find(scenes.begin(), scenes.end(), scene) == scenes.end()) {
+          g.fail(fmt::format("'{}' is not one of this file's scenes", scene));
+        }
+        methodMaxN[{name, scene}] = static_cast<long>(g.integer());
+      }
     }
   }
 
@@ -272,7 +284,7 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
   spec.quickConfigs = expand(base, scenes, quick, methods, threads, axes);
   // Methods too slow for the largest sizes stop at their own limit
   const auto tooLarge = [&](const RunConfig& c) {
-    const auto it = methodMaxN.find(c.method.method);
+    const auto it = methodMaxN.find({c.method.method, c.scene});
     return it != methodMaxN.end() && c.n > it->second;
   };
   std::erase_if(spec.configs, tooLarge);

@@ -197,6 +197,20 @@ class NearBandImpl final : public NearBand {
       }
       std::vector<size_t> candidates;
       tileCandidates(blocks_[static_cast<size_t>(t)].centres, candidates);
+      // A tile of one shape drops the blocks of a shape it cannot face
+      // before any receiver looks at them (on scene A, a sphere's own
+      // blocks: all of its band, and most of the band's setup at 1e6)
+      const int tileShape = byShape ? blocks_[static_cast<size_t>(t)].shape : kSeveralShapes;
+      if (tileShape >= 0) {
+        Index owned = 0;
+        for (Index s = s0; s < s1; ++s) owned += owns(order_[static_cast<size_t>(s)]) ? 1 : 0;
+        std::erase_if(candidates, [&](size_t bi) {
+          const Block& b = blocks_[bi];
+          if (!facing->cannotFace(tileShape, b.shape)) return false;
+          zeroByShape += owned * (b.end - b.begin);
+          return true;
+        });
+      }
       // Reserved for the most visits the tile can have: pages beyond its
       // use are never touched (page faults cost more than the traversal)
       mine.reserve(candidates.size() * static_cast<size_t>(kBandBlock));
@@ -219,14 +233,17 @@ class NearBandImpl final : public NearBand {
           const double near2 = b.centres.near2(p.data()), far2 = b.centres.far2(p.data());
           if (!mayHavePairs(b, near2, far2, p.data(), nr)) continue;
           // Sources of a shape the receiver's cannot face: every rule is 0 (up to
-          // the slack of visibility/shape_geometry.hpp)
-          // (the pairs are counted, not visited)
-          const bool zero = byShape && facing->cannotFace(shape, b.shape);
+          // the slack of visibility/shape_geometry.hpp): counted as
+          // candidates, neither visited nor tested pair by pair
+          if (byShape && facing->cannotFace(shape, b.shape)) {
+            zeroByShape += b.end - b.begin;
+            continue;
+          }
           // Wholly inside the moment range (most blocks of a wide band):
           // no per-pair test
           if (near2 >= hi * b.maxMomentLo2 && far2 < lo * b.minOuter2) {
-            (zero ? zeroByShape : count) += b.end - b.begin;
-            if (!zero) mine.push_back(static_cast<std::uint32_t>(bi) << kVisitShift | kMomentLoop);
+            count += b.end - b.begin;
+            mine.push_back(static_cast<std::uint32_t>(bi) << kVisitShift | kMomentLoop);
             continue;
           }
           int inBand = 0, inFine = 0, inOuter = 0, inMoment = 0;
@@ -248,10 +265,6 @@ class NearBandImpl final : public NearBand {
             inOuter += (r2 >= lo * bol[j]) & (r2 < hi * bml[j]);
             inMoment += (r2 >= lo * bml[j]) & (r2 < hi * bou[j]);
           }
-          if (zero) {
-            zeroByShape += inBand;
-            continue;
-          }
           count += inBand;
           const std::uint32_t loops = (inFine > 0 ? kFineLoop : 0u) |
                                       (inOuter > 0 ? kOuterLoop : 0u) |
@@ -268,7 +281,7 @@ class NearBandImpl final : public NearBand {
       recv_[s] = {L.cx[l], L.cy[l], L.cz[l], L.nx[l], L.ny[l], L.nz[l]};
     }
     pairs_ = count;
-    pairsZeroByShape_ = zeroByShape;
+    candidatesZeroByShape_ = zeroByShape;
     seconds_ = timer.seconds();
   }
 
@@ -315,7 +328,7 @@ class NearBandImpl final : public NearBand {
   }
 
   Index pairs() const override { return pairs_; }
-  Index pairsZeroByShape() const override { return pairsZeroByShape_; }
+  Index candidatesZeroByShape() const override { return candidatesZeroByShape_; }
   std::size_t bytes() const override {
     return order_.size() * (sizeof(Index) + sizeof(Real) + sizeof(Receiver) + sizeof(std::uint32_t)) +
            lanes_.size() * (sizeof(LaneBlock<Real>) + sizeof(FineBlock<Real>) + sizeof(OuterBlock<Real>)) +
@@ -460,7 +473,7 @@ class NearBandImpl final : public NearBand {
   // tile's first receiver)
   std::vector<std::vector<std::uint32_t>> tileVisits_;
   std::vector<std::uint32_t> visitEnd_;
-  Index pairs_ = 0, pairsZeroByShape_ = 0;
+  Index pairs_ = 0, candidatesZeroByShape_ = 0;
   double seconds_ = 0;
 };
 

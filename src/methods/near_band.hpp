@@ -42,10 +42,14 @@ class NearBand {
   virtual void addTo(const RgbField& x, RgbField& y) const = 0;
   // Pairs in the band with a non-zero kernel (counted in setup).
   virtual Index pairs() const = 0;
-  // Pairs in the band left out because their shapes cannot face each
-  // other (visibility/shape_facing.hpp): every rule of the band is 0 there (up to
-  // rounding slack: visibility/shape_geometry.hpp).
-  virtual Index pairsZeroByShape() const = 0;
+  // Receiver-source candidates left out because their shapes cannot face
+  // each other (visibility/shape_facing.hpp): every rule of the band is 0
+  // there (up to rounding slack: visibility/shape_geometry.hpp). A
+  // candidate is a source in a block within the band's reach of the
+  // receiver (or of its tile, when the tile has one shape), not
+  // necessarily in the band: counting the band's pairs among them would
+  // cost what skipping them saves.
+  virtual Index candidatesZeroByShape() const = 0;
   virtual std::size_t bytes() const = 0;
   virtual double setupSeconds() const = 0;
 };

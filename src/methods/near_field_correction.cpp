@@ -198,7 +198,7 @@ class ExactNearFieldOperator final : public GatherOperator, public OperatorWrapp
       p["near_exact_radius"] = radii.exact;
       p["near_band_radius"] = radii.band;
       p["near_band_pairs"] = band_ ? band_->pairs() : 0;
-      p["near_band_pairs_zero_by_shape"] = band_ ? band_->pairsZeroByShape() : 0;
+      p["near_band_candidates_zero_by_shape"] = band_ ? band_->candidatesZeroByShape() : 0;
       p["near_band_bytes"] = band_ ? band_->bytes() : 0;
       p["near_band_setup_seconds"] = band_ ? band_->setupSeconds() : 0.0;
     }

@@ -54,7 +54,7 @@ for key in near_exact_pairs near_band_pairs; do
 done
 # The pairs skipped as zero by shape (B: its walls with themselves) are
 # counted over the ranks the same way (the band's may be 0 here: equal only)
-for key in near_pairs_zero_by_shape near_band_pairs_zero_by_shape; do
+for key in near_pairs_zero_by_shape near_band_candidates_zero_by_shape; do
   one=$(jq ".parameters.$key" "$dir/one.json")
   two=$(jq ".parameters.$key" "$dir/two.json")
   [ "$one" != null ] || fail "$key missing from one process's metrics"
