@@ -30,12 +30,12 @@ InteractionList toList(std::vector<std::pair<int, int>> pairs, int nodes, Key ke
 }
 
 // A pass's cost for a pair, in P2P pairs (dual_tree.hpp)
-double farPassCost(const BoxTree& t, int target, int source, int points, double tensorCost, FarPass pass) {
+double farPassCost(const BoxTree& t, int target, int source, int points, const FarCosts& costs, FarPass pass) {
   const double p = static_cast<double>(points);
   switch (pass) {
-    case FarPass::M2L: return tensorCost * p * p;
-    case FarPass::M2P: return t.isLeaf(target) ? tensorCost * static_cast<double>(t.patchesIn(target)) * p : INFINITY;
-    case FarPass::P2L: return t.isLeaf(source) ? tensorCost * static_cast<double>(t.patchesIn(source)) * p : INFINITY;
+    case FarPass::M2L: return costs.m2l(points);
+    case FarPass::M2P: return t.isLeaf(target) ? costs.tensor * static_cast<double>(t.patchesIn(target)) * p : INFINITY;
+    case FarPass::P2L: return t.isLeaf(source) ? costs.tensor * static_cast<double>(t.patchesIn(source)) * p : INFINITY;
     case FarPass::P2P: break;
   }
   return static_cast<double>(t.patchesIn(target)) * static_cast<double>(t.patchesIn(source));
@@ -50,10 +50,10 @@ class Traversal {
   enum class Mode { Greedy, Survey, Planned };
 
   Traversal(const NormalSplitTree& split, const NodeBoxes& boxes, double theta, int points,
-            double tensorCost, MixedPairBudget* mixed, const ZeroByShape* byShape, Mode mode = Mode::Greedy,
+            const FarCosts& costs, MixedPairBudget* mixed, const ZeroByShape* byShape, Mode mode = Mode::Greedy,
             const MixedPlan* plan = nullptr)
       : t_(split.tree), boxes_(boxes), theta_(theta), points_(points),
-        tensorCost_(tensorCost), mixed_(mixed), byShape_(byShape), mode_(mode), plan_(plan) {}
+        costs_(costs), mixed_(mixed), byShape_(byShape), mode_(mode), plan_(plan) {}
 
   // The survey's candidates (Mode::Survey), in visit order
   std::vector<MixedCandidate>& candidates() { return candidates_; }
@@ -265,12 +265,12 @@ class Traversal {
   }
 
   double farCost(int target, int source) const {
-    return farPassCost(t_, target, source, points_, tensorCost_, cheapestFarPass(t_, target, source, points_, tensorCost_));
+    return farPassCost(t_, target, source, points_, costs_, cheapestFarPass(t_, target, source, points_, costs_));
   }
 
   // The cheapest pass for a facing, separated pair (dual_tree.hpp); returns its cost
   double farOrDirect(int target, int source, Index pairs) {
-    if (cheapestPass(t_, target, source, points_, tensorCost_) == FarPass::P2P) {
+    if (cheapestPass(t_, target, source, points_, costs_) == FarPass::P2P) {
       addDirect(target, source, PairClass::Facing);
       return static_cast<double>(pairs);
     }
@@ -281,7 +281,7 @@ class Traversal {
 
   // Into the cheapest far pass's list
   void addFar(int target, int source) {
-    switch (cheapestFarPass(t_, target, source, points_, tensorCost_)) {
+    switch (cheapestFarPass(t_, target, source, points_, costs_)) {
       case FarPass::M2L: far_.emplace_back(target, source); break;
       case FarPass::M2P: m2p_.emplace_back(target, source); break;
       default: p2l_.emplace_back(target, source); break;
@@ -316,7 +316,7 @@ class Traversal {
   const NodeBoxes& boxes_;
   double theta_;
   int points_;
-  double tensorCost_;
+  FarCosts costs_;
   MixedPairBudget* mixed_;
   const ZeroByShape* byShape_;
   Mode mode_;
@@ -329,18 +329,18 @@ class Traversal {
 
 }  // namespace
 
-FarPass cheapestFarPass(const BoxTree& tree, int target, int source, int points, double tensorCost) {
-  const double m2l = farPassCost(tree, target, source, points, tensorCost, FarPass::M2L);
-  const double m2p = farPassCost(tree, target, source, points, tensorCost, FarPass::M2P);
-  const double p2l = farPassCost(tree, target, source, points, tensorCost, FarPass::P2L);
+FarPass cheapestFarPass(const BoxTree& tree, int target, int source, int points, const FarCosts& costs) {
+  const double m2l = farPassCost(tree, target, source, points, costs, FarPass::M2L);
+  const double m2p = farPassCost(tree, target, source, points, costs, FarPass::M2P);
+  const double p2l = farPassCost(tree, target, source, points, costs, FarPass::P2L);
   if (m2l <= std::min(m2p, p2l)) return FarPass::M2L;
   return m2p <= p2l ? FarPass::M2P : FarPass::P2L;
 }
 
-FarPass cheapestPass(const BoxTree& tree, int target, int source, int points, double tensorCost) {
-  const FarPass far = cheapestFarPass(tree, target, source, points, tensorCost);
-  const double p2p = farPassCost(tree, target, source, points, tensorCost, FarPass::P2P);
-  return p2p <= farPassCost(tree, target, source, points, tensorCost, far) ? FarPass::P2P : far;
+FarPass cheapestPass(const BoxTree& tree, int target, int source, int points, const FarCosts& costs) {
+  const FarPass far = cheapestFarPass(tree, target, source, points, costs);
+  const double p2p = farPassCost(tree, target, source, points, costs, FarPass::P2P);
+  return p2p <= farPassCost(tree, target, source, points, costs, far) ? FarPass::P2P : far;
 }
 
 InteractionList farList(std::vector<std::pair<int, int>> pairs, int nodes) {
@@ -352,17 +352,17 @@ InteractionList directList(std::vector<std::pair<int, int>> pairs, const BoxTree
 }
 
 DualTreeLists dualTreeLists(const NormalSplitTree& split, const NodeBoxes& boxes, double theta,
-                            int interpolationPoints, double tensorCost, MixedPairBudget* mixed,
+                            int interpolationPoints, const FarCosts& costs, MixedPairBudget* mixed,
                             const ZeroByShape* byShape, MixedOrder order) {
   if (!mixed || order == MixedOrder::BreadthFirst) {
-    return Traversal(split, boxes, theta, interpolationPoints, tensorCost, mixed, byShape).run(split.roots);
+    return Traversal(split, boxes, theta, interpolationPoints, costs, mixed, byShape).run(split.roots);
   }
   // Survey, plan, then the traversal that admits the plan (mixed_order.hpp)
   Timer timer;
   std::vector<MixedCandidate> candidates;
   Index surveyed = 0;
   {
-    Traversal survey(split, boxes, theta, interpolationPoints, tensorCost, mixed, byShape, Traversal::Mode::Survey);
+    Traversal survey(split, boxes, theta, interpolationPoints, costs, mixed, byShape, Traversal::Mode::Survey);
     surveyed = survey.run(split.roots).nodePairsVisited;
     candidates = std::move(survey.candidates());
   }
@@ -372,7 +372,7 @@ DualTreeLists dualTreeLists(const NormalSplitTree& split, const NodeBoxes& boxes
   const MixedPlan plan = planMixedPairs(*mixed, candidates, priorities, &screen, &check, &admit);
   const auto count = static_cast<Index>(candidates.size());
   candidates = {};
-  DualTreeLists out = Traversal(split, boxes, theta, interpolationPoints, tensorCost, mixed, byShape,
+  DualTreeLists out = Traversal(split, boxes, theta, interpolationPoints, costs, mixed, byShape,
                                 Traversal::Mode::Planned, &plan)
                           .run(split.roots);
   out.mixedCandidates = count;

@@ -44,6 +44,21 @@ namespace radfmm {
 // choice between the far passes and P2P.
 constexpr double kTensorCostPerPair = 2.0;
 
+// What the far passes cost, in P2P pairs: one tensor evaluation (M2P and
+// P2L evaluate |T| P or |S| P of them, an M2L made on the fly P^2), and
+// an M2L entry's share of that where its operator is precomputed
+// (m2lShare < 1: mlfmm's --m2l per-offset).
+struct FarCosts {
+  double tensor = kTensorCostPerPair;
+  double m2lShare = 1.0;
+  // From a tensor cost alone (what the tests ask for): M2L on the fly
+  FarCosts(double tensorCost = kTensorCostPerPair, double m2lShareOfTensors = 1.0)  // NOLINT: implicit
+      : tensor(tensorCost), m2lShare(m2lShareOfTensors) {}
+  double m2l(int points) const {
+    return m2lShare * tensor * static_cast<double>(points) * static_cast<double>(points);
+  }
+};
+
 struct DualTreeLists {
   InteractionList far;     // per target node: M2L source nodes, ascending
   InteractionList m2p;     // per target leaf: sources whose multipole its patches gather
@@ -89,23 +104,23 @@ struct DualTreeLists {
 // (source a leaf) |S| P, P2P |T| |S| pairs.
 enum class FarPass { M2L, M2P, P2L, P2P };
 FarPass cheapestPass(const BoxTree& tree, int target, int source, int interpolationPoints,
-                     double tensorCost);
+                     const FarCosts& costs);
 // The cheapest far pass alone (M2L, M2P or P2L): a mixed pair the budget
 // admits as smooth goes through it whatever P2P costs.
 FarPass cheapestFarPass(const BoxTree& tree, int target, int source, int interpolationPoints,
-                        double tensorCost);
+                        const FarCosts& costs);
 
 // (target, source) pairs as lists: far sources by node id, direct sources
 // by patch row (the P2P loop reads them in that order).
 InteractionList farList(std::vector<std::pair<int, int>> pairs, int nodes);
 InteractionList directList(std::vector<std::pair<int, int>> pairs, const BoxTree& tree);
 
-// tensorCost: kTensorCostPerPair, or what a test asks for. mixed: null
+// costs: the passes' (FarCosts), a tensor cost alone where a test asks for one. mixed: null
 // (every mixed pair refined to P2P, exact) or the budget, which the
 // traversal spends in `order`. byShape: null (the bounds alone) or the
 // nodes' shapes.
 DualTreeLists dualTreeLists(const NormalSplitTree& split, const NodeBoxes& boxes, double theta,
-                            int interpolationPoints, double tensorCost = kTensorCostPerPair,
+                            int interpolationPoints, const FarCosts& costs = FarCosts(),
                             MixedPairBudget* mixed = nullptr, const ZeroByShape* byShape = nullptr,
                             MixedOrder order = MixedOrder::BreadthFirst);
 

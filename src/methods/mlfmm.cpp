@@ -33,6 +33,7 @@ void validate(const MlfmmOptions& o) {
     throw InputError(fmt::format("--order {}: must be an integer in [1, {}]", o.order, kMaxChebyshevOrder));
   }
   if (!(o.tensorCost > 0.0)) throw InputError("mlfmm tensor cost must be > 0");
+  if (!(o.m2lCostShare > 0.0 && o.m2lCostShare <= 1.0)) throw InputError("mlfmm M2L cost share must be in (0, 1]");
   if (!(o.theta > 0.0 && o.theta < 1.0)) {
     throw InputError(fmt::format("--theta {}: must be in (0, 1)", o.theta));
   }
@@ -64,6 +65,7 @@ void setM2lMode(MlfmmOptions& o, const std::string& name, double tolerance) {
   o.m2lBySymmetry = true;
   o.m2lPerOffsetMinEntries = kPerOffsetMinEntries;
   o.m2lRankTolerance = tolerance;
+  o.m2lCostShare = kPerOffsetM2lCostShare;
 }
 
 namespace {
@@ -98,7 +100,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       byShape_ = std::make_unique<ZeroByShape>(zeroByShape(t, patches, facing ? *facing : shapeFacing(patches)));
     }
     setupLap("zero-by-shape", stage);
-    lists_ = dualTreeLists(split_, boxes, options_.theta, points_, options_.tensorCost, budget_.get(),
+    lists_ = dualTreeLists(split_, boxes, options_.theta, points_, farCosts(), budget_.get(),
                            byShape_.get(), options_.mixedOrder);
     if (budget_) budget_->release();
     setupLap("traversal", stage);
@@ -148,7 +150,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     Timer timer;
     const long long cap = static_cast<long long>(options_.leafSize) * options_.leafSize;
     OccludedLists o = occludeLists(
-        split_, boxes_, std::move(lists_), points_, options_.tensorCost,
+        split_, boxes_, std::move(lists_), points_, farCosts(),
         [&](int a, int b, FarClassCounts& c) { return classifier.classify(a, b, c, cap); },
         [&](int a, int b) {
           return classifier.culled(a, b) ? FarClass::Visible
@@ -347,6 +349,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   }
 
  private:
+  // The far passes' costs for the traversal's choices (dual_tree.hpp)
+  FarCosts farCosts() const { return {options_.tensorCost, options_.m2lCostShare}; }
+
   // How often the M2L entries share an operator (methods/m2l_offsets.hpp):
   // counted once per list of far entries (planM2l clears it), when asked
   const M2lOffsetCount& m2lOffsets() const {

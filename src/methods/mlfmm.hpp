@@ -55,6 +55,10 @@ struct MlfmmOptions {
   // far passes and P2P (dual_tree.hpp); tests set it near 0 to send every
   // facing, separated pair through the far field at small N.
   double tensorCost = kTensorCostPerPair;
+  // A precomputed M2L entry's cost as a share of the P^2 tensor
+  // evaluations of one made on the fly, for the same choice (FarCosts in
+  // dual_tree.hpp); 1 on the fly. Set by setM2lMode for per-offset.
+  double m2lCostShare = 1.0;
   double mixedTolerance = kDefaultMixedTolerance;  // >= 0; 0: exact refinement
   // The bound w_j on every source's radiosity the budget assumes; 0: from
   // the scene (radiosityBounds in methods/mixed_pairs.hpp). Tests set the
@@ -103,6 +107,12 @@ struct MlfmmOptions {
 // (README, "mlfmm").
 constexpr double kDefaultM2lRankTolerance = 1e-7;
 constexpr int kPerOffsetMinEntries = 8;
+// Its M2L entry's cost against one made on the fly, for the traversal's
+// choice of far pass or P2P: measured on scene B at N = 2e5 (point rule,
+// 2 threads), 3.1 us an entry against 14.9 us (M2L stage seconds over
+// entries). At 1 the shared cube's tree sends more pairs to P2P than each
+// class's own cube does, and per-offset gains nothing.
+constexpr double kPerOffsetM2lCostShare = 0.25;
 // name: on-the-fly (the default, nothing changed) | per-offset; tolerance
 // in (0, 1). InputError naming --m2l or --m2l-tol otherwise.
 void setM2lMode(MlfmmOptions& options, const std::string& name, double tolerance);

@@ -26,9 +26,9 @@ struct Item {
 class Refinement {
  public:
   Refinement(const NormalSplitTree& split, const NodeBoxes& boxes, DualTreeLists& lists, int points,
-             double tensorCost, const NodePairClassifier& classify, const NodePairProof& prove,
+             const FarCosts& costs, const NodePairClassifier& classify, const NodePairProof& prove,
              OccludedLists& out)
-      : t_(split.tree), boxes_(boxes), l_(lists), points_(points), tensorCost_(tensorCost),
+      : t_(split.tree), boxes_(boxes), l_(lists), points_(points), costs_(costs),
         classify_(classify), prove_(prove), out_(out) {}
 
   void run() {
@@ -178,7 +178,7 @@ class Refinement {
     const int target = item.target, source = item.source;
     const bool mixed = item.mixed;
     const Index n = pairs(target, source);
-    switch (cheapestPass(t_, target, source, points_, tensorCost_)) {
+    switch (cheapestPass(t_, target, source, points_, costs_)) {
       case FarPass::M2L: far_.emplace_back(target, source); break;
       case FarPass::M2P: m2p_.emplace_back(target, source); break;
       case FarPass::P2L: p2l_.emplace_back(target, source); break;
@@ -195,7 +195,7 @@ class Refinement {
   const NodeBoxes& boxes_;
   DualTreeLists& l_;
   int points_;
-  double tensorCost_;
+  FarCosts costs_;
   const NodePairClassifier& classify_;
   const NodePairProof& prove_;
   OccludedLists& out_;
@@ -206,11 +206,11 @@ class Refinement {
 }  // namespace
 
 OccludedLists occludeLists(const NormalSplitTree& split, const NodeBoxes& boxes, DualTreeLists lists,
-                           int interpolationPoints, double tensorCost,
+                           int interpolationPoints, const FarCosts& costs,
                            const NodePairClassifier& classify, const NodePairProof& prove) {
   OccludedLists out;
   out.lists = std::move(lists);
-  Refinement(split, boxes, out.lists, interpolationPoints, tensorCost, classify, prove, out).run();
+  Refinement(split, boxes, out.lists, interpolationPoints, costs, classify, prove, out).run();
   return out;
 }
 

@@ -54,7 +54,7 @@ struct OccludedLists {
 };
 
 OccludedLists occludeLists(const NormalSplitTree& split, const NodeBoxes& boxes, DualTreeLists lists,
-                           int interpolationPoints, double tensorCost,
+                           int interpolationPoints, const FarCosts& costs,
                            const NodePairClassifier& classify, const NodePairProof& prove);
 
 }  // namespace radfmm

@@ -1,0 +1,82 @@
+// The traversal's far-pass costs (FarCosts, methods/dual_tree.hpp): a
+// cheaper M2L entry moves facing, separated pairs from P2P to M2L, and
+// every patch pair stays in exactly one class whatever the costs.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "boxes/admissibility.hpp"
+#include "core/error.hpp"
+#include "boxes/normal_split.hpp"
+#include "methods/dual_tree.hpp"
+#include "methods/mlfmm.hpp"
+#include "scene/generate.hpp"
+#include "scene/scene_file.hpp"
+
+namespace radfmm {
+namespace {
+
+struct Tree {
+  Patches patches;
+  NormalSplitTree split;
+  NodeBoxes boxes;
+};
+
+// Scene B at N = 20,000, leaf size 64, order 5 (125 points): the default
+// costs keep most separated pairs at the finer levels in P2P there
+Tree sceneB() {
+  Tree t;
+  t.patches = generateScene(loadScene(std::string(RADFMM_SOURCE_DIR) + "/scenes/b.json"), 20000).patches;
+  const KernelFrame frame = kernelFrame(t.patches);
+  Vec3Field centres(t.patches.size(), 3);
+  for (Index i = 0; i < t.patches.size(); ++i) {
+    centres.row(i) = frame.fromWorld(t.patches.centre.row(i).transpose()).transpose();
+  }
+  t.split = normalSplitTree(centres, t.patches.normal, 64);
+  t.boxes = nodeBoxes(t.split.tree, centres, t.patches.normal);
+  return t;
+}
+
+TEST(FarCosts, CheaperM2lEntriesMovePairsFromP2pToM2l) {
+  const Tree t = sceneB();
+  const int points = 125;
+  const DualTreeLists plain = dualTreeLists(t.split, t.boxes, 0.5, points, kTensorCostPerPair);
+  const DualTreeLists same = dualTreeLists(t.split, t.boxes, 0.5, points, FarCosts(kTensorCostPerPair, 1.0));
+  const DualTreeLists cheap =
+      dualTreeLists(t.split, t.boxes, 0.5, points, FarCosts(kTensorCostPerPair, kPerOffsetM2lCostShare));
+  // Share 1 is the tensor cost alone: the same lists, entry for entry
+  EXPECT_EQ(same.far.source, plain.far.source);
+  EXPECT_EQ(same.direct.source, plain.direct.source);
+  // A quarter of the cost: more M2L entries, fewer P2P pairs (at this N
+  // and leaf size, most of the far field's candidates are on the margin)
+  EXPECT_GT(cheap.far.source.size(), plain.far.source.size());
+  EXPECT_LT(cheap.directPairs, plain.directPairs);
+  // Every patch pair in one class, under either costs (exact counts)
+  const Index n = t.patches.size();
+  for (const DualTreeLists* l : {&plain, &cheap}) {
+    EXPECT_EQ(l->zeroPairs + l->farPairs + l->directPairs, n * n);
+  }
+  // The zero pairs do not depend on the costs
+  EXPECT_EQ(cheap.zeroPairs, plain.zeroPairs);
+}
+
+TEST(FarCosts, PerOffsetModeSetsItsShareAndBadSharesAreRefused) {
+  MlfmmOptions o;
+  EXPECT_EQ(o.m2lCostShare, 1.0);
+  setM2lMode(o, "per-offset", kDefaultM2lRankTolerance);
+  EXPECT_EQ(o.m2lCostShare, kPerOffsetM2lCostShare);
+  MlfmmOptions onTheFly;
+  setM2lMode(onTheFly, "on-the-fly", kDefaultM2lRankTolerance);
+  EXPECT_EQ(onTheFly.m2lCostShare, 1.0);
+  // A share of 0 or above 1 is no cost model: refused before any work
+  const Tree t = sceneB();
+  for (double share : {0.0, -1.0, 1.5}) {
+    MlfmmOptions bad;
+    bad.m2lCostShare = share;
+    EXPECT_THROW(makeMlfmm(t.patches, bad, Precision::Float), InputError) << share;
+  }
+}
+
+}  // namespace
+}  // namespace radfmm
