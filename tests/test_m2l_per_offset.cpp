@@ -140,5 +140,50 @@ TEST(M2lPerOffsetThreads, TasksGiveTheOnTheFlySumsOnTheSameTree) {
   }
 }
 
+// A tree whose M2L keys the range finder sketches: order 5 (3P = 375), so
+// that sketches of 64 and 128 samples are below half the full rank; at a
+// tolerance of 1e-9 many keys need more than the first 64. (Written by a
+// helper with a shared-basis form, branch sbasis, not merged: README.)
+MlfmmOptions sketched(double tolerance) {
+  MlfmmOptions o = perOffset(16);
+  setM2lMode(o, "per-offset", tolerance);
+  o.m2lPerOffsetMinEntries = 1;
+  o.order = 5;
+  return o;
+}
+
+TEST(M2lPerOffsetThreads, TasksGiveTheOnTheFlySumsWhereTheRangeFinderSketches) {
+  // Per-offset against the same tree's on-the-fly M2L (double), at order 5
+  // where the range finder sketches (the order-3 test above reaches the
+  // full SVD on every key). Each entry's operator is off by at most
+  // 1.5 tol s_0 of its key (m2l_low_rank.hpp); an entry's exact share of
+  // the locals is up to s_0 |M| of the same key, and the shares of one
+  // receiver add (the kernel and the test field are >= 0), so the locals'
+  // error is at most that factor of their size. L2L and L2P, the same
+  // linear maps in both runs, carry it to y with their interpolation's
+  // Lebesgue constants (order 5, over a few levels: taken as 10, covering
+  // too a multipole not along its key's leading singular vector). Bound:
+  // 10 x 1.5 tol of max |y|. Measured at 1e-9: 3.3e-11 (B), 4.1e-11 (A);
+  // the range finder without its residual check gives 5.7e-8 on B.
+  const double tol = 1e-9;
+  for (const char* file : {"b.json", "a.json"}) {
+    SCOPED_TRACE(file);
+    const Patches& p = testing::cachedScene(file, 3000).patches;
+    const RgbField x = testField(p.size());
+    MlfmmOptions fly = sketched(tol);
+    fly.m2lPerOffsetMinEntries = 0;
+    const RgbField reference = applyOnce(*makeMlfmm(p, fly, Precision::Double), x);
+    const double scale = reference.cwiseAbs().maxCoeff();
+    auto op = makeMlfmm(p, sketched(tol), Precision::Double);
+    const RgbField y = applyOnce(*op, x);
+    const auto per = op->parameters()["m2l_per_offset"];
+    EXPECT_GT(per["covered_entries"].get<Index>(), 0);
+    EXPECT_LT(per["mean_samples"].get<double>(), 375.0) << "the range finder sketches";
+    const double err = (y - reference).cwiseAbs().maxCoeff() / scale;
+    RecordProperty(std::string(file) + " per-offset", ::testing::PrintToString(err));
+    EXPECT_LT(err, 10 * 1.5 * tol) << per.dump();
+  }
+}
+
 }  // namespace
 }  // namespace radfmm
