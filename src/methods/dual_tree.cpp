@@ -13,19 +13,27 @@ namespace {
 size_t at(int i) { return static_cast<size_t>(i); }
 
 // Pairs (target, source) as compressed rows over target ids, sources
-// ordered by `key` within a row.
+// ordered by `key` within a row. Bucketed by target (counting sort), then
+// each row sorted alone: one sort of the whole vector, by (target, key),
+// was most of the lists' 4 s at N = 1e6 on scene A. No two pairs of a row
+// share a key (a patch pair is in one node pair only; a node and its first
+// child share patchBegin, but one covers the other), so the rows do not
+// depend on the sort.
 template <class Key>
 InteractionList toList(std::vector<std::pair<int, int>> pairs, int nodes, Key key) {
-  std::sort(pairs.begin(), pairs.end(), [&](const auto& x, const auto& y) {
-    return x.first != y.first ? x.first < y.first : key(x.second) < key(y.second);
-  });
   InteractionList l;
   l.begin.assign(at(nodes) + 1, 0);
-  for (const auto& [t, s] : pairs) {
-    ++l.begin[at(t) + 1];
-    l.source.push_back(s);
-  }
+  for (const auto& p : pairs) ++l.begin[at(p.first) + 1];
   for (size_t k = 1; k < l.begin.size(); ++k) l.begin[k] += l.begin[k - 1];
+  l.source.resize(pairs.size());
+  std::vector<Index> next(l.begin.begin(), l.begin.end() - 1);
+  for (const auto& [t, s] : pairs) l.source[static_cast<size_t>(next[at(t)]++)] = s;
+  pairs = {};
+#pragma omp parallel for schedule(dynamic, 256)
+  for (int t = 0; t < nodes; ++t) {
+    std::sort(l.source.begin() + l.begin[at(t)], l.source.begin() + l.begin[at(t) + 1],
+              [&](int x, int y) { return key(x) < key(y); });
+  }
   return l;
 }
 
@@ -62,11 +70,13 @@ class Traversal {
     for (int a : roots) {
       for (int b : roots) queue_.push_back({a, b, -1});
     }
-    // In chunks of the queue: the classification and the mixed pairs'
-    // screens (pure functions of the pair and of the budget spent before the
-    // chunk) in parallel; then, in queue order, which screened pairs the
-    // exact check gets within its cap; those checks in parallel; then the
-    // visits in queue order, so that the budget is spent as by one thread
+    // In chunks of the queue: the mixed pairs' screens (pure functions of
+    // the pair and of the budget spent before the chunk) in parallel; then,
+    // in queue order, which screened pairs the exact check gets within its
+    // cap; those checks in parallel; then the visits in queue order, so that
+    // the budget is spent as by one thread. The classification depends on
+    // the pair alone: it runs ahead of the chunks, on more pairs at once
+    // (classifyAhead)
     std::vector<Queued> chunk;
     std::vector<size_t> storageAt;  // per chunk pair: its screen's and check's rows in the buffers
     std::vector<Classified> classified;
@@ -79,32 +89,15 @@ class Traversal {
     Timer timer;
     while (!queue_.empty()) {
       chunk.clear();
+      classified.clear();
       size_t checkableRows = 0;
       while (!queue_.empty() && chunk.size() < kChunkPairs && checkableRows < kChunkRows) {
+        if (aheadNext_ == ahead_.size()) classifyAhead();
         chunk.push_back(queue_.front());
         queue_.pop_front();
+        classified.push_back(ahead_[aheadNext_++]);
         const Queued& q = chunk.back();
         if (screening() && mixed_->checkable(q.target, q.source)) checkableRows += mixed_->errorRows(q.target);
-      }
-      classified.assign(chunk.size(), {});
-      const auto count = static_cast<Index>(chunk.size());
-#pragma omp parallel for schedule(dynamic, 16)
-      for (Index k = 0; k < count; ++k) {
-        const int target = chunk[static_cast<size_t>(k)].target, source = chunk[static_cast<size_t>(k)].source;
-        Classified& c = classified[static_cast<size_t>(k)];
-        c.bounds = pairBounds(boxes_, target, source);
-        c.cls = classify(c.bounds);
-        if (byShape_ && byShape_->zero(target, source)) {
-          // Zero whatever the bounds say (their class kept for the metrics)
-          c.byShape = true;
-          c.boundsCls = c.cls;
-          c.cls = PairClass::Zero;
-          continue;
-        }
-        c.screened = c.cls == PairClass::Mixed && mixed_ && mixed_->checkable(target, source);
-        if (!c.screened) continue;
-        c.smooth = separated(target, source) &&
-                   farCost(target, source) < static_cast<double>(t_.patchesIn(target) * t_.patchesIn(source));
       }
       // The screened pairs' rows in the buffers (breadth first only)
       toScreen.clear();
@@ -120,8 +113,12 @@ class Traversal {
         screenRows.resize(rows);
         checkRows.resize(rows);
       }
+      // No team for an empty or one-pair loop: past the check's cap, most
+      // chunks at N = 1e6 check nothing, and on two cores of a virtual
+      // machine each wake-up of the sleeping threads costs (passive waits,
+      // Makefile)
       const auto screens = static_cast<Index>(toScreen.size());
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) if (screens > 1)
       for (Index m = 0; m < screens; ++m) {
         const size_t k = toScreen[static_cast<size_t>(m)];
         Classified& c = classified[k];
@@ -137,7 +134,7 @@ class Traversal {
       }
       lap(out_.stages.reserve, timer);
       const auto checks = static_cast<Index>(toCheck.size());
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) if (checks > 1)
       for (Index m = 0; m < checks; ++m) {
         const size_t k = toCheck[static_cast<size_t>(m)];
         classified[k].check = mixed_->check(chunk[k].target, chunk[k].source, checkRows.data() + storageAt[k]);
@@ -162,6 +159,11 @@ class Traversal {
   // pairs keep two threads busy, 2^21 doubles per buffer bound them to 32 MB.
   static constexpr size_t kChunkPairs = 4096;
   static constexpr size_t kChunkRows = size_t(1) << 21;
+  // Pairs classified at once, ahead of the chunks: one parallel loop for
+  // sixteen chunks' worth (at N = 1e6 on scene A one per chunk was 16,500
+  // team wake-ups). Their order in the queue is kept, so nothing but the
+  // timing depends on it.
+  static constexpr size_t kClassifyPairs = 16 * kChunkPairs;
 
   // A node pair to visit, and the candidate (Mode::Survey) it descends from, -1 for none
   struct Queued {
@@ -187,6 +189,36 @@ class Traversal {
     bool checked = false;   // and checked exactly
     MixedPairBudget::Errors check;
   };
+
+  // The classes (and, for the mixed pairs the budget may screen, whether
+  // it may admit them as smooth) of the next pairs of the queue, into
+  // ahead_, in queue order, once the previous ones are all taken. Pure: a
+  // function of each pair alone.
+  void classifyAhead() {
+    const size_t count = std::min(queue_.size(), kClassifyPairs);
+    ahead_.assign(count, Classified{});
+    aheadNext_ = 0;
+    const auto n = static_cast<Index>(count);
+#pragma omp parallel for schedule(dynamic, 16) if (n > 16)
+    for (Index k = 0; k < n; ++k) {
+      const Queued& q = queue_[static_cast<size_t>(k)];
+      Classified& c = ahead_[static_cast<size_t>(k)];
+      const int target = q.target, source = q.source;
+      c.bounds = pairBounds(boxes_, target, source);
+      c.cls = classify(c.bounds);
+      if (byShape_ && byShape_->zero(target, source)) {
+        // Zero whatever the bounds say (their class kept for the metrics)
+        c.byShape = true;
+        c.boundsCls = c.cls;
+        c.cls = PairClass::Zero;
+        continue;
+      }
+      c.screened = c.cls == PairClass::Mixed && mixed_ && mixed_->checkable(target, source);
+      if (!c.screened) continue;
+      c.smooth = separated(target, source) &&
+                 farCost(target, source) < static_cast<double>(t_.patchesIn(target) * t_.patchesIn(source));
+    }
+  }
 
   void visit(const Queued& q, const Classified& c) {
     const int target = q.target, source = q.source;
@@ -323,6 +355,11 @@ class Traversal {
   const MixedPlan* plan_;  // Mode::Planned
   std::vector<MixedCandidate> candidates_;  // Mode::Survey
   std::deque<Queued> queue_;  // the pairs to visit, a queue (breadth first)
+  // The classes of queue_'s first pairs (classifyAhead): ahead_[aheadNext_]
+  // is the front's. A vector, not a deque: libstdc++'s deque holds three
+  // of these per 512-byte block, a malloc and a free per three pairs
+  std::vector<Classified> ahead_;
+  size_t aheadNext_ = 0;
   std::vector<std::pair<int, int>> far_, m2p_, p2l_, direct_;
   DualTreeLists out_;
 };
