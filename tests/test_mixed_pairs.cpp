@@ -171,7 +171,8 @@ TEST(MixedPairs, ScreenStopsEarlyOnlyWhenBothBoundsMissAndTheCapIsSpent) {
   // stops (decidedRefine) must have, in the full screen's rows, a receiver
   // whose zero bound exceeds the tolerance and, where smooth is allowed, one
   // whose smooth bound does; every other screen's rows and units are the
-  // full screen's, bit for bit (the same arithmetic). The tolerance, 1e-5,
+  // full screen's, bit for bit (the same arithmetic); and every screen
+  // whose bounds both miss stops. The tolerance, 1e-5,
   // makes each outcome occur, including "zero misses, smooth fits", where
   // stopping would refuse a pair the bounds admit as smooth.
   const double tolerance = 1e-5;
@@ -197,6 +198,11 @@ TEST(MixedPairs, ScreenStopsEarlyOnlyWhenBothBoundsMissAndTheCapIsSpent) {
           smoothMax = std::max(smoothMax, a.bound.smooth[k]);
         }
         if (smoothAllowed && zeroMax > tolerance && smoothMax <= tolerance) ++zeroMissSmoothFits;
+        // and conversely: where both miss, the capped screen stops, however
+        // far into the rows the first misses are (the blocks decide how
+        // soon, not whether)
+        const bool bothMiss = zeroMax > tolerance && (!smoothAllowed || smoothMax > tolerance);
+        EXPECT_EQ(b.decidedRefine, bothMiss) << target << " <- " << source;
         if (b.decidedRefine) {
           ++stopped;
           EXPECT_GT(zeroMax, tolerance) << target << " <- " << source;

@@ -168,9 +168,15 @@ MixedPairBudget::Screen MixedPairBudget::screen(int target, int source, bool smo
   const double pairs = static_cast<double>(rows) * static_cast<double>(j1 - j0);
   const bool checkLeft = reservedPairs_ + pairs <= maxCheckedPairs_;
   int zeroOut = 0, smoothOut = 0;
-  // In blocks of receivers, so that a pair decided for refinement stops
-  for (Index b0 = i0; b0 < i1; b0 += kScreenBlock) {
-    const Index b1 = std::min(i1, b0 + kScreenBlock);
+  // In blocks of receivers, so that a pair decided for refinement stops.
+  // Once the cap is spent the first block is one receiver: both its
+  // bounds miss in most such screens (of the 35 million at N = 1e6 on
+  // scene A, 32 million stop), and a whole first block was most of their
+  // cost. Whether a screen stops does not depend on the blocks (on any
+  // receiver's misses), only how soon.
+  Index block = checkLeft ? kScreenBlock : 1;
+  for (Index b0 = i0; b0 < i1; b0 += block, block = kScreenBlock) {
+    const Index b1 = std::min(i1, b0 + block);
 #pragma omp simd reduction(max : zeroUnit, smoothUnit) reduction(| : zeroOut, smoothOut, zeroOver, smoothOver)
     for (Index i = b0; i < b1; ++i) {
       const double dlo[3] = {lo0 - x[i], lo1 - y[i], lo2 - z[i]};
