@@ -70,13 +70,11 @@ class Traversal {
     for (int a : roots) {
       for (int b : roots) queue_.push_back({a, b, -1});
     }
-    // In chunks of the queue: the mixed pairs' screens (pure functions of
-    // the pair and of the budget spent before the chunk) in parallel; then,
-    // in queue order, which screened pairs the exact check gets within its
-    // cap; those checks in parallel; then the visits in queue order, so that
-    // the budget is spent as by one thread. The classification depends on
-    // the pair alone: it runs ahead of the chunks, on more pairs at once
-    // (classifyAhead)
+    // In chunks of the queue: the classification and the mixed pairs'
+    // screens (pure functions of the pair and of the budget spent before the
+    // chunk) in parallel; then, in queue order, which screened pairs the
+    // exact check gets within its cap; those checks in parallel; then the
+    // visits in queue order, so that the budget is spent as by one thread
     std::vector<Queued> chunk;
     std::vector<size_t> storageAt;  // per chunk pair: its screen's and check's rows in the buffers
     std::vector<Classified> classified;
@@ -89,15 +87,32 @@ class Traversal {
     Timer timer;
     while (!queue_.empty()) {
       chunk.clear();
-      classified.clear();
       size_t checkableRows = 0;
       while (!queue_.empty() && chunk.size() < kChunkPairs && checkableRows < kChunkRows) {
-        if (aheadNext_ == ahead_.size()) classifyAhead();
         chunk.push_back(queue_.front());
         queue_.pop_front();
-        classified.push_back(ahead_[aheadNext_++]);
         const Queued& q = chunk.back();
         if (screening() && mixed_->checkable(q.target, q.source)) checkableRows += mixed_->errorRows(q.target);
+      }
+      classified.assign(chunk.size(), {});
+      const auto count = static_cast<Index>(chunk.size());
+#pragma omp parallel for schedule(dynamic, 16)
+      for (Index k = 0; k < count; ++k) {
+        const int target = chunk[static_cast<size_t>(k)].target, source = chunk[static_cast<size_t>(k)].source;
+        Classified& c = classified[static_cast<size_t>(k)];
+        c.bounds = pairBounds(boxes_, target, source);
+        c.cls = classify(c.bounds);
+        if (byShape_ && byShape_->zero(target, source)) {
+          // Zero whatever the bounds say (their class kept for the metrics)
+          c.byShape = true;
+          c.boundsCls = c.cls;
+          c.cls = PairClass::Zero;
+          continue;
+        }
+        c.screened = c.cls == PairClass::Mixed && mixed_ && mixed_->checkable(target, source);
+        if (!c.screened) continue;
+        c.smooth = separated(target, source) &&
+                   farCost(target, source) < static_cast<double>(t_.patchesIn(target) * t_.patchesIn(source));
       }
       // The screened pairs' rows in the buffers (breadth first only)
       toScreen.clear();
@@ -159,11 +174,6 @@ class Traversal {
   // pairs keep two threads busy, 2^21 doubles per buffer bound them to 32 MB.
   static constexpr size_t kChunkPairs = 4096;
   static constexpr size_t kChunkRows = size_t(1) << 21;
-  // Pairs classified at once, ahead of the chunks: one parallel loop for
-  // sixteen chunks' worth (at N = 1e6 on scene A one per chunk was 16,500
-  // team wake-ups). Their order in the queue is kept, so nothing but the
-  // timing depends on it.
-  static constexpr size_t kClassifyPairs = 16 * kChunkPairs;
 
   // A node pair to visit, and the candidate (Mode::Survey) it descends from, -1 for none
   struct Queued {
@@ -189,36 +199,6 @@ class Traversal {
     bool checked = false;   // and checked exactly
     MixedPairBudget::Errors check;
   };
-
-  // The classes (and, for the mixed pairs the budget may screen, whether
-  // it may admit them as smooth) of the next pairs of the queue, into
-  // ahead_, in queue order, once the previous ones are all taken. Pure: a
-  // function of each pair alone.
-  void classifyAhead() {
-    const size_t count = std::min(queue_.size(), kClassifyPairs);
-    ahead_.assign(count, Classified{});
-    aheadNext_ = 0;
-    const auto n = static_cast<Index>(count);
-#pragma omp parallel for schedule(dynamic, 16) if (n > 16)
-    for (Index k = 0; k < n; ++k) {
-      const Queued& q = queue_[static_cast<size_t>(k)];
-      Classified& c = ahead_[static_cast<size_t>(k)];
-      const int target = q.target, source = q.source;
-      c.bounds = pairBounds(boxes_, target, source);
-      c.cls = classify(c.bounds);
-      if (byShape_ && byShape_->zero(target, source)) {
-        // Zero whatever the bounds say (their class kept for the metrics)
-        c.byShape = true;
-        c.boundsCls = c.cls;
-        c.cls = PairClass::Zero;
-        continue;
-      }
-      c.screened = c.cls == PairClass::Mixed && mixed_ && mixed_->checkable(target, source);
-      if (!c.screened) continue;
-      c.smooth = separated(target, source) &&
-                 farCost(target, source) < static_cast<double>(t_.patchesIn(target) * t_.patchesIn(source));
-    }
-  }
 
   void visit(const Queued& q, const Classified& c) {
     const int target = q.target, source = q.source;
@@ -355,11 +335,6 @@ class Traversal {
   const MixedPlan* plan_;  // Mode::Planned
   std::vector<MixedCandidate> candidates_;  // Mode::Survey
   std::deque<Queued> queue_;  // the pairs to visit, a queue (breadth first)
-  // The classes of queue_'s first pairs (classifyAhead): ahead_[aheadNext_]
-  // is the front's. A vector, not a deque: libstdc++'s deque holds three
-  // of these per 512-byte block, a malloc and a free per three pairs
-  std::vector<Classified> ahead_;
-  size_t aheadNext_ = 0;
   std::vector<std::pair<int, int>> far_, m2p_, p2l_, direct_;
   DualTreeLists out_;
 };
