@@ -13,19 +13,27 @@ namespace {
 size_t at(int i) { return static_cast<size_t>(i); }
 
 // Pairs (target, source) as compressed rows over target ids, sources
-// ordered by `key` within a row.
+// ordered by `key` within a row. Bucketed by target (counting sort), then
+// each row sorted alone: one sort of the whole vector, by (target, key),
+// was most of the lists' 4 s at N = 1e6 on scene A. No two pairs of a row
+// share a key (a patch pair is in one node pair only; a node and its first
+// child share patchBegin, but one covers the other), so the rows do not
+// depend on the sort.
 template <class Key>
 InteractionList toList(std::vector<std::pair<int, int>> pairs, int nodes, Key key) {
-  std::sort(pairs.begin(), pairs.end(), [&](const auto& x, const auto& y) {
-    return x.first != y.first ? x.first < y.first : key(x.second) < key(y.second);
-  });
   InteractionList l;
   l.begin.assign(at(nodes) + 1, 0);
-  for (const auto& [t, s] : pairs) {
-    ++l.begin[at(t) + 1];
-    l.source.push_back(s);
-  }
+  for (const auto& p : pairs) ++l.begin[at(p.first) + 1];
   for (size_t k = 1; k < l.begin.size(); ++k) l.begin[k] += l.begin[k - 1];
+  l.source.resize(pairs.size());
+  std::vector<Index> next(l.begin.begin(), l.begin.end() - 1);
+  for (const auto& [t, s] : pairs) l.source[static_cast<size_t>(next[at(t)]++)] = s;
+  pairs = {};
+#pragma omp parallel for schedule(dynamic, 256)
+  for (int t = 0; t < nodes; ++t) {
+    std::sort(l.source.begin() + l.begin[at(t)], l.source.begin() + l.begin[at(t) + 1],
+              [&](int x, int y) { return key(x) < key(y); });
+  }
   return l;
 }
 
@@ -120,8 +128,12 @@ class Traversal {
         screenRows.resize(rows);
         checkRows.resize(rows);
       }
+      // No team for an empty or one-pair loop: past the check's cap, most
+      // chunks at N = 1e6 check nothing, and on two cores of a virtual
+      // machine each wake-up of the sleeping threads costs (passive waits,
+      // Makefile)
       const auto screens = static_cast<Index>(toScreen.size());
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) if (screens > 1)
       for (Index m = 0; m < screens; ++m) {
         const size_t k = toScreen[static_cast<size_t>(m)];
         Classified& c = classified[k];
@@ -137,7 +149,7 @@ class Traversal {
       }
       lap(out_.stages.reserve, timer);
       const auto checks = static_cast<Index>(toCheck.size());
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) if (checks > 1)
       for (Index m = 0; m < checks; ++m) {
         const size_t k = toCheck[static_cast<size_t>(m)];
         classified[k].check = mixed_->check(chunk[k].target, chunk[k].source, checkRows.data() + storageAt[k]);
