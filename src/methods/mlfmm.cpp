@@ -158,6 +158,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
                                                  : FarClass::Partial;
         });
     lists_ = std::move(o.lists);
+    partition_.reset();  // estimated from the lists: those before were others
     compileDirect();
     planFarField();
     planM2l();
@@ -302,7 +303,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           {"node_pairs_bounds_mixed", lists_.shapeZeroBoundsMixed},
           {"node_pairs_bounds_facing", lists_.shapeZeroBoundsFacing}}},
         {"tree_setup_seconds", setupSeconds_},
-        {"partition", partitionJson(split_.tree, lists_, points_, options_.tensorCost, sizeof(Real))},
+        {"partition", partition()},
     };
     j["m2l_offsets"] = toJson(m2lOffsets(), sizeof(Real) * 9 * static_cast<std::size_t>(points_) *
                                                 static_cast<std::size_t>(points_));
@@ -349,6 +350,15 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   }
 
  private:
+  // The MPI partition estimate of the metrics (morton_partition.hpp), made
+  // on the first call for these lists: it walks every list row for six rank
+  // counts (about 20 CPU-seconds on A at 1e6), and the CLI reads
+  // parameters() several times a solve.
+  const nlohmann::json& partition() const {
+    if (!partition_) partition_ = partitionJson(split_.tree, lists_, points_, options_.tensorCost, sizeof(Real));
+    return *partition_;
+  }
+
   // The far passes' costs for the traversal's choices (dual_tree.hpp)
   FarCosts farCosts() const { return {options_.tensorCost, options_.m2lCostShare}; }
 
@@ -711,6 +721,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   NormalSplitTree split_;
   NodeBoxes boxes_;  // the nodes' bounds, for the clamps of pairs refined by visibility
   DualTreeLists lists_;
+  mutable std::optional<nlohmann::json> partition_;  // partition(), once per lists_
   PointCloud<Real> cloud_;
   SourceWeights<Real> weights_;
   NodeRows patchRows_;
