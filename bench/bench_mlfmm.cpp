@@ -197,6 +197,9 @@ const bool kM2lExperiment = [] {
         })->Args({100000, 1})->Args({100000, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
         continue;
       }
+      // These variants keep the cost model's share at 1, so that all of
+      // them have the shared cube's on-the-fly lists and differ only in
+      // the operators; PerOffsetCli above has the CLI's share and lists
       o.mlfmm.sharedCube = v.minEntries >= 0;
       o.mlfmm.m2lPerOffsetMinEntries = std::max(0, v.minEntries);
       o.mlfmm.m2lRankTolerance = v.tolerance;

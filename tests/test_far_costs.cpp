@@ -7,8 +7,8 @@
 #include <string>
 
 #include "boxes/admissibility.hpp"
-#include "core/error.hpp"
 #include "boxes/normal_split.hpp"
+#include "core/error.hpp"
 #include "methods/dual_tree.hpp"
 #include "methods/mlfmm.hpp"
 #include "scene/generate.hpp"
@@ -41,13 +41,15 @@ Tree sceneB() {
 TEST(FarCosts, CheaperM2lEntriesMovePairsFromP2pToM2l) {
   const Tree t = sceneB();
   const int points = 125;
+  // A tensor cost alone prices M2L as before FarCosts, P^2 tensor
+  // evaluations (so every caller that passes one gets the lists it got);
+  // a share scales M2L only
+  EXPECT_EQ(FarCosts(kTensorCostPerPair).m2l(points), kTensorCostPerPair * points * points);
+  EXPECT_EQ(FarCosts(kTensorCostPerPair, 0.25).m2l(points), 0.25 * kTensorCostPerPair * points * points);
+  EXPECT_EQ(FarCosts(kTensorCostPerPair, 0.25).tensor, kTensorCostPerPair);
   const DualTreeLists plain = dualTreeLists(t.split, t.boxes, 0.5, points, kTensorCostPerPair);
-  const DualTreeLists same = dualTreeLists(t.split, t.boxes, 0.5, points, FarCosts(kTensorCostPerPair, 1.0));
   const DualTreeLists cheap =
       dualTreeLists(t.split, t.boxes, 0.5, points, FarCosts(kTensorCostPerPair, kPerOffsetM2lCostShare));
-  // Share 1 is the tensor cost alone: the same lists, entry for entry
-  EXPECT_EQ(same.far.source, plain.far.source);
-  EXPECT_EQ(same.direct.source, plain.direct.source);
   // A quarter of the cost: more M2L entries, fewer P2P pairs (at this N
   // and leaf size, most of the far field's candidates are on the margin)
   EXPECT_GT(cheap.far.source.size(), plain.far.source.size());

@@ -152,19 +152,16 @@ MlfmmOptions sketched(double tolerance) {
   return o;
 }
 
-TEST(M2lPerOffsetThreads, TasksGiveTheOnTheFlySumsWhereTheRangeFinderSketches) {
+TEST(M2lPerOffset, TasksGiveTheOnTheFlySumsWhereTheRangeFinderSketches) {
   // Per-offset against the same tree's on-the-fly M2L (double), at order 5
   // where the range finder sketches (the order-3 test above reaches the
   // full SVD on every key). Each entry's operator is off by at most
-  // 1.5 tol s_0 of its key (m2l_low_rank.hpp); an entry's exact share of
-  // the locals is up to s_0 |M| of the same key, and the shares of one
-  // receiver add (the kernel and the test field are >= 0), so the locals'
-  // error is at most that factor of their size. L2L and L2P, the same
-  // linear maps in both runs, carry it to y with their interpolation's
-  // Lebesgue constants (order 5, over a few levels: taken as 10, covering
-  // too a multipole not along its key's leading singular vector). Bound:
-  // 10 x 1.5 tol of max |y|. Measured at 1e-9: 3.3e-11 (B), 4.1e-11 (A);
-  // the range finder without its residual check gives 5.7e-8 on B.
+  // 1.5 tol s_0 of its key (m2l_low_rank.hpp); how that reaches y is not
+  // bounded here (the multipoles take both signs, so the entries' errors
+  // may add while their sums cancel), so the bound is empirical: 10 x
+  // 1.5 tol of max |y|, against 3.3e-11 (B) and 4.1e-11 (A) measured at
+  // 1e-9, and 5.7e-8 on B for the range finder without its residual check
+  // (the fault it must catch).
   const double tol = 1e-9;
   for (const char* file : {"b.json", "a.json"}) {
     SCOPED_TRACE(file);
@@ -179,6 +176,7 @@ TEST(M2lPerOffsetThreads, TasksGiveTheOnTheFlySumsWhereTheRangeFinderSketches) {
     const auto per = op->parameters()["m2l_per_offset"];
     EXPECT_GT(per["covered_entries"].get<Index>(), 0);
     EXPECT_LT(per["mean_samples"].get<double>(), 375.0) << "the range finder sketches";
+    EXPECT_GT(per["mean_samples"].get<double>(), 64.0) << "and grows its sketch beyond the first";
     const double err = (y - reference).cwiseAbs().maxCoeff() / scale;
     RecordProperty(std::string(file) + " per-offset", ::testing::PrintToString(err));
     EXPECT_LT(err, 10 * 1.5 * tol) << per.dump();

@@ -246,5 +246,27 @@ TEST(ZeroByShape, NearFieldSkipChangesNoBit) {
   }
 }
 
+TEST(ZeroByShape, BandCandidatesOverRowSharesAddUpToTheWhole) {
+  // Under MPI each rank's band counts the skipped candidates of its own
+  // receivers (a tile of one shape counts its owned receivers); over the
+  // shares they add up to one process's count, as the distributed metrics
+  // assume (parallel/distributed_rows.cpp). On A, where a sphere's own
+  // blocks are skipped; shares that cut tiles in the middle.
+  const FormFactorOptions options;
+  const NearRadii radii = nearRadii(options);
+  const Patches& p = cachedScene("a.json", 3000).patches;
+  const ShapeFacing facing = shapeFacing(p);
+  const auto band = [&](RowRange rows) {
+    return makeNearBand(p, 0.0, nearFineRadius(options), nearMomentRadius(options), radii,
+                        Precision::Float, rows, &facing);
+  };
+  const Index whole = band({})->candidatesZeroByShape();
+  ASSERT_GT(whole, 0);
+  const Index n = p.size(), a = n / 3 + 17, b = 2 * n / 3 + 5;
+  const Index shares = band({0, a})->candidatesZeroByShape() + band({a, b})->candidatesZeroByShape() +
+                       band({b, n})->candidatesZeroByShape();
+  EXPECT_EQ(shares, whole);
+}
+
 }  // namespace
 }  // namespace radfmm

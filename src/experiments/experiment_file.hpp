@@ -23,7 +23,9 @@
 //                                              with a fresh setup; the first also solves
 //                                              and measures errors (QUICK=1: at most 2;
 //                                              experiments/timing_stats.hpp says why)
-//     "method_max_n": {"pre-fmm-r": 200000},   no configurations of a method above this N
+//     "method_max_n": {"pre-fmm-r": 200000},   no configurations of a method above this N;
+//                                              {"mlfmm": {"a": 1000000}}: per scene (a
+//                                              scene left out: no limit)
 //     "converged_max_n": 20000,                up to this N, also the error of the method
 //                                              solved to "converged_tol" (1e-6) against
 //                                              direct solved to the same (0: never)

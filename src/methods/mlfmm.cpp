@@ -312,7 +312,8 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
                                 {"rank_tolerance", options_.m2lRankTolerance},
                                 {"by_symmetry", options_.m2lBySymmetry},
                                 {"task_entries", options_.m2lTaskEntries},
-                                {"mode", perOffset_ ? "per-offset" : "on-the-fly"}});
+                                {"mode", perOffset_ ? "per-offset" : "on-the-fly"},
+                                {"cost_share", options_.m2lCostShare}});
     if (!farVisibility_.is_null()) j["far_visibility"] = farVisibility_;
     nlohmann::json setup = nlohmann::json::object();
     for (const StageTime& st : setupStages_) setup[st.name] = st.seconds;
@@ -355,7 +356,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   // counts (about 20 CPU-seconds on A at 1e6), and the CLI reads
   // parameters() several times a solve.
   const nlohmann::json& partition() const {
-    if (!partition_) partition_ = partitionJson(split_.tree, lists_, points_, options_.tensorCost, sizeof(Real));
+    if (!partition_) partition_ = partitionJson(split_.tree, lists_, points_, farCosts(), sizeof(Real));
     return *partition_;
   }
 

@@ -110,8 +110,11 @@ constexpr int kPerOffsetMinEntries = 8;
 // Its M2L entry's cost against one made on the fly, for the traversal's
 // choice of far pass or P2P: measured on scene B at N = 2e5 (point rule,
 // 2 threads), 3.1 us an entry against 14.9 us (M2L stage seconds over
-// entries). At 1 the shared cube's tree sends more pairs to P2P than each
-// class's own cube does, and per-offset gains nothing.
+// entries: 0.21, rounded up, as B's lists are the same for any share up
+// to 0.5). At 1 the shared cube's tree sends more pairs to P2P than each
+// class's own cube does, and per-offset gains nothing. One number for every
+// tolerance and order, and for the entries of keys too rare for an
+// operator (made on the fly): a model, not a measurement per entry.
 constexpr double kPerOffsetM2lCostShare = 0.25;
 // name: on-the-fly (the default, nothing changed) | per-offset; tolerance
 // in (0, 1). InputError naming --m2l or --m2l-tol otherwise.

@@ -16,20 +16,21 @@ Index sumOfPatches(const BoxTree& t, std::span<const int> sources) {
 }
 
 // The estimated work of every row, in P2P pair units (dual_tree.hpp's
-// prices): a node's far work spread evenly over its rows, a leaf's P2P and
-// M2P work over its own.
-std::vector<double> rowWork(const BoxTree& t, const DualTreeLists& lists, double points,
-                            double tensorCost) {
+// prices, the costs the lists were made with): a node's far work spread
+// evenly over its rows, a leaf's P2P and M2P work over its own.
+std::vector<double> rowWork(const BoxTree& t, const DualTreeLists& lists, int points,
+                            const FarCosts& costs) {
+  const auto p = static_cast<double>(points);
   const auto n = t.order.size();
   std::vector<double> diff(n + 1, 0.0);
   for (int node = 0; node < t.nodes(); ++node) {
     const Index size = t.patchesIn(node);
     if (size == 0) continue;
-    double w = tensorCost * points * points * static_cast<double>(lists.far.of(node).size()) +
-               tensorCost * points * static_cast<double>(sumOfPatches(t, lists.p2l.of(node)));
+    double w = costs.m2l(points) * static_cast<double>(lists.far.of(node).size()) +
+               costs.tensor * p * static_cast<double>(sumOfPatches(t, lists.p2l.of(node)));
     if (t.isLeaf(node)) {
       w += static_cast<double>(size) * static_cast<double>(sumOfPatches(t, lists.direct.of(node)));
-      w += tensorCost * points * static_cast<double>(size) * static_cast<double>(lists.m2p.of(node).size());
+      w += costs.tensor * p * static_cast<double>(size) * static_cast<double>(lists.m2p.of(node).size());
     }
     diff[row(t.patchBegin[at(node)])] += w / static_cast<double>(size);
     diff[row(t.patchEnd[at(node)])] -= w / static_cast<double>(size);
@@ -43,14 +44,13 @@ std::vector<double> rowWork(const BoxTree& t, const DualTreeLists& lists, double
 }  // namespace
 
 PartitionEstimate estimatePartition(const BoxTree& t, const DualTreeLists& lists, int ranks,
-                                    int points, double tensorCost) {
+                                    int points, const FarCosts& costs) {
   PartitionEstimate out{ranks, std::vector<RankShare>(at(std::max(ranks, 0)))};
   const auto n = t.order.size();
   if (ranks < 1 || n == 0) return out;
-  const auto p = static_cast<double>(points);
 
   // Leaves cut by the midpoint of their work on the cumulative curve
-  const std::vector<double> work = rowWork(t, lists, p, tensorCost);
+  const std::vector<double> work = rowWork(t, lists, points, costs);
   double total = 0.0;
   for (double w : work) total += w;
   std::vector<int> rowOwner(n, 0);
@@ -147,11 +147,11 @@ PartitionEstimate estimatePartition(const BoxTree& t, const DualTreeLists& lists
   return out;
 }
 
-nlohmann::json partitionJson(const BoxTree& tree, const DualTreeLists& lists, int points, double tensorCost,
+nlohmann::json partitionJson(const BoxTree& tree, const DualTreeLists& lists, int points, const FarCosts& costs,
                              std::size_t bytesPerValue) {
   nlohmann::json ranks = nlohmann::json::array();
   for (int p = 2; p <= 64; p *= 2) {
-    const PartitionEstimate e = estimatePartition(tree, lists, p, points, tensorCost);
+    const PartitionEstimate e = estimatePartition(tree, lists, p, points, costs);
     nlohmann::json perRank = nlohmann::json::array();
     for (const RankShare& r : e.perRank) {
       perRank.push_back({{"rows", r.rows}, {"p2p", r.p2p}, {"m2l", r.m2l}, {"m2p", r.m2p},

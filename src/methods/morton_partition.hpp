@@ -47,14 +47,15 @@ struct PartitionEstimate {
 };
 
 // ranks >= 1 (at most one per leaf: more ranks than leaves get empty
-// parts). points: interpolation points per node; tensorCost as in dualTreeLists.
+// parts). points: interpolation points per node; costs: those dualTreeLists
+// made the lists with.
 PartitionEstimate estimatePartition(const BoxTree& tree, const DualTreeLists& lists, int ranks,
-                                    int points, double tensorCost);
+                                    int points, const FarCosts& costs);
 
 // The metrics' "partition": the estimate for a few P, powers of 2 up to 64
 // (the report's "Beyond one machine" reads it), and the multipoles' size
 // (9 values per interpolation point, `bytesPerValue` each).
-nlohmann::json partitionJson(const BoxTree& tree, const DualTreeLists& lists, int points, double tensorCost,
+nlohmann::json partitionJson(const BoxTree& tree, const DualTreeLists& lists, int points, const FarCosts& costs,
                              std::size_t bytesPerValue);
 
 }  // namespace radfmm

@@ -189,9 +189,9 @@ class NearBandImpl final : public NearBand {
       auto& mine = tileVisits_[static_cast<size_t>(t)];
       const Index s0 = t * kBandBlock, s1 = std::min(n, (t + 1) * kBandBlock);
       // A tile with none of this share's receivers: no visits, no search
-      bool any = false;
-      for (Index s = s0; s < s1; ++s) any = any || owns(order_[static_cast<size_t>(s)]);
-      if (!any) {
+      Index owned = 0;
+      for (Index s = s0; s < s1; ++s) owned += owns(order_[static_cast<size_t>(s)]) ? 1 : 0;
+      if (owned == 0) {
         for (Index s = s0; s < s1; ++s) visitEnd_[static_cast<size_t>(s)] = 0;
         continue;
       }
@@ -202,8 +202,6 @@ class NearBandImpl final : public NearBand {
       // blocks: all of its band, and most of the band's setup at 1e6)
       const int tileShape = byShape ? blocks_[static_cast<size_t>(t)].shape : kSeveralShapes;
       if (tileShape >= 0) {
-        Index owned = 0;
-        for (Index s = s0; s < s1; ++s) owned += owns(order_[static_cast<size_t>(s)]) ? 1 : 0;
         std::erase_if(candidates, [&](size_t bi) {
           const Block& b = blocks_[bi];
           if (!facing->cannotFace(tileShape, b.shape)) return false;
