@@ -271,5 +271,76 @@ TEST(ClosedConvexity, ProvesSceneASpheresInTheKernelFrame) {
   }
 }
 
+// m with every vertex moved by `move` (all copies of a point alike, so
+// that welding still holds), normals recomputed
+Mesh moved(const Mesh& m, const std::function<Vec3(const Vec3&)>& move) {
+  Mesh out;
+  for (std::size_t f = 0; f < m.normals.size(); ++f) {
+    out.add(move(m.vertices[3 * f]), move(m.vertices[3 * f + 1]), move(m.vertices[3 * f + 2]));
+  }
+  return out;
+}
+
+// An outward tetrahedron with its apex at `apex`, base below it
+Mesh tetrahedron(const Vec3& apex, double size) {
+  Mesh m;
+  const Vec3 a = apex + size * Vec3(1, 0, -1), b = apex + size * Vec3(-0.5, 0.866, -1),
+             c = apex + size * Vec3(-0.5, -0.866, -1);
+  m.add(a, c, b);  // base, facing down
+  m.add(apex, a, b);
+  m.add(apex, b, c);
+  m.add(apex, c, a);
+  return m;
+}
+
+TEST(ClosedConvexity, EdgeCasesStayUnprovedOrProvedAsTheScanSays) {
+  // From a review of the proof (session 10): meshes at the edges of its
+  // steps. Each non-convex one must be Unproved (the scan decides), each
+  // convex one proved, whatever its scale.
+  // Two tetrahedra sharing only a vertex: every star but one is fine, the
+  // shared vertex's triangles form two cycles (not a 2-manifold)
+  Mesh touching = tetrahedron(Vec3::Zero(), 1.0);
+  touching.append(moved(tetrahedron(Vec3::Zero(), 1.0), [](const Vec3& v) { return Vec3(v.x(), v.y(), -v.z()); }).flipped());
+  // A tetrahedron with one face also present reversed (an edge of 3 triangles)
+  Mesh doubled = tetrahedron(Vec3::Zero(), 1.0);
+  doubled.add(doubled.vertices[0], doubled.vertices[2], doubled.vertices[1]);
+  // A box whose top face folds in along x = 0 (a valley with axis-aligned
+  // edges: the concave sign is exact, no rounding involved)
+  const Mesh folded = moved(box(Vec3(-1, -1, -1), Vec3(1, 1, 1), 4), [](const Vec3& v) {
+    return v.z() == 1.0 && v.x() == 0.0 ? Vec3(v.x(), v.y(), 0.8) : v;
+  });
+  for (const Mesh* m : std::vector<const Mesh*>{&touching, &doubled, &folded}) {
+    ASSERT_FALSE(scanConvex(*m, 1.0));
+    EXPECT_EQ(prove(*m), ClosedConvexity::Unproved);
+    EXPECT_EQ(prove(m->flipped()), ClosedConvexity::Unproved);
+  }
+  // A sphere with one copy of one point 1 ulp off: the copies no longer
+  // weld, so the mesh has a border and is Unproved, while the scan still
+  // finds it convex (1 ulp is far inside its tolerance): shapeGeometries
+  // gives the scan's answer
+  Mesh ulp = sphere(Vec3::Zero(), 1.0, 4);
+  ulp.vertices[5].x() = std::nextafter(ulp.vertices[5].x(), 2.0);
+  ASSERT_TRUE(scanConvex(ulp, 1.0));
+  EXPECT_EQ(prove(ulp), ClosedConvexity::Unproved);
+  EXPECT_TRUE(shapeGeometries(asPatches(ulp), 1)[0].convexOutward);
+  // Scaled spheres. The exact signs and the star's direction are
+  // scale-free, the caller's tolerance is not (absolute, kernel frame:
+  // the normals' disagreement times the diameter must stay below it). So a
+  // sphere of 1e-6 is proved; one of 1e6 is Unproved against
+  // kShapeTolerance (8e-11 x its diameter 1.4e6 is above 1e-9) and
+  // proved against a tolerance scaled with it. shapeGeometries hands the
+  // proof kernel-frame shapes, diameters of a few units.
+  const auto closed = [](const Mesh& m, double tolerance) {
+    return closedConvexity(m.vertices, weldTriangles(m.vertices), m.normals, tolerance);
+  };
+  const Mesh tiny = sphere(Vec3(0.1, -0.2, 0.3) * 1e-6, 0.7e-6, 5);
+  EXPECT_EQ(closed(tiny, kShapeTolerance), ClosedConvexity::Outward);
+  EXPECT_EQ(closed(tiny.flipped(), kShapeTolerance), ClosedConvexity::Inward);
+  const Mesh huge = sphere(Vec3(0.1, -0.2, 0.3) * 1e6, 0.7e6, 5);
+  EXPECT_EQ(closed(huge, kShapeTolerance), ClosedConvexity::Unproved);
+  EXPECT_EQ(closed(huge, 1e6 * kShapeTolerance), ClosedConvexity::Outward);
+  EXPECT_EQ(closed(huge.flipped(), 1e6 * kShapeTolerance), ClosedConvexity::Inward);
+}
+
 }  // namespace
 }  // namespace radfmm
