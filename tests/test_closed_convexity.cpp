@@ -303,7 +303,8 @@ TEST(ClosedConvexity, EdgeCasesStayUnprovedOrProvedAsTheScanSays) {
   touching.append(moved(tetrahedron(Vec3::Zero(), 1.0), [](const Vec3& v) { return Vec3(v.x(), v.y(), -v.z()); }).flipped());
   // A tetrahedron with one face also present reversed (an edge of 3 triangles)
   Mesh doubled = tetrahedron(Vec3::Zero(), 1.0);
-  doubled.add(doubled.vertices[0], doubled.vertices[2], doubled.vertices[1]);
+  const Vec3 a = doubled.vertices[0], b = doubled.vertices[1], c = doubled.vertices[2];  // copies: add grows the vector
+  doubled.add(a, c, b);
   // A box whose top face folds in along x = 0 (a valley with axis-aligned
   // edges: the concave sign is exact, no rounding involved)
   const Mesh folded = moved(box(Vec3(-1, -1, -1), Vec3(1, 1, 1), 4), [](const Vec3& v) {
