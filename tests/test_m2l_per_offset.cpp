@@ -176,7 +176,7 @@ TEST(M2lPerOffset, TasksGiveTheOnTheFlySumsWhereTheRangeFinderSketches) {
     const auto per = op->parameters()["m2l_per_offset"];
     EXPECT_GT(per["covered_entries"].get<Index>(), 0);
     EXPECT_LT(per["mean_samples"].get<double>(), 375.0) << "the range finder sketches";
-    EXPECT_GT(per["mean_samples"].get<double>(), 64.0) << "and grows its sketch beyond the first";
+    EXPECT_GT(per["mean_samples"].get<double>(), 64.0) << "some key needs more than the first sketch";
     const double err = (y - reference).cwiseAbs().maxCoeff() / scale;
     RecordProperty(std::string(file) + " per-offset", ::testing::PrintToString(err));
     EXPECT_LT(err, 10 * 1.5 * tol) << per.dump();

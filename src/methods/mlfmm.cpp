@@ -354,7 +354,8 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   // The MPI partition estimate of the metrics (morton_partition.hpp), made
   // on the first call for these lists: it walks every list row for six rank
   // counts (about 20 CPU-seconds on A at 1e6), and the CLI reads
-  // parameters() several times a solve.
+  // parameters() several times a solve. Not thread-safe (nor is
+  // parameters()): one caller at a time.
   const nlohmann::json& partition() const {
     if (!partition_) partition_ = partitionJson(split_.tree, lists_, points_, farCosts(), sizeof(Real));
     return *partition_;
