@@ -109,9 +109,9 @@ constexpr double kDefaultM2lRankTolerance = 1e-7;
 constexpr int kPerOffsetMinEntries = 8;
 // Its M2L entry's cost against one made on the fly, for the traversal's
 // choice of far pass or P2P: measured on scene B at N = 2e5 (point rule,
-// 2 threads), 3.1 us an entry against 14.9 us (M2L stage seconds over
-// entries: 0.21, rounded up, as B's lists are the same for any share up
-// to 0.5). At 1 the shared cube's tree sends more pairs to P2P than each
+// 2 threads, quiet machine), 1.56 us an entry against 7.8 us (M2L stage
+// seconds over entries: 0.20; 0.21 on a loaded machine, 3.1 against
+// 14.9 us), rounded up, as B's lists are the same for any share up to 0.5. At 1 the shared cube's tree sends more pairs to P2P than each
 // class's own cube does, and per-offset gains nothing. One number for every
 // tolerance and order, and for the entries of keys too rare for an
 // operator (made on the fly): a model, not a measurement per entry.
