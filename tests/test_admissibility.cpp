@@ -11,8 +11,7 @@
 
 #include "boxes/admissibility.hpp"
 #include "boxes/normal_split.hpp"
-#include "scene/generate.hpp"
-#include "scene/scene_file.hpp"
+#include "scene_tree.hpp"
 
 namespace radfmm {
 namespace {
@@ -141,23 +140,8 @@ TEST(Admissibility, RandomNodePairsAgreeWithBruteForce) {
   EXPECT_GT(counts.zero, coplanarTrials);
 }
 
-struct SceneTree {
-  Vec3Field centres, normals;
-  NormalSplitTree split;
-  NodeBoxes boxes;
-};
-
-SceneTree sceneTree(const std::string& file, Index n, int leafSize) {
-  const Patches p = generateScene(loadScene(std::string(RADFMM_SOURCE_DIR) + "/scenes/" + file), n).patches;
-  const KernelFrame frame = kernelFrame(p);
-  SceneTree s;
-  s.centres.resize(p.size(), 3);
-  for (Index i = 0; i < p.size(); ++i) s.centres.row(i) = frame.fromWorld(p.centre.row(i).transpose()).transpose();
-  s.normals = p.normal;
-  s.split = normalSplitTree(s.centres, s.normals, leafSize);
-  s.boxes = nodeBoxes(s.split.tree, s.centres, s.normals);
-  return s;
-}
+using testing::SceneTree;
+using testing::sceneTree;
 
 TEST(Admissibility, SceneNodePairsAgreeWithBruteForce) {
   for (const char* file : {"b.json", "a.json"}) {

@@ -6,40 +6,20 @@
 
 #include <string>
 
-#include "boxes/admissibility.hpp"
-#include "boxes/normal_split.hpp"
 #include "core/error.hpp"
 #include "methods/dual_tree.hpp"
 #include "methods/mlfmm.hpp"
-#include "scene/generate.hpp"
-#include "scene/scene_file.hpp"
+#include "scene_tree.hpp"
 
 namespace radfmm {
 namespace {
 
-struct Tree {
-  Patches patches;
-  NormalSplitTree split;
-  NodeBoxes boxes;
-};
-
 // Scene B at N = 20,000, leaf size 64, order 5 (125 points): the default
 // costs keep most separated pairs at the finer levels in P2P there
-Tree sceneB() {
-  Tree t;
-  t.patches = generateScene(loadScene(std::string(RADFMM_SOURCE_DIR) + "/scenes/b.json"), 20000).patches;
-  const KernelFrame frame = kernelFrame(t.patches);
-  Vec3Field centres(t.patches.size(), 3);
-  for (Index i = 0; i < t.patches.size(); ++i) {
-    centres.row(i) = frame.fromWorld(t.patches.centre.row(i).transpose()).transpose();
-  }
-  t.split = normalSplitTree(centres, t.patches.normal, 64);
-  t.boxes = nodeBoxes(t.split.tree, centres, t.patches.normal);
-  return t;
-}
+testing::SceneTree sceneB() { return testing::sceneTree("b.json", 20000, 64); }
 
 TEST(FarCosts, CheaperM2lEntriesMovePairsFromP2pToM2l) {
-  const Tree t = sceneB();
+  const testing::SceneTree t = sceneB();
   const int points = 125;
   // A tensor cost alone prices M2L as before FarCosts, P^2 tensor
   // evaluations (so every caller that passes one gets the lists it got);
@@ -55,7 +35,7 @@ TEST(FarCosts, CheaperM2lEntriesMovePairsFromP2pToM2l) {
   EXPECT_GT(cheap.far.source.size(), plain.far.source.size());
   EXPECT_LT(cheap.directPairs, plain.directPairs);
   // Every patch pair in one class, under either costs (exact counts)
-  const Index n = t.patches.size();
+  const Index n = t.centres.rows();
   for (const DualTreeLists* l : {&plain, &cheap}) {
     EXPECT_EQ(l->zeroPairs + l->farPairs + l->directPairs, n * n);
   }
@@ -72,11 +52,11 @@ TEST(FarCosts, PerOffsetModeSetsItsShareAndBadSharesAreRefused) {
   setM2lMode(onTheFly, "on-the-fly", kDefaultM2lRankTolerance);
   EXPECT_EQ(onTheFly.m2lCostShare, 1.0);
   // A share of 0 or above 1 is no cost model: refused before any work
-  const Tree t = sceneB();
+  const Patches& p = testing::cachedScene("b.json", 20000).patches;
   for (double share : {0.0, -1.0, 1.5}) {
     MlfmmOptions bad;
     bad.m2lCostShare = share;
-    EXPECT_THROW(makeMlfmm(t.patches, bad, Precision::Float), InputError) << share;
+    EXPECT_THROW(makeMlfmm(p, bad, Precision::Float), InputError) << share;
   }
 }
 

@@ -13,8 +13,7 @@
 #include "boxes/normal_split.hpp"
 #include "methods/dual_tree.hpp"
 #include "methods/morton_partition.hpp"
-#include "scene/generate.hpp"
-#include "scene/scene_file.hpp"
+#include "scene_tree.hpp"
 
 namespace radfmm {
 namespace {
@@ -30,14 +29,10 @@ struct SceneLists {
 // separated pairs through the far field (at this N the default keeps
 // nearly all of them P2P), so that every list is exercised.
 SceneLists sceneLists() {
-  const Patches p = generateScene(loadScene(std::string(RADFMM_SOURCE_DIR) + "/scenes/b.json"), 3000).patches;
-  const KernelFrame frame = kernelFrame(p);
-  Vec3Field centres(p.size(), 3);
-  for (Index i = 0; i < p.size(); ++i) centres.row(i) = frame.fromWorld(p.centre.row(i).transpose()).transpose();
+  const testing::SceneTree tree = testing::sceneTree("b.json", 3000, 32);
   SceneLists s;
-  s.split = normalSplitTree(centres, p.normal, 32);
-  const NodeBoxes boxes = nodeBoxes(s.split.tree, centres, p.normal);
-  s.lists = dualTreeLists(s.split, boxes, 0.5, 27, 0.05);
+  s.split = tree.split;
+  s.lists = dualTreeLists(s.split, tree.boxes, 0.5, 27, 0.05);
   return s;
 }
 

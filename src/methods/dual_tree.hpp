@@ -49,8 +49,8 @@ constexpr double kTensorCostPerPair = 2.0;
 // an M2L entry's share of that where its operator is precomputed
 // (m2lShare < 1: mlfmm's --m2l per-offset).
 struct FarCosts {
-  double tensor = kTensorCostPerPair;
-  double m2lShare = 1.0;
+  double tensor;
+  double m2lShare;
   // From a tensor cost alone (what the tests ask for): M2L on the fly
   FarCosts(double tensorCost = kTensorCostPerPair, double m2lShareOfTensors = 1.0)  // NOLINT: implicit
       : tensor(tensorCost), m2lShare(m2lShareOfTensors) {}
