@@ -31,7 +31,10 @@ TEST_F(CliVisibility, BadValuesExitTwoNamingTheOption) {
        {"--visibility ray", "--visibility ''", "--visibility-samples 0",
         "--visibility-samples 3", "--visibility-samples 289",
         "--visibility-samples 4 --visibility none",
-        "--visibility-memory -1 --visibility rays", "--visibility-memory 1 --visibility none"}) {
+        "--visibility-memory -1 --visibility rays", "--visibility-memory 1 --visibility none",
+        "--visibility-grain blocks --visibility rays --method mlfmm",
+        "--visibility-grain block --visibility rays --method direct",
+        "--visibility-grain block --visibility none --method mlfmm"}) {
     const RunResult r = solve(file.string(), bad);
     EXPECT_EQ(r.exitCode, kExitInput) << bad << ": " << r.err;
     const std::string option = bad.substr(0, bad.find(' '));

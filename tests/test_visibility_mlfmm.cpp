@@ -13,6 +13,7 @@
 #include "methods/mlfmm.hpp"
 #include "methods/visibility_correction.hpp"
 #include "scene_fields.hpp"
+#include "small_tree_options.hpp"
 #include "square_plates.hpp"
 
 namespace radfmm {
@@ -21,25 +22,9 @@ namespace {
 using testing::addSquare;
 using testing::applyOnce;
 using testing::platePatches;
+using testing::pointRule;
+using testing::smallTree;
 using testing::testField;
-
-FormFactorOptions pointRule() {
-  FormFactorOptions o;
-  o.rule = FormFactorRule::Point;
-  return o;
-}
-
-// Small leaves and every facing, separated pair through the far field
-// (the cost rule would sum most of them directly at these N), exact
-// mixed pairs, double: what differs from direct is the interpolation and
-// visibility's classes alone.
-MlfmmOptions smallTree(int leafSize) {
-  MlfmmOptions o;
-  o.leafSize = leafSize;
-  o.tensorCost = 1e-9;
-  o.mixedTolerance = 0.0;
-  return o;
-}
 
 std::unique_ptr<GatherOperator> with(std::unique_ptr<GatherOperator> op, const std::string& method,
                                      const Patches& p, VisibilityMode mode, VisibilityDecision& d,

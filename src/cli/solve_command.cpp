@@ -71,6 +71,7 @@ struct SolveArgs {
   // why; issue 12)
   std::string visibility = "none";
   long visibilitySamples = kDefaultVisibilitySamples;
+  std::string visibilityGrain = "pair";
   double visibilityMemory = 0.0;  // GiB; 0: half the machine's memory
 };
 
@@ -141,7 +142,7 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
                                    args.formFactor));
     }
   }
-  for (const char* option : {"--visibility-samples", "--visibility-memory"}) {
+  for (const char* option : {"--visibility-samples", "--visibility-memory", "--visibility-grain"}) {
     if (given(option) && args.visibility == "none") {
       throw InputError(fmt::format("{} applies to --visibility rays or auto, not none", option));
     }
@@ -312,6 +313,8 @@ void runSolve(SolveArgs args) {
   VisibilityOptions visibility;
   visibility.mode = parseVisibilityMode(args.visibility);
   checkVisibilityMethod(visibility.mode, args.method);
+  visibility.grain = parseVisibilityGrain(args.visibilityGrain);
+  checkVisibilityGrain(visibility.grain, args.method);
   checkVisibilitySamples(args.visibilitySamples);
   visibility.samples = static_cast<int>(args.visibilitySamples);
   if (!(args.visibilityMemory >= 0.0) || !std::isfinite(args.visibilityMemory)) {
@@ -344,15 +347,22 @@ void runSolve(SolveArgs args) {
   if (!args.quiet || (writer && !decided.rays && visibility.mode == VisibilityMode::Auto &&
                       decided.why.find("IGNORED") != std::string::npos)) {
     // Said even with -q when occlusion the audit found is ignored
-    fmt::print(stderr, "visibility {}{}\n", decided.why,
-               decided.rays ? fmt::format(": {} rays, {} of {} pairs occluded, {:.3f} s",
-                                          decided.json["rays"].get<long long>(),
-                                          decided.json["pairs_partial"].get<long long>() +
-                                              decided.json["pairs_hidden"].get<long long>(),
-                                          decided.json["pairs_tested"].get<long long>(),
-                                          decided.json["seconds"].get<double>())
-                            : std::string());
-    if (!args.quiet && decided.json.contains("far_field")) {
+    const auto count = [&](const nlohmann::json& j, const char* key) { return j[key].get<long long>(); };
+    std::string said;
+    if (decided.rays && decided.json.contains("blocks")) {
+      const nlohmann::json& b = decided.json["blocks"];
+      said = fmt::format(": {} rays; leaf blocks: {} screened, {} dropped as hidden, {} sampled "
+                         "({} receiver draws), {:.3f} s",
+                         count(decided.json, "rays"), count(b, "screened"), count(b, "hidden"),
+                         count(b, "sampled"), count(b, "receiver_draws"),
+                         decided.json["seconds"].get<double>());
+    } else if (decided.rays) {
+      said = fmt::format(": {} rays, {} of {} pairs occluded, {:.3f} s", count(decided.json, "rays"),
+                         count(decided.json, "pairs_partial") + count(decided.json, "pairs_hidden"),
+                         count(decided.json, "pairs_tested"), decided.json["seconds"].get<double>());
+    }
+    fmt::print(stderr, "visibility {}{}\n", decided.why, said);
+    if (!args.quiet && decided.json.contains("far_field") && !decided.json.contains("blocks")) {
       fmt::print(stderr, "visibility {} ({:.3f} s); pair by pair: {} of {} {} pairs culled\n",
                  decided.json["far_field"]["summary"].get<std::string>(),
                  decided.json["far_field"]["seconds"].get<double>(),
@@ -560,6 +570,12 @@ void addSolveCommand(CLI::App& app) {
                   fmt::format("k, the segments (rays) per pair for V: a square, 1 (centroids) "
                               "to {} (stratified)",
                               kMaxVisibilitySamples))
+      ->capture_default_str();
+  cmd->add_option("--visibility-grain", args->visibilityGrain,
+                  "What one V covers: pair (V_ij per patch pair, k rays each: method.md) | block "
+                  "(mlfmm: one V per leaf block it sums pair by pair, k rays for the block, the "
+                  "flux-weighted visible fraction; hierarchical radiosity's link visibility, about "
+                  "1/leaf-size^2 of the rays, not exact where a shadow's edge crosses a block)")
       ->capture_default_str();
   cmd->add_option("--visibility-memory", args->visibilityMemory,
                   "GiB the stored V values may take (about 34 bytes per occluded pair); beyond "

@@ -21,6 +21,7 @@
 // are refined into their children's before falling back to P2P at the
 // leaves.
 
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -56,6 +57,13 @@ struct FarFieldOcclusionResult {
   PairBlocks direct;     // the near field plus the refined (partial) far pairs
   FarClassCounts far;    // the far interactions' classes and rays
   double seconds = 0.0;  // the classification's setup time
+  // --visibility-grain block (direct.pairs then empty): the blocks the
+  // method sums pair by pair that its screen found partly visible,
+  // directed (target group, source group: receivers of the first gather
+  // the second), to be sampled receiver by receiver; and the blocks
+  // screened, dropped as hidden and kept whole as visible
+  std::vector<std::pair<int, int>> sampledBlocks;
+  long long blocksScreened = 0, blocksHidden = 0, blocksVisible = 0;
 };
 
 class FarFieldOcclusion {
@@ -67,7 +75,16 @@ class FarFieldOcclusion {
   // groupsForVisibility), drops the hidden, refines the partial. Called at
   // most once, in setup, before the first apply.
   virtual FarFieldOcclusionResult occludeFarField(const FarFieldClassifier& classifier) = 0;
+  // The same with one visible fraction per block where occludeFarField
+  // would give per-pair V (--visibility-grain block): the classification
+  // by the proofs alone, partial pairs refined to the method's smallest
+  // groups, each of those blocks screened by the classifier's
+  // screenBlock. Methods without it say so.
+  virtual FarFieldOcclusionResult occludeFarFieldByBlocks(const FarFieldClassifier& classifier);
 };
+
+// Whether the method (CLI name) implements occludeFarFieldByBlocks.
+bool methodHasBlockVisibility(const std::string& method);
 
 // An operator that wraps another and adds to its result (the exact near
 // field) shows the inner one.

@@ -147,34 +147,13 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   // pairs of at most a leaf pair's patch pairs, where its rays are those
   // the refined pairs' P2P would need anyway.
   FarFieldOcclusionResult occludeFarField(const FarFieldClassifier& classifier) override {
-    Timer timer;
-    const long long cap = static_cast<long long>(options_.leafSize) * options_.leafSize;
-    OccludedLists o = occludeLists(
-        split_, boxes_, std::move(lists_), points_, farCosts(),
-        [&](int a, int b, FarClassCounts& c) { return classifier.classify(a, b, c, cap); },
-        [&](int a, int b) {
-          return classifier.culled(a, b) ? FarClass::Visible
-                 : classifier.provedHidden(a, b) ? FarClass::Hidden
-                                                 : FarClass::Partial;
-        });
-    lists_ = std::move(o.lists);
-    partition_.reset();  // estimated from the lists: those before were others
-    compileDirect();
-    planFarField();
-    planM2l();
-    FarFieldOcclusionResult out;
-    out.direct.pairs = std::move(o.pairByPair);
-    out.direct.directed = true;
-    out.far = o.counts;
-    out.seconds = timer.seconds();
-    farVisibility_ = farClassJson(out.far, out.seconds);
-    farVisibility_["refined_node_pairs"] = o.refinedNodePairs;
-    farVisibility_["partial_leaf_pairs"] = o.partialLeafPairs;
-    farVisibility_["hidden_patch_pairs"] = lists_.hiddenPairs;
-    farVisibility_["p2p_entries"] = o.directEntries;
-    farVisibility_["p2p_entries_culled"] = o.directCulled;
-    farVisibility_["p2p_entries_proved_hidden"] = o.directHidden;
-    return out;
+    return occlude(classifier, false);
+  }
+
+  // The same, one fraction per leaf block: the proofs alone classify (no
+  // ray), so every pair they cannot settle is refined to leaf blocks
+  FarFieldOcclusionResult occludeFarFieldByBlocks(const FarFieldClassifier& classifier) override {
+    return occlude(classifier, true);
   }
 
   void apply(const RgbField& x, RgbField& y) override {
@@ -399,6 +378,63 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     std::vector<double> rows(byId.size());
     for (size_t r = 0; r < rows.size(); ++r) rows[r] = byId[static_cast<size_t>(t.order[r])];
     return rows;
+  }
+
+  // occludeFarField(ByBlocks)
+  FarFieldOcclusionResult occlude(const FarFieldClassifier& classifier, bool blocks) {
+    Timer timer;
+    const long long cap = static_cast<long long>(options_.leafSize) * options_.leafSize;
+    const NodePairProof prove = [&](int a, int b) {
+      return classifier.culled(a, b) ? FarClass::Visible
+             : classifier.provedHidden(a, b) ? FarClass::Hidden
+                                             : FarClass::Partial;
+    };
+    const NodePairClassifier byRays = [&](int a, int b, FarClassCounts& c) {
+      return classifier.classify(a, b, c, cap);
+    };
+    // Under blocks the proofs alone, counted as classify counts them
+    const NodePairClassifier byProofs = [&](int a, int b, FarClassCounts& c) {
+      const FarClass k = prove(a, b);
+      ++c.interactions;
+      if (k == FarClass::Visible) ++c.culled;
+      if (k == FarClass::Hidden) ++c.hidden, ++c.provedHidden;
+      if (k == FarClass::Partial) ++c.partial;
+      return k;
+    };
+    const BlockScreen screen = [&](int a, int b, FarClassCounts& c) {
+      return classifier.screenBlock(a, b, c);
+    };
+    OccludedLists o = occludeLists(split_, boxes_, std::move(lists_), points_, farCosts(),
+                                   blocks ? byProofs : byRays, prove,
+                                   blocks ? screen : BlockScreen{});
+    lists_ = std::move(o.lists);
+    partition_.reset();  // estimated from the lists: those before were others
+    compileDirect();
+    planFarField();
+    planM2l();
+    FarFieldOcclusionResult out;
+    out.direct.pairs = std::move(o.pairByPair);
+    out.direct.directed = true;
+    out.far = o.counts;
+    out.sampledBlocks = std::move(o.sampledBlocks);
+    out.blocksScreened = o.blocksScreened;
+    out.blocksHidden = o.blocksHidden;
+    out.blocksVisible = o.blocksVisible;
+    out.seconds = timer.seconds();
+    farVisibility_ = farClassJson(out.far, out.seconds);
+    farVisibility_["refined_node_pairs"] = o.refinedNodePairs;
+    farVisibility_["partial_leaf_pairs"] = o.partialLeafPairs;
+    farVisibility_["hidden_patch_pairs"] = lists_.hiddenPairs;
+    farVisibility_["p2p_entries"] = o.directEntries;
+    farVisibility_["p2p_entries_culled"] = o.directCulled;
+    farVisibility_["p2p_entries_proved_hidden"] = o.directHidden;
+    if (blocks) {
+      farVisibility_["blocks_screened"] = out.blocksScreened;
+      farVisibility_["blocks_hidden"] = out.blocksHidden;
+      farVisibility_["blocks_visible"] = out.blocksVisible;
+      farVisibility_["blocks_sampled"] = out.sampledBlocks.size();
+    }
+    return out;
   }
 
   // The P2P lists compiled against the patch rows, and their targets

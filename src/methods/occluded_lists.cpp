@@ -16,6 +16,28 @@ std::uint64_t key(int a, int b) {
   return (static_cast<std::uint64_t>(lo) << 32) | hi;
 }
 
+// The verdicts of the node pairs `keys` (a << 32 | b), made unique and
+// sorted here, by judge(a, b, counts) in parallel; counts added to total
+template <class Judge>
+std::vector<FarClass> verdicts(std::vector<std::uint64_t>& keys, const Judge& judge, FarClassCounts& total) {
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::vector<FarClass> out(keys.size());
+  const auto count = static_cast<Index>(keys.size());
+#pragma omp parallel
+  {
+    FarClassCounts mine;
+#pragma omp for schedule(dynamic, 16)
+    for (Index k = 0; k < count; ++k) {
+      const std::uint64_t pair = keys[static_cast<size_t>(k)];
+      out[static_cast<size_t>(k)] = judge(static_cast<int>(pair >> 32), static_cast<int>(pair & 0xffffffffu), mine);
+    }
+#pragma omp critical
+    total += mine;
+  }
+  return out;
+}
+
 // A far interaction on its way down: mixed if its clamps were not proved
 // positive for every pair (an admitted mixed pair, or a mixed child of one)
 struct Item {
@@ -27,9 +49,9 @@ class Refinement {
  public:
   Refinement(const NormalSplitTree& split, const NodeBoxes& boxes, DualTreeLists& lists, int points,
              const FarCosts& costs, const NodePairClassifier& classify, const NodePairProof& prove,
-             OccludedLists& out)
+             const BlockScreen& block, OccludedLists& out)
       : t_(split.tree), boxes_(boxes), l_(lists), points_(points), costs_(costs),
-        classify_(classify), prove_(prove), out_(out) {}
+        classify_(classify), prove_(prove), block_(block), out_(out) {}
 
   void run() {
     std::vector<Item> work;
@@ -52,6 +74,7 @@ class Refinement {
       for (const Item& item : work) place(item, next);
       work = std::move(next);
     }
+    if (block_) settleBlocks();
     l_.far = farList(std::move(far_), t_.nodes());
     l_.m2p = farList(std::move(m2p_), t_.nodes());
     l_.p2l = farList(std::move(p2l_), t_.nodes());
@@ -97,6 +120,11 @@ class Refinement {
           break;
         }
         case FarClass::Partial:
+          if (block_) {  // each source leaf a block of its own, counted in the lists already
+            const bool mixed = classifyPair(boxes_, target, source) == PairClass::Mixed;
+            forEachLeaf(source, [&](int leaf) { blocks_.push_back({target, leaf, mixed, true}); });
+            break;
+          }
           direct_.emplace_back(target, source);
           forEachLeaf(source, [&](int leaf) { out_.pairByPair.emplace_back(target, leaf); });
           break;
@@ -110,21 +138,7 @@ class Refinement {
     for (const Item& item : work) {
       if (const std::uint64_t k = key(item.target, item.source); !known_.contains(k)) keys.push_back(k);
     }
-    std::sort(keys.begin(), keys.end());
-    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-    std::vector<FarClass> classes(keys.size());
-    const auto count = static_cast<Index>(keys.size());
-#pragma omp parallel
-    {
-      FarClassCounts mine;
-#pragma omp for schedule(dynamic, 16)
-      for (Index k = 0; k < count; ++k) {
-        const std::uint64_t pair = keys[static_cast<size_t>(k)];
-        classes[static_cast<size_t>(k)] = classify_(static_cast<int>(pair >> 32), static_cast<int>(pair & 0xffffffffu), mine);
-      }
-#pragma omp critical
-      out_.counts += mine;
-    }
+    const std::vector<FarClass> classes = verdicts(keys, classify_, out_.counts);
     for (size_t k = 0; k < keys.size(); ++k) known_.emplace(keys[k], classes[k]);
   }
 
@@ -145,6 +159,10 @@ class Refinement {
     const bool tLeaf = t_.isLeaf(target), sLeaf = t_.isLeaf(source);
     if (tLeaf && sLeaf) {  // per-pair V from here on
       ++out_.partialLeafPairs;
+      if (block_) {
+        blocks_.push_back({target, source, mixed, false});
+        return;
+      }
       direct_.emplace_back(target, source);
       out_.pairByPair.emplace_back(target, source);
       l_.directPairs += n;
@@ -168,6 +186,43 @@ class Refinement {
           continue;
         }
         next.push_back({a, b, cls == PairClass::Mixed});
+      }
+    }
+  }
+
+  // The leaf blocks screened, in parallel (one per directed block), then
+  // each dropped, kept whole or kept for the correction to sample
+  void settleBlocks() {
+    // Directed: the estimate screens the target's receivers
+    const auto directed = [](int target, int source) {
+      return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(target)) << 32) | static_cast<std::uint32_t>(source);
+    };
+    std::vector<std::uint64_t> keys;
+    for (const Block& b : blocks_) keys.push_back(directed(b.target, b.source));
+    const std::vector<FarClass> verdict = verdicts(keys, block_, out_.counts);
+    out_.blocksScreened = static_cast<long long>(keys.size());
+    for (const Block& b : blocks_) {
+      const auto at = std::lower_bound(keys.begin(), keys.end(), directed(b.target, b.source)) - keys.begin();
+      const FarClass v = verdict[static_cast<size_t>(at)];
+      const Index n = pairs(b.target, b.source);
+      if (v == FarClass::Hidden) {  // dropped: the traversal's entries were counted as P2P
+        ++out_.blocksHidden;
+        if (b.listed) {
+          l_.directPairs -= n;
+          if (b.mixed) l_.directMixedPairs -= n;
+        }
+        l_.hiddenPairs += n;
+        continue;
+      }
+      direct_.emplace_back(b.target, b.source);
+      if (!b.listed) {
+        l_.directPairs += n;
+        if (b.mixed) l_.directMixedPairs += n;
+      }
+      if (v == FarClass::Partial) {
+        out_.sampledBlocks.emplace_back(b.target, b.source);
+      } else {
+        ++out_.blocksVisible;
       }
     }
   }
@@ -198,7 +253,15 @@ class Refinement {
   FarCosts costs_;
   const NodePairClassifier& classify_;
   const NodePairProof& prove_;
+  const BlockScreen& block_;
   OccludedLists& out_;
+  // --visibility-grain block: the leaf blocks to estimate; listed: one of
+  // the traversal's P2P entries (its pairs counted as P2P already)
+  struct Block {
+    int target, source;
+    bool mixed, listed;
+  };
+  std::vector<Block> blocks_;
   std::unordered_map<std::uint64_t, FarClass> known_;
   std::vector<std::pair<int, int>> far_, m2p_, p2l_, direct_;
 };
@@ -207,10 +270,11 @@ class Refinement {
 
 OccludedLists occludeLists(const NormalSplitTree& split, const NodeBoxes& boxes, DualTreeLists lists,
                            int interpolationPoints, const FarCosts& costs,
-                           const NodePairClassifier& classify, const NodePairProof& prove) {
+                           const NodePairClassifier& classify, const NodePairProof& prove,
+                           const BlockScreen& block) {
   OccludedLists out;
   out.lists = std::move(lists);
-  Refinement(split, boxes, out.lists, interpolationPoints, costs, classify, prove, out).run();
+  Refinement(split, boxes, out.lists, interpolationPoints, costs, classify, prove, block, out).run();
   return out;
 }
 

@@ -25,12 +25,18 @@
 // visibility correction must then scale by V is every other P2P pair: the
 // rest of the traversal's and the partial leaf pairs, as ordered (target
 // leaf, source leaf) pairs.
+//
+// With a BlockScreen (--visibility-grain block) those leaf pairs are not
+// given per-pair V: each (target leaf, source leaf) block is screened
+// once, dropped where hidden, kept whole where visible, and otherwise
+// listed for the correction to sample.
 
 #include <functional>
 #include <utility>
 #include <vector>
 
 #include "methods/dual_tree.hpp"
+#include "methods/far_field_occlusion.hpp"
 #include "visibility/far_field_classifier.hpp"
 
 namespace radfmm {
@@ -42,6 +48,11 @@ using NodePairClassifier = std::function<FarClass(int a, int b, FarClassCounts& 
 // Partial; called from several threads at once.
 using NodePairProof = std::function<FarClass(int a, int b)>;
 
+// --visibility-grain block: the screen's verdict on the block of target
+// leaf a's receivers gathering source leaf b; called from several threads
+// at once.
+using BlockScreen = std::function<FarClass(int a, int b, FarClassCounts& counts)>;
+
 struct OccludedLists {
   DualTreeLists lists;  // the far lists without the hidden and partial entries, P2P with the refined
   // (target leaf, source leaf): the P2P pairs whose V the correction applies
@@ -51,10 +62,16 @@ struct OccludedLists {
   Index partialLeafPairs = 0;  // ordered partial leaf pairs moved to P2P
   // The traversal's P2P entries: all, those culled (no V), those proved hidden (dropped)
   Index directEntries = 0, directCulled = 0, directHidden = 0;
+  // With a BlockScreen (pairByPair then empty): the partly visible
+  // (target leaf, source leaf) blocks, and the leaf blocks screened,
+  // dropped (hidden) and kept whole (visible)
+  std::vector<std::pair<int, int>> sampledBlocks;
+  long long blocksScreened = 0, blocksHidden = 0, blocksVisible = 0;
 };
 
 OccludedLists occludeLists(const NormalSplitTree& split, const NodeBoxes& boxes, DualTreeLists lists,
                            int interpolationPoints, const FarCosts& costs,
-                           const NodePairClassifier& classify, const NodePairProof& prove);
+                           const NodePairClassifier& classify, const NodePairProof& prove,
+                           const BlockScreen& screen = {});
 
 }  // namespace radfmm

@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "core/timer.hpp"
+#include "methods/block_visibility_correction.hpp"
 #include "methods/near_field_correction.hpp"
 #include "methods/near_rule.hpp"
 #include "methods/visibility_pair_view.hpp"
@@ -72,6 +73,29 @@ const char* visibilityModeName(VisibilityMode mode) {
   return "?";
 }
 
+VisibilityGrain parseVisibilityGrain(const std::string& name) {
+  if (name == "pair") return VisibilityGrain::Pair;
+  if (name == "block") return VisibilityGrain::Block;
+  throw InputError("--visibility-grain: '" + name + "' is not one of pair, block");
+}
+
+const char* visibilityGrainName(VisibilityGrain grain) {
+  return grain == VisibilityGrain::Block ? "block" : "pair";
+}
+
+bool methodHasBlockVisibility(const std::string& method) { return method == "mlfmm"; }
+
+void checkVisibilityGrain(VisibilityGrain grain, const std::string& method) {
+  if (grain == VisibilityGrain::Block && !methodHasBlockVisibility(method)) {
+    throw InputError(fmt::format(
+        "--visibility-grain block: --method {} has no blocks to estimate (mlfmm has)", method));
+  }
+}
+
+FarFieldOcclusionResult FarFieldOcclusion::occludeFarFieldByBlocks(const FarFieldClassifier&) {
+  throw InputError("--visibility-grain block: this method has no blocks to estimate (mlfmm has)");
+}
+
 nlohmann::json farClassJson(const FarClassCounts& c, double seconds) {
   const auto share = [&](long long k) {
     return c.interactions > 0 ? static_cast<double>(k) / static_cast<double>(c.interactions) : 0.0;
@@ -116,7 +140,7 @@ std::vector<std::string> allShapeNames(const Patches& patches, std::vector<std::
   return names;
 }
 
-std::string farSummary(const FarClassCounts& c, const std::string& method) {
+std::string farSummary(const FarClassCounts& c, const std::string& method, bool blocks) {
   const auto pct = [&](long long k) {
     return c.interactions > 0 ? 100.0 * static_cast<double>(k) / static_cast<double>(c.interactions)
                               : 0.0;
@@ -125,7 +149,9 @@ std::string farSummary(const FarClassCounts& c, const std::string& method) {
       "far field: {} {} pairs, {:.1f}% visible ({:.1f}% culled, no ray), {:.1f}% hidden "
       "(dropped), {:.1f}% partial ({}), {} rays",
       c.interactions, method == "mlfmm" ? "node" : "box", pct(c.culled + c.visible), pct(c.culled), pct(c.hidden), pct(c.partial),
-      method == "mlfmm" ? "refined into their children, pair by pair at the leaves" : "pair by pair",
+      method != "mlfmm" ? "pair by pair"
+      : blocks          ? "refined into their children, one fraction per leaf block"
+                        : "refined into their children, pair by pair at the leaves",
       c.rays);
 }
 
@@ -138,7 +164,8 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
                                                VisibilityDecision& decision,
                                                const SharedShapeGeometries* shapes) {
   decision = {};
-  decision.json = {{"mode", visibilityModeName(options.mode)}, {"samples", options.samples}};
+  decision.json = {{"mode", visibilityModeName(options.mode)}, {"samples", options.samples},
+                   {"grain", visibilityGrainName(options.grain)}};
   FarFieldOcclusion* far = farFieldOcclusionOf(*inner);
   const bool supported = methodModelsVisibility(method) && (method == "direct" || far);
   if (options.mode == VisibilityMode::None) {
@@ -148,6 +175,7 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
     return inner;
   }
   checkVisibilityMethod(options.mode, method);
+  checkVisibilityGrain(options.grain, method);
   const std::vector<std::string> names = allShapeNames(patches, options.shapeNames);
   std::optional<OcclusionAudit> audit;
   // The fast methods' culling needs the audit's proofs under rays too
@@ -220,15 +248,31 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
         patches, scene, *audit, groups.ids, groups.begin, &exact,
         [&](Index i, Index j) { return mayExchange(view, formFactor.rule, i, j); }, nearTerms,
         nearReach);
-    const FarFieldOcclusionResult r = far->occludeFarField(classifier);
-    const BlockPairSource source{&classifier, &r.direct};
-    c = makeVisibilityCorrection(patches, formFactor, options.samples, &*audit, &source,
-                                 options.memoryBytes);
+    const bool blocks = options.grain == VisibilityGrain::Block;
+    FarFieldOcclusionResult r =
+        blocks ? far->occludeFarFieldByBlocks(classifier) : far->occludeFarField(classifier);
+    if (blocks) {  // the blocks' rays are in the far field's count
+      Timer timer;
+      SampledBlockCorrection sampled = sampleBlockCorrection(patches, classifier, r.sampledBlocks);
+      c.c = std::move(sampled.c);
+      c.seconds = timer.seconds();
+      c.rays = sampled.rays;
+      decision.json["blocks"] = {{"screened", r.blocksScreened},
+                                 {"hidden", r.blocksHidden},
+                                 {"visible", r.blocksVisible},
+                                 {"sampled", static_cast<long long>(r.sampledBlocks.size())},
+                                 {"receiver_draws", sampled.draws},
+                                 {"sample_rays", sampled.rays}};
+    } else {
+      const BlockPairSource source{&classifier, &r.direct};
+      c = makeVisibilityCorrection(patches, formFactor, options.samples, &*audit, &source,
+                                   options.memoryBytes);
+    }
     decision.json["far_field"] = farClassJson(r.far, r.seconds);
     decision.json["near_group_pairs"] = c.blockPairs;
     decision.json["near_group_pairs_culled"] = c.blockPairsCulled;
     decision.json["near_rays"] = c.rays;  // "rays" below: near and far
-    decision.json["far_field"]["summary"] = farSummary(r.far, method);
+    decision.json["far_field"]["summary"] = farSummary(r.far, method, blocks);
     c.rays += r.far.rays;
     c.seconds += r.seconds;
   } else {

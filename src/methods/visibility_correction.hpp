@@ -40,6 +40,7 @@
 #include <cstdint>
 #include <nlohmann/json.hpp>
 
+#include "methods/visibility_correction_rows.hpp"
 #include "methods/far_field_occlusion.hpp"
 #include "methods/form_factor_rule.hpp"
 #include "methods/gather_operator.hpp"
@@ -54,33 +55,30 @@ enum class VisibilityMode { None, Rays, Auto };
 VisibilityMode parseVisibilityMode(const std::string& name);  // InputError naming --visibility
 const char* visibilityModeName(VisibilityMode mode);
 
+// --visibility-grain: pair, V_ij per patch pair (k rays each, method.md);
+// block, one V per block a fast method sums pair by pair (k rays for the
+// block: methods/block_visibility_correction.hpp), mlfmm only.
+enum class VisibilityGrain { Pair, Block };
+
+VisibilityGrain parseVisibilityGrain(const std::string& name);  // InputError naming --visibility-grain
+const char* visibilityGrainName(VisibilityGrain grain);
+// InputError naming --visibility-grain when `method` (CLI name) has no
+// block grain (methodHasBlockVisibility).
+void checkVisibilityGrain(VisibilityGrain grain, const std::string& method);
+
 // The default memory budget of the stored V values, as a share of the
 // machine's memory (the solve needs the rest).
 inline constexpr double kVisibilityMemoryShare = 0.5;
 
 struct VisibilityOptions {
   VisibilityMode mode = VisibilityMode::Auto;
-  int samples = 1;                      // k per pair; checkVisibilitySamples
+  VisibilityGrain grain = VisibilityGrain::Pair;
+  int samples = 1;                      // k per pair (per block under VisibilityGrain::Block); checkVisibilitySamples
   std::vector<std::string> shapeNames;  // index = Patches::shape, for the audit's reasons
   // Bytes the stored correction may take (--visibility-memory); 0: the
   // kVisibilityMemoryShare of the machine's memory. Beyond it the setup
   // stops with an InputError naming the option.
   double memoryBytes = 0.0;
-};
-
-// C in compressed rows: row i's entries are column[start[i] .. start[i+1]).
-struct CorrectionRows {
-  std::vector<std::int64_t> start;  // #N + 1
-  std::vector<int> column;
-  std::vector<double> value;
-
-  Index nonZeros() const { return static_cast<Index>(value.size()); }
-  std::size_t bytes() const {
-    return start.size() * sizeof(std::int64_t) + column.size() * sizeof(int) +
-           value.size() * sizeof(double);
-  }
-  // y += C x, x and y #N by 3; threaded over rows.
-  void addProduct(const RgbField& x, RgbField& y) const;
 };
 
 struct VisibilityCorrection {

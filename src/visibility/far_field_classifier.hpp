@@ -116,6 +116,23 @@ class FarFieldClassifier {
   // refined pairs would need anyway, and a failed check wastes little.
   FarClass classify(int a, int b, FarClassCounts& counts, long long exactPairsCap = -1) const;
 
+  // --visibility-grain block (visibility/block_visibility.cpp): whether
+  // the block of group a's receivers gathering group b is visible, hidden
+  // or partly visible, by one segment per receiver of a (rays added to
+  // counts). A screen, not a proof: visible or hidden only where every
+  // receiver's segment agrees, never hidden where the block has flux no
+  // ray may remove (cleared shape pairs, near-field terms).
+  FarClass screenBlock(int a, int b, FarClassCounts& counts) const;
+  // The occluded flux receiver i gathers from patches `sources`, sampled:
+  // k segments (the PairVisibility's k) to sources drawn with probability
+  // F_ij / F, F = sum_j F_ij over the sources whose shape pair with i
+  // needs rays (point rule, world frame), each along its pair's segment r.
+  // For every cut segment, appends (j, -F / k) to `out`: then
+  // sum over out of value * x_j estimates -sum_j (1 - V_ij) F_ij x_j
+  // without bias, whatever x (duplicates of j may be appended).
+  void sampledOcclusion(Index i, std::span<const Index> sources,
+                        std::vector<std::pair<Index, double>>& out, FarClassCounts& counts) const;
+
  private:
   struct Group;
   struct SphereTree;

@@ -98,20 +98,22 @@ PairVisibility::PairVisibility(const Patches& patches, const OcclusionScene& sce
 }
 
 void PairVisibility::appendQueries(Index i, Index j, std::vector<SegmentQuery>& out) const {
+  for (int a = 0; a < k_; ++a) appendQuery(i, j, a, out);
+}
+
+void PairVisibility::appendQuery(Index i, Index j, int a, std::vector<SegmentQuery>& out) const {
   const Index lo = std::min(i, j), hi = std::max(i, j);
-  for (int a = 0; a < k_; ++a) {
-    const int b = static_cast<int>((static_cast<long>(a) * stride_) % k_);
-    SegmentQuery q;
-    const float* pa = &points_[(static_cast<std::size_t>(lo) * k_ + a) * 3];
-    const float* pb = &points_[(static_cast<std::size_t>(hi) * k_ + b) * 3];
-    for (int d = 0; d < 3; ++d) {
-      q.a[d] = pa[d];
-      q.b[d] = pb[d];
-    }
-    q.from = static_cast<unsigned>(lo);
-    q.to = static_cast<unsigned>(hi);
-    out.push_back(q);
+  const int b = static_cast<int>((static_cast<long>(a) * stride_) % k_);
+  SegmentQuery q;
+  const float* pa = &points_[(static_cast<std::size_t>(lo) * k_ + a) * 3];
+  const float* pb = &points_[(static_cast<std::size_t>(hi) * k_ + b) * 3];
+  for (int d = 0; d < 3; ++d) {
+    q.a[d] = pa[d];
+    q.b[d] = pb[d];
   }
+  q.from = static_cast<unsigned>(lo);
+  q.to = static_cast<unsigned>(hi);
+  out.push_back(q);
 }
 
 double PairVisibility::fraction(const std::uint8_t* occluded) const {

@@ -37,6 +37,8 @@ class PairVisibility {
   int samples() const { return k_; }
   // Appends the k queries of pair {i, j} (i != j) to `out`.
   void appendQueries(Index i, Index j, std::vector<SegmentQuery>& out) const;
+  // Appends segment a (0 <= a < k) of those, alone.
+  void appendQuery(Index i, Index j, int a, std::vector<SegmentQuery>& out) const;
   // V_ij: the unoccluded fraction of the pair's k segments (k rays).
   double operator()(Index i, Index j) const;
   // V from the occlusion flags of one pair's k queries.

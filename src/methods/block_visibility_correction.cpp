@@ -1,0 +1,69 @@
+#include "methods/block_visibility_correction.hpp"
+
+#include <algorithm>
+#include <map>
+#include <span>
+#include <utility>
+
+namespace radfmm {
+
+SampledBlockCorrection sampleBlockCorrection(const Patches& patches,
+                                             const FarFieldClassifier& classifier,
+                                             const std::vector<std::pair<int, int>>& blocks) {
+  // The source leaves of each target leaf (targets are disjoint leaves)
+  std::map<int, std::vector<int>> sourcesOf;
+  for (const auto& [target, source] : blocks) sourcesOf[target].push_back(source);
+  const std::vector<std::pair<int, std::vector<int>>> targets(sourcesOf.begin(), sourcesOf.end());
+  const Index n = patches.size();
+  // Row i's entries, made by the one task of i's target leaf
+  std::vector<std::vector<std::pair<Index, double>>> rows(static_cast<std::size_t>(n));
+  SampledBlockCorrection out;
+  long long draws = 0, rays = 0;
+  const auto count = static_cast<Index>(targets.size());
+#pragma omp parallel reduction(+ : draws, rays)
+  {
+    FarClassCounts mine;
+#pragma omp for schedule(dynamic, 1)
+    for (Index k = 0; k < count; ++k) {
+      const auto& [target, sources] = targets[static_cast<std::size_t>(k)];
+      for (Index i : classifier.group(target)) {
+        auto& row = rows[static_cast<std::size_t>(i)];
+        for (int source : sources) {
+          classifier.sampledOcclusion(i, classifier.group(source), row, mine);
+          ++draws;
+        }
+        // One entry per column
+        std::sort(row.begin(), row.end());
+        std::size_t kept = 0;
+        for (std::size_t e = 0; e < row.size(); ++e) {
+          if (kept > 0 && row[kept - 1].first == row[e].first) {
+            row[kept - 1].second += row[e].second;
+          } else {
+            row[kept++] = row[e];
+          }
+        }
+        row.resize(kept);
+      }
+    }
+    rays += mine.rays;
+  }
+  out.draws = draws;
+  out.rays = rays;
+  out.c.start.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (Index i = 0; i < n; ++i) {
+    out.c.start[static_cast<std::size_t>(i) + 1] =
+        out.c.start[static_cast<std::size_t>(i)] + static_cast<std::int64_t>(rows[static_cast<std::size_t>(i)].size());
+  }
+  out.c.column.reserve(static_cast<std::size_t>(out.c.start.back()));
+  out.c.value.reserve(static_cast<std::size_t>(out.c.start.back()));
+  for (auto& row : rows) {
+    for (const auto& [j, v] : row) {
+      out.c.column.push_back(static_cast<int>(j));
+      out.c.value.push_back(v);
+    }
+    std::vector<std::pair<Index, double>>().swap(row);
+  }
+  return out;
+}
+
+}  // namespace radfmm

@@ -1,0 +1,45 @@
+#pragma once
+// Visibility sampled per receiver and source block (--visibility-grain
+// block; issue 12). The per-pair rule (methods/visibility_correction.hpp)
+// traces k segments for every patch pair of the blocks a fast method sums
+// pair by pair and stores C_ij = -(1 - V_ij) F_ij. The block grain traces
+// k segments per receiver i and source leaf b instead, drawn with
+// probability F_ij / F_ib (FarFieldClassifier::sampledOcclusion), and
+// stores for each cut one entry -F_ib / k at its source j:
+//
+//   (C x)_i = -(F_ib / k) sum_{cut draws r} x_{j_r}
+//
+// an unbiased estimate of -sum_j (1 - V_ij) F_ij x_j for any x, with about
+// 1/|b| of the rays. The x of the drawn sources enters, so a shadow that
+// darkens the very sources a receiver cannot see is estimated right (one
+// visible fraction per receiver and leaf, x-blind, erred by 1.6e-3 mean
+// abs on scene C at N = 5,048 with exact fractions). Each block is first
+// screened with one segment per receiver (screenBlock): dropped by the
+// method where all are cut, summed whole where none is, sampled only
+// where they disagree. Not exact: the estimate's noise and the screen's
+// misses are the price of the rays; README, "Visibility", has the trade.
+// F is the point rule: under --form-factor polygon the near field's exact
+// and band terms are not corrected.
+
+#include <utility>
+#include <vector>
+
+#include "methods/far_field_occlusion.hpp"
+#include "methods/visibility_correction_rows.hpp"
+#include "scene/patches.hpp"
+
+namespace radfmm {
+
+struct SampledBlockCorrection {
+  CorrectionRows c;        // N by N, its entries the cut draws
+  long long draws = 0;     // (receiver, block) pairs sampled
+  long long rays = 0;
+};
+
+// blocks: directed (receivers of target gather source), in the
+// classifier's groups; the blocks whose screen disagreed.
+SampledBlockCorrection sampleBlockCorrection(const Patches& patches,
+                                             const FarFieldClassifier& classifier,
+                                             const std::vector<std::pair<int, int>>& blocks);
+
+}  // namespace radfmm
