@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Visibility (issue 12, part 8, in part): what --visibility auto decides on
-# scenes A, B, C and D and what that costs, and every box method with
+# scenes A, B, C and D and what that costs, and every box method and mlfmm
+# (per pair, and with --visibility-grain block: rows "rays-block") with
 # --visibility rays against the direct method with the same rays on the two
 # scenes where occlusion matters (C, the Cornell box with its blocks; D, a
 # room divided by a wall with a doorway): the far field's classes, the rays,
@@ -33,9 +34,11 @@ load() { cut -d' ' -f1 /proc/loadavg; }
 solve() {
   local name=$runs/raw/$1-$2-$3
   echo "visibility: $1 N=$n $2 --visibility $3"
-  local k=()
+  local k=() v=$3
   [ "$3" = none ] || k=(--visibility-samples "$samples")
-  "$bin" solve -q --scene "scenes/$1.json" --n "$n" --method "$2" --visibility "$3" "${k[@]}" \
+  # rays-block: rays with one sampled correction per receiver and leaf block (mlfmm)
+  [ "$3" = rays-block ] && v=rays && k+=(--visibility-grain block)
+  "$bin" solve -q --scene "scenes/$1.json" --n "$n" --method "$2" --visibility "$v" "${k[@]}" \
     --iterations 3 --out "$name.csv" --metrics "$name.json"
 }
 
@@ -80,7 +83,7 @@ measure() {
     row "$s" direct none ""
     row "$s" direct auto none
   done
-  # Rays in every box method, against direct with rays, on C and D
+  # Rays in every box method and mlfmm, against direct with rays, on C and D
   for s in c d; do
     solve "$s" direct rays
     row "$s" direct rays none
@@ -89,6 +92,13 @@ measure() {
       solve "$s" "$m" rays
       row "$s" "$m" none none
       row "$s" "$m" rays rays
+    done
+    # mlfmm per pair, and by leaf blocks (--visibility-grain block)
+    solve "$s" mlfmm none
+    row "$s" mlfmm none none
+    for v in rays rays-block; do
+      solve "$s" mlfmm "$v"
+      row "$s" mlfmm "$v" rays
     done
   done
   mv "$summary" "$runs/summary.csv"

@@ -128,14 +128,15 @@ Compared blockAgainstPairs(const GeneratedScene& s, int k) {
 }
 
 // Scenes C and D at N = 1,500, leaves of 16: the block grain against the
-// per-pair rule with the same k. Measured at this commit (printed): mean
-// abs 2.6e-3 (C) and 3.3e-3 (D) at k = 16, max 0.10 and 0.22 (the screen's
-// misses: 16 receivers per leaf here, 64 by default), with 10.6x and 9.5x
-// fewer rays than the per-pair rule; k = 64 halves C's mean error of k = 4
-// and cuts D's by a third (the screen's misses do not shrink with k). The
-// bounds are those figures with room (1.5x), as a regression guard: the
-// estimate is not exact, and what it costs at the default leaf size is
-// README's table.
+// per-pair rule with the same k. Measured at this commit (printed): at
+// k = 16 mean abs 2.0e-3 (C) and 1.9e-3 (D), max 0.027 and 0.049, with
+// 7.0x and 5.9x fewer rays than the per-pair rule (16 receivers per leaf
+// here, so a block has few pairs to save rays on; 64 by default); k = 64
+// cuts the mean error of k = 4 by 62% (C) and 55% (D): the sampling's
+// share falls as 1/sqrt(k), the screen's misses do not (C's largest error
+// at k = 64 is 0.15, one missed block). The bounds are those figures with
+// room, as a regression guard: the estimate is not exact, and what it
+// costs at the default leaf size is in README.
 TEST(VisibilityBlocks, EstimateThePerPairRuleWithFarFewerRays) {
   for (const char* file : {"c.json", "d.json"}) {
     SCOPED_TRACE(file);
@@ -153,7 +154,7 @@ TEST(VisibilityBlocks, EstimateThePerPairRuleWithFarFewerRays) {
     std::printf("%s pair k=16: %lld rays\n", file, pairRays);
     EXPECT_LT(5 * c16.rays, pairRays);
     EXPECT_LT(c16.meanAbs, 5e-3);
-    EXPECT_LT(c16.maxAbs, 0.33);
+    EXPECT_LT(c16.maxAbs, 0.08);
     EXPECT_LT(c64.meanAbs, 0.8 * c4.meanAbs);
   }
 }

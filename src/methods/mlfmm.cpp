@@ -392,20 +392,27 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     const NodePairClassifier byRays = [&](int a, int b, FarClassCounts& c) {
       return classifier.classify(a, b, c, cap);
     };
-    // Under blocks the proofs alone, counted as classify counts them
-    const NodePairClassifier byProofs = [&](int a, int b, FarClassCounts& c) {
-      const FarClass k = prove(a, b);
+    // Under blocks the proofs, then above the leaves a spread screen of
+    // kNodeScreenReceivers segments (visible keeps the expansion, else
+    // refine; never hidden); a leaf pair is left to the blocks' screen.
+    // Counted as classify counts
+    const NodePairClassifier byScreen = [&](int a, int b, FarClassCounts& c) {
+      FarClass k = prove(a, b);
       ++c.interactions;
       if (k == FarClass::Visible) ++c.culled;
       if (k == FarClass::Hidden) ++c.hidden, ++c.provedHidden;
-      if (k == FarClass::Partial) ++c.partial;
+      if (k != FarClass::Partial) return k;
+      if (!(split_.tree.isLeaf(a) && split_.tree.isLeaf(b))) {
+        k = classifier.screenBlock(a, b, c, kNodeScreenReceivers);
+      }
+      ++(k == FarClass::Visible ? c.visible : c.partial);
       return k;
     };
     const BlockScreen screen = [&](int a, int b, FarClassCounts& c) {
       return classifier.screenBlock(a, b, c);
     };
     OccludedLists o = occludeLists(split_, boxes_, std::move(lists_), points_, farCosts(),
-                                   blocks ? byProofs : byRays, prove,
+                                   blocks ? byScreen : byRays, prove,
                                    blocks ? screen : BlockScreen{});
     lists_ = std::move(o.lists);
     partition_.reset();  // estimated from the lists: those before were others

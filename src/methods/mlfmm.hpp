@@ -100,6 +100,11 @@ struct MlfmmOptions {
   int m2lTaskEntries = kM2lTaskEntries;
 };
 
+// --visibility-grain block: the segments that screen a node pair above
+// the leaves (receivers spread over the target node, each to one of 4 x as
+// many spread sources): all free keeps the pair's expansion unrefined
+constexpr int kNodeScreenReceivers = 64;
+
 // Experimental, `--m2l per-offset` (issue 11, part 5): the shared cube, keys
 // up to the cube's symmetries, operators truncated at `--m2l-tol` for the
 // keys of at least kPerOffsetMinEntries entries (the rest on the fly).

@@ -41,11 +41,23 @@ double fluxWeight(const Patches& p, Index i, Index j) {
   return p.area(i) * p.area(j) * dot_i * dot_j / (r2 * r2);
 }
 
+constexpr std::size_t kSpreadTries = 256;
+
+// Segments per receiver in a leaf block's screen, to sources drawn at
+// evenly shifted points of its F_ij. Scene D (the doorway), N = 5,046,
+// mlfmm, k = 16, against direct with the same rays: max abs 0.17 with 1
+// (a block called visible by one segment per receiver that a part of the
+// doorway's wall hides), 0.10 with 2, 0.032 with 4, for 933, 1,075 and
+// 1,302 rays per patch; scene C 0.033 with each (its largest error is the
+// sampling's), 604 to 876 rays per patch.
+constexpr int kScreenSegments = 4;
+
 }  // namespace
 
-FarClass FarFieldClassifier::screenBlock(int a, int b, FarClassCounts& counts) const {
+FarClass FarFieldClassifier::screenBlock(int a, int b, FarClassCounts& counts, int receivers) const {
+  const bool spread = receivers > 0;
   if (!visibility_) throw std::logic_error("screenBlock needs the classifier's PairVisibility");
-  // One segment per receiver of a, to a source of b drawn by its F_ij
+  // Segments from each receiver of a, to sources of b drawn by their F_ij
   // weight: a receiver that a shadow covers is seen (a flux-weighted draw
   // over the whole block missed the floor patches inside a block's
   // footprint: 0.14 of error on scene C, N = 5,048)
@@ -53,22 +65,43 @@ FarClass FarFieldClassifier::screenBlock(int a, int b, FarClassCounts& counts) c
   std::vector<double> cumulative;
   std::vector<Index> sources;
   int r = 0;
-  // Flux no ray may remove: of a shape pair the audit clears, or of a pair
-  // with near-field terms (the polygon rule adds them outside the lists,
-  // so dropping the block would leave them): such a block is never hidden
-  bool kept = false;
-  for (Index i : group(a)) {
+  bool cleared = false;  // flux of a shape pair the audit clears: V = 1, never hidden
+  const std::span<const Index> targets = group(a), all = group(b);
+  // Every receiver, or at most `receivers` spread evenly over a's (Morton) order
+  const std::size_t step = spread && targets.size() > static_cast<std::size_t>(receivers)
+                               ? targets.size() / static_cast<std::size_t>(receivers)
+                               : 1;
+  const auto needs = [&](Index i, Index j) {
+    return audit_.needs(patches_.shape[static_cast<std::size_t>(i)], patches_.shape[static_cast<std::size_t>(j)]);
+  };
+  for (std::size_t at = 0; at < targets.size(); at += step, ++r) {
+    const Index i = targets[at];
+    // A fixed low-discrepancy point per receiver (golden ratio steps)
+    const double u = std::fmod(0.5 + 0.6180339887498949 * r, 1.0);
+    if (spread) {
+      // Above the leaves: the first source from u on (of at most
+      // kSpreadTries) that i faces and that needs rays, unweighted (a
+      // screen looks for any cut segment; weighting every source would
+      // cost |b| per receiver)
+      const std::size_t first = static_cast<std::size_t>(u * static_cast<double>(all.size()));
+      for (std::size_t t = 0; t < std::min(all.size(), kSpreadTries); ++t) {
+        const Index j = all[(first + t) % all.size()];
+        if (i != j && fluxWeight(patches_, i, j) > 0.0 && needs(i, j)) {
+          visibility_->appendQuery(i, j, r % visibility_->samples(), queries);
+          break;
+        }
+      }
+      continue;
+    }
     cumulative.clear();
     sources.clear();
     double total = 0.0;
-    for (Index j : group(b)) {
+    for (Index j : all) {
       if (i == j) continue;
-      if (nearTerms_ && (nearTerms_(i, j) || nearTerms_(j, i))) kept = true;
       const double w = fluxWeight(patches_, i, j);
       if (w <= 0.0) continue;
-      if (!audit_.needs(patches_.shape[static_cast<std::size_t>(i)],
-                        patches_.shape[static_cast<std::size_t>(j)])) {
-        kept = true;
+      if (!needs(i, j)) {
+        cleared = true;
         continue;
       }
       total += w;
@@ -76,13 +109,13 @@ FarClass FarFieldClassifier::screenBlock(int a, int b, FarClassCounts& counts) c
       sources.push_back(j);
     }
     if (sources.empty()) continue;
-    // A fixed low-discrepancy point per receiver (golden ratio steps)
-    const double u = std::fmod(0.5 + 0.6180339887498949 * r, 1.0) * total;
-    const auto at = std::lower_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin();
     const auto last = static_cast<std::ptrdiff_t>(sources.size()) - 1;
-    visibility_->appendQuery(i, sources[static_cast<std::size_t>(std::min(at, last))],
-                             r % visibility_->samples(), queries);
-    ++r;
+    for (int q = 0; q < kScreenSegments; ++q) {
+      const double uq = std::fmod(u + static_cast<double>(q) / kScreenSegments, 1.0);
+      const auto drawn = std::lower_bound(cumulative.begin(), cumulative.end(), uq * total) - cumulative.begin();
+      visibility_->appendQuery(i, sources[static_cast<std::size_t>(std::min(drawn, last))],
+                               (r + q) % visibility_->samples(), queries);
+    }
   }
   if (queries.empty()) return FarClass::Visible;  // nothing to trace: no flux, or all of it cleared
   std::vector<std::uint8_t> hit(queries.size());
@@ -91,8 +124,18 @@ FarClass FarFieldClassifier::screenBlock(int a, int b, FarClassCounts& counts) c
   const auto cut = std::count(hit.begin(), hit.end(), std::uint8_t{1});
   // Visible or hidden only where every receiver agrees
   if (cut == 0) return FarClass::Visible;
-  if (cut == static_cast<long>(hit.size()) && !kept) return FarClass::Hidden;
-  return FarClass::Partial;
+  // A spread screen saw some of the pairs only: never hidden
+  if (cut < static_cast<long>(hit.size()) || spread || cleared) return FarClass::Partial;
+  // Nor where a pair has near-field terms: the polygon rule adds them
+  // outside the lists, so dropping the block would leave them
+  if (nearTerms_) {
+    for (Index i : targets) {
+      for (Index j : all) {
+        if (i != j && (nearTerms_(i, j) || nearTerms_(j, i))) return FarClass::Partial;
+      }
+    }
+  }
+  return FarClass::Hidden;
 }
 
 void FarFieldClassifier::sampledOcclusion(Index i, std::span<const Index> sources,

@@ -119,10 +119,13 @@ class FarFieldClassifier {
   // --visibility-grain block (visibility/block_visibility.cpp): whether
   // the block of group a's receivers gathering group b is visible, hidden
   // or partly visible, by one segment per receiver of a (rays added to
-  // counts). A screen, not a proof: visible or hidden only where every
-  // receiver's segment agrees, never hidden where the block has flux no
-  // ray may remove (cleared shape pairs, near-field terms).
-  FarClass screenBlock(int a, int b, FarClassCounts& counts) const;
+  // counts); receivers > 0: at most that many of a's receivers, spread
+  // evenly over its order, each to a source it faces (not weighted), and
+  // never hidden (for node pairs above the leaves). A screen, not a proof: visible or
+  // hidden only where every receiver's segment agrees, never hidden where
+  // the block has flux no ray may remove (cleared shape pairs, near-field
+  // terms).
+  FarClass screenBlock(int a, int b, FarClassCounts& counts, int receivers = 0) const;
   // The occluded flux receiver i gathers from patches `sources`, sampled:
   // k segments (the PairVisibility's k) to sources drawn with probability
   // F_ij / F, F = sum_j F_ij over the sources whose shape pair with i
