@@ -2,13 +2,18 @@
 // receiver and source leaf (methods/block_visibility_correction.hpp) in
 // place of k rays per patch pair, checked against the per-pair rule it
 // estimates (direct with the same k): exact where the proofs decide,
-// converging as the draws grow, unbiased, with far fewer rays.
+// closer as the draws grow, with far fewer rays.
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "core/error.hpp"
+#include "kernel/form_factor.hpp"
+#include "visibility/far_field_classifier.hpp"
+#include "visibility/occlusion_audit.hpp"
+#include "visibility/pair_visibility.hpp"
 #include "methods/direct.hpp"
 #include "methods/mlfmm.hpp"
 #include "methods/visibility_correction.hpp"
@@ -107,6 +112,71 @@ TEST(VisibilityBlocks, OtherMethodsRefuseTheBlockGrain) {
   EXPECT_THROW(parseVisibilityGrain("blocks"), InputError);
 }
 
+// The sampler alone, on the plates with the wall [-1, 0.6]^2 half way: a
+// receiver near (0, 0) has every segment to the emitter cut (they cross
+// z = 1 at x, y <= 0.53), and its entries sum to exactly -F_ib (x = 1:
+// every draw cut, each -F/k; F the point rule's sum over the emitter, to
+// 1e-12 relative: the same terms in another order), and the screen calls
+// the block hidden. One near (0.7, 0.7) is partly cut (a quarter of its
+// flux): its estimate of the occluded flux sum_j (1 - V_ij) F_ij (the
+// per-pair rule, k = 16) is within F/k of it, one draw's weight, the step
+// the estimate moves in (measured: 1.8% of the occluded flux, 4 of the 16
+// draws cut), and the screen calls it partly visible.
+TEST(VisibilityBlocks, SampledRowsEstimateTheOccludedFlux) {
+  std::vector<std::string> names;
+  const Patches p = plates(true, -1.0, 1.6, names);
+  const OcclusionScene scene(p);
+  const OcclusionAudit audit = auditOcclusion(p, names);
+  const PairVisibility visibility(p, scene, 16);
+  const auto receiverAt = [&](double x, double y) {
+    Index best = -1;
+    double d = 1e300;
+    for (Index i = 0; i < 2 * 8 * 8; ++i) {
+      const double e = std::hypot(p.centre(i, 0) - x, p.centre(i, 1) - y);
+      if (e < d) d = e, best = i;
+    }
+    return best;
+  };
+  // Groups: 0 and 1, one receiver each; 2, the emitter
+  std::vector<Index> ids = {receiverAt(0.0, 0.0), receiverAt(0.7, 0.7)};
+  std::vector<Index> begin = {0, 1, 2};
+  for (Index j = 2 * 8 * 8; j < 4 * 8 * 8; ++j) ids.push_back(j);
+  begin.push_back(static_cast<Index>(ids.size()));
+  const FarFieldClassifier c(p, scene, audit, ids, begin, &visibility);
+  FarClassCounts counts;
+  for (int g : {0, 1}) {
+    const Index i = c.group(g).front();
+    double f = 0.0, occluded = 0.0;  // sum_j F_ij and sum_j (1 - V_ij) F_ij, the point rule
+    for (Index j : c.group(2)) {
+      const double ci[3] = {p.centre(i, 0), p.centre(i, 1), p.centre(i, 2)};
+      const double ni[3] = {p.normal(i, 0), p.normal(i, 1), p.normal(i, 2)};
+      const double cj[3] = {p.centre(j, 0), p.centre(j, 1), p.centre(j, 2)};
+      const double nj[3] = {p.normal(j, 0), p.normal(j, 1), p.normal(j, 2)};
+      const double fij = pointFormFactor(ci, ni, cj, nj, p.area(j));
+      f += fij;
+      occluded += (1.0 - visibility(i, j)) * fij;
+    }
+    std::vector<std::pair<Index, double>> row;
+    c.sampledOcclusion(i, c.group(2), row, counts);
+    double sum = 0.0;
+    for (const auto& [j, v] : row) sum += v;
+    std::printf("receiver %lld: %zu cut draws, estimate %.6e, per-pair %.6e, F %.6e\n",
+                static_cast<long long>(i), row.size(), -sum, occluded, f);
+    if (g == 0) {
+      ASSERT_NEAR(occluded, f, 1e-12 * f) << "every segment cut";
+      EXPECT_EQ(row.size(), 16u);
+      EXPECT_NEAR(-sum, f, 1e-12 * f);
+      EXPECT_EQ(c.screenBlock(g, 2, counts), FarClass::Hidden);
+    } else {
+      ASSERT_GT(occluded, 0.05 * f);
+      ASSERT_LT(occluded, 0.95 * f);
+      EXPECT_NEAR(-sum, occluded, f / 16);
+      EXPECT_EQ(c.screenBlock(g, 2, counts), FarClass::Partial);
+    }
+  }
+  EXPECT_GT(counts.rays, 0);
+}
+
 struct Compared {
   double maxAbs, meanAbs, meanSigned;
   long long rays;
@@ -129,14 +199,15 @@ Compared blockAgainstPairs(const GeneratedScene& s, int k) {
 
 // Scenes C and D at N = 1,500, leaves of 16: the block grain against the
 // per-pair rule with the same k. Measured at this commit (printed): at
-// k = 16 mean abs 2.0e-3 (C) and 1.9e-3 (D), max 0.027 and 0.049, with
+// k = 16 mean abs 2.0e-3 (C) and 1.9e-3 (D), max 0.079 and 0.097, with
 // 7.0x and 5.9x fewer rays than the per-pair rule (16 receivers per leaf
 // here, so a block has few pairs to save rays on; 64 by default); k = 64
-// cuts the mean error of k = 4 by 62% (C) and 55% (D): the sampling's
-// share falls as 1/sqrt(k), the screen's misses do not (C's largest error
-// at k = 64 is 0.15, one missed block). The bounds are those figures with
-// room, as a regression guard: the estimate is not exact, and what it
-// costs at the default leaf size is in README.
+// cuts the mean error of k = 4 by 71% (C) and 64% (D): the sampling's
+// share falls as 1/sqrt(k), the screens' misses do not (C's largest error
+// at k = 64 is 0.14, a missed block). Bounds: those figures with room
+// (mean and max 1.5x or more; the rays' ratio 5 against 5.9: it moves
+// with the tree), as a regression guard: the estimate is not exact, and
+// what it costs at the default leaf size is in README, "Visibility".
 TEST(VisibilityBlocks, EstimateThePerPairRuleWithFarFewerRays) {
   for (const char* file : {"c.json", "d.json"}) {
     SCOPED_TRACE(file);
@@ -154,8 +225,8 @@ TEST(VisibilityBlocks, EstimateThePerPairRuleWithFarFewerRays) {
     std::printf("%s pair k=16: %lld rays\n", file, pairRays);
     EXPECT_LT(5 * c16.rays, pairRays);
     EXPECT_LT(c16.meanAbs, 5e-3);
-    EXPECT_LT(c16.maxAbs, 0.08);
-    EXPECT_LT(c64.meanAbs, 0.8 * c4.meanAbs);
+    EXPECT_LT(c16.maxAbs, 0.15);
+    EXPECT_LT(c64.meanAbs, 0.6 * c4.meanAbs);
   }
 }
 

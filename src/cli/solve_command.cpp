@@ -362,7 +362,10 @@ void runSolve(SolveArgs args) {
                          count(decided.json, "pairs_tested"), decided.json["seconds"].get<double>());
     }
     fmt::print(stderr, "visibility {}{}\n", decided.why, said);
-    if (!args.quiet && decided.json.contains("far_field") && !decided.json.contains("blocks")) {
+    if (!args.quiet && decided.json.contains("blocks")) {
+      fmt::print(stderr, "visibility {} ({:.3f} s)\n", decided.json["far_field"]["summary"].get<std::string>(),
+                 decided.json["far_field"]["seconds"].get<double>());
+    } else if (!args.quiet && decided.json.contains("far_field")) {
       fmt::print(stderr, "visibility {} ({:.3f} s); pair by pair: {} of {} {} pairs culled\n",
                  decided.json["far_field"]["summary"].get<std::string>(),
                  decided.json["far_field"]["seconds"].get<double>(),
@@ -572,10 +575,11 @@ void addSolveCommand(CLI::App& app) {
                               kMaxVisibilitySamples))
       ->capture_default_str();
   cmd->add_option("--visibility-grain", args->visibilityGrain,
-                  "What one V covers: pair (V_ij per patch pair, k rays each: method.md) | block "
-                  "(mlfmm: one V per leaf block it sums pair by pair, k rays for the block, the "
-                  "flux-weighted visible fraction; hierarchical radiosity's link visibility, about "
-                  "1/leaf-size^2 of the rays, not exact where a shadow's edge crosses a block)")
+                  "What the rays resolve: pair (V_ij per patch pair, k rays each: method.md) | block "
+                  "(mlfmm: node pairs and leaf blocks screened by a few rays per receiver, the partly "
+                  "visible blocks sampled with k rays per receiver and source leaf drawn by F_ij; "
+                  "about 1/leaf-size of the rays, not exact: README, Visibility; the point rule's F, "
+                  "so the polygon rule's near-field terms of a sampled pair are not corrected)")
       ->capture_default_str();
   cmd->add_option("--visibility-memory", args->visibilityMemory,
                   "GiB the stored V values may take (about 34 bytes per occluded pair); beyond "

@@ -1,7 +1,15 @@
 #include "methods/block_visibility_correction.hpp"
 
+#include "core/error.hpp"
+#include "core/physical_memory.hpp"
+#include "methods/visibility_correction.hpp"
+
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <atomic>
 #include <map>
+#include <stdexcept>
 #include <span>
 #include <utility>
 
@@ -9,23 +17,40 @@ namespace radfmm {
 
 SampledBlockCorrection sampleBlockCorrection(const Patches& patches,
                                              const FarFieldClassifier& classifier,
-                                             const std::vector<std::pair<int, int>>& blocks) {
+                                             const std::vector<std::pair<int, int>>& blocks,
+                                             double memoryBytes) {
   // The source leaves of each target leaf (targets are disjoint leaves)
   std::map<int, std::vector<int>> sourcesOf;
   for (const auto& [target, source] : blocks) sourcesOf[target].push_back(source);
   const std::vector<std::pair<int, std::vector<int>>> targets(sourcesOf.begin(), sourcesOf.end());
   const Index n = patches.size();
-  // Row i's entries, made by the one task of i's target leaf
+  // Row i's entries, made by the one task of i's target leaf: the targets
+  // must not share a receiver
+  std::vector<char> owned(static_cast<std::size_t>(n), 0);
+  for (const auto& [target, sources] : targets) {
+    for (Index i : classifier.group(target)) {
+      if (owned[static_cast<std::size_t>(i)]++) {
+        throw std::logic_error("sampleBlockCorrection: target groups share a receiver");
+      }
+    }
+  }
   std::vector<std::vector<std::pair<Index, double>>> rows(static_cast<std::size_t>(n));
   SampledBlockCorrection out;
   long long draws = 0, rays = 0;
+  // The memory guard, as the per-pair rule's: stop every task once the
+  // entries exceed the budget
+  const double budget = memoryBytes > 0.0 ? memoryBytes : kVisibilityMemoryShare * physicalMemoryBytes();
+  std::atomic<long long> entries{0};
+  std::atomic<bool> overBudget{false};
   const auto count = static_cast<Index>(targets.size());
 #pragma omp parallel reduction(+ : draws, rays)
   {
     FarClassCounts mine;
 #pragma omp for schedule(dynamic, 1)
     for (Index k = 0; k < count; ++k) {
+      if (overBudget.load(std::memory_order_relaxed)) continue;
       const auto& [target, sources] = targets[static_cast<std::size_t>(k)];
+      long long made = 0;
       for (Index i : classifier.group(target)) {
         auto& row = rows[static_cast<std::size_t>(i)];
         for (int source : sources) {
@@ -43,9 +68,17 @@ SampledBlockCorrection sampleBlockCorrection(const Patches& patches,
           }
         }
         row.resize(kept);
+        made += static_cast<long long>(kept);
       }
+      if (static_cast<double>(entries += made) * kSampledBytesPerEntry > budget) overBudget = true;
     }
     rays += mine.rays;
+  }
+  if (overBudget) {
+    throw InputError(fmt::format(
+        "--visibility-memory: the sampled blocks' entries would need more than {:.2f} GiB (over {} "
+        "entries found before stopping); raise --visibility-memory (GiB) or lower --visibility-samples",
+        budget / (1 << 30), entries.load()));
   }
   out.draws = draws;
   out.rays = rays;

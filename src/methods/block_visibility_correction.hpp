@@ -9,12 +9,14 @@
 //
 //   (C x)_i = -(F_ib / k) sum_{cut draws r} x_{j_r}
 //
-// an unbiased estimate of -sum_j (1 - V_ij) F_ij x_j for any x, with about
+// an estimate of -sum_j (1 - V_ij) F_ij x_j for any x (stratified draws
+// rotated by a hash of the receiver and block, segments hashed apart:
+// unbiased over the hash, deterministic for a given block), with about
 // 1/|b| of the rays. The x of the drawn sources enters, so a shadow that
 // darkens the very sources a receiver cannot see is estimated right (one
 // visible fraction per receiver and leaf, x-blind, erred by 1.6e-3 mean
 // abs on scene C at N = 5,048 with exact fractions). Each block is first
-// screened with one segment per receiver (screenBlock): dropped by the
+// screened with a few segments per receiver (screenBlock): dropped by the
 // method where all are cut, summed whole where none is, sampled only
 // where they disagree. Not exact: the estimate's noise and the screen's
 // misses are the price of the rays; README, "Visibility", has the trade.
@@ -36,10 +38,18 @@ struct SampledBlockCorrection {
   long long rays = 0;
 };
 
+// The bytes an entry takes while built and kept (a row's pair, then the
+// compressed column and value).
+inline constexpr double kSampledBytesPerEntry = 16 + 4 + 8;
+
 // blocks: directed (receivers of target gather source), in the
-// classifier's groups; the blocks whose screen disagreed.
+// classifier's groups, target groups disjoint; the blocks whose screen
+// disagreed. Throws InputError naming --visibility-memory as soon as the
+// entries found would take more than memoryBytes (0: the
+// kVisibilityMemoryShare of the machine's memory).
 SampledBlockCorrection sampleBlockCorrection(const Patches& patches,
                                              const FarFieldClassifier& classifier,
-                                             const std::vector<std::pair<int, int>>& blocks);
+                                             const std::vector<std::pair<int, int>>& blocks,
+                                             double memoryBytes = 0.0);
 
 }  // namespace radfmm

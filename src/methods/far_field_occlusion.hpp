@@ -75,11 +75,12 @@ class FarFieldOcclusion {
   // groupsForVisibility), drops the hidden, refines the partial. Called at
   // most once, in setup, before the first apply.
   virtual FarFieldOcclusionResult occludeFarField(const FarFieldClassifier& classifier) = 0;
-  // The same with one visible fraction per block where occludeFarField
-  // would give per-pair V (--visibility-grain block): the classification
-  // by the proofs alone, partial pairs refined to the method's smallest
-  // groups, each of those blocks screened by the classifier's
-  // screenBlock. Methods without it say so.
+  // The same where occludeFarField would give per-pair V, with the block
+  // grain (--visibility-grain block): the classification by the proofs,
+  // then by the classifier's screenBlock (visible pairs keep their
+  // expansion), partial pairs refined to the method's smallest groups,
+  // whose blocks are screened in turn; the partly visible ones come back
+  // in sampledBlocks. Methods without it say so.
   virtual FarFieldOcclusionResult occludeFarFieldByBlocks(const FarFieldClassifier& classifier);
 };
 

@@ -150,7 +150,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     return occlude(classifier, false);
   }
 
-  // The same, one fraction per leaf block: the proofs alone classify (no
+  // The same by blocks: the proofs, then screens, classify (fewer
   // ray), so every pair they cannot settle is refined to leaf blocks
   FarFieldOcclusionResult occludeFarFieldByBlocks(const FarFieldClassifier& classifier) override {
     return occlude(classifier, true);

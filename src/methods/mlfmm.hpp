@@ -101,8 +101,9 @@ struct MlfmmOptions {
 };
 
 // --visibility-grain block: the segments that screen a node pair above
-// the leaves (receivers spread over the target node, each to one of 4 x as
-// many spread sources): all free keeps the pair's expansion unrefined
+// the leaves (receivers spread over the target node, each to the first
+// source it faces): all free keeps the pair's expansion unrefined, too few
+// segments traced or any cut refines it. Unmeasured against other counts
 constexpr int kNodeScreenReceivers = 64;
 
 // Experimental, `--m2l per-offset` (issue 11, part 5): the shared cube, keys

@@ -202,8 +202,8 @@ class Refinement {
     const std::vector<FarClass> verdict = verdicts(keys, block_, out_.counts);
     out_.blocksScreened = static_cast<long long>(keys.size());
     for (const Block& b : blocks_) {
-      const auto at = std::lower_bound(keys.begin(), keys.end(), directed(b.target, b.source)) - keys.begin();
-      const FarClass v = verdict[static_cast<size_t>(at)];
+      const auto found = std::lower_bound(keys.begin(), keys.end(), directed(b.target, b.source)) - keys.begin();
+      const FarClass v = verdict[static_cast<size_t>(found)];
       const Index n = pairs(b.target, b.source);
       if (v == FarClass::Hidden) {  // dropped: the traversal's entries were counted as P2P
         ++out_.blocksHidden;
@@ -238,6 +238,14 @@ class Refinement {
       case FarPass::M2P: m2p_.emplace_back(target, source); break;
       case FarPass::P2L: p2l_.emplace_back(target, source); break;
       case FarPass::P2P:
+        // Under blocks a pair the screen (not a proof) called visible
+        // goes to the leaf blocks' screen like any other P2P block
+        if (block_ && prove_(target, source) != FarClass::Visible) {
+          forEachLeaf(target, [&](int t) {
+            forEachLeaf(source, [&](int s) { blocks_.push_back({t, s, mixed, false}); });
+          });
+          return;
+        }
         forEachLeaf(target, [&](int leaf) { direct_.emplace_back(leaf, source); });
         l_.directPairs += n;
         if (mixed) l_.directMixedPairs += n;

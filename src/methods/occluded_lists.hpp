@@ -36,7 +36,6 @@
 #include <vector>
 
 #include "methods/dual_tree.hpp"
-#include "methods/far_field_occlusion.hpp"
 #include "visibility/far_field_classifier.hpp"
 
 namespace radfmm {
@@ -57,9 +56,9 @@ struct OccludedLists {
   DualTreeLists lists;  // the far lists without the hidden and partial entries, P2P with the refined
   // (target leaf, source leaf): the P2P pairs whose V the correction applies
   std::vector<std::pair<int, int>> pairByPair;
-  FarClassCounts counts;     // one per unordered node pair classified
+  FarClassCounts counts;     // one per unordered node pair classified (and the blocks screens' rays)
   Index refinedNodePairs = 0;  // ordered partial pairs split into their children
-  Index partialLeafPairs = 0;  // ordered partial leaf pairs moved to P2P
+  Index partialLeafPairs = 0;  // ordered partial leaf pairs moved to P2P (screened first under blocks)
   // The traversal's P2P entries: all, those culled (no V), those proved hidden (dropped)
   Index directEntries = 0, directCulled = 0, directHidden = 0;
   // With a BlockScreen (pairByPair then empty): the partly visible
@@ -72,6 +71,6 @@ struct OccludedLists {
 OccludedLists occludeLists(const NormalSplitTree& split, const NodeBoxes& boxes, DualTreeLists lists,
                            int interpolationPoints, const FarCosts& costs,
                            const NodePairClassifier& classify, const NodePairProof& prove,
-                           const BlockScreen& screen = {});
+                           const BlockScreen& block = {});
 
 }  // namespace radfmm

@@ -150,7 +150,7 @@ std::string farSummary(const FarClassCounts& c, const std::string& method, bool 
       "(dropped), {:.1f}% partial ({}), {} rays",
       c.interactions, method == "mlfmm" ? "node" : "box", pct(c.culled + c.visible), pct(c.culled), pct(c.hidden), pct(c.partial),
       method != "mlfmm" ? "pair by pair"
-      : blocks          ? "refined into their children, one fraction per leaf block"
+      : blocks          ? "refined into their children, leaf blocks screened and sampled"
                         : "refined into their children, pair by pair at the leaves",
       c.rays);
 }
@@ -253,7 +253,8 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
         blocks ? far->occludeFarFieldByBlocks(classifier) : far->occludeFarField(classifier);
     if (blocks) {  // the blocks' rays are in the far field's count
       Timer timer;
-      SampledBlockCorrection sampled = sampleBlockCorrection(patches, classifier, r.sampledBlocks);
+      SampledBlockCorrection sampled =
+          sampleBlockCorrection(patches, classifier, r.sampledBlocks, options.memoryBytes);
       c.c = std::move(sampled.c);
       c.seconds = timer.seconds();
       c.rays = sampled.rays;
@@ -269,9 +270,11 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
                                    options.memoryBytes);
     }
     decision.json["far_field"] = farClassJson(r.far, r.seconds);
-    decision.json["near_group_pairs"] = c.blockPairs;
-    decision.json["near_group_pairs_culled"] = c.blockPairsCulled;
-    decision.json["near_rays"] = c.rays;  // "rays" below: near and far
+    if (!blocks) {  // the blocks' own counts are in "blocks"
+      decision.json["near_group_pairs"] = c.blockPairs;
+      decision.json["near_group_pairs_culled"] = c.blockPairsCulled;
+      decision.json["near_rays"] = c.rays;  // "rays" below: near and far
+    }
     decision.json["far_field"]["summary"] = farSummary(r.far, method, blocks);
     c.rays += r.far.rays;
     c.seconds += r.seconds;

@@ -31,7 +31,9 @@
 // They always use the audit's proofs for the culling, also under rays.
 // mlfmm classifies its far node pairs the same way and refines the
 // partial ones into their children's pairs (methods/occluded_lists.hpp),
-// with per-pair rays only at the leaves and in its P2P lists.
+// with per-pair rays only at the leaves and in its P2P lists; or, with
+// --visibility-grain block, with screened blocks and rays sampled per
+// receiver and leaf block (methods/block_visibility_correction.hpp).
 
 #include <memory>
 #include <string>
@@ -56,8 +58,9 @@ VisibilityMode parseVisibilityMode(const std::string& name);  // InputError nami
 const char* visibilityModeName(VisibilityMode mode);
 
 // --visibility-grain: pair, V_ij per patch pair (k rays each, method.md);
-// block, one V per block a fast method sums pair by pair (k rays for the
-// block: methods/block_visibility_correction.hpp), mlfmm only.
+// block, mlfmm only: its blocks screened, and the partly visible ones
+// sampled with k rays per receiver and source leaf
+// (methods/block_visibility_correction.hpp): not exact, far fewer rays.
 enum class VisibilityGrain { Pair, Block };
 
 VisibilityGrain parseVisibilityGrain(const std::string& name);  // InputError naming --visibility-grain
@@ -73,7 +76,7 @@ inline constexpr double kVisibilityMemoryShare = 0.5;
 struct VisibilityOptions {
   VisibilityMode mode = VisibilityMode::Auto;
   VisibilityGrain grain = VisibilityGrain::Pair;
-  int samples = 1;                      // k per pair (per block under VisibilityGrain::Block); checkVisibilitySamples
+  int samples = 1;                      // k per pair (per receiver and leaf block under VisibilityGrain::Block); checkVisibilitySamples
   std::vector<std::string> shapeNames;  // index = Patches::shape, for the audit's reasons
   // Bytes the stored correction may take (--visibility-memory); 0: the
   // kVisibilityMemoryShare of the machine's memory. Beyond it the setup

@@ -3,13 +3,16 @@
 // place of k per patch pair (method.md, section 5):
 //
 //  - screenBlock screens the block of target group a's receivers
-//    gathering group b: one segment per receiver, to a source drawn by
-//    its F_ij. All free: visible; all cut: hidden; else partly visible.
+//    gathering group b: kScreenSegments segments per receiver, to sources
+//    drawn by their F_ij (above the leaves: 64 receivers spread over a,
+//    one segment each, to the first source it faces). All free: visible;
+//    all cut: hidden (never above the leaves); else partly visible.
 //  - sampledOcclusion draws k sources of b for one receiver i with
 //    probability F_ij / F (stratified inversion of the cumulative F_ij in
 //    b's order, which is the tree's Morton order, so the draws spread over
-//    b) and traces segment r of pair (i, j_r), one of the per-pair rule's
-//    own segments; every cut draw becomes an entry -F / k at j_r.
+//    b, rotated by a hash of i and b) and traces one of the per-pair
+//    rule's own segments of pair (i, j_r), its index hashed; every cut
+//    draw becomes an entry -F / k at j_r.
 //
 // F_ij is the point rule on centroids (world frame, dimensionless);
 // pairs of shapes the audit clears are not drawn (V = 1 there).
@@ -17,6 +20,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <stdexcept>
 #include <vector>
@@ -41,7 +45,19 @@ double fluxWeight(const Patches& p, Index i, Index j) {
   return p.area(i) * p.area(j) * dot_i * dot_j / (r2 * r2);
 }
 
+// A spread screen's receiver looks this far along the sources for one it
+// faces: enough for a node pair whose facing part is a few percent of it,
+// and a bound on the screen's work (a facing pair's first try succeeds)
 constexpr std::size_t kSpreadTries = 256;
+
+// splitmix64's finaliser: a well-mixed 64-bit hash of x
+std::uint64_t mix(std::uint64_t x) {
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ULL;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
 
 // Segments per receiver in a leaf block's screen, to sources drawn at
 // evenly shifted points of its F_ij. Scene D (the doorway), N = 5,046,
@@ -69,7 +85,8 @@ FarClass FarFieldClassifier::screenBlock(int a, int b, FarClassCounts& counts, i
   const std::span<const Index> targets = group(a), all = group(b);
   // Every receiver, or at most `receivers` spread evenly over a's (Morton) order
   const std::size_t step = spread && targets.size() > static_cast<std::size_t>(receivers)
-                               ? targets.size() / static_cast<std::size_t>(receivers)
+                               ? (targets.size() + static_cast<std::size_t>(receivers) - 1) /
+                                     static_cast<std::size_t>(receivers)
                                : 1;
   const auto needs = [&](Index i, Index j) {
     return audit_.needs(patches_.shape[static_cast<std::size_t>(i)], patches_.shape[static_cast<std::size_t>(j)]);
@@ -77,7 +94,7 @@ FarClass FarFieldClassifier::screenBlock(int a, int b, FarClassCounts& counts, i
   for (std::size_t at = 0; at < targets.size(); at += step, ++r) {
     const Index i = targets[at];
     // A fixed low-discrepancy point per receiver (golden ratio steps)
-    const double u = std::fmod(0.5 + 0.6180339887498949 * r, 1.0);
+    const double u = std::fmod(0.5 + (std::numbers::phi - 1.0) * r, 1.0);
     if (spread) {
       // Above the leaves: the first source from u on (of at most
       // kSpreadTries) that i faces and that needs rays, unweighted (a
@@ -117,7 +134,14 @@ FarClass FarFieldClassifier::screenBlock(int a, int b, FarClassCounts& counts, i
                                (r + q) % visibility_->samples(), queries);
     }
   }
-  if (queries.empty()) return FarClass::Visible;  // nothing to trace: no flux, or all of it cleared
+  // Nothing to trace: no flux, or all of it cleared; but a spread screen
+  // that found too few facing sources proves nothing (refine: the
+  // children are screened again)
+  if (spread && queries.size() < std::max<std::size_t>(
+                    1, std::min<std::size_t>(targets.size(), static_cast<std::size_t>(receivers)) / 4)) {
+    return FarClass::Partial;
+  }
+  if (queries.empty()) return FarClass::Visible;
   std::vector<std::uint8_t> hit(queries.size());
   scene_.occluded(queries, hit);
   counts.rays += static_cast<long long>(queries.size());
@@ -162,11 +186,20 @@ void FarFieldClassifier::sampledOcclusion(Index i, std::span<const Index> source
   std::vector<Index> drawn;
   queries.reserve(static_cast<std::size_t>(k));
   const auto last = static_cast<std::ptrdiff_t>(traced.size()) - 1;
+  // Stratified and rotated (Cranley-Patterson) by a hash of the receiver
+  // and the block's first source, so that each source is drawn with
+  // probability F_ij / F over the rotations, and each draw's segment
+  // hashed apart from its stratum, so that a drawn source is tested with
+  // any of its k segments: the estimate's mean over the hashes is the
+  // per-pair rule's sum. Deterministic: the same block, the same draws
+  const std::uint64_t block = mix(static_cast<std::uint64_t>(i) << 32 ^ static_cast<std::uint64_t>(sources.front()));
+  const double shift = static_cast<double>(block >> 11) * 0x1.0p-53;
   for (int r = 0; r < k; ++r) {
-    const double u = (r + 0.5) / k * total;
-    const auto at = std::lower_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin();
-    const Index j = traced[static_cast<std::size_t>(std::min(at, last))];
-    visibility_->appendQuery(i, j, r, queries);
+    const double u = (r + shift) / k * total;
+    const auto drawnAt = std::lower_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin();
+    const Index j = traced[static_cast<std::size_t>(std::min(drawnAt, last))];
+    const auto segment = static_cast<int>(mix(block + static_cast<std::uint64_t>(r) + 1) % static_cast<std::uint64_t>(k));
+    visibility_->appendQuery(i, j, segment, queries);
     drawn.push_back(j);
   }
   std::vector<std::uint8_t> hit(queries.size());

@@ -22,7 +22,8 @@
 // hidden with no ray where one shape that may cut is a convex planar
 // polygon that every segment between the groups crosses inside, kept off
 // its edges, or a convex solid of such shapes encloses one group
-// (provedHidden). Rays never call a pair visible: a pair whose
+// (provedHidden). Rays never call a pair visible (under the per-pair
+// grain; the block grain's screens do, screenBlock): a pair whose
 // samples all see each other may still have a few segments cut (a block's
 // edge between them), and keeping its expansion then errs by up to the
 // occluded F (measured 4.9e-2 on scene C, N = 2,034).
@@ -118,7 +119,7 @@ class FarFieldClassifier {
 
   // --visibility-grain block (visibility/block_visibility.cpp): whether
   // the block of group a's receivers gathering group b is visible, hidden
-  // or partly visible, by one segment per receiver of a (rays added to
+  // or partly visible, by a few segments per receiver of a (rays added to
   // counts); receivers > 0: at most that many of a's receivers, spread
   // evenly over its order, each to a source it faces (not weighted), and
   // never hidden (for node pairs above the leaves). A screen, not a proof: visible or
@@ -132,7 +133,8 @@ class FarFieldClassifier {
   // needs rays (point rule, world frame), each along its pair's segment r.
   // For every cut segment, appends (j, -F / k) to `out`: then
   // sum over out of value * x_j estimates -sum_j (1 - V_ij) F_ij x_j
-  // without bias, whatever x (duplicates of j may be appended).
+  // whatever x, unbiased over the draws' rotation (a hash of i and b;
+  // duplicates of j may be appended).
   void sampledOcclusion(Index i, std::span<const Index> sources,
                         std::vector<std::pair<Index, double>>& out, FarClassCounts& counts) const;
 
