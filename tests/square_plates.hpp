@@ -36,6 +36,30 @@ inline void addSquare(std::vector<std::array<double, 9>>& out, std::vector<int>&
   }
 }
 
+// An m x m grid of bilinear cells on the quad c0 c1 c2 c3 (c0 + s (c1 -
+// c0) + t (c3 - c0) + s t (c0 - c1 + c2 - c3)), two triangles a cell,
+// facing (c1 - c0) x (c3 - c0); twisted when the corners are not coplanar.
+inline void addBilinear(std::vector<std::array<double, 9>>& out, std::vector<int>& shapes, int shape, int m,
+                 const Vec3& c0, const Vec3& c1, const Vec3& c2, const Vec3& c3) {
+  const auto at = [&](int a, int b) {
+    const double s = static_cast<double>(a) / m, t = static_cast<double>(b) / m;
+    return Vec3((1 - s) * (1 - t) * c0 + s * (1 - t) * c1 + s * t * c2 + (1 - s) * t * c3);
+  };
+  for (int a = 0; a < m; ++a) {
+    for (int b = 0; b < m; ++b) {
+      const Vec3 p00 = at(a, b), p10 = at(a + 1, b), p11 = at(a + 1, b + 1), p01 = at(a, b + 1);
+      for (const auto& t : {std::array<Vec3, 3>{p00, p10, p11}, std::array<Vec3, 3>{p00, p11, p01}}) {
+        std::array<double, 9> v{};
+        for (int k = 0; k < 3; ++k) {
+          for (int d = 0; d < 3; ++d) v[static_cast<std::size_t>(3 * k + d)] = t[static_cast<std::size_t>(k)][d];
+        }
+        out.push_back(v);
+        shapes.push_back(shape);
+      }
+    }
+  }
+}
+
 // Patches of the triangles, reflectance 0.5, shape `emitter` emitting 1.
 inline Patches platePatches(const std::vector<std::array<double, 9>>& t,
                             const std::vector<int>& shape, int emitter,

@@ -270,20 +270,7 @@ TEST(FarFieldVisibility, CullingNeverContradictsThePerPairRays) {
 // s, t in [0, 1], facing e1 x e2, as shape `shape`.
 void addQuad(std::vector<std::array<double, 9>>& out, std::vector<int>& shapes, int shape, int m,
              const Vec3& p0, const Vec3& e1, const Vec3& e2) {
-  for (int a = 0; a < m; ++a) {
-    for (int b = 0; b < m; ++b) {
-      const Vec3 c00 = p0 + (e1 * a + e2 * b) / m, c10 = p0 + (e1 * (a + 1) + e2 * b) / m;
-      const Vec3 c11 = p0 + (e1 * (a + 1) + e2 * (b + 1)) / m, c01 = p0 + (e1 * a + e2 * (b + 1)) / m;
-      for (const auto& t : {std::array<Vec3, 3>{c00, c10, c11}, std::array<Vec3, 3>{c00, c11, c01}}) {
-        std::array<double, 9> v{};
-        for (int k = 0; k < 3; ++k) {
-          for (int d = 0; d < 3; ++d) v[static_cast<std::size_t>(3 * k + d)] = t[static_cast<std::size_t>(k)][d];
-        }
-        out.push_back(v);
-        shapes.push_back(shape);
-      }
-    }
-  }
+  testing::addBilinear(out, shapes, shape, m, p0, p0 + e1, p0 + e1 + e2, p0 + e2);
 }
 
 // A box standing open-bottomed on a floor (top and four sides, each a

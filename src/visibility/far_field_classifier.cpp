@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 
 #include "visibility/far_field_detail.hpp"
@@ -54,6 +55,8 @@ FarFieldClassifier::FarFieldClassifier(const Patches& patches, const OcclusionSc
     const Vec3 n = patches.normal.row(i).transpose();
     t.normal.push_back(n);
     t.offset.push_back(n.dot(a));
+    t.corner.push_back({a, b, c});
+    t.id.push_back(i);
   }
 #pragma omp parallel for schedule(dynamic, 1)
   for (int s = 0; s < audit_.shapes; ++s) shapeTrees_[static_cast<std::size_t>(s)].build();
@@ -104,8 +107,31 @@ FarFieldClassifier::FarFieldClassifier(const Patches& patches, const OcclusionSc
     out.hi = hi;
     out.centre = 0.5 * (lo + hi);
     for (Index i : members) {
-      for (int c = 0; c < 3; ++c) out.radius = std::max(out.radius, (vertex(i, c) - out.centre).norm());
+      for (int c = 0; c < 3; ++c) {
+        out.vertices.push_back(vertex(i, c));
+        out.radius = std::max(out.radius, (out.vertices.back() - out.centre).norm());
+      }
     }
+    // Distinct vertices (neighbouring patches share theirs), for culling's
+    // plane tests, and each patch's three among them
+    const auto before = [&](std::uint32_t i, std::uint32_t j) {
+      const Vec3 &x = out.vertices[i], &y = out.vertices[j];
+      return x[0] < y[0] || (x[0] == y[0] && (x[1] < y[1] || (x[1] == y[1] && x[2] < y[2])));
+    };
+    std::vector<std::uint32_t> order(out.vertices.size());
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(), before);
+    std::vector<Vec3> distinct;
+    std::vector<std::uint32_t> slot(order.size());
+    for (std::uint32_t k : order) {
+      if (distinct.empty() || distinct.back() != out.vertices[k]) distinct.push_back(out.vertices[k]);
+      slot[k] = static_cast<std::uint32_t>(distinct.size() - 1);
+    }
+    out.triangles.resize(members.size());
+    for (std::size_t m = 0; m < members.size(); ++m) {
+      out.triangles[m] = {slot[3 * m], slot[3 * m + 1], slot[3 * m + 2]};
+    }
+    out.vertices = std::move(distinct);
     std::sort(out.shapes.begin(), out.shapes.end());
     out.shapes.erase(std::unique(out.shapes.begin(), out.shapes.end()), out.shapes.end());
     // Samples: the extreme centroids along the diagonals, and the one nearest the mean

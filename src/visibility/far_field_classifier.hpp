@@ -134,6 +134,7 @@ class FarFieldClassifier {
   void convexPolygons();
   bool hiddenByOneShape(int a, int b, const std::vector<int>& cutters) const;
   bool enclosed(int g, int other, const std::vector<int>& cutters) const;
+  bool ownShapeClear(int g, int other, int s) const;
   bool straddles(int g, int s) const;
   bool inFrontOfFaces(int g, int other, int s) const;
 

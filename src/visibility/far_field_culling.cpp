@@ -37,13 +37,18 @@ int FarFieldClassifier::SphereTree::make(int begin, int end) {
   node.centre = 0.5 * (lo + hi);
   node.nlo = Vec3::Constant(std::numeric_limits<double>::infinity());
   node.nhi = -node.nlo;
+  node.dlo = std::numeric_limits<double>::infinity();
+  node.dhi = -node.dlo;
   for (int k = begin; k < end; ++k) {
-    node.radius = std::max(node.radius, (centre[static_cast<std::size_t>(k)] - node.centre).norm() +
-                                            radius[static_cast<std::size_t>(k)]);
-    node.nlo = node.nlo.cwiseMin(normal[static_cast<std::size_t>(k)]);
-    node.nhi = node.nhi.cwiseMax(normal[static_cast<std::size_t>(k)]);
+    const auto u = static_cast<std::size_t>(k);
+    node.radius = std::max(node.radius, (centre[u] - node.centre).norm() + radius[u]);
+    node.nlo = node.nlo.cwiseMin(normal[u]);
+    node.nhi = node.nhi.cwiseMax(normal[u]);
+    const double d = offset[u] - normal[u].dot(node.centre);
+    node.dlo = std::min(node.dlo, d);
+    node.dhi = std::max(node.dhi, d);
   }
-  const int id = static_cast<int>(nodes.size());
+  const int self = static_cast<int>(nodes.size());
   nodes.push_back(node);
   if (end - begin > 4) {
     int axis = 0;
@@ -56,22 +61,28 @@ int FarFieldClassifier::SphereTree::make(int begin, int end) {
     });
     std::vector<Vec3> c, nn;
     std::vector<double> r, o;
+    std::vector<std::array<Vec3, 3>> v;
+    std::vector<Index> ids;
     for (int k : order) {
       c.push_back(centre[static_cast<std::size_t>(k)]);
       r.push_back(radius[static_cast<std::size_t>(k)]);
       nn.push_back(normal[static_cast<std::size_t>(k)]);
       o.push_back(offset[static_cast<std::size_t>(k)]);
+      v.push_back(corner[static_cast<std::size_t>(k)]);
+      ids.push_back(id[static_cast<std::size_t>(k)]);
     }
     std::copy(c.begin(), c.end(), centre.begin() + begin);
     std::copy(r.begin(), r.end(), radius.begin() + begin);
     std::copy(nn.begin(), nn.end(), normal.begin() + begin);
     std::copy(o.begin(), o.end(), offset.begin() + begin);
+    std::copy(v.begin(), v.end(), corner.begin() + begin);
+    std::copy(ids.begin(), ids.end(), id.begin() + begin);
     const int left = make(begin, begin + mid);
     const int right = make(begin + mid, end);
-    nodes[static_cast<std::size_t>(id)].left = left;
-    nodes[static_cast<std::size_t>(id)].right = right;
+    nodes[static_cast<std::size_t>(self)].left = left;
+    nodes[static_cast<std::size_t>(self)].right = right;
   }
-  return id;
+  return self;
 }
 
 bool FarFieldClassifier::SphereTree::oneSide(const Node& n,
@@ -85,33 +96,77 @@ bool FarFieldClassifier::SphereTree::oneSide(const Node& n,
       lo += std::min(u, v);
       hi += std::max(u, v);
     }
-    front = front && lo - n.radius >= -kPlaneTolerance;
-    back = back && hi + n.radius <= kPlaneTolerance;
+    front = front && lo - n.dhi >= -kPlaneTolerance;
+    back = back && hi - n.dlo <= kPlaneTolerance;
     if (!front && !back) return false;
   }
   return true;
 }
 
 bool FarFieldClassifier::SphereTree::reaches(const Vec3& p, const Vec3& q, double r,
-                                             const std::array<Vec3, 16>& corners) const {
+                                             const std::array<Vec3, 16>& corners,
+                                             const BoxPairHull& hull, const Group& a,
+                                             const Group& b) const {
   if (nodes.empty()) return false;
+  // Whether the plane (n, o) has points of `points` strictly below and above
+  const auto straddled = [](const Vec3& n, double o, std::span<const Vec3> points) {
+    bool below = false, above = false;
+    for (const Vec3& x : points) {
+      const double h = n.dot(x) - o;
+      below = below || h < -kPlaneTolerance;
+      above = above || h > kPlaneTolerance;
+      if (below && above) return true;
+    }
+    return false;
+  };
+  const double length = (p - q).norm() + 2.0 * r;  // bounds every segment's
   std::vector<int> stack{0};
   while (!stack.empty()) {
     const Node& n = nodes[static_cast<std::size_t>(stack.back())];
     stack.pop_back();
     if (distanceToSegment(n.centre, p, q) >= r + n.radius) continue;
+    if (hull.separatesSphere(n.centre, n.radius, kPlaneTolerance)) continue;
     if (oneSide(n, corners)) continue;
     if (n.left < 0) {
       for (int k = n.begin; k < n.end; ++k) {
         const auto u = static_cast<std::size_t>(k);
         if (distanceToSegment(centre[u], p, q) >= r + radius[u]) continue;
-        bool below = false, above = false;
-        for (const Vec3& x : corners) {
-          const double h = normal[u].dot(x) - offset[u];
-          below = below || h < -kPlaneTolerance;
-          above = above || h > kPlaneTolerance;
+        const std::array<Vec3, 3>& t = corner[u];
+        if (hull.separatesTriangle(t[0], t[1], t[2], kPlaneTolerance)) continue;
+        if (!straddled(normal[u], offset[u], corners)) continue;
+        // The boxes' corners straddle the plane; do the vertices?
+        const auto [alo, ahi] = heightRange(normal[u], offset[u], a.vertices);
+        const auto [blo, bhi] = heightRange(normal[u], offset[u], b.vertices);
+        if (std::min(alo, blo) >= -kPlaneTolerance || std::max(ahi, bhi) <= kPlaneTolerance) continue;
+        // Both groups have patches strictly across: the segments that can
+        // cross the plane run from A's patches strictly on side sa to B's
+        // strictly on the other (a point on the closed same side as its
+        // partner makes no crossing but at an end)
+        bool cuts = false;
+        for (const double sa : {1.0, -1.0}) {
+          if (!(sa > 0.0 ? ahi > kPlaneTolerance : alo < -kPlaneTolerance) ||
+              !(sa > 0.0 ? blo < -kPlaneTolerance : bhi > kPlaneTolerance)) {
+            continue;
+          }
+          Vec3 aLo, aHi, bLo, bHi;  // the boxes of those patches
+          acrossBox(normal[u], offset[u], -sa, a.vertices, a.triangles, aLo, aHi);
+          acrossBox(normal[u], offset[u], sa, b.vertices, b.triangles, bLo, bHi);
+          if (BoxPairHull(aLo, aHi, bLo, bHi).separatesTriangle(t[0], t[1], t[2], kPlaneTolerance)) continue;
+          // One group wholly strictly on its side, the other a hair across?
+          const double aDepth = sa > 0.0 ? ahi : -alo, aNear = sa > 0.0 ? alo : -ahi;
+          const double bDepth = sa > 0.0 ? -blo : bhi, bNear = sa > 0.0 ? -bhi : blo;
+          if (bNear > kPlaneTolerance &&
+              crossingClear(aDepth, bNear, gapTriangleBox(t, normal[u], aLo, aHi), length)) {
+            continue;
+          }
+          if (aNear > kPlaneTolerance &&
+              crossingClear(bDepth, aNear, gapTriangleBox(t, normal[u], bLo, bHi), length)) {
+            continue;
+          }
+          cuts = true;
+          break;
         }
-        if (below && above) return true;
+        if (cuts) return true;
       }
       continue;
     }
@@ -195,8 +250,21 @@ bool FarFieldClassifier::culled(int a, int b) const {
   const std::array<Vec3, 8> ca = boxCorners(ga.lo, ga.hi), cb = boxCorners(gb.lo, gb.hi);
   std::copy(ca.begin(), ca.end(), corners.begin());
   std::copy(cb.begin(), cb.end(), corners.begin() + 8);
+  const BoxPairHull hull(ga.lo, ga.hi, gb.lo, gb.hi);
+  // A shape of one group only that reaches is given a second, finer look
+  // (ownShapeClear), after every other shape has been cleared
+  std::vector<std::pair<int, int>> own;  // (shape, its group)
   for (int o : cuttersOf(a, b)) {
-    if (shapeTrees_[static_cast<std::size_t>(o)].reaches(ga.centre, gb.centre, r, corners)) return false;
+    if (!shapeTrees_[static_cast<std::size_t>(o)].reaches(ga.centre, gb.centre, r, corners, hull, ga, gb)) {
+      continue;
+    }
+    const bool inA = std::binary_search(ga.shapes.begin(), ga.shapes.end(), o);
+    const bool inB = std::binary_search(gb.shapes.begin(), gb.shapes.end(), o);
+    if (inA == inB) return false;
+    own.emplace_back(o, inA ? a : b);
+  }
+  for (const auto& [o, g] : own) {
+    if (!ownShapeClear(g, g == a ? b : a, o)) return false;
   }
   return true;
 }
