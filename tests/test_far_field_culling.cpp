@@ -21,6 +21,7 @@
 #include "visibility/occlusion_audit.hpp"
 #include "visibility/occlusion_scene.hpp"
 #include "visibility/pair_visibility.hpp"
+#include "visibility/plane_crossings.hpp"
 
 namespace radfmm {
 namespace {
@@ -231,6 +232,25 @@ TEST(FarFieldCulling, BoxPairHullSeparatesOnlyWhatLiesOutside) {
   // a triangle crossing the shaft, none of its corners inside
   EXPECT_FALSE(h.separatesTriangle(Vec3(2, -1, 2), Vec3(2, 2, 1), Vec3(2, 2, 3), 0.0));
   EXPECT_TRUE(h.separatesTriangle(Vec3(2.5, -1, 0.2), Vec3(2.6, 2, 0.3), Vec3(3.2, 2, 0.1), 0.0));
+}
+
+// Segments from the box [0, 1]^2 x [0, 2] clipped to z >= 0.5 down to the
+// box [0, 1]^2 x [-2, -1] cross the plane z = 0 inside [0, 1]^2 (both boxes
+// stand over it): a triangle of that plane beyond x = 1 + margin is missed,
+// one reaching into the square is not, nor one 0.5e-6 beyond with a margin
+// of 1e-6.
+TEST(FarFieldCulling, PlaneCrossingsMissOnlyTrianglesOutsideTheirHull) {
+  const Vec3 n(0, 0, 1);
+  std::array<Vec3, 20> p, q;
+  const int np = clipBox(Vec3(0, 0, 0), Vec3(1, 1, 2), n, 0.0, 1.0, 0.5, p);
+  const int nq = clipBox(Vec3(0, 0, -2), Vec3(1, 1, -1), n, 0.0, -1.0, 1.0, q);
+  EXPECT_EQ(np, 8);  // 4 corners at z = 2 and 4 edge crossings of z = 0.5
+  EXPECT_EQ(nq, 8);  // all 8 corners (-z >= 1 throughout)
+  const std::span<const Vec3> ps(p.data(), static_cast<std::size_t>(np)), qs(q.data(), static_cast<std::size_t>(nq));
+  EXPECT_TRUE(crossingsMissTriangle({Vec3(2, 0, 0), Vec3(3, 0, 0), Vec3(2, 1, 0)}, n, 0.0, ps, qs, 1e-6));
+  EXPECT_FALSE(crossingsMissTriangle({Vec3(0.5, 0.5, 0), Vec3(3, 0.5, 0), Vec3(0.5, 3, 0)}, n, 0.0, ps, qs, 1e-6));
+  EXPECT_FALSE(crossingsMissTriangle({Vec3(1 + 0.5e-6, 0, 0), Vec3(3, 0, 0), Vec3(1 + 0.5e-6, 1, 0)}, n, 0.0, ps,
+                                     qs, 1e-6));
 }
 
 }  // namespace

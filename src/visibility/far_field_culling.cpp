@@ -10,10 +10,16 @@
 #include <numeric>
 
 #include "visibility/far_field_detail.hpp"
+#include "visibility/plane_crossings.hpp"
 
 namespace radfmm {
 
 namespace {
+
+// How far outside a triangle the crossings must all lie (kernel frame):
+// above the float rounding of the traced points (~6e-8), so that a ray the
+// tracer casts in floats cannot graze the triangle the proof cleared.
+constexpr double kCrossingMargin = 1e-6;
 
 // Distance from x to the segment [p, q].
 double distanceToSegment(const Vec3& x, const Vec3& p, const Vec3& q) {
@@ -135,8 +141,8 @@ bool FarFieldClassifier::SphereTree::reaches(const Vec3& p, const Vec3& q, doubl
         if (hull.separatesTriangle(t[0], t[1], t[2], kPlaneTolerance)) continue;
         if (!straddled(normal[u], offset[u], corners)) continue;
         // The boxes' corners straddle the plane; do the vertices?
-        const auto [alo, ahi] = heightRange(normal[u], offset[u], a.vertices);
-        const auto [blo, bhi] = heightRange(normal[u], offset[u], b.vertices);
+        const auto [alo, ahi] = groupHeights(normal[u], offset[u], a);
+        const auto [blo, bhi] = groupHeights(normal[u], offset[u], b);
         if (std::min(alo, blo) >= -kPlaneTolerance || std::max(ahi, bhi) <= kPlaneTolerance) continue;
         // Both groups have patches strictly across: the segments that can
         // cross the plane run from A's patches strictly on side sa to B's
@@ -148,9 +154,11 @@ bool FarFieldClassifier::SphereTree::reaches(const Vec3& p, const Vec3& q, doubl
               !(sa > 0.0 ? blo < -kPlaneTolerance : bhi > kPlaneTolerance)) {
             continue;
           }
-          Vec3 aLo, aHi, bLo, bHi;  // the boxes of those patches
-          acrossBox(normal[u], offset[u], -sa, a.vertices, a.triangles, aLo, aHi);
-          acrossBox(normal[u], offset[u], sa, b.vertices, b.triangles, bLo, bHi);
+          Vec3 aLo, aHi, bLo, bHi;  // the boxes of those patches (none: no crossing)
+          if (!acrossBox(normal[u], offset[u], -sa, a.vertices, a.triangles, aLo, aHi) ||
+              !acrossBox(normal[u], offset[u], sa, b.vertices, b.triangles, bLo, bHi)) {
+            continue;
+          }
           if (BoxPairHull(aLo, aHi, bLo, bHi).separatesTriangle(t[0], t[1], t[2], kPlaneTolerance)) continue;
           // One group wholly strictly on its side, the other a hair across?
           const double aDepth = sa > 0.0 ? ahi : -alo, aNear = sa > 0.0 ? alo : -ahi;
@@ -162,6 +170,26 @@ bool FarFieldClassifier::SphereTree::reaches(const Vec3& p, const Vec3& q, doubl
           if (aNear > kPlaneTolerance &&
               crossingClear(bDepth, aNear, gapTriangleBox(t, normal[u], bLo, bHi), length)) {
             continue;
+          }
+          // The crossings of those segments with the plane all outside T
+          // (plane_crossings.hpp), the strict group's box clipped to its
+          // distance from the plane, the other's patches' box to its side
+          std::array<Vec3, 20> x, y;
+          if (bNear > kPlaneTolerance) {
+            const int nx = clipBox(aLo, aHi, normal[u], offset[u], sa, 0.0, x);
+            const int ny = clipBox(b.lo, b.hi, normal[u], offset[u], -sa, bNear, y);
+            if (crossingsMissTriangle(t, normal[u], offset[u], {x.data(), static_cast<std::size_t>(nx)},
+                                      {y.data(), static_cast<std::size_t>(ny)}, kCrossingMargin)) {
+              continue;
+            }
+          }
+          if (aNear > kPlaneTolerance) {
+            const int nx = clipBox(bLo, bHi, normal[u], offset[u], -sa, 0.0, x);
+            const int ny = clipBox(a.lo, a.hi, normal[u], offset[u], sa, aNear, y);
+            if (crossingsMissTriangle(t, normal[u], offset[u], {x.data(), static_cast<std::size_t>(nx)},
+                                      {y.data(), static_cast<std::size_t>(ny)}, kCrossingMargin)) {
+              continue;
+            }
           }
           cuts = true;
           break;

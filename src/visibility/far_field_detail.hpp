@@ -67,6 +67,11 @@ struct FarFieldClassifier::SphereTree {
   bool reaches(const Vec3& p, const Vec3& q, double r, const std::array<Vec3, 16>& corners,
                const BoxPairHull& hull, const Group& a, const Group& b) const;
 
+  // Bounds on the heights n . x - o of group g's points: its box's where
+  // the box lies strictly on one side (the common case, a group far from
+  // the plane: no scan), else its vertices' own range.
+  static std::pair<double, double> groupHeights(const Vec3& n, double o, const Group& g);
+
   // reaches, for the segments from one patch of the tree's own shape
   // (`self`: its corners t and unit normal n) to group `other`, with two
   // more ways to clear a triangle T (far_field_own_shape.cpp).
@@ -102,16 +107,21 @@ inline std::pair<double, double> heightRange(const Vec3& n, double o, std::span<
 // <= delta / (delta + D) of its length from x, so
 //  - within the part the tracer leaves out (kSegmentEnds of the length at
 //    either end, occlusion_scene.hpp: the per-pair rule's rays never see
-//    a hit there) when that bound is below 0.9 kSegmentEnds (a margin of
-//    1e-5 relative, far above float rounding in t), or
+//    a hit there) when that bound is below 0.9 kSegmentEnds and D is at
+//    least kCrossingFloor (the float rounding of the traced points and
+//    triangles, ~6e-8 in the kernel frame, moves the crossing's t by about
+//    6e-8 / D: below the 1e-5 margin), or
 //  - within delta L / (delta + D) of x (L bounds the segments' lengths): T
 //    farther than that from S (gap: a lower bound on their distance) cuts
 //    none.
 // (A nearly planar wall: the floor's edge along it lies a hair behind the
 // planes of the wall's triangles that touch it at a corner only.)
+inline constexpr double kCrossingFloor = 1e-2;  // kernel-frame units
+
 inline bool crossingClear(double delta, double D, double gap, double length) {
   const double t = delta / (delta + D);
-  return t <= 0.9 * static_cast<double>(kSegmentEnds) || gap > t * length + kPlaneTolerance;
+  return (t <= 0.9 * static_cast<double>(kSegmentEnds) && D >= kCrossingFloor) ||
+         gap > t * length + kPlaneTolerance;
 }
 
 // A lower bound on the distance between the triangle t (unit normal n)
@@ -152,6 +162,13 @@ inline bool acrossBox(const Vec3& n, double o, double sign, std::span<const Vec3
     }
   }
   return any;
+}
+
+inline std::pair<double, double> FarFieldClassifier::SphereTree::groupHeights(const Vec3& n, double o,
+                                                                             const Group& g) {
+  const double m = n.dot(0.5 * (g.lo + g.hi)) - o, r = n.cwiseAbs().dot(0.5 * (g.hi - g.lo));
+  if (m - r > kPlaneTolerance || m + r < -kPlaneTolerance) return {m - r, m + r};
+  return heightRange(n, o, g.vertices);
 }
 
 // The eight corners of a box.

@@ -100,7 +100,7 @@ bool FarFieldClassifier::SphereTree::reachesFromPatch(Index self, const std::arr
   const double length = (c - other.centre).norm() + r + other.radius;  // bounds every segment's
   const double o = n.dot(t[0]);
   // Test 3's half for B: B on the closed front side of i's plane
-  const bool otherInFront = heightRange(n, o, other.vertices).first >= -kPlaneTolerance;
+  const bool otherInFront = groupHeights(n, o, other).first >= -kPlaneTolerance;
   std::vector<int> stack{0};
   while (!stack.empty()) {
     const Node& node = nodes[static_cast<std::size_t>(stack.back())];
@@ -116,7 +116,7 @@ bool FarFieldClassifier::SphereTree::reachesFromPatch(Index self, const std::arr
         if (hull.separatesTriangle(s[0], s[1], s[2], kPlaneTolerance)) continue;
         // 2. T's plane: i and B on one closed side
         const auto [ilo, ihi] = heightRange(normal[u], offset[u], t);
-        const auto [blo, bhi] = heightRange(normal[u], offset[u], other.vertices);
+        const auto [blo, bhi] = groupHeights(normal[u], offset[u], other);
         if (std::min(ilo, blo) >= -kPlaneTolerance || std::max(ihi, bhi) <= kPlaneTolerance) continue;
         // 3. i's plane: T behind, B in front
         if (otherInFront && heightRange(n, o, s).second <= kPlaneTolerance) continue;
