@@ -91,7 +91,12 @@ class FarFieldClassifier {
   std::span<const Index> group(int g) const;
 
   // Proof that no segment between groups a and b (a == b allowed) can be
-  // cut: no triangle of a shape that may cut reaches into their capsule.
+  // cut: no triangle of a shape that may cut meets both their capsule and
+  // the hull of their boxes (box_pair_hull.hpp) with its plane crossed by
+  // segments between them, where the crossings fall on the triangle, off
+  // the tracer's untraced ends (far_field_detail.hpp, crossingClear;
+  // plane_crossings.hpp); a cutter that is a shape of one group is looked
+  // at patch by patch (far_field_own_shape.cpp).
   bool culled(int a, int b) const;
   // Proof that every segment between groups a and b is cut, with no ray
   // (false where none is found): by one shape, a planar shape whose
