@@ -65,7 +65,8 @@ std::uint64_t mix(std::uint64_t x) {
 // (a block called visible by one segment per receiver that a part of the
 // doorway's wall hides), 0.10 with 2, 0.032 with 4, for 933, 1,075 and
 // 1,302 rays per patch; scene C 0.033 with each (its largest error is the
-// sampling's), 604 to 876 rays per patch.
+// sampling's), 604 to 876 rays per patch. (Measured before the draws were
+// rotated, f30cd58; with 4 and the rotation, C 0.052 and D 0.029.)
 constexpr int kScreenSegments = 4;
 
 }  // namespace
