@@ -120,8 +120,9 @@ TEST(VisibilityBlocks, OtherMethodsRefuseTheBlockGrain) {
 // the block hidden. One near (0.7, 0.7) is partly cut (a quarter of its
 // flux): its estimate of the occluded flux sum_j (1 - V_ij) F_ij (the
 // per-pair rule, k = 16) is within F/k of it, one draw's weight, the step
-// the estimate moves in (measured: 1.8% of the occluded flux, 4 of the 16
-// draws cut), and the screen calls it partly visible.
+// the estimate moves in: a bound for this one fixed (hashed) case, not a
+// guarantee (measured: 1.8% of the occluded flux, 4 of the 16 draws cut),
+// and the screen calls it partly visible.
 TEST(VisibilityBlocks, SampledRowsEstimateTheOccludedFlux) {
   std::vector<std::string> names;
   const Patches p = plates(true, -1.0, 1.6, names);

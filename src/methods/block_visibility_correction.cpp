@@ -68,6 +68,7 @@ SampledBlockCorrection sampleBlockCorrection(const Patches& patches,
           }
         }
         row.resize(kept);
+        row.shrink_to_fit();  // the draws before merging took more: the guard counts what stays
         made += static_cast<long long>(kept);
       }
       if (static_cast<double>(entries += made) * kSampledBytesPerEntry > budget) overBudget = true;

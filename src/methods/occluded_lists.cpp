@@ -239,8 +239,9 @@ class Refinement {
       case FarPass::P2L: p2l_.emplace_back(target, source); break;
       case FarPass::P2P:
         // Under blocks a pair the screen (not a proof) called visible
-        // goes to the leaf blocks' screen like any other P2P block
-        if (block_ && prove_(target, source) != FarClass::Visible) {
+        // goes to the leaf blocks' screen like any other P2P block (a
+        // visible leaf pair was culled: leaf pairs are not screened here)
+        if (block_ && !(t_.isLeaf(target) && t_.isLeaf(source)) && prove_(target, source) != FarClass::Visible) {
           forEachLeaf(target, [&](int t) {
             forEachLeaf(source, [&](int s) { blocks_.push_back({t, s, mixed, false}); });
           });

@@ -188,8 +188,8 @@ void FarFieldClassifier::sampledOcclusion(Index i, std::span<const Index> source
   queries.reserve(static_cast<std::size_t>(k));
   const auto last = static_cast<std::ptrdiff_t>(traced.size()) - 1;
   // Stratified and rotated (Cranley-Patterson) by a hash of the receiver
-  // and the block's first source, so that each source is drawn with
-  // probability F_ij / F over the rotations, and each draw's segment
+  // and the block's first source, so that the expected number of draws
+  // of source j is k F_ij / F over the rotations, and each draw's segment
   // hashed apart from its stratum, so that a drawn source is tested with
   // any of its k segments: the estimate's mean over the hashes is the
   // per-pair rule's sum. Deterministic: the same block, the same draws

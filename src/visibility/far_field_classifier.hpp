@@ -126,8 +126,9 @@ class FarFieldClassifier {
   // the block of group a's receivers gathering group b is visible, hidden
   // or partly visible, by a few segments per receiver of a (rays added to
   // counts); receivers > 0: at most that many of a's receivers, spread
-  // evenly over its order, each to a source it faces (not weighted), and
-  // never hidden (for node pairs above the leaves). A screen, not a proof: visible or
+  // evenly over its order, each to a source it faces (not weighted),
+  // never hidden, and partly visible when it finds fewer than a quarter
+  // of them a source to trace to (for node pairs above the leaves). A screen, not a proof: visible or
   // hidden only where every receiver's segment agrees, never hidden where
   // the block has flux no ray may remove (cleared shape pairs, near-field
   // terms).
@@ -135,7 +136,8 @@ class FarFieldClassifier {
   // The occluded flux receiver i gathers from patches `sources`, sampled:
   // k segments (the PairVisibility's k) to sources drawn with probability
   // F_ij / F, F = sum_j F_ij over the sources whose shape pair with i
-  // needs rays (point rule, world frame), each along its pair's segment r.
+  // needs rays (point rule, world frame), each along one of its pair's k
+  // segments (the index hashed).
   // For every cut segment, appends (j, -F / k) to `out`: then
   // sum over out of value * x_j estimates -sum_j (1 - V_ij) F_ij x_j
   // whatever x, unbiased over the draws' rotation (a hash of i and b;
