@@ -175,19 +175,25 @@ bool FarFieldClassifier::SphereTree::reaches(const Vec3& p, const Vec3& q, doubl
           // (plane_crossings.hpp), the strict group's box clipped to its
           // distance from the plane, the other's patches' box to its side
           std::array<Vec3, 20> x, y;
+          // (No crossing found is rounding, not a proof: not cleared. The
+          // margin grows as a shallow segment's crossing moves with rounding)
           if (bNear > kPlaneTolerance) {
             const int nx = clipBox(aLo, aHi, normal[u], offset[u], sa, 0.0, x);
             const int ny = clipBox(b.lo, b.hi, normal[u], offset[u], -sa, bNear, y);
-            if (crossingsMissTriangle(t, normal[u], offset[u], {x.data(), static_cast<std::size_t>(nx)},
-                                      {y.data(), static_cast<std::size_t>(ny)}, kCrossingMargin)) {
+            if (nx > 0 && ny > 0 &&
+                crossingsMissTriangle(t, normal[u], offset[u], {x.data(), static_cast<std::size_t>(nx)},
+                                      {y.data(), static_cast<std::size_t>(ny)},
+                                      kCrossingMargin + kFloatSlack * length / bNear)) {
               continue;
             }
           }
           if (aNear > kPlaneTolerance) {
             const int nx = clipBox(bLo, bHi, normal[u], offset[u], -sa, 0.0, x);
             const int ny = clipBox(a.lo, a.hi, normal[u], offset[u], sa, aNear, y);
-            if (crossingsMissTriangle(t, normal[u], offset[u], {x.data(), static_cast<std::size_t>(nx)},
-                                      {y.data(), static_cast<std::size_t>(ny)}, kCrossingMargin)) {
+            if (nx > 0 && ny > 0 &&
+                crossingsMissTriangle(t, normal[u], offset[u], {x.data(), static_cast<std::size_t>(nx)},
+                                      {y.data(), static_cast<std::size_t>(ny)},
+                                      kCrossingMargin + kFloatSlack * length / aNear)) {
               continue;
             }
           }

@@ -117,11 +117,16 @@ inline std::pair<double, double> heightRange(const Vec3& n, double o, std::span<
 // (A nearly planar wall: the floor's edge along it lies a hair behind the
 // planes of the wall's triangles that touch it at a corner only.)
 inline constexpr double kCrossingFloor = 1e-2;  // kernel-frame units
+// The float rounding of the traced points and triangles (about 6e-8 in the
+// kernel frame), with room: where a proof turns on a crossing's position,
+// it moves by up to this times the segment's length over its far end's
+// distance from the plane.
+inline constexpr double kFloatSlack = 1e-7;
 
 inline bool crossingClear(double delta, double D, double gap, double length) {
   const double t = delta / (delta + D);
   return (t <= 0.9 * static_cast<double>(kSegmentEnds) && D >= kCrossingFloor) ||
-         gap > t * length + kPlaneTolerance;
+         gap > t * length + kPlaneTolerance + kFloatSlack * (1.0 + length / D);
 }
 
 // A lower bound on the distance between the triangle t (unit normal n)
