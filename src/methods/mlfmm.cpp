@@ -439,6 +439,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       farVisibility_["blocks_screened"] = out.blocksScreened;
       farVisibility_["blocks_hidden"] = out.blocksHidden;
       farVisibility_["blocks_visible"] = out.blocksVisible;
+      farVisibility_["blocks_proved"] = o.blocksProved;
       farVisibility_["blocks_sampled"] = out.sampledBlocks.size();
     }
     return out;

@@ -199,7 +199,20 @@ class Refinement {
     };
     std::vector<std::uint64_t> keys;
     for (const Block& b : blocks_) keys.push_back(directed(b.target, b.source));
-    const std::vector<FarClass> verdict = verdicts(keys, block_, out_.counts);
+    // The proofs first, per leaf block (a traversal entry's source node
+    // may not be culled whole while its leaves are): no ray where they hold
+    long long proved = 0;
+    const auto judge = [&](int target, int source, FarClassCounts& c) {
+      const FarClass k = prove_(target, source);
+      if (k != FarClass::Partial) {
+#pragma omp atomic
+        ++proved;
+        return k;
+      }
+      return block_(target, source, c);
+    };
+    const std::vector<FarClass> verdict = verdicts(keys, judge, out_.counts);
+    out_.blocksProved = proved;
     out_.blocksScreened = static_cast<long long>(keys.size());
     for (const Block& b : blocks_) {
       const auto found = std::lower_bound(keys.begin(), keys.end(), directed(b.target, b.source)) - keys.begin();

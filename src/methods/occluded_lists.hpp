@@ -66,6 +66,7 @@ struct OccludedLists {
   // dropped (hidden) and kept whole (visible)
   std::vector<std::pair<int, int>> sampledBlocks;
   long long blocksScreened = 0, blocksHidden = 0, blocksVisible = 0;
+  long long blocksProved = 0;  // of those screened, settled by the proofs with no ray
 };
 
 OccludedLists occludeLists(const NormalSplitTree& split, const NodeBoxes& boxes, DualTreeLists lists,
