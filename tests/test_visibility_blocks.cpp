@@ -200,15 +200,15 @@ Compared blockAgainstPairs(const GeneratedScene& s, int k) {
 
 // Scenes C and D at N = 1,500, leaves of 16: the block grain against the
 // per-pair rule with the same k. Measured at this commit (printed): at
-// k = 16 mean abs 2.0e-3 (C) and 1.9e-3 (D), max 0.079 and 0.097, with
-// 7.0x and 5.9x fewer rays than the per-pair rule (16 receivers per leaf
-// here, so a block has few pairs to save rays on; 64 by default); k = 64
-// cuts the mean error of k = 4 by 71% (C) and 64% (D): the sampling's
+// k = 16 mean abs 4.6e-3 (C) and 4.0e-3 (D), max 0.084 and 0.109, with
+// 13x and 12x fewer rays than the per-pair rule (16 receivers per leaf
+// here, and most blocks get one draw: k is the brightest block's); k = 64
+// cuts the mean error of k = 4 by 68% (C) and 58% (D): the sampling's
 // share falls as 1/sqrt(k), the screens' misses do not (C's largest error
-// at k = 64 is 0.14, a missed block). Bounds: those figures with room
-// (mean and max 1.5x or more; the rays' ratio 5 against 5.9: it moves
-// with the tree), as a regression guard: the estimate is not exact, and
-// what it costs at the default leaf size is in README, "Visibility".
+// at k = 64 is 0.15, a missed block). Bounds: those figures with room
+// (1.5x for the errors; the rays' ratio 5 against 12: it moves with the
+// tree), as a regression guard: the estimate is not exact, and what it
+// costs at the default leaf size is in README, "Visibility".
 TEST(VisibilityBlocks, EstimateThePerPairRuleWithFarFewerRays) {
   for (const char* file : {"c.json", "d.json"}) {
     SCOPED_TRACE(file);
@@ -225,8 +225,8 @@ TEST(VisibilityBlocks, EstimateThePerPairRuleWithFarFewerRays) {
     const long long pairRays = at(dp.json, "rays");
     std::printf("%s pair k=16: %lld rays\n", file, pairRays);
     EXPECT_LT(5 * c16.rays, pairRays);
-    EXPECT_LT(c16.meanAbs, 5e-3);
-    EXPECT_LT(c16.maxAbs, 0.15);
+    EXPECT_LT(c16.meanAbs, 7e-3);
+    EXPECT_LT(c16.maxAbs, 0.17);
     EXPECT_LT(c64.meanAbs, 0.6 * c4.meanAbs);
   }
 }

@@ -577,7 +577,8 @@ void addSolveCommand(CLI::App& app) {
   cmd->add_option("--visibility-grain", args->visibilityGrain,
                   "What the rays resolve: pair (V_ij per patch pair, k rays each: method.md) | block "
                   "(mlfmm: node pairs and leaf blocks screened by a few rays per receiver, the partly "
-                  "visible blocks sampled with k rays per receiver and source leaf drawn by F_ij; "
+                  "visible blocks sampled per receiver and source leaf by rays drawn by F_ij, k for "
+                  "the block that can remove the most light and fewer for the others; "
                   "about 1/leaf-size of the rays, not exact: README, Visibility; the point rule's F, "
                   "so the polygon rule's near-field terms of a sampled pair are not corrected)")
       ->capture_default_str();

@@ -2,11 +2,13 @@
 
 #include "core/error.hpp"
 #include "core/physical_memory.hpp"
+#include "methods/mixed_pairs.hpp"
 #include "methods/visibility_correction.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <map>
 #include <stdexcept>
@@ -18,7 +20,7 @@ namespace radfmm {
 SampledBlockCorrection sampleBlockCorrection(const Patches& patches,
                                              const FarFieldClassifier& classifier,
                                              const std::vector<std::pair<int, int>>& blocks,
-                                             double memoryBytes) {
+                                             int samples, double memoryBytes) {
   // The source leaves of each target leaf (targets are disjoint leaves)
   std::map<int, std::vector<int>> sourcesOf;
   for (const auto& [target, source] : blocks) sourcesOf[target].push_back(source);
@@ -43,18 +45,32 @@ SampledBlockCorrection sampleBlockCorrection(const Patches& patches,
   std::atomic<long long> entries{0};
   std::atomic<bool> overBudget{false};
   const auto count = static_cast<Index>(targets.size());
+  // w_j >= x_j where x is a radiosity (E_j + rho_j H, mixed_pairs.hpp)
+  const std::vector<double> bound = radiosityBounds(patches);
+  const int k = samples;
 #pragma omp parallel reduction(+ : draws, rays)
   {
     FarClassCounts mine;
+    std::vector<double> flux;
 #pragma omp for schedule(dynamic, 1)
-    for (Index k = 0; k < count; ++k) {
+    for (Index t = 0; t < count; ++t) {
       if (overBudget.load(std::memory_order_relaxed)) continue;
-      const auto& [target, sources] = targets[static_cast<std::size_t>(k)];
+      const auto& [target, sources] = targets[static_cast<std::size_t>(t)];
       long long made = 0;
       for (Index i : classifier.group(target)) {
         auto& row = rows[static_cast<std::size_t>(i)];
+        // The receiver's draws given to its blocks by what each can
+        // remove, F x the radiosity bound: the largest gets k, the others
+        // in proportion, at least one
+        double largest = 0.0;
+        flux.clear();
         for (int source : sources) {
-          classifier.sampledOcclusion(i, classifier.group(source), row, mine);
+          flux.push_back(classifier.occludableFlux(i, classifier.group(source), bound));
+          largest = std::max(largest, flux.back());
+        }
+        for (std::size_t q = 0; q < sources.size(); ++q) {
+          const int d = largest > 0.0 ? std::max(1, static_cast<int>(std::ceil(k * flux[q] / largest))) : 1;
+          classifier.sampledOcclusion(i, classifier.group(sources[q]), row, mine, d);
           ++draws;
         }
         // One entry per column

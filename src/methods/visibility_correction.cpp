@@ -254,7 +254,7 @@ std::unique_ptr<GatherOperator> withVisibility(std::unique_ptr<GatherOperator> i
     if (blocks) {  // the blocks' rays are in the far field's count
       Timer timer;
       SampledBlockCorrection sampled =
-          sampleBlockCorrection(patches, classifier, r.sampledBlocks, options.memoryBytes);
+          sampleBlockCorrection(patches, classifier, r.sampledBlocks, options.samples, options.memoryBytes);
       c.c = std::move(sampled.c);
       c.seconds = timer.seconds();
       c.rays = sampled.rays;

@@ -59,7 +59,7 @@ const char* visibilityModeName(VisibilityMode mode);
 
 // --visibility-grain: pair, V_ij per patch pair (k rays each, method.md);
 // block, mlfmm only: its blocks screened, and the partly visible ones
-// sampled with k rays per receiver and source leaf
+// sampled with up to k rays per receiver and source leaf
 // (methods/block_visibility_correction.hpp): not exact, far fewer rays.
 enum class VisibilityGrain { Pair, Block };
 
@@ -76,7 +76,7 @@ inline constexpr double kVisibilityMemoryShare = 0.5;
 struct VisibilityOptions {
   VisibilityMode mode = VisibilityMode::Auto;
   VisibilityGrain grain = VisibilityGrain::Pair;
-  int samples = 1;                      // k per pair (per receiver and leaf block under VisibilityGrain::Block); checkVisibilitySamples
+  int samples = 1;                      // k per pair (under VisibilityGrain::Block: a receiver's brightest leaf block's); checkVisibilitySamples
   std::vector<std::string> shapeNames;  // index = Patches::shape, for the audit's reasons
   // Bytes the stored correction may take (--visibility-memory); 0: the
   // kVisibilityMemoryShare of the machine's memory. Beyond it the setup

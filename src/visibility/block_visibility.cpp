@@ -163,9 +163,22 @@ FarClass FarFieldClassifier::screenBlock(int a, int b, FarClassCounts& counts, i
   return FarClass::Hidden;
 }
 
+double FarFieldClassifier::occludableFlux(Index i, std::span<const Index> sources,
+                                          std::span<const double> weight) const {
+  double total = 0.0;
+  for (Index j : sources) {
+    if (i == j || !audit_.needs(patches_.shape[static_cast<std::size_t>(i)],
+                                patches_.shape[static_cast<std::size_t>(j)])) {
+      continue;
+    }
+    total += fluxWeight(patches_, i, j) * weight[static_cast<std::size_t>(j)];
+  }
+  return total / (std::numbers::pi * patches_.area(i));
+}
+
 void FarFieldClassifier::sampledOcclusion(Index i, std::span<const Index> sources,
                                           std::vector<std::pair<Index, double>>& out,
-                                          FarClassCounts& counts) const {
+                                          FarClassCounts& counts, int draws) const {
   if (!visibility_) throw std::logic_error("sampledOcclusion needs the classifier's PairVisibility");
   std::vector<double> cumulative;
   std::vector<Index> traced;
@@ -182,7 +195,7 @@ void FarFieldClassifier::sampledOcclusion(Index i, std::span<const Index> source
     traced.push_back(j);
   }
   if (traced.empty()) return;
-  const int k = visibility_->samples();
+  const int k = draws > 0 ? draws : visibility_->samples();
   std::vector<SegmentQuery> queries;
   std::vector<Index> drawn;
   queries.reserve(static_cast<std::size_t>(k));
@@ -199,7 +212,8 @@ void FarFieldClassifier::sampledOcclusion(Index i, std::span<const Index> source
     const double u = (r + shift) / k * total;
     const auto drawnAt = std::lower_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin();
     const Index j = traced[static_cast<std::size_t>(std::min(drawnAt, last))];
-    const auto segment = static_cast<int>(mix(block + static_cast<std::uint64_t>(r) + 1) % static_cast<std::uint64_t>(k));
+    const auto segment = static_cast<int>(mix(block + static_cast<std::uint64_t>(r) + 1) %
+                                          static_cast<std::uint64_t>(visibility_->samples()));
     visibility_->appendQuery(i, j, segment, queries);
     drawn.push_back(j);
   }

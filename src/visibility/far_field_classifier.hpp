@@ -142,8 +142,13 @@ class FarFieldClassifier {
   // sum over out of value * x_j estimates -sum_j (1 - V_ij) F_ij x_j
   // whatever x, unbiased over the draws' rotation (a hash of i and b;
   // duplicates of j may be appended).
+  // draws > 0: that many draws in place of k.
   void sampledOcclusion(Index i, std::span<const Index> sources,
-                        std::vector<std::pair<Index, double>>& out, FarClassCounts& counts) const;
+                        std::vector<std::pair<Index, double>>& out, FarClassCounts& counts,
+                        int draws = 0) const;
+  // sum_j F_ij weight_j over the sources whose shape pair with i needs
+  // rays (point rule): what a receiver's draws in a block can remove.
+  double occludableFlux(Index i, std::span<const Index> sources, std::span<const double> weight) const;
 
  private:
   struct Group;
