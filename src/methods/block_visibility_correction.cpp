@@ -1,19 +1,19 @@
 #include "methods/block_visibility_correction.hpp"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <span>
+#include <stdexcept>
+#include <utility>
+
 #include "core/error.hpp"
 #include "core/physical_memory.hpp"
 #include "methods/mixed_pairs.hpp"
 #include "methods/visibility_correction.hpp"
-
-#include <fmt/format.h>
-
-#include <algorithm>
-#include <cmath>
-#include <atomic>
-#include <map>
-#include <stdexcept>
-#include <span>
-#include <utility>
 
 namespace radfmm {
 
