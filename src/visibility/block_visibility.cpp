@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <span>
 #include <stdexcept>
 #include <vector>
 
@@ -43,6 +44,48 @@ double fluxWeight(const Patches& p, Index i, Index j) {
   }
   if (!(dot_i > 0.0 && dot_j > 0.0 && r2 > 0.0)) return 0.0;
   return p.area(i) * p.area(j) * dot_i * dot_j / (r2 * r2);
+}
+
+// Whether the shape pair of patches i and j needs rays (the audit clears
+// the others: V = 1 there)
+bool needsRays(const OcclusionAudit& audit, const Patches& p, Index i, Index j) {
+  return audit.needs(p.shape[static_cast<std::size_t>(i)], p.shape[static_cast<std::size_t>(j)]);
+}
+
+// The sources a receiver i draws from: those it faces (point rule) whose
+// shape pair with i needs rays, with the running sum of their weight
+// fluxWeight / divisor, in the sources' order; `cleared` set (and kept
+// over calls) once i faces one the audit clears.
+struct Draws {
+  std::vector<double> cumulative;
+  std::vector<Index> sources;
+  bool cleared = false;
+
+  double total() const { return cumulative.empty() ? 0.0 : cumulative.back(); }
+  // The source whose interval of the running sum holds u in [0, total()]
+  Index at(double u) const {
+    const auto k = std::lower_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin();
+    return sources[static_cast<std::size_t>(std::min(k, static_cast<std::ptrdiff_t>(sources.size()) - 1))];
+  }
+};
+
+void fillDraws(const Patches& p, const OcclusionAudit& audit, Index i, std::span<const Index> sources,
+               double divisor, Draws& out) {
+  out.cumulative.clear();
+  out.sources.clear();
+  double total = 0.0;
+  for (Index j : sources) {
+    if (i == j) continue;
+    const double w = fluxWeight(p, i, j) / divisor;
+    if (w <= 0.0) continue;
+    if (!needsRays(audit, p, i, j)) {
+      out.cleared = true;
+      continue;
+    }
+    total += w;
+    out.cumulative.push_back(total);
+    out.sources.push_back(j);
+  }
 }
 
 // A spread screen's receiver looks this far along the sources for one it
@@ -79,19 +122,14 @@ FarClass FarFieldClassifier::screenBlock(int a, int b, FarClassCounts& counts, i
   // over the whole block missed the floor patches inside a block's
   // footprint: 0.14 of error on scene C, N = 5,048)
   std::vector<SegmentQuery> queries;
-  std::vector<double> cumulative;
-  std::vector<Index> sources;
+  Draws draws;  // draws.cleared: flux of a shape pair the audit clears, V = 1: never hidden
   int r = 0;
-  bool cleared = false;  // flux of a shape pair the audit clears: V = 1, never hidden
   const std::span<const Index> targets = group(a), all = group(b);
   // Every receiver, or at most `receivers` spread evenly over a's (Morton) order
   const std::size_t step = spread && targets.size() > static_cast<std::size_t>(receivers)
                                ? (targets.size() + static_cast<std::size_t>(receivers) - 1) /
                                      static_cast<std::size_t>(receivers)
                                : 1;
-  const auto needs = [&](Index i, Index j) {
-    return audit_.needs(patches_.shape[static_cast<std::size_t>(i)], patches_.shape[static_cast<std::size_t>(j)]);
-  };
   for (std::size_t at = 0; at < targets.size(); at += step, ++r) {
     const Index i = targets[at];
     // A fixed low-discrepancy point per receiver (golden ratio steps)
@@ -104,35 +142,18 @@ FarClass FarFieldClassifier::screenBlock(int a, int b, FarClassCounts& counts, i
       const std::size_t first = static_cast<std::size_t>(u * static_cast<double>(all.size()));
       for (std::size_t t = 0; t < std::min(all.size(), kSpreadTries); ++t) {
         const Index j = all[(first + t) % all.size()];
-        if (i != j && fluxWeight(patches_, i, j) > 0.0 && needs(i, j)) {
+        if (i != j && fluxWeight(patches_, i, j) > 0.0 && needsRays(audit_, patches_, i, j)) {
           visibility_->appendQuery(i, j, r % visibility_->samples(), queries);
           break;
         }
       }
       continue;
     }
-    cumulative.clear();
-    sources.clear();
-    double total = 0.0;
-    for (Index j : all) {
-      if (i == j) continue;
-      const double w = fluxWeight(patches_, i, j);
-      if (w <= 0.0) continue;
-      if (!needs(i, j)) {
-        cleared = true;
-        continue;
-      }
-      total += w;
-      cumulative.push_back(total);
-      sources.push_back(j);
-    }
-    if (sources.empty()) continue;
-    const auto last = static_cast<std::ptrdiff_t>(sources.size()) - 1;
+    fillDraws(patches_, audit_, i, all, 1.0, draws);
+    if (draws.sources.empty()) continue;
     for (int q = 0; q < kScreenSegments; ++q) {
       const double uq = std::fmod(u + static_cast<double>(q) / kScreenSegments, 1.0);
-      const auto drawn = std::lower_bound(cumulative.begin(), cumulative.end(), uq * total) - cumulative.begin();
-      visibility_->appendQuery(i, sources[static_cast<std::size_t>(std::min(drawn, last))],
-                               (r + q) % visibility_->samples(), queries);
+      visibility_->appendQuery(i, draws.at(uq * draws.total()), (r + q) % visibility_->samples(), queries);
     }
   }
   // Nothing to trace: no flux, or all of it cleared; but a spread screen
@@ -150,7 +171,7 @@ FarClass FarFieldClassifier::screenBlock(int a, int b, FarClassCounts& counts, i
   // Visible or hidden only where every receiver agrees
   if (cut == 0) return FarClass::Visible;
   // A spread screen saw some of the pairs only: never hidden
-  if (cut < static_cast<long>(hit.size()) || spread || cleared) return FarClass::Partial;
+  if (cut < static_cast<long>(hit.size()) || spread || draws.cleared) return FarClass::Partial;
   // Nor where a pair has near-field terms: the polygon rule adds them
   // outside the lists, so dropping the block would leave them
   if (nearTerms_) {
@@ -167,11 +188,7 @@ double FarFieldClassifier::occludableFlux(Index i, std::span<const Index> source
                                           std::span<const double> weight) const {
   double total = 0.0;
   for (Index j : sources) {
-    if (i == j || !audit_.needs(patches_.shape[static_cast<std::size_t>(i)],
-                                patches_.shape[static_cast<std::size_t>(j)])) {
-      continue;
-    }
-    total += fluxWeight(patches_, i, j) * weight[static_cast<std::size_t>(j)];
+    if (i != j && needsRays(audit_, patches_, i, j)) total += fluxWeight(patches_, i, j) * weight[static_cast<std::size_t>(j)];
   }
   return total / (std::numbers::pi * patches_.area(i));
 }
@@ -180,26 +197,14 @@ void FarFieldClassifier::sampledOcclusion(Index i, std::span<const Index> source
                                           std::vector<std::pair<Index, double>>& out,
                                           FarClassCounts& counts, int draws) const {
   if (!visibility_) throw std::logic_error("sampledOcclusion needs the classifier's PairVisibility");
-  std::vector<double> cumulative;
-  std::vector<Index> traced;
-  double total = 0.0;  // sum of F_ij over the sources that need rays
-  for (Index j : sources) {
-    if (i == j || !audit_.needs(patches_.shape[static_cast<std::size_t>(i)],
-                                patches_.shape[static_cast<std::size_t>(j)])) {
-      continue;
-    }
-    const double f = fluxWeight(patches_, i, j) / (std::numbers::pi * patches_.area(i));
-    if (f <= 0.0) continue;
-    total += f;
-    cumulative.push_back(total);
-    traced.push_back(j);
-  }
-  if (traced.empty()) return;
+  Draws f;  // weights F_ij: the running sum's total is F
+  fillDraws(patches_, audit_, i, sources, std::numbers::pi * patches_.area(i), f);
+  if (f.sources.empty()) return;
+  const double total = f.total();
   const int k = draws > 0 ? draws : visibility_->samples();
   std::vector<SegmentQuery> queries;
   std::vector<Index> drawn;
   queries.reserve(static_cast<std::size_t>(k));
-  const auto last = static_cast<std::ptrdiff_t>(traced.size()) - 1;
   // Stratified and rotated (Cranley-Patterson) by a hash of the receiver
   // and the block's first source, so that the expected number of draws
   // of source j is k F_ij / F over the rotations, and each draw's segment
@@ -209,9 +214,7 @@ void FarFieldClassifier::sampledOcclusion(Index i, std::span<const Index> source
   const std::uint64_t block = mix(static_cast<std::uint64_t>(i) << 32 ^ static_cast<std::uint64_t>(sources.front()));
   const double shift = static_cast<double>(block >> 11) * 0x1.0p-53;
   for (int r = 0; r < k; ++r) {
-    const double u = (r + shift) / k * total;
-    const auto drawnAt = std::lower_bound(cumulative.begin(), cumulative.end(), u) - cumulative.begin();
-    const Index j = traced[static_cast<std::size_t>(std::min(drawnAt, last))];
+    const Index j = f.at((r + shift) / k * total);
     const auto segment = static_cast<int>(mix(block + static_cast<std::uint64_t>(r) + 1) %
                                           static_cast<std::uint64_t>(visibility_->samples()));
     visibility_->appendQuery(i, j, segment, queries);
