@@ -41,4 +41,17 @@ inline const GeneratedScene& cachedScene(const std::string& file, Index n) {
   return it->second;
 }
 
+// A closed cube seen from inside (planar blocks of sources, E = 1) with a
+// sphere inside it (curved blocks, facing out), about n patches: the near
+// field's reference tests' scene.
+inline Patches cubeWithSphere(Index n) {
+  return generateScene(parseScene(R"({"format": "radfmm-scene", "version": 1, "shapes": [
+      {"type": "box", "min": [-1, -1, -1], "max": [1, 1, 1], "inward": true,
+       "reflectance": [0.5, 0.5, 0.5], "emission": [1, 1, 1]},
+      {"type": "sphere", "center": [0.3, 0, 0], "radius": 0.4, "reflectance": [0.5, 0.5, 0.5]}]})",
+                                  "cube-sphere", "."),
+                       n)
+      .patches;
+}
+
 }  // namespace radfmm::testing

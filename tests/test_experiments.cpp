@@ -104,6 +104,40 @@ TEST(ExperimentFile, MlfmmParametersMultiplyOnlyMlfmm) {
   EXPECT_EQ(keys.size(), 6u);  // every configuration its own stored run
 }
 
+// far_rule is an axis of its own; the point rule's configurations keep the
+// identity they had before the key existed (their stored runs stay theirs),
+// and "moment" is refused where it cannot run, naming the field.
+TEST(ExperimentFile, FarRuleIsAnAxisAndKeepsThePointRulesKeys) {
+  const ExperimentSpec both = parseExperiment(
+      experiment(R"("scenes": ["a"], "n": [1000], "methods": ["direct", "mlfmm"],
+                    "parameters": {"far_rule": ["point", "moment"]})"),
+      "t.json");
+  const ExperimentSpec without =
+      parseExperiment(experiment(R"("scenes": ["a"], "n": [1000], "methods": ["direct", "mlfmm"])"), "t.json");
+  ASSERT_EQ(both.configs.size(), 4u);
+  ASSERT_EQ(without.configs.size(), 2u);
+  std::set<std::string> pointKeys, momentKeys, oldKeys;
+  for (const auto& c : both.configs) {
+    (momentBase(c.method.formFactor) ? momentKeys : pointKeys).insert(configKey(c));
+    if (momentBase(c.method.formFactor)) {
+      EXPECT_NE(configLabel(c).find("far=moment"), std::string::npos) << configLabel(c);
+    }
+  }
+  for (const auto& c : without.configs) oldKeys.insert(configKey(c));
+  EXPECT_EQ(pointKeys, oldKeys);
+  EXPECT_EQ(momentKeys.size(), 2u);
+  for (const char* bad : {R"("methods": ["slfmm"], "parameters": {"far_rule": ["moment"]})",
+                          R"("methods": ["mlfmm"], "parameters": {"far_rule": ["moment"], "form_factor": ["point"]})",
+                          R"("methods": ["mlfmm"], "parameters": {"far_rule": ["moment"], "polygon_threshold": [4]})"}) {
+    try {
+      parseExperiment(experiment(std::string(R"("scenes": ["a"], "n": [10], )") + bad), "t.json");
+      ADD_FAILURE() << "accepted: " << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("parameters.far_rule"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(ExperimentFile, BadInputNamesTheField) {
   const auto message = [](const std::string& text) {
     try {

@@ -17,6 +17,7 @@
 #include "methods/make_operator.hpp"
 #include "scene/generate.hpp"
 #include "scene/scene_file.hpp"
+#include "scene_fields.hpp"
 #include "solver/jacobi.hpp"
 
 namespace radfmm {
@@ -169,13 +170,7 @@ TEST(NearTol, BandMatchesTheScalarReference) {
   // (curved blocks, facing out): the same sum to 1e-12 of the row (double;
   // the block skips drop only pairs where both rules give 0 in a cube, and
   // a sphere's blocks are not planar).
-  const Patches p = generateScene(parseScene(R"({"format": "radfmm-scene", "version": 1, "shapes": [
-      {"type": "box", "min": [-1, -1, -1], "max": [1, 1, 1], "inward": true,
-       "reflectance": [0.5, 0.5, 0.5], "emission": [1, 1, 1]},
-      {"type": "sphere", "center": [0.3, 0, 0], "radius": 0.4, "reflectance": [0.5, 0.5, 0.5]}]})",
-                                             "cube-sphere", "."),
-                                  4000)
-                          .patches;
+  const Patches p = testing::cubeWithSphere(4000);
   RgbField x(p.size(), 3);
   for (Index i = 0; i < p.size(); ++i) x.row(i) << 1.0 + 0.3 * std::sin(i), 0.5, 1.0;
   // Every sub-band: at the default the 6-point rule covers [0, 2.1) under

@@ -45,6 +45,7 @@ struct SolveArgs {
   std::string formFactor = formFactorRuleName(FormFactorOptions{}.rule);
   double polygonThreshold = 0.0;  // not given: the --near-tol rule
   double nearTol = kDefaultNearTol;
+  std::string farRule = farRuleName(FormFactorOptions{}.farRule);
   std::string solver = "jacobi";
   std::string bicgstabChannels;  // empty: not given (stacked)
   int iterations = 0;
@@ -136,7 +137,15 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
   if (given("--m2l-tol") && args.m2l != "per-offset") {
     throw InputError("--m2l-tol applies to --m2l per-offset, not to --m2l " + args.m2l);
   }
-  for (const char* option : {"--polygon-threshold", "--near-tol"}) {
+  if (args.farRule == "moment" && args.method != "mlfmm" && !methodDescriptor(args.method).reference) {
+    throw InputError(fmt::format("--far-rule moment: --method {} does not carry the moment rule in its far "
+                                 "field (direct and mlfmm do); use --far-rule point",
+                                 args.method));
+  }
+  if (args.farRule != "point" && args.visibility != "none") {
+    throw InputError("--far-rule moment is not modelled with visibility: use --visibility none (the default)");
+  }
+  for (const char* option : {"--polygon-threshold", "--near-tol", "--far-rule"}) {
     if (given(option) && args.formFactor != "polygon") {
       throw InputError(fmt::format("{} applies to --form-factor polygon, not {}", option,
                                    args.formFactor));
@@ -222,7 +231,8 @@ nlohmann::json metricsJson(const SolveArgs& args, const GeneratedScene& scene,
         {"polygon_threshold", args.formFactor == "polygon" ? args.polygonThreshold : 0.0},
         {"near_tol", args.formFactor == "polygon" && !(args.polygonThreshold > 0.0)
                          ? args.nearTol
-                         : 0.0}}},
+                         : 0.0},
+        {"far_rule", args.farRule}}},
       {"solver", args.solver},
       {"mode", args.iterations > 0 ? "fixed" : "tolerance"},
       {"tolerance",
@@ -259,7 +269,8 @@ void runSolve(SolveArgs args) {
   MethodOptions methodOptions;
   methodOptions.method = args.method;
   methodOptions.precision = parsePrecision(args.precision);
-  methodOptions.formFactor = parseFormFactorOptions(args.formFactor, args.polygonThreshold, args.nearTol);
+  methodOptions.formFactor = parseFormFactorOptions(args.formFactor, args.polygonThreshold, args.nearTol,
+                                                    args.farRule);
   BoxMethodOptions& box = methodOptions.box;
   box.boxes = args.boxes;
   box.surfaces = toSurfaceOptions(args.surfaces);
@@ -465,6 +476,14 @@ void addSolveCommand(CLI::App& app) {
                   "With --form-factor polygon: the relative error allowed per pair, in (0, 1); "
                   "a modelled bound per pair (the README's form-factor section has the closed "
                   "forms' measured errors: 0.08% at most at the default, 512 triangles per plate)")
+      ->capture_default_str();
+  cmd->add_option("--far-rule", args->farRule,
+                  "With --form-factor polygon: the rule beyond the moment radius (2.41 source sizes at "
+                  "the default --near-tol). point (default): the moment rule out to the band's edge, "
+                  "which grows as the mesh is refined (55 sizes on scene B at N = 1e6), Eq. (2) beyond. "
+                  "moment: the moment rule at every distance, no edge: more accurate, and mlfmm carries "
+                  "it in its far field (P2M with the triangles' second moments) instead of a band of "
+                  "pairs that grows as N^(5/3); --method direct or mlfmm only, --visibility none")
       ->capture_default_str();
   cmd->add_option("--polygon-threshold", args->polygonThreshold,
                   "With --form-factor polygon, instead of --near-tol (issue 4's rule): pairs with "

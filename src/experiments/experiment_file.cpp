@@ -6,10 +6,12 @@
 #include <fstream>
 #include <functional>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "methods/method_descriptor.hpp"
 #include "methods/mlfmm.hpp"
 #include "scene/json_reader.hpp"
 
@@ -184,8 +186,9 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
     axes.push_back(axisOf(*it, list, [](long v) { return v; },
                           [](RunConfig& c, long v) { c.iterations = static_cast<int>(v); }));
   }
+  std::optional<JsonField> farRuleField;  // checked against each configuration below
   if (auto p = root.find("parameters")) {
-    p->requireObject({"precision", "form_factor", "polygon_threshold", "boxes", "proxies", "checks", "checks_per_proxy", "radius",
+    p->requireObject({"precision", "form_factor", "polygon_threshold", "far_rule", "boxes", "proxies", "checks", "checks_per_proxy", "radius",
                       "fit_cutoff", "s_proxy", "s_check", "r_proxy", "r_check",
                       "leaf_size", "order", "theta", "mixed_tol"});
     if (p->has("checks") && p->has("checks_per_proxy")) {
@@ -207,6 +210,11 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
       }
       axes.push_back(axisOf(*f, thresholds, same,
                             [](RunConfig& c, double v) { c.method.formFactor.threshold = v; }));
+    }
+    if (auto f = p->find("far_rule")) {
+      farRuleField = f;
+      axes.push_back(axisOf(*f, strings(*f), parseFarRule,
+                            [](RunConfig& c, FarRule v) { c.method.formFactor.farRule = v; }));
     }
     if (auto f = p->find("boxes")) {
       axes.push_back(axisOf(*f, integers(*f, 0), same,
@@ -282,6 +290,22 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
   }
   spec.configs = expand(base, scenes, sizes, methods, threads, axes);
   spec.quickConfigs = expand(base, scenes, quick, methods, threads, axes);
+  // The moment far rule: the polygon rule by its tolerance, direct or mlfmm
+  if (farRuleField) {
+    for (const RunConfig& c : spec.configs) {
+      try {
+        checkFarRule(c.method.formFactor);
+      } catch (const InputError& e) {
+        farRuleField->fail(e.what());
+      }
+      if (momentBase(c.method.formFactor) && !methodDescriptor(c.method.method).reference &&
+          c.method.method != "mlfmm") {
+        farRuleField->fail(fmt::format("\"moment\" with method {}: only direct and mlfmm carry the "
+                                       "moment rule",
+                                       c.method.method));
+      }
+    }
+  }
   // Methods too slow for the largest sizes stop at their own limit
   const auto tooLarge = [&](const RunConfig& c) {
     const auto it = methodMaxN.find({c.method.method, c.scene});

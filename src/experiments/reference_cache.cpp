@@ -48,8 +48,11 @@ ReferenceCache::Solve ReferenceCache::convergedTo(double tolerance) {
 const RgbField* ReferenceCache::solvedByDirect(const std::string& name, long n,
                                                const FormFactorOptions& formFactor,
                                                const Solve& solve, bool wait) {
-  const auto key = fmt::format("{}/{}/{}/{}", solve.how, formFactorRuleName(formFactor.rule),
-                               formFactor.threshold, formFactor.nearTol);
+  // The moment far rule appended (the point rule's keys, and the stored
+  // references named by them, stay those made before it)
+  const auto key = fmt::format("{}/{}/{}/{}{}", solve.how, formFactorRuleName(formFactor.rule),
+                               formFactor.threshold, formFactor.nearTol,
+                               momentBase(formFactor) ? "/far-moment" : "");
   // The references kept are of the scene kept: (name, n) first, so that a
   // reference of the previous N is never taken for this one's
   const GeneratedScene& s = scene(name, n);

@@ -22,6 +22,9 @@ nlohmann::json toJson(const RunConfig& c) {
     // of the configuration
     j["polygon_threshold"] = c.method.formFactor.threshold;
     if (!(c.method.formFactor.threshold > 0.0)) j["near_tol"] = c.method.formFactor.nearTol;
+    // Only when not the default, so that the point rule's keys stay those of
+    // the runs made before the option
+    if (momentBase(c.method.formFactor)) j["far_rule"] = farRuleName(c.method.formFactor.farRule);
   }
   if (m == "mlfmm") {
     // Its own parameters (experiment_file.hpp: leaf_size, order, theta, mixed_tol)
@@ -75,6 +78,7 @@ std::string configLabel(const RunConfig& c) {
     label += c.method.formFactor.threshold > 0.0
                  ? fmt::format(" polygon<{}", c.method.formFactor.threshold)
                  : fmt::format(" polygon tol={}", c.method.formFactor.nearTol);
+    if (momentBase(c.method.formFactor)) label += " far=moment";
   }
   if (c.threads > 0) label += fmt::format(" threads={}", c.threads);
   return label;

@@ -6,6 +6,7 @@
 
 #include "kernel/form_factor.hpp"
 #include "kernel/point_cloud.hpp"
+#include "kernel/triangle_quadrature.hpp"
 
 namespace radfmm {
 
@@ -36,13 +37,37 @@ void setWeights(const PointCloud<Real>& cloud, const Values& x, SourceWeights<Re
   }
 }
 
-// Returns sum_{j in [j0, j1)} g_ij w_c[j] for c = r, g, b into out[3], where
-// g_ij is pointKernel for receiver (x, n). The receiver itself may lie in the
-// range: its zero distance contributes 0 (kCoincidentSquaredDistance).
+// The moment arrays of a cloud (PointCloud::moment, null without) for the
+// pair loops' momentTerm.
 template <typename Real>
-inline void p2pGather(Real xi, Real yi, Real zi, Real nxi, Real nyi, Real nzi,
-                      const PointCloud<Real>& s, const SourceWeights<Real>& w, Index j0, Index j1,
-                      Real out[3]) {
+struct MomentArrays {
+  const Real* __restrict xx = nullptr;
+  const Real* __restrict xy = nullptr;
+  const Real* __restrict xz = nullptr;
+  const Real* __restrict yy = nullptr;
+  const Real* __restrict yz = nullptr;
+  const Real* __restrict zz = nullptr;
+  explicit MomentArrays(const PointCloud<Real>& s) {
+    if (!s.hasMoments()) return;
+    xx = s.moment[0].data(), xy = s.moment[1].data(), xz = s.moment[2].data();
+    yy = s.moment[3].data(), yz = s.moment[4].data(), zz = s.moment[5].data();
+  }
+};
+
+// The moment rule's term of source j (1/2 H : M, kernel/triangle_quadrature's
+// momentCorrection), for pair loops whose sources have moments.
+template <typename Real>
+inline Real momentTerm(Real dx, Real dy, Real dz, Real nix, Real niy, Real niz, Real njx, Real njy, Real njz,
+                       const MomentArrays<Real>& m, Index j) {
+  return momentCorrection(dx, dy, dz, nix, niy, niz, njx, njy, njz, m.xx[j], m.xy[j], m.xz[j], m.yy[j], m.yz[j],
+                          m.zz[j], m.xx[j] + m.yy[j] + m.zz[j]);
+}
+
+template <bool Moments, typename Real>
+inline void p2pGatherRule(Real xi, Real yi, Real zi, Real nxi, Real nyi, Real nzi,
+                          const PointCloud<Real>& s, const SourceWeights<Real>& w, Index j0, Index j1,
+                          Real out[3]) {
+  const MomentArrays<Real> m(s);  // read only when Moments
   const Real* __restrict sx = s.x.data();
   const Real* __restrict sy = s.y.data();
   const Real* __restrict sz = s.z.data();
@@ -55,8 +80,9 @@ inline void p2pGather(Real xi, Real yi, Real zi, Real nxi, Real nyi, Real nzi,
   Real accR = 0, accG = 0, accB = 0;
 #pragma omp simd reduction(+ : accR, accG, accB)
   for (Index j = j0; j < j1; ++j) {
-    const Real g = pointKernel(sx[j] - xi, sy[j] - yi, sz[j] - zi, nxi, nyi, nzi, snx[j], sny[j],
-                               snz[j]);
+    const Real dx = sx[j] - xi, dy = sy[j] - yi, dz = sz[j] - zi;
+    Real g = pointKernel(dx, dy, dz, nxi, nyi, nzi, snx[j], sny[j], snz[j]);
+    if constexpr (Moments) g += momentTerm(dx, dy, dz, nxi, nyi, nzi, snx[j], sny[j], snz[j], m, j);
     accR += g * wr[j];
     accG += g * wg[j];
     accB += g * wb[j];
@@ -64,6 +90,21 @@ inline void p2pGather(Real xi, Real yi, Real zi, Real nxi, Real nyi, Real nzi,
   out[0] = accR;
   out[1] = accG;
   out[2] = accB;
+}
+
+// Returns sum_{j in [j0, j1)} g_ij w_c[j] for c = r, g, b into out[3], where
+// g_ij is pointKernel for receiver (x, n) (with the moment rule's term when
+// the sources have moments). The receiver itself may lie in the
+// range: its zero distance contributes 0 (kCoincidentSquaredDistance).
+template <typename Real>
+inline void p2pGather(Real xi, Real yi, Real zi, Real nxi, Real nyi, Real nzi,
+                      const PointCloud<Real>& s, const SourceWeights<Real>& w, Index j0, Index j1,
+                      Real out[3]) {
+  if (s.hasMoments()) {
+    p2pGatherRule<true>(xi, yi, zi, nxi, nyi, nzi, s, w, j0, j1, out);
+  } else {
+    p2pGatherRule<false>(xi, yi, zi, nxi, nyi, nzi, s, w, j0, j1, out);
+  }
 }
 
 // The gathers of kGatherRows receivers (rows i[0..3] of `t`) from one
@@ -75,9 +116,10 @@ inline void p2pGather(Real xi, Real yi, Real zi, Real nxi, Real nyi, Real nzi,
 // p2pGather's, summed in a vector order of their own.
 constexpr int kGatherRows = 4;
 
-template <typename Real>
-inline void p2pGather4(const PointCloud<Real>& t, const Index i[kGatherRows], const PointCloud<Real>& s,
-                       const SourceWeights<Real>& w, Index j0, Index j1, Real out[kGatherRows][3]) {
+template <bool Moments, typename Real>
+inline void p2pGather4Rule(const PointCloud<Real>& t, const Index i[kGatherRows], const PointCloud<Real>& s,
+                           const SourceWeights<Real>& w, Index j0, Index j1, Real out[kGatherRows][3]) {
+  const MomentArrays<Real> m(s);  // read only when Moments
   const Real* __restrict sx = s.x.data();
   const Real* __restrict sy = s.y.data();
   const Real* __restrict sz = s.z.data();
@@ -95,10 +137,16 @@ inline void p2pGather4(const PointCloud<Real>& t, const Index i[kGatherRows], co
   Real r0 = 0, g0 = 0, b0 = 0, r1 = 0, g1 = 0, b1 = 0, r2 = 0, g2 = 0, b2 = 0, r3 = 0, g3 = 0, b3 = 0;
 #pragma omp simd reduction(+ : r0, g0, b0, r1, g1, b1, r2, g2, b2, r3, g3, b3)
   for (Index j = j0; j < j1; ++j) {
-    const Real k0 = pointKernel(sx[j] - px[0], sy[j] - py[0], sz[j] - pz[0], qx[0], qy[0], qz[0], snx[j], sny[j], snz[j]);
-    const Real k1 = pointKernel(sx[j] - px[1], sy[j] - py[1], sz[j] - pz[1], qx[1], qy[1], qz[1], snx[j], sny[j], snz[j]);
-    const Real k2 = pointKernel(sx[j] - px[2], sy[j] - py[2], sz[j] - pz[2], qx[2], qy[2], qz[2], snx[j], sny[j], snz[j]);
-    const Real k3 = pointKernel(sx[j] - px[3], sy[j] - py[3], sz[j] - pz[3], qx[3], qy[3], qz[3], snx[j], sny[j], snz[j]);
+    Real k0 = pointKernel(sx[j] - px[0], sy[j] - py[0], sz[j] - pz[0], qx[0], qy[0], qz[0], snx[j], sny[j], snz[j]);
+    Real k1 = pointKernel(sx[j] - px[1], sy[j] - py[1], sz[j] - pz[1], qx[1], qy[1], qz[1], snx[j], sny[j], snz[j]);
+    Real k2 = pointKernel(sx[j] - px[2], sy[j] - py[2], sz[j] - pz[2], qx[2], qy[2], qz[2], snx[j], sny[j], snz[j]);
+    Real k3 = pointKernel(sx[j] - px[3], sy[j] - py[3], sz[j] - pz[3], qx[3], qy[3], qz[3], snx[j], sny[j], snz[j]);
+    if constexpr (Moments) {
+      k0 += momentTerm(sx[j] - px[0], sy[j] - py[0], sz[j] - pz[0], qx[0], qy[0], qz[0], snx[j], sny[j], snz[j], m, j);
+      k1 += momentTerm(sx[j] - px[1], sy[j] - py[1], sz[j] - pz[1], qx[1], qy[1], qz[1], snx[j], sny[j], snz[j], m, j);
+      k2 += momentTerm(sx[j] - px[2], sy[j] - py[2], sz[j] - pz[2], qx[2], qy[2], qz[2], snx[j], sny[j], snz[j], m, j);
+      k3 += momentTerm(sx[j] - px[3], sy[j] - py[3], sz[j] - pz[3], qx[3], qy[3], qz[3], snx[j], sny[j], snz[j], m, j);
+    }
     r0 += k0 * wr[j], g0 += k0 * wg[j], b0 += k0 * wb[j];
     r1 += k1 * wr[j], g1 += k1 * wg[j], b1 += k1 * wb[j];
     r2 += k2 * wr[j], g2 += k2 * wg[j], b2 += k2 * wb[j];
@@ -108,6 +156,16 @@ inline void p2pGather4(const PointCloud<Real>& t, const Index i[kGatherRows], co
   out[1][0] = r1, out[1][1] = g1, out[1][2] = b1;
   out[2][0] = r2, out[2][1] = g2, out[2][2] = b2;
   out[3][0] = r3, out[3][1] = g3, out[3][2] = b3;
+}
+
+template <typename Real>
+inline void p2pGather4(const PointCloud<Real>& t, const Index i[kGatherRows], const PointCloud<Real>& s,
+                       const SourceWeights<Real>& w, Index j0, Index j1, Real out[kGatherRows][3]) {
+  if (s.hasMoments()) {
+    p2pGather4Rule<true>(t, i, s, w, j0, j1, out);
+  } else {
+    p2pGather4Rule<false>(t, i, s, w, j0, j1, out);
+  }
 }
 
 }  // namespace radfmm

@@ -2,6 +2,8 @@
 // Patch centres and normals as flat arrays in the kernel frame
 // (scene/patches.hpp): the structure-of-arrays layout the pair loops read.
 
+#include <array>
+#include <span>
 #include <vector>
 
 #include "scene/patches.hpp"
@@ -13,15 +15,29 @@ struct PointCloud {
   std::vector<Real> x, y, z;     // centre, kernel frame
   std::vector<Real> nx, ny, nz;  // unit normal
   std::vector<Real> areaOverPi;  // A_j / (pi scale^2): the factor of Eq. (2) outside the kernel
+  // The source triangles' second moments about their centroids, kernel
+  // frame, packed (xx, xy, xz, yy, yz, zz) as kernel/triangle_quadrature's
+  // secondMoment: empty for point sources (Eq. (2)); set (setSecondMoments),
+  // the pair loops take the moment rule for every pair (FarRule::Moment).
+  std::array<std::vector<Real>, 6> moment;
 
   Index size() const { return static_cast<Index>(x.size()); }
-  std::size_t bytes() const { return 7 * x.size() * sizeof(Real); }
+  bool hasMoments() const { return !moment[0].empty(); }
+  std::size_t bytes() const { return (7 + (hasMoments() ? 6 : 0)) * x.size() * sizeof(Real); }
 };
+
+// The cloud's moments from the patches' triangles: row r of the cloud is
+// patch order[r] (every patch in its order when `order` is empty).
+template <typename Real>
+void setSecondMoments(PointCloud<Real>& cloud, const Patches& patches, const KernelFrame& frame,
+                      std::span<const Index> order = {});
 
 template <typename Real>
 PointCloud<Real> makePointCloud(const Patches& patches, const KernelFrame& frame);
 
 extern template PointCloud<float> makePointCloud(const Patches&, const KernelFrame&);
 extern template PointCloud<double> makePointCloud(const Patches&, const KernelFrame&);
+extern template void setSecondMoments(PointCloud<float>&, const Patches&, const KernelFrame&, std::span<const Index>);
+extern template void setSecondMoments(PointCloud<double>&, const Patches&, const KernelFrame&, std::span<const Index>);
 
 }  // namespace radfmm

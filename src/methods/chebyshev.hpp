@@ -41,6 +41,28 @@ class ChebyshevBasis {
     }
   }
 
+  // The weights and their first and second derivatives in x: out[m],
+  // d[m], dd[m] for m < p (T_k' and T_k'' by the recurrence's derivatives:
+  // T'_{k+1} = 2 T_k + 2x T'_k - T'_{k-1}, T''_{k+1} = 4 T'_k + 2x T''_k - T''_{k-1}).
+  template <typename Real>
+  void weightsAndDerivatives(Real x, Real* out, Real* d, Real* dd) const {
+    Real tPrev = 1, t = x, dPrev = 0, dt = 1, ddPrev = 0, ddt = 0;  // T_0, T_1 and derivatives
+    for (int m = 0; m < p_; ++m) out[m] = Real(1) / Real(p_), d[m] = 0, dd[m] = 0;
+    for (int k = 1; k < p_; ++k) {
+      for (int m = 0; m < p_; ++m) {
+        const Real c = Real(2) / Real(p_) * static_cast<Real>(tAtNode_[static_cast<size_t>(m * p_ + k)]);
+        out[m] += c * t;
+        d[m] += c * dt;
+        dd[m] += c * ddt;
+      }
+      const Real next = 2 * x * t - tPrev, dNext = 2 * t + 2 * x * dt - dPrev,
+                 ddNext = 4 * dt + 2 * x * ddt - ddPrev;
+      tPrev = t, t = next;
+      dPrev = dt, dt = dNext;
+      ddPrev = ddt, ddt = ddNext;
+    }
+  }
+
   // The unit grid: coordinate d (0, 1, 2) of point a, in [-1, 1].
   double unit(int a, int d) const { return unitGrid_[static_cast<size_t>(3 * a + d)]; }
 

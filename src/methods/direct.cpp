@@ -9,6 +9,7 @@
 #include "core/timer.hpp"
 #include "kernel/p2p.hpp"
 #include "kernel/form_factor.hpp"
+#include "kernel/triangle_quadrature.hpp"
 #include "methods/near_field_correction.hpp"
 #include "methods/near_rule.hpp"
 
@@ -23,13 +24,14 @@ namespace {
 template <typename Real>
 class DirectOperator final : public GatherOperator {
  public:
-  DirectOperator(const Patches& patches, RowRange rows)
+  DirectOperator(const Patches& patches, RowRange rows, bool moments)
       : cloud_(makePointCloud<Real>(patches, kernelFrame(patches))),
         begin_(rows.begin),
         end_(rows.end < 0 ? patches.size() : rows.end) {
     if (begin_ < 0 || begin_ > end_ || end_ > patches.size()) {
       throw std::invalid_argument("DirectOperator: rows outside the patches");
     }
+    if (moments) setSecondMoments(cloud_, patches, kernelFrame(patches));
   }
 
   std::string name() const override { return "direct"; }
@@ -71,7 +73,8 @@ class DirectOperator final : public GatherOperator {
     nlohmann::json j = {
         {"precision", precisionName(sizeof(Real) == 4 ? Precision::Float : Precision::Double)},
         {"source_block", kSourceBlock},
-        {"receiver_tile", kReceiverTile}};
+        {"receiver_tile", kReceiverTile},
+        {"pair_rule", cloud_.hasMoments() ? "moment" : "point"}};
     if (begin_ > 0 || end_ < cloud_.size()) j["rows"] = {begin_, end_};
     return j;
   }
@@ -84,7 +87,8 @@ class DirectOperator final : public GatherOperator {
 };
 
 // The quadrature band's correction (quadrature - point over the pairs
-// closer than rule.reach of the source) at `rows`, scalar and in double: the
+// closer than rule.reach of the source; minus the moment rule with
+// rule.momentFar) at `rows`, scalar and in double: the
 // reference for methods/near_band's vectorised traversal, with the band's
 // membership decided in the same kernel-frame arithmetic.
 RgbField bandRows(const Patches& patches, const std::vector<Index>& rows, const RgbField& x,
@@ -110,8 +114,9 @@ RgbField bandRows(const Patches& patches, const std::vector<Index>& rows, const 
       double v[9];
       for (int m = 0; m < 9; ++m) v[m] = (patches.vertices(j, m) - frame.origin[m % 3]) * inv;
       const double area = patches.area(j) * inv * inv;
-      const double g = rule.band(ci, ni, v, nj, area, size(j), r2) -
-                       pointFormFactor(ci, ni, cj, nj, area);
+      const double base = rule.momentFar ? momentFormFactor(ci, ni, v, nj, area)
+                                         : pointFormFactor(ci, ni, cj, nj, area);
+      const double g = rule.band(ci, ni, v, nj, area, size(j), r2) - base;
       y.row(k) += g * x.row(j);
     }
   }
@@ -130,7 +135,10 @@ const char* precisionName(Precision p) { return p == Precision::Float ? "float" 
 
 RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows,
                           const RgbField& x, const FormFactorOptions& formFactor) {
-  const PointCloud<double> cloud = makePointCloud<double>(patches, kernelFrame(patches));
+  PointCloud<double> cloud = makePointCloud<double>(patches, kernelFrame(patches));
+  if (formFactor.rule == FormFactorRule::Polygon && momentBase(formFactor)) {
+    setSecondMoments(cloud, patches, kernelFrame(patches));
+  }
   SourceWeights<double> w;
   setWeights(cloud, x, w);
   RgbField y(static_cast<Index>(rows.size()), 3);
@@ -158,9 +166,9 @@ RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows
 }
 
 std::unique_ptr<GatherOperator> makeDirectOperator(const Patches& patches, Precision precision,
-                                                   RowRange rows) {
-  if (precision == Precision::Float) return std::make_unique<DirectOperator<float>>(patches, rows);
-  return std::make_unique<DirectOperator<double>>(patches, rows);
+                                                   RowRange rows, bool moments) {
+  if (precision == Precision::Float) return std::make_unique<DirectOperator<float>>(patches, rows, moments);
+  return std::make_unique<DirectOperator<double>>(patches, rows, moments);
 }
 
 }  // namespace radfmm

@@ -22,9 +22,11 @@ struct RowRange {
 };
 
 // rows: the receivers this operator computes (y is zero elsewhere): all of
-// them, or one MPI rank's share (parallel/distributed_rows.hpp).
+// them, or one MPI rank's share (parallel/distributed_rows.hpp). moments:
+// every pair takes the moment rule instead of Eq. (2) (FarRule::Moment's
+// base; the near field corrects it inside the moment radius).
 std::unique_ptr<GatherOperator> makeDirectOperator(const Patches& patches, Precision precision,
-                                                   RowRange rows = {});
+                                                   RowRange rows = {}, bool moments = false);
 
 // (F x) at the patches `rows` only, by the direct sum in double: the exact
 // reference for one apply of a fast method on sampled receivers (as FMM

@@ -43,7 +43,7 @@ double farPassCost(const BoxTree& t, int target, int source, int points, const F
   switch (pass) {
     case FarPass::M2L: return costs.m2l(points);
     case FarPass::M2P: return t.isLeaf(target) ? costs.tensor * static_cast<double>(t.patchesIn(target)) * p : INFINITY;
-    case FarPass::P2L: return t.isLeaf(source) ? costs.tensor * static_cast<double>(t.patchesIn(source)) * p : INFINITY;
+    case FarPass::P2L: return costs.p2l && t.isLeaf(source) ? costs.tensor * static_cast<double>(t.patchesIn(source)) * p : INFINITY;
     case FarPass::P2P: break;
   }
   return static_cast<double>(t.patchesIn(target)) * static_cast<double>(t.patchesIn(source));

@@ -51,6 +51,8 @@ constexpr double kTensorCostPerPair = 2.0;
 struct FarCosts {
   double tensor;
   double m2lShare;
+  // Whether P2L may be chosen (mlfmm's sources with moments have no P2L)
+  bool p2l = true;
   // From a tensor cost alone (what the tests ask for): M2L on the fly
   FarCosts(double tensorCost = kTensorCostPerPair, double m2lShareOfTensors = 1.0)  // NOLINT: implicit
       : tensor(tensorCost), m2lShare(m2lShareOfTensors) {}

@@ -81,8 +81,28 @@ FormFactorRule parseFormFactorRule(const std::string& name) {
   throw InputError("--form-factor: '" + name + "' is not one of point, polygon");
 }
 
+FarRule parseFarRule(const std::string& name) {
+  if (name == "point") return FarRule::Point;
+  if (name == "moment") return FarRule::Moment;
+  throw InputError("--far-rule: '" + name + "' is not one of point, moment");
+}
+
+const char* farRuleName(FarRule rule) { return rule == FarRule::Point ? "point" : "moment"; }
+
+void checkFarRule(const FormFactorOptions& o) {
+  if (o.farRule != FarRule::Moment) return;
+  if (o.rule != FormFactorRule::Polygon) throw InputError("--far-rule moment applies to --form-factor polygon");
+  if (o.threshold > 0.0) throw InputError("--far-rule moment applies to the --near-tol rule, not --polygon-threshold");
+  const NearRadii radii = nearRadii(o);
+  if (!(radii.band > radii.exact)) {
+    throw InputError(fmt::format("--far-rule moment: --near-tol {} leaves no quadrature band (every "
+                                 "pair beyond the exact radius takes Eq. (2))",
+                                 o.nearTol));
+  }
+}
+
 FormFactorOptions parseFormFactorOptions(const std::string& rule, double threshold,
-                                         double nearTol) {
+                                         double nearTol, const std::string& farRule) {
   FormFactorOptions o;
   o.rule = parseFormFactorRule(rule);
   if (!std::isnan(threshold) && threshold != 0.0) {
@@ -95,6 +115,8 @@ FormFactorOptions parseFormFactorOptions(const std::string& rule, double thresho
     throw InputError(fmt::format("--near-tol must be in (0, 1), got {}", nearTol));
   }
   o.nearTol = nearTol;
+  o.farRule = parseFarRule(farRule);
+  checkFarRule(o);
   return o;
 }
 

@@ -39,6 +39,21 @@ namespace radfmm {
 
 enum class FormFactorRule { Point, Polygon };
 
+// What the polygon rule uses beyond the moment radius (nearMomentRadius):
+//   Point   (default) the moment rule out to NearRadii::bandAt(size) sizes,
+//           Eq. (2) beyond: the band's edge, where the rule jumps by the
+//           point rule's modelled error;
+//   Moment  the moment rule at every distance beyond it, no edge (issue 11:
+//           the band's pairs grow as N^(5/3), and an edge at a pair distance
+//           cannot be carried by a far-field expansion). The methods then
+//           compute the moment rule for every pair (point + 1/2 H : M, M the
+//           source triangle's second moment) and the band only the 6- and
+//           4-point rules' differences from it, inside the moment radius.
+//           direct and mlfmm only (mlfmm's far field takes M in its P2M).
+enum class FarRule { Point, Moment };
+FarRule parseFarRule(const std::string& name);  // "point" | "moment"
+const char* farRuleName(FarRule rule);
+
 FormFactorRule parseFormFactorRule(const std::string& name);  // "point" | "polygon"
 const char* formFactorRuleName(FormFactorRule rule);
 
@@ -72,6 +87,7 @@ struct FormFactorOptions {
   // tolerance rule at nearTol.
   double threshold = 0.0;
   double nearTol = kDefaultNearTol;
+  FarRule farRule = FarRule::Point;  // beyond the moment radius (polygon, tolerance rule only)
 };
 
 // The radii, in source sizes, of the rules at the options given: exact
@@ -95,6 +111,14 @@ NearRadii nearRadii(const FormFactorOptions& options);
 // --polygon-threshold (> 0, inf allowed) or --near-tol (in (0, 1)).
 // threshold <= 0 or NaN means "not given".
 FormFactorOptions parseFormFactorOptions(const std::string& rule, double threshold,
-                                         double nearTol = kDefaultNearTol);
+                                         double nearTol = kDefaultNearTol,
+                                         const std::string& farRule = "point");
+
+// An InputError unless the far rule fits the rest of the options (moment:
+// the polygon rule by --near-tol, with a quadrature band).
+void checkFarRule(const FormFactorOptions& options);
+
+// Whether the operators compute the moment rule for every pair (FarRule::Moment)
+inline bool momentBase(const FormFactorOptions& o) { return o.farRule == FarRule::Moment; }
 
 }  // namespace radfmm

@@ -25,8 +25,16 @@ namespace {
 // facing: the shapes' proof, for mlfmm and the near field (one for both).
 std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& options,
                                                       const Patches& patches, const ShapeFacing& facing) {
+  const bool moments = options.formFactor.rule == FormFactorRule::Polygon && momentBase(options.formFactor);
   if (methodDescriptor(options.method).reference) {
-    return makeDirectOperator(patches, options.precision, options.rows);
+    return makeDirectOperator(patches, options.precision, options.rows, moments);
+  }
+  // The moment rule beyond the moment radius needs the method's far field to carry it
+  if (moments && options.method != "mlfmm") {
+    methodDescriptor(options.method);  // an unknown name first
+    throw InputError(fmt::format("--far-rule moment: --method {} does not carry the moment rule in its "
+                                 "far field (direct and mlfmm do); use --far-rule point",
+                                 options.method));
   }
   // Only direct computes a share of the receivers (one MPI rank's)
   if (options.rows.begin != 0 || options.rows.end >= 0) {
@@ -35,7 +43,11 @@ std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& optio
                                  "(direct does): run it as one process",
                                  options.method));
   }
-  if (options.method == "mlfmm") return makeMlfmm(patches, options.mlfmm, options.precision, &facing);
+  if (options.method == "mlfmm") {
+    MlfmmOptions ml = options.mlfmm;
+    ml.sourceMoments = moments;
+    return makeMlfmm(patches, ml, options.precision, &facing);
+  }
   for (BoxMethod m : {BoxMethod::PreFmmS, BoxMethod::PreFmmR, BoxMethod::Slfmm}) {
     if (options.method == boxMethodName(m)) {
       return makeBoxMethod(m, patches, options.box, options.precision);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <numbers>
 #include <optional>
+#include <stdexcept>
 
 #include "boxes/admissibility.hpp"
 #include "boxes/normal_split.hpp"
@@ -117,6 +118,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       s.area(r) = frame.areaFromWorld(patches.area(id));
     }
     cloud_ = toPointCloud<Real>(s);
+    if (options_.sourceMoments) setSecondMoments(cloud_, patches, frame, t.order);
     patchRows_ = {t.patchBegin, t.patchEnd};
     compileDirect();
     setupLap("direct-lists", stage);
@@ -341,7 +343,13 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   }
 
   // The far passes' costs for the traversal's choices (dual_tree.hpp)
-  FarCosts farCosts() const { return {options_.tensorCost, options_.m2lCostShare}; }
+  FarCosts farCosts() const {
+    // A P2P pair of the moment rule costs kMomentPairCost point pairs: the
+    // far passes' costs, in P2P pairs, are that much lower
+    FarCosts c{options_.tensorCost / (options_.sourceMoments ? kMomentPairCost : 1.0), options_.m2lCostShare};
+    c.p2l = !options_.sourceMoments;  // P2L's sources would need the kernel's Hessian
+    return c;
+  }
 
   // How often the M2L entries share an operator (methods/m2l_offsets.hpp):
   // counted once per list of far entries (planM2l clears it), when asked
@@ -460,6 +468,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   void planFarField() {
     const BoxTree& t = split_.tree;
     const int nodes = t.nodes();
+    if (options_.sourceMoments && lists_.p2l.entries() > 0) {
+      throw std::logic_error("mlfmm: P2L entries with source moments (FarCosts::p2l is off)");
+    }
     // Planned anew after the visibility's refinement changes the lists
     for (auto* v : {&farTargets_, &p2lTargets_, &m2pTargets_, &p2mLeaves_, &l2pLeaves_}) v->clear();
     multipoleNodes_ = localNodes_ = 0;
@@ -554,9 +565,13 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       Real w[3 * kMaxChebyshevOrder];
       for (Index r = t.patchBegin[at(leaf)]; r < t.patchEnd[at(leaf)]; ++r) {
         const auto i = static_cast<size_t>(r);
-        cellWeights(leaf, r, w);
         const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
         const Real c[3] = {weights_.r[i], weights_.g[i], weights_.b[i]};
+        if (cloud_.hasMoments()) {
+          momentP2M(leaf, r, n, c, m);
+          continue;
+        }
+        cellWeights(leaf, r, w);
         Real q[9];
         for (int ch = 0; ch < 3; ++ch) {
           for (int d = 0; d < 3; ++d) q[3 * ch + d] = c[ch] * n[d];
@@ -564,6 +579,44 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
         forEachPoint(w, [&](int a, Real s) {
           for (int comp = 0; comp < 9; ++comp) m[comp * points + a] += s * q[comp];
         });
+      }
+    }
+  }
+
+  // P2M of row r with its moment rule: S_a(c_r) + 1/2 M_r : Hess S_a(c_r)
+  // for the weight of point a, the moment rule applied to the
+  // interpolated kernel (M in the kernel frame, so the cell's 1/h^2).
+  void momentP2M(int leaf, Index r, const Real n[3], const Real c[3], Real* m) const {
+    const BoxTree& t = split_.tree;
+    const int p = options_.order, points = points_;
+    const auto u = at(leaf);
+    const auto i = static_cast<size_t>(r);
+    const double inv = 1.0 / t.halfWidth[u];
+    const Real xyz[3] = {cloud_.x[i], cloud_.y[i], cloud_.z[i]};
+    Real w[3][kMaxChebyshevOrder], d[3][kMaxChebyshevOrder], dd[3][kMaxChebyshevOrder];
+    for (int k = 0; k < 3; ++k) {
+      const Real xi = static_cast<Real>((static_cast<double>(xyz[k]) - t.centre[u][k]) * inv);
+      basis_.weightsAndDerivatives(std::clamp(xi, Real(-1), Real(1)), w[k], d[k], dd[k]);
+    }
+    // M / h^2, halved: the Hessian's factor (packed xx, xy, xz, yy, yz, zz)
+    const Real h2 = static_cast<Real>(0.5 * inv * inv);
+    const Real mxx = h2 * cloud_.moment[0][i], mxy = h2 * cloud_.moment[1][i], mxz = h2 * cloud_.moment[2][i],
+               myy = h2 * cloud_.moment[3][i], myz = h2 * cloud_.moment[4][i], mzz = h2 * cloud_.moment[5][i];
+    Real q[9];
+    for (int ch = 0; ch < 3; ++ch) {
+      for (int k = 0; k < 3; ++k) q[3 * ch + k] = c[ch] * n[k];
+    }
+    for (int ax = 0; ax < p; ++ax) {
+      for (int ay = 0; ay < p; ++ay) {
+        for (int az = 0; az < p; ++az) {
+          const Real s = w[0][ax] * w[1][ay] * w[2][az] +
+                         mxx * dd[0][ax] * w[1][ay] * w[2][az] + myy * w[0][ax] * dd[1][ay] * w[2][az] +
+                         mzz * w[0][ax] * w[1][ay] * dd[2][az] +
+                         2 * (mxy * d[0][ax] * d[1][ay] * w[2][az] + mxz * d[0][ax] * w[1][ay] * d[2][az] +
+                              myz * w[0][ax] * d[1][ay] * d[2][az]);
+          const int a = (ax * p + ay) * p + az;
+          for (int comp = 0; comp < 9; ++comp) m[comp * points + a] += s * q[comp];
+        }
       }
     }
   }

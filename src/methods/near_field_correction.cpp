@@ -386,8 +386,14 @@ std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> in
   }
   std::unique_ptr<NearBand> band;
   if (withBand) {
-    band = makeNearBand(patches, 0.0, nearFineRadius(options), nearMomentRadius(options), radii,
-                        precision, {begin, end}, &facing);
+    // FarRule::Moment: the inner operator computes the moment rule for
+    // every pair, so the band ends at the moment radius and its
+    // quadratures subtract that rule (near_band.hpp)
+    const double mid = nearMomentRadius(options);
+    NearRadii reach = radii;
+    if (momentBase(options)) reach = NearRadii{radii.exact, mid};
+    band = makeNearBand(patches, 0.0, nearFineRadius(options), mid, reach, precision, {begin, end},
+                        &facing, momentBase(options));
   }
   return std::make_unique<ExactNearFieldOperator>(std::move(inner), std::move(correction),
                                                   std::move(band), options, begin);

@@ -8,7 +8,8 @@
 namespace radfmm {
 
 NearRule::NearRule(const FormFactorOptions& options)
-    : radii(nearRadii(options)), fine(nearFineRadius(options)), mid(nearMomentRadius(options)) {}
+    : radii(nearRadii(options)), fine(nearFineRadius(options)), mid(nearMomentRadius(options)),
+      momentFar(momentBase(options)) {}
 
 double NearRule::band(const double x[3], const double n[3], const double v[9], const double nj[3],
                       double area, double size, double r2) const {
@@ -26,7 +27,7 @@ double NearRule::formFactor(const double x[3], const double n[3], const double v
   const double r2 = dx * dx + dy * dy + dz * dz;
   const double outer = reach(size);
   if (radii.band > radii.exact && r2 < outer * outer) return band(x, n, v, nj, area, size, r2);
-  return pointFormFactor(x, n, c, nj, area);
+  return momentFar ? momentFormFactor(x, n, v, nj, area) : pointFormFactor(x, n, c, nj, area);
 }
 
 }  // namespace radfmm

@@ -8,10 +8,12 @@
 //   exact <= r < fine        the 6-point source rule,
 //   fine  <= r < mid         the 4-point outer rule,
 //   mid   <= r < bandAt(s)   the moment rule,
-//   beyond                   Eq. (2), the point rule.
+//   beyond                   Eq. (2), the point rule
 //
-// The operators reach it as point + band (quadrature - point) + exact
-// (exact - 6-point); this is the same rule pair by pair, for what needs one
+// (with FarRule::Moment the moment rule at every r >= mid). The operators
+// reach it as base + band (quadrature - base) + exact (exact - 6-point),
+// base the point rule (or the moment rule for every pair with
+// FarRule::Moment); this is the same rule pair by pair, for what needs one
 // pair's factor: direct's scalar band rows and the visibility correction,
 // whose -(1 - V) F must remove what the operator adds.
 
@@ -23,11 +25,14 @@ struct NearRule {
   NearRadii radii;
   double fine = 0.0;  // nearFineRadius
   double mid = 0.0;   // nearMomentRadius
+  bool momentFar = false;  // FarRule::Moment: no band edge, the moment rule beyond mid
 
   explicit NearRule(const FormFactorOptions& options);
 
-  // The band's outer radius for a source of this size, in the size's units.
-  double reach(double size) const { return radii.bandAt(size) * size; }
+  // The band's outer radius for a source of this size, in the size's units
+  // (the moment radius with FarRule::Moment: the band holds only the 6- and
+  // 4-point rules, the base the moment rule beyond).
+  double reach(double size) const { return (momentFar ? mid : radii.bandAt(size)) * size; }
 
   // The quadrature rule of the band for a pair at squared distance r2 < reach^2
   // (6-point, outer or moment by r2); receiver point x, normal n; source
