@@ -171,12 +171,13 @@ TEST(FarRule, DirectIsTheRulePairByPair) {
   }
 }
 
-TEST(FarRule, MomentRuleMovesOnlyThePairsBeyondTheBandsEdge) {
-  // The two far rules agree inside the band's edge and differ beyond it by
-  // the moment term: on scene B at N = 3,000 the rows move by a measured
-  // 3.0e-4 of the largest row at most
-  // (asserted: between 1e-5 and 1e-3, so both that the rules differ and
-  // that the difference is the point rule's small error beyond the edge).
+TEST(FarRule, MomentRuleDiffersFromTheEdgeByLittle) {
+  // The two far rules differ only beyond the band's edge (where one takes
+  // Eq. (2), the other the moment rule; DirectIsTheRulePairByPair checks
+  // each pair's rule): on scene B at N = 3,000 the rows move by a measured
+  // 3.0e-4 of the largest row at most (asserted: between 1e-5 and 1e-3, so
+  // both that the rules differ and that the difference is of the size of
+  // the point rule's error beyond the edge).
   const Patches& p = testing::cachedScene("b.json", 3000).patches;
   const RgbField x = testField(p.size());
   MethodOptions o;
@@ -200,10 +201,11 @@ TEST(FarRule, MlfmmCarriesTheMomentRuleInItsFarField) {
   // mlfmm with source moments (moment P2P, moment P2M, no P2L) against
   // direct with the moment rule for every pair, both without the near
   // field, in double, order 5, leaf size 16, every facing separated pair
-  // through the far field. Measured max |y - direct| / max |y|: B 1.1e-5,
-  // A 9.0e-6 (the point rule's far field: the same, test_mlfmm.cpp); with
-  // P2M's moment term left out, 1.1e-3 (B) and 4.4e-4 (A), so the bound
-  // (2e-5 / 2e-5, as test_mlfmm's) fails when the far field drops it.
+  // through the far field. Measured max |y - direct| / max |y|: B 1.2e-5,
+  // A 8.0e-6 (the point rule's far field against direct: 1.1e-5 and 9.0e-6,
+  // test_mlfmm.cpp); with P2M's moment term left out, 8.4e-4 (B) and 1.2e-4
+  // (A), so the bounds (2.5e-5 and 2e-5, test_mlfmm's) fail when the far
+  // field drops it.
   const SceneCase cases[] = {{"b.json", 0.5, 2.5e-5}, {"a.json", 0.02, 2e-5}};
   for (const SceneCase& c : cases) {
     SCOPED_TRACE(c.file);

@@ -31,7 +31,8 @@ struct FurnaceArgs {
   std::string formFactor = formFactorRuleName(FormFactorOptions{}.rule);
   double polygonThreshold = 0.0;  // not given: the --near-tol rule
   double nearTol = kDefaultNearTol;
-  bool nearTolGiven = false, thresholdGiven = false;
+  std::string farRule = farRuleName(FormFactorOptions{}.farRule);
+  bool nearTolGiven = false, thresholdGiven = false, farRuleGiven = false;
   double rho = 0.5;
   int iterations = 6;
   std::string out, json;
@@ -64,15 +65,17 @@ void runFurnace(const FurnaceArgs& args) {
   MethodOptions options;
   options.method = args.method;
   options.precision = Precision::Double;
-  if ((args.nearTolGiven || args.thresholdGiven) && args.formFactor != "polygon") {
+  if ((args.nearTolGiven || args.thresholdGiven || args.farRuleGiven) && args.formFactor != "polygon") {
     throw InputError(fmt::format("{} applies to --form-factor polygon, not {}",
-                                 args.nearTolGiven ? "--near-tol" : "--polygon-threshold",
+                                 args.nearTolGiven     ? "--near-tol"
+                                 : args.thresholdGiven ? "--polygon-threshold"
+                                                       : "--far-rule",
                                  args.formFactor));
   }
   if (args.nearTolGiven && args.thresholdGiven) {
     throw InputError("--near-tol and --polygon-threshold are two rules for the near field: give one");
   }
-  options.formFactor = parseFormFactorOptions(args.formFactor, args.polygonThreshold, args.nearTol);
+  options.formFactor = parseFormFactorOptions(args.formFactor, args.polygonThreshold, args.nearTol, args.farRule);
   if (!(args.rho > 0.0 && args.rho < 1.0)) throw InputError("--rho must be in (0, 1)");
   if (args.iterations < 1) throw InputError("--iterations must be >= 1");
 
@@ -174,6 +177,8 @@ void addFurnaceCommand(CLI::App& app) {
   cmd->add_option("--polygon-threshold", args->polygonThreshold,
                   "Instead of --near-tol: exact pairs closer than this many source sizes, "
                   "Eq. (2) beyond (inf: all)");
+  cmd->add_option("--far-rule", args->farRule, "point | moment: the rule beyond the moment radius (see `solve --help`)")
+      ->capture_default_str();
   cmd->add_option("--rho", args->rho, "Furnace reflectance, in (0, 1)")->capture_default_str();
   cmd->add_option("--iterations", args->iterations, "Furnace Jacobi steps")
       ->capture_default_str();
@@ -185,6 +190,7 @@ void addFurnaceCommand(CLI::App& app) {
   cmd->callback([args, cmd] {
     args->nearTolGiven = cmd->count("--near-tol") > 0;
     args->thresholdGiven = cmd->count("--polygon-threshold") > 0;
+    args->farRuleGiven = cmd->count("--far-rule") > 0;
     runFurnace(*args);
   });
 }

@@ -34,6 +34,9 @@ const char* summaryHeader() {
         "iterations,threads,boxes,k,proxies,checks,radius,fit_cutoff,s_proxy,s_check,r_proxy,"
         "r_check,leaf_size,order,theta,mixed_tol";
     for (const auto& c : resultColumns()) h += "," + c;
+    // Added after the rest (issue 11's --far-rule), so that the columns
+    // before it keep their places in older summaries' readers
+    h += ",far_rule";
     return h;
   }();
   return header.c_str();
@@ -150,7 +153,8 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
       if (!methodDescriptor(d.method.method).reference || d.scene != c.scene || d.threads != c.threads ||
           d.method.precision != c.method.precision ||
           d.method.formFactor.rule != c.method.formFactor.rule ||
-          d.method.formFactor.threshold != c.method.formFactor.threshold || d.n > spec.directMaxN ||
+          d.method.formFactor.threshold != c.method.formFactor.threshold ||
+          d.method.formFactor.farRule != c.method.formFactor.farRule || d.n > spec.directMaxN ||
           rows[k].is_null() || rows[k].value("status", "") != "ok") {
         continue;
       }
@@ -268,6 +272,7 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     }
     line = replaceAll(replaceAll(line, "{N}", n), "{K}", boxes);
     for (const auto& name : resultColumns()) line += "," + col[name];
+    line += "," + std::string(farRuleName(c.method.formFactor.farRule));
     text += line + "\n";
   }
   writeFileAtomically(out, [&](std::ostream& os) { os << text; });

@@ -28,9 +28,9 @@ std::string referencesKey(const RunConfig& c, const ExperimentSpec& spec) {
   const bool iterated = c.n <= spec.directMaxN, converged = c.n <= spec.convergedMaxN;
   if (!iterated && !converged) return "";
   const FormFactorOptions& f = c.method.formFactor;
-  return fmt::format("{}/{}/{}/{}/{}/{}/{}", c.scene, c.n, iterated ? c.iterations : 0,
+  return fmt::format("{}/{}/{}/{}/{}/{}/{}{}", c.scene, c.n, iterated ? c.iterations : 0,
                      converged ? "converged" : "", formFactorRuleName(f.rule), f.threshold,
-                     f.nearTol);
+                     f.nearTol, momentBase(f) ? "/far-moment" : "");
 }
 
 void SweepEta::ran(const RunConfig& c, double wallSeconds, double roundSeconds,

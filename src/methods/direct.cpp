@@ -135,6 +135,7 @@ const char* precisionName(Precision p) { return p == Precision::Float ? "float" 
 
 RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows,
                           const RgbField& x, const FormFactorOptions& formFactor) {
+  checkFarRule(formFactor);
   PointCloud<double> cloud = makePointCloud<double>(patches, kernelFrame(patches));
   if (formFactor.rule == FormFactorRule::Polygon && momentBase(formFactor)) {
     setSecondMoments(cloud, patches, kernelFrame(patches));

@@ -50,6 +50,10 @@ enum class FormFactorRule { Point, Polygon };
 //           source triangle's second moment) and the band only the 6- and
 //           4-point rules' differences from it, inside the moment radius.
 //           direct and mlfmm only (mlfmm's far field takes M in its P2M).
+//           In float, facing triangles whose centres are far closer than
+//           their size (stacked surfaces) lose (size / gap)^2 more precision
+//           than under the point base: the base's moment term there is large
+//           and the band removes it again; use --precision double there.
 enum class FarRule { Point, Moment };
 FarRule parseFarRule(const std::string& name);  // "point" | "moment"
 const char* farRuleName(FarRule rule);

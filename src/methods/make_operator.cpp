@@ -68,6 +68,7 @@ std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const
   const ShapeFacing facing = !needed ? ShapeFacing{}
                              : shapes ? shapeFacing(*shapes)
                                       : shapeFacing(patches);
+  checkFarRule(options.formFactor);  // a moment base needs the tolerance rule's band
   auto op = makePointRuleOperator(options, patches, facing);
   if (options.formFactor.rule == FormFactorRule::Point) return op;
   // The near field for the same receivers as the method (one rank's share under MPI)

@@ -223,6 +223,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
         {"order", options_.order},
         {"interpolation_points", points_},
         {"theta", options_.theta},
+        {"source_moments", options_.sourceMoments},
         {"tree",
          {{"normal_classes", split_.roots.size()},
           {"shared_cube", options_.sharedCube},
@@ -344,9 +345,12 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
 
   // The far passes' costs for the traversal's choices (dual_tree.hpp)
   FarCosts farCosts() const {
-    // A P2P pair of the moment rule costs kMomentPairCost point pairs: the
-    // far passes' costs, in P2P pairs, are that much lower
-    FarCosts c{options_.tensorCost / (options_.sourceMoments ? kMomentPairCost : 1.0), options_.m2lCostShare};
+    // With source moments a P2P pair costs about 2.5 point pairs (scene B
+    // at N = 1e6), but pricing the far passes that much lower gained
+    // nothing measured: at N = 2e5 A and B applied in the same time, and on
+    // A at 1e6 it moved work from P2P (21.9 -> 18.4 s) to M2L and M2P
+    // (2.1 -> 6.4 s) for the same whole apply. The point rule's prices are kept
+    FarCosts c{options_.tensorCost, options_.m2lCostShare};
     c.p2l = !options_.sourceMoments;  // P2L's sources would need the kernel's Hessian
     return c;
   }

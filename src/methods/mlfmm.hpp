@@ -103,14 +103,12 @@ struct MlfmmOptions {
   // P2P by pair and the far field by P2M (the interpolation weights'
   // Hessians contracted with M), so no P2L pass (its sources would need
   // the kernel's Hessian): what P2L would take goes to M2L. Set by
-  // makeOperator from the form factor.
+  // makeOperator from the form factor. Not in the mixed pairs' budget
+  // (mixed_pairs.hpp): it bounds the point rule's part of an admitted
+  // pair's error, not the moment term of its clamped pairs (which the far
+  // field carries unclamped; about (size / r)^2 of the kernel there).
   bool sourceMoments = false;
 };
-
-// What one P2P pair of the moment rule (MlfmmOptions::sourceMoments) costs
-// in pairs of Eq. (2): measured on scene B at N = 1e6, P2P 0.566 s against
-// 0.226 s on the same lists (2.5x; README, "The moment rule beyond").
-constexpr double kMomentPairCost = 2.5;
 
 // --visibility-grain block: the segments that screen a node pair above
 // the leaves (receivers spread over the target node, each to the first

@@ -196,7 +196,10 @@ class ExactNearFieldOperator final : public GatherOperator, public OperatorWrapp
       const NearRadii radii = nearRadii(options_);
       p["near_tol"] = options_.nearTol;
       p["near_exact_radius"] = radii.exact;
-      p["near_band_radius"] = radii.band;
+      // The band's outer radius for the largest sources (it grows for
+      // smaller ones); with the moment far rule it ends at the moment radius
+      p["near_band_radius"] = momentBase(options_) ? nearMomentRadius(options_) : radii.band;
+      p["far_rule"] = farRuleName(options_.farRule);
       p["near_band_pairs"] = band_ ? band_->pairs() : 0;
       p["near_band_candidates_zero_by_shape"] = band_ ? band_->candidatesZeroByShape() : 0;
       p["near_band_bytes"] = band_ ? band_->bytes() : 0;
