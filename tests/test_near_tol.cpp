@@ -134,17 +134,26 @@ TEST(NearTol, DefaultMeetsTheClosedFormsAndFallsWithN) {
   const FormFactorOptions point{FormFactorRule::Point, 0.0};
   const FormFactorOptions threshold4{FormFactorRule::Polygon, 4.0};
   const FormFactorOptions standard{};
+  FormFactorOptions moment;  // --far-rule moment: no band edge
+  moment.farRule = FarRule::Moment;
   for (const Config& c : configs()) {
-    std::vector<double> errors;
+    std::vector<double> errors, momentErrors;
     for (Index perPlate : {128, 512, 2048}) {
       const Patches p = receiverAndEmitter(c.receiver, c.emitter, c.areaRatio, perPlate);
       const double d = measured(p, standard) / c.exact - 1;
       const double t = measured(p, threshold4) / c.exact - 1;
       const double q = measured(p, point) / c.exact - 1;
-      std::cout << fmt::format("{} per plate {}: default {:+.4f}% threshold4 {:+.4f}% point {:+.4f}%\n",
-                               c.name, perPlate, 100 * d, 100 * t, 100 * q);
+      const double m = measured(p, moment) / c.exact - 1;
+      std::cout << fmt::format("{} per plate {}: default {:+.4f}% threshold4 {:+.4f}% point {:+.4f}% "
+                               "far-rule moment {:+.4f}%\n",
+                               c.name, perPlate, 100 * d, 100 * t, 100 * q, 100 * m);
       errors.push_back(std::abs(d));
+      momentErrors.push_back(std::abs(m));
     }
+    // The moment far rule meets the same goal (measured in the output above;
+    // the README's form-factor section has the table)
+    EXPECT_LT(momentErrors[1], 1e-3) << c.name << " far-rule moment";
+    EXPECT_LT(momentErrors[2], 1e-3) << c.name << " far-rule moment";
     // The goal: 0.1% by 512 triangles per plate, and at 2,048. Measured at
     // the default 1e-2, 128 / 512 / 2,048 per plate: perpendicular -0.039 /
     // +0.003 / +0.008%; parallel 1x1 +0.154 / +0.079 / +0.020%; 1x1.5
@@ -257,14 +266,28 @@ TEST(NearTol, CubeFurnaceFallsWithN) {
   // size^(-1/3) band fails the first step by 0.33, which the band's radius
   // decides, not rounding), and 2e-4 at 27,648 (22% over the measured).
   const FormFactorOptions standard{};
-  std::vector<double> errors;
+  FormFactorOptions moment;
+  moment.farRule = FarRule::Moment;
+  std::vector<double> errors, momentErrors;
   for (Index n : {3072, 6912, 12288, 27648}) {
-    errors.push_back(furnaceError(cube(n), standard));
+    const Patches p = cube(n);
+    errors.push_back(furnaceError(p, standard));
+    momentErrors.push_back(furnaceError(p, moment));
     RecordProperty(fmt::format("default_{}", n), std::to_string(errors.back()));
-    std::cout << fmt::format("cube furnace N {}: largest error {:.3e}\n", n, errors.back());
+    std::cout << fmt::format("cube furnace N {}: largest error {:.3e}, far-rule moment {:.3e}\n", n,
+                             errors.back(), momentErrors.back());
   }
   for (size_t k = 1; k < errors.size(); ++k) EXPECT_LT(errors[k], 0.92 * errors[k - 1]) << "step " << k;
   EXPECT_LT(errors[3], 2e-4);
+  // --far-rule moment (no band edge): measured 5.10e-5 / 5.05e-5 / 5.02e-5
+  // / 4.98e-5, 0.11 to 0.30 of the default's: the edge's ring of receivers
+  // is gone, and what is left barely moves with N (the 4-point and moment
+  // rules' own errors at the fixed tolerance). Asserted: below half the
+  // default's at every N and below 6e-5 (18% over the largest measured).
+  for (size_t k = 0; k < momentErrors.size(); ++k) {
+    EXPECT_LT(momentErrors[k], 0.5 * errors[k]) << "N index " << k;
+    EXPECT_LT(momentErrors[k], 6e-5) << "N index " << k;
+  }
 }
 
 }  // namespace
