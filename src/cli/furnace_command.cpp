@@ -76,6 +76,7 @@ void runFurnace(const FurnaceArgs& args) {
     throw InputError("--near-tol and --polygon-threshold are two rules for the near field: give one");
   }
   options.formFactor = parseFormFactorOptions(args.formFactor, args.polygonThreshold, args.nearTol, args.farRule);
+  checkFarRuleMethod(args.method, options.formFactor);  // before any work
   if (!(args.rho > 0.0 && args.rho < 1.0)) throw InputError("--rho must be in (0, 1)");
   if (args.iterations < 1) throw InputError("--iterations must be >= 1");
 

@@ -137,11 +137,11 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
   if (given("--m2l-tol") && args.m2l != "per-offset") {
     throw InputError("--m2l-tol applies to --m2l per-offset, not to --m2l " + args.m2l);
   }
-  parseFarRule(args.farRule);  // an unknown value named as such first
-  if (args.farRule == "moment" && args.method != "mlfmm" && !methodDescriptor(args.method).reference) {
-    throw InputError(fmt::format("--far-rule moment: --method {} does not carry the moment rule in its far "
-                                 "field (direct and mlfmm do); use --far-rule point",
-                                 args.method));
+  {
+    // An unknown value named as such first; the method before any work
+    FormFactorOptions probe;
+    probe.farRule = parseFarRule(args.farRule);
+    checkFarRuleMethod(args.method, probe);
   }
   if (args.farRule != "point" && args.visibility != "none") {
     throw InputError("--far-rule moment is not modelled with visibility: use --visibility none (the default)");

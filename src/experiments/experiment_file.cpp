@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "core/error.hpp"
-#include "methods/method_descriptor.hpp"
+#include "methods/make_operator.hpp"
 #include "methods/mlfmm.hpp"
 #include "scene/json_reader.hpp"
 
@@ -295,14 +295,9 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
     for (const RunConfig& c : spec.configs) {
       try {
         checkFarRule(c.method.formFactor);
+        checkFarRuleMethod(c.method.method, c.method.formFactor);
       } catch (const InputError& e) {
         farRuleField->fail(e.what());
-      }
-      if (momentBase(c.method.formFactor) && !methodDescriptor(c.method.method).reference &&
-          c.method.method != "mlfmm") {
-        farRuleField->fail(fmt::format("\"moment\" with method {}: only direct and mlfmm carry the "
-                                       "moment rule",
-                                       c.method.method));
       }
     }
   }

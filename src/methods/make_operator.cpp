@@ -20,6 +20,13 @@ const std::vector<std::string>& methodNames() {
   return names;
 }
 
+void checkFarRuleMethod(const std::string& method, const FormFactorOptions& formFactor) {
+  if (!momentBase(formFactor) || method == "mlfmm" || methodDescriptor(method).reference) return;
+  throw InputError(fmt::format("--far-rule moment: --method {} does not carry the moment rule in its far "
+                               "field (direct and mlfmm do); use --far-rule point",
+                               method));
+}
+
 namespace {
 
 // facing: the shapes' proof, for mlfmm and the near field (one for both).
@@ -30,12 +37,7 @@ std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& optio
     return makeDirectOperator(patches, options.precision, options.rows, moments);
   }
   // The moment rule beyond the moment radius needs the method's far field to carry it
-  if (moments && options.method != "mlfmm") {
-    methodDescriptor(options.method);  // an unknown name first
-    throw InputError(fmt::format("--far-rule moment: --method {} does not carry the moment rule in its "
-                                 "far field (direct and mlfmm do); use --far-rule point",
-                                 options.method));
-  }
+  checkFarRuleMethod(options.method, options.formFactor);
   // Only direct computes a share of the receivers (one MPI rank's)
   if (options.rows.begin != 0 || options.rows.end >= 0) {
     methodDescriptor(options.method);  // an unknown name first

@@ -26,6 +26,10 @@ struct MethodOptions {
 // The method names the CLI accepts (methods/method_descriptor.hpp, in its order).
 const std::vector<std::string>& methodNames();
 
+// An InputError unless `method` can compute the far rule asked for (the
+// moment rule: direct and mlfmm; an unknown method named as such).
+void checkFarRuleMethod(const std::string& method, const FormFactorOptions& formFactor);
+
 // Throws InputError for an unknown method (listing the known ones). With the
 // polygon form factor the method (a point-rule operator) is wrapped with the
 // exact near field (methods/near_field_correction.hpp). shapes: the solve's
