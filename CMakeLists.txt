@@ -92,6 +92,9 @@ add_library(radfmm_lib STATIC ${RADFMM_LIB_SOURCES}
   ${CMAKE_BINARY_DIR}/generated/build_info.cpp
   ${CMAKE_BINARY_DIR}/generated/git_info.cpp)
 add_dependencies(radfmm_lib radfmm_git_info)
+# The mixed pairs' screen takes a square root in its vectorised loop: a libm
+# call that may set errno keeps GCC from vectorising it (methods/mixed_pairs.cpp)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/methods/mixed_pairs.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_include_directories(radfmm_lib PUBLIC ${CMAKE_SOURCE_DIR}/src)
 target_include_directories(radfmm_lib PRIVATE ${STB_INCLUDE_DIR})
 target_link_libraries(radfmm_lib PUBLIC Eigen3::Eigen OpenMeshCore fmt::fmt

@@ -8,6 +8,7 @@
 
 #include "boxes/admissibility.hpp"
 #include "boxes/normal_split.hpp"
+#include "kernel/triangle_quadrature.hpp"
 #include "methods/mixed_pairs.hpp"
 #include "scene/patches.hpp"
 
@@ -18,7 +19,8 @@ struct RowInputs {
   RowPatches rows;
   std::vector<double> weights;
 };
-inline RowInputs rowInputs(const Patches& p, const BoxTree& t) {
+// moments: the triangles' second moments too (world frame, as the rows)
+inline RowInputs rowInputs(const Patches& p, const BoxTree& t, bool moments = false) {
   RowInputs in;
   const std::vector<double> byId = radiosityBounds(p);
   for (Index r = 0; r < p.size(); ++r) {
@@ -31,6 +33,12 @@ inline RowInputs rowInputs(const Patches& p, const BoxTree& t) {
     in.rows.nz.push_back(p.normal(id, 2));
     in.rows.areaOverPi.push_back(p.area(id) * std::numbers::inv_pi);
     in.weights.push_back(byId[static_cast<size_t>(id)]);
+    if (moments) {
+      double v[9], m[6], trace;
+      for (int k = 0; k < 9; ++k) v[k] = p.vertices(id, k);
+      secondMoment(v, m, trace);
+      for (size_t e = 0; e < 6; ++e) in.rows.moment[e].push_back(m[e]);
+    }
   }
   return in;
 }
@@ -47,11 +55,11 @@ struct BudgetInputs {
                            kMixedCheckLeafPairs * kLeafSize * kLeafSize, cap);
   }
 };
-inline BudgetInputs budgetInputs(const Patches& p) {
+inline BudgetInputs budgetInputs(const Patches& p, bool moments = false) {
   BudgetInputs b;
   b.split = normalSplitTree(p.centre, p.normal, BudgetInputs::kLeafSize);
   b.boxes = nodeBoxes(b.split.tree, p.centre, p.normal);
-  b.in = rowInputs(p, b.split.tree);
+  b.in = rowInputs(p, b.split.tree, moments);
   return b;
 }
 

@@ -49,15 +49,19 @@ TEST(MixedPairs, DroppedPairsStayWithinTheReportedBoundAndTheBudget) {
   // the reported bound sums pair by pair. In double the two differ
   // otherwise only by summation order (1e-15 of |y|). With x <= 1 and the
   // bound w = 1, the reported bound is within the budget.
+  // With source moments (--far-rule moment) the dropped pairs' moment
+  // terms are in the bound too.
   const double tolerance = 1e-3;
+  for (const bool moments : {false, true})
   for (const char* file : {"b.json", "a.json"}) {
-    SCOPED_TRACE(file);
+    SCOPED_TRACE(std::string(file) + (moments ? " with moments" : ""));
     const Patches& p = scene(file, 3000).patches;
     const RgbField x = testField(p.size());
     MlfmmOptions o;
     o.leafSize = 16;
     o.theta = 1e-3;
     o.mixedTolerance = 0.0;
+    o.sourceMoments = moments;
     auto exact = makeMlfmm(p, o, Precision::Double);
     const RgbField y0 = applyOnce(*exact, x);
     EXPECT_EQ(exact->parameters()["patch_pairs"]["mixed_dropped"].get<Index>(), 0) << "0: no admission";
@@ -86,25 +90,31 @@ TEST(MixedPairs, SmoothPairsAddNoMoreThanTheBudgetToTheFarFieldsError) {
   // |y| (test_mlfmm.cpp bounds it by 2e-5); the assertion allows that
   // 2e-5 again for the pairs the budget adds to the far field. Measured
   // with the budget: max abs 8.5e-4 against a reported bound of 1.0e-3.
+  // The same with source moments (--far-rule moment) against direct with
+  // the moment rule (test_far_rule.cpp bounds that far field by 2e-5 too).
   const double tolerance = 1e-3;
   const Patches& p = scene("a.json", 3000).patches;
   const RgbField x = testField(p.size());
-  const RgbField direct = applyOnce(*makeDirectOperator(p, Precision::Double), x);
-  MlfmmOptions o;
-  o.leafSize = 16;
-  o.tensorCost = 1e-9;
-  o.mixedTolerance = tolerance;
-  o.radiosityBound = 1.0;
-  auto op = makeMlfmm(p, o, Precision::Double);
-  const RgbField y = applyOnce(*op, x);
-  const auto params = op->parameters();
-  EXPECT_GT(params["patch_pairs"]["mixed_far_field"].get<Index>(), 0) << "smooth admission is exercised";
-  const double bound = params["mixed_criterion"]["last_apply_error_bound"].get<double>();
-  EXPECT_LE(bound, tolerance * (1 + 1e-12));
-  const double farField = 2 * 2e-5 * direct.cwiseAbs().maxCoeff();
-  RecordProperty("max_abs", std::to_string(maxAbs(y, direct)));
-  RecordProperty("bound", std::to_string(bound));
-  EXPECT_LE(maxAbs(y, direct), bound + farField);
+  for (const bool moments : {false, true}) {
+    SCOPED_TRACE(moments ? "with moments" : "point sources");
+    const RgbField direct = applyOnce(*makeDirectOperator(p, Precision::Double, {}, moments), x);
+    MlfmmOptions o;
+    o.leafSize = 16;
+    o.tensorCost = 1e-9;
+    o.mixedTolerance = tolerance;
+    o.radiosityBound = 1.0;
+    o.sourceMoments = moments;
+    auto op = makeMlfmm(p, o, Precision::Double);
+    const RgbField y = applyOnce(*op, x);
+    const auto params = op->parameters();
+    EXPECT_GT(params["patch_pairs"]["mixed_far_field"].get<Index>(), 0) << "smooth admission is exercised";
+    const double bound = params["mixed_criterion"]["last_apply_error_bound"].get<double>();
+    EXPECT_LE(bound, tolerance * (1 + 1e-12));
+    const double farField = 2 * 2e-5 * direct.cwiseAbs().maxCoeff();
+    RecordProperty(moments ? "max_abs_moments" : "max_abs", std::to_string(maxAbs(y, direct)));
+    RecordProperty(moments ? "bound_moments" : "bound", std::to_string(bound));
+    EXPECT_LE(maxAbs(y, direct), bound + farField);
+  }
 }
 
 TEST(MixedPairs, ScreenBoundsHoldReceiverByReceiver) {
@@ -117,11 +127,14 @@ TEST(MixedPairs, ScreenBoundsHoldReceiverByReceiver) {
   // inequality), and a model the screen rejects has a receiver whose exact
   // error exceeds the tolerance. Each outcome must occur on the two scenes
   // (B's few mixed pairs are all admitted).
+  // With source moments (--far-rule moment) both the exact errors and the
+  // bounds carry the moment terms.
   const double tolerance = 1e-3;
   int zeroRejected = 0, smoothRejected = 0, zeroFits = 0;
+  for (const bool moments : {false, true})
   for (const char* file : {"a.json", "b.json"}) {
-    SCOPED_TRACE(file);
-    const BudgetInputs inputs = budgetInputs(scene(file, 3000).patches);
+    SCOPED_TRACE(std::string(file) + (moments ? " with moments" : ""));
+    const BudgetInputs inputs = budgetInputs(scene(file, 3000).patches, moments);
     const BoxTree& t = inputs.split.tree;
     const NodeBoxes& boxes = inputs.boxes;
     const MixedPairBudget budget = inputs.budget(tolerance, INFINITY);
@@ -162,6 +175,58 @@ TEST(MixedPairs, ScreenBoundsHoldReceiverByReceiver) {
   EXPECT_GT(zeroRejected, 0);
   EXPECT_GT(smoothRejected, 0);
   EXPECT_GT(zeroFits, 0);
+}
+
+TEST(MixedPairs, ExactCheckWithMomentsIsTheMomentRulesError) {
+  // The exact check with source moments against the two models' errors
+  // written out pair by pair with Eigen (mixed_pairs.hpp): dZ = |F| with the
+  // moment term where both cosines are positive, dS = |a b / r^4 + 1/2 H : M|
+  // where a clamp holds, times w_j A_j / pi. Scene A at N = 3000, every
+  // mixed node pair the check may take: the same sums to 1e-12 of the
+  // largest (summation order only). Without the moment terms the check
+  // differs by a measured 1.1e-4 of the largest (zero model), so this can fail.
+  const BudgetInputs inputs = budgetInputs(scene("a.json", 3000).patches, /*moments=*/true);
+  const BoxTree& t = inputs.split.tree;
+  const RowPatches& rows = inputs.in.rows;
+  const MixedPairBudget budget = inputs.budget(1e-3, INFINITY);
+  double largest = 0.0, worst = 0.0, momentShare = 0.0;
+  int pairs = 0;
+  std::vector<double> storage;
+  for (int target = 0; target < t.nodes() && pairs < 200; ++target) {
+    for (int source = 0; source < t.nodes() && pairs < 200; ++source) {
+      if (!budget.checkable(target, source) || classifyPair(inputs.boxes, target, source) != PairClass::Mixed) continue;
+      ++pairs;
+      storage.resize(budget.errorRows(target));
+      const auto exact = budget.check(target, source, storage.data());
+      for (Index i = t.patchBegin[static_cast<size_t>(target)]; i < t.patchEnd[static_cast<size_t>(target)]; ++i) {
+        const auto u = static_cast<size_t>(i);
+        const Eigen::Vector3d ci(rows.x[u], rows.y[u], rows.z[u]), ni(rows.nx[u], rows.ny[u], rows.nz[u]);
+        double zero = 0.0, smooth = 0.0, withoutMoments = 0.0;
+        for (Index j = t.patchBegin[static_cast<size_t>(source)]; j < t.patchEnd[static_cast<size_t>(source)]; ++j) {
+          const auto k = static_cast<size_t>(j);
+          const Eigen::Vector3d d = Eigen::Vector3d(rows.x[k], rows.y[k], rows.z[k]) - ci;
+          const Eigen::Vector3d nj(rows.nx[k], rows.ny[k], rows.nz[k]);
+          Eigen::Matrix3d m;
+          m << rows.moment[0][k], rows.moment[1][k], rows.moment[2][k], rows.moment[1][k], rows.moment[3][k],
+              rows.moment[4][k], rows.moment[2][k], rows.moment[4][k], rows.moment[5][k];
+          const double r2 = d.squaredNorm(), a = ni.dot(d), b = -nj.dot(d);
+          if (!(r2 > 0.0)) continue;
+          const double g = b / (r2 * r2 * r2) * (a * (12.0 * d.dot(m * d) / r2 - 2.0 * m.trace()) - 4.0 * ni.dot(m * d));
+          const double value = std::abs(a * b / (r2 * r2) + g) * rows.areaOverPi[k] * inputs.in.weights[k];
+          (a > 0.0 && b > 0.0 ? zero : smooth) += value;
+          if (a > 0.0 && b > 0.0) withoutMoments += std::abs(a * b / (r2 * r2)) * rows.areaOverPi[k] * inputs.in.weights[k];
+        }
+        const Index row = i - t.patchBegin[static_cast<size_t>(target)];
+        largest = std::max({largest, zero, smooth});
+        worst = std::max({worst, std::abs(exact.zero[row] - zero), std::abs(exact.smooth[row] - smooth)});
+        momentShare = std::max(momentShare, std::abs(zero - withoutMoments));
+      }
+    }
+  }
+  ASSERT_GT(pairs, 0);
+  RecordProperty("moment_terms_of_largest", std::to_string(momentShare / largest));
+  EXPECT_LT(worst, 1e-12 * largest);
+  EXPECT_GT(momentShare, 1e-6 * largest) << "the moment terms are there to be missed";
 }
 
 TEST(MixedPairs, ScreenStopsEarlyOnlyWhenBothBoundsMissAndTheCapIsSpent) {
@@ -236,11 +301,13 @@ TEST(MixedPairs, ScreenedAdmissionsStayWithinTheReportedBoundOfADirectApply) {
   // an unlimited cap the exact checks decide what the screen leaves. Both
   // orders of admission (methods/mixed_order.hpp): the guarantee must not
   // depend on which pairs get the budget first.
+  // And with source moments against direct with the moment rule.
   const double tolerance = 1e-3;
+  for (const bool moments : {false, true})
   for (const char* file : {"b.json", "a.json"}) {
     const Patches& p = scene(file, 3000).patches;
     const RgbField x = testField(p.size());
-    const RgbField direct = applyOnce(*makeDirectOperator(p, Precision::Double), x);
+    const RgbField direct = applyOnce(*makeDirectOperator(p, Precision::Double, {}, moments), x);
     const double unlimited = std::numeric_limits<double>::infinity();
     const std::pair<double, MixedOrder> runs[] = {{0.0, MixedOrder::BreadthFirst},
                                                   {0.0, MixedOrder::SavedWorkPerError},
@@ -248,8 +315,10 @@ TEST(MixedPairs, ScreenedAdmissionsStayWithinTheReportedBoundOfADirectApply) {
                                                   {unlimited, MixedOrder::SavedWorkPerError}};
     for (const auto& [cap, order] : runs) {
       SCOPED_TRACE(std::string(file) + " cap " + std::to_string(cap) +
-                   (order == MixedOrder::BreadthFirst ? " breadth first" : " saved work per error"));
+                   (order == MixedOrder::BreadthFirst ? " breadth first" : " saved work per error") +
+                   (moments ? " with moments" : ""));
       MlfmmOptions o;
+      o.sourceMoments = moments;
       o.mixedOrder = order;
       o.leafSize = 16;
       o.theta = 1e-3;

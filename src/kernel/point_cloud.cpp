@@ -28,20 +28,24 @@ PointCloud<Real> makePointCloud(const Patches& patches, const KernelFrame& frame
   return cloud;
 }
 
+void secondMomentInFrame(const Patches& patches, const KernelFrame& frame, Index id, double m[6]) {
+  double v[9], trace;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 p = frame.fromWorld(Vec3(patches.vertices(id, 3 * k), patches.vertices(id, 3 * k + 1),
+                                        patches.vertices(id, 3 * k + 2)));
+    for (int d = 0; d < 3; ++d) v[3 * k + d] = p[d];
+  }
+  secondMoment(v, m, trace);
+}
+
 template <typename Real>
 void setSecondMoments(PointCloud<Real>& cloud, const Patches& patches, const KernelFrame& frame,
                       std::span<const Index> order) {
   const auto n = static_cast<std::size_t>(cloud.size());
   for (auto& m : cloud.moment) m.resize(n);
   for (std::size_t r = 0; r < n; ++r) {
-    const Index id = order.empty() ? static_cast<Index>(r) : order[r];
-    double v[9], m[6], trace;
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 p = frame.fromWorld(Vec3(patches.vertices(id, 3 * k), patches.vertices(id, 3 * k + 1),
-                                          patches.vertices(id, 3 * k + 2)));
-      for (int d = 0; d < 3; ++d) v[3 * k + d] = p[d];
-    }
-    secondMoment(v, m, trace);
+    double m[6];
+    secondMomentInFrame(patches, frame, order.empty() ? static_cast<Index>(r) : order[r], m);
     for (std::size_t e = 0; e < 6; ++e) cloud.moment[e][r] = static_cast<Real>(m[e]);
   }
 }

@@ -26,6 +26,10 @@ struct PointCloud {
   std::size_t bytes() const { return (7 + (hasMoments() ? 6 : 0)) * x.size() * sizeof(Real); }
 };
 
+// Patch id's triangle's second moment about its centroid in the kernel
+// frame, packed as kernel/triangle_quadrature's secondMoment, into m[6].
+void secondMomentInFrame(const Patches& patches, const KernelFrame& frame, Index id, double m[6]);
+
 // The cloud's moments from the patches' triangles: row r of the cloud is
 // patch order[r] (every patch in its order when `order` is empty).
 template <typename Real>

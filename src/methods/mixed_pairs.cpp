@@ -38,6 +38,18 @@ MixedPairBudget::MixedPairBudget(const BoxTree& tree, const NodeBoxes& boxes, Ro
     weightPrefix_[r + 1] = weightPrefix_[r] + weights_[r] * rows_.areaOverPi[r];
     areaPrefix_[r + 1] = areaPrefix_[r] + rows_.areaOverPi[r];
   }
+  // The screen's bound on the moment terms, per source node
+  if (!rows_.moment[0].empty()) {
+    traceMax_.assign(static_cast<size_t>(tree_.nodes()), 0.0);
+    for (int node = 0; node < tree_.nodes(); ++node) {
+      const auto u = static_cast<size_t>(node);
+      double& m = traceMax_[u];
+      for (Index r = tree_.patchBegin[u]; r < tree_.patchEnd[u]; ++r) {
+        const auto k = static_cast<size_t>(r);
+        m = std::max(m, rows_.moment[0][k] + rows_.moment[3][k] + rows_.moment[5][k]);
+      }
+    }
+  }
 }
 
 bool MixedPairBudget::checkable(int target, int source) const {
@@ -46,6 +58,11 @@ bool MixedPairBudget::checkable(int target, int source) const {
 }
 
 std::array<double, 4> MixedPairBudget::receiverErrors(Index i, Index j0, Index j1) const {
+  return rows_.moment[0].empty() ? receiverErrorsOf<false>(i, j0, j1) : receiverErrorsOf<true>(i, j0, j1);
+}
+
+template <bool Moments>
+std::array<double, 4> MixedPairBudget::receiverErrorsOf(Index i, Index j0, Index j1) const {
   const double* __restrict x = rows_.x.data();
   const double* __restrict y = rows_.y.data();
   const double* __restrict z = rows_.z.data();
@@ -54,6 +71,13 @@ std::array<double, 4> MixedPairBudget::receiverErrors(Index i, Index j0, Index j
   const double* __restrict nz = rows_.nz.data();
   const double* __restrict ap = rows_.areaOverPi.data();
   const double* __restrict w = weights_.data();
+  // The moments, read only when Moments
+  const double* __restrict mxx = rows_.moment[0].data();
+  const double* __restrict mxy = rows_.moment[1].data();
+  const double* __restrict mxz = rows_.moment[2].data();
+  const double* __restrict myy = rows_.moment[3].data();
+  const double* __restrict myz = rows_.moment[4].data();
+  const double* __restrict mzz = rows_.moment[5].data();
   const auto u = static_cast<size_t>(i);
   const double xi = x[u], yi = y[u], zi = z[u], nxi = nx[u], nyi = ny[u], nzi = nz[u];
   // The clamped kernel (the zero model's error) and the clamped side of the
@@ -66,7 +90,17 @@ std::array<double, 4> MixedPairBudget::receiverErrors(Index i, Index j0, Index j
     const double a = nxi * dx + nyi * dy + nzi * dz;
     const double b = -(nx[j] * dx + ny[j] * dy + nz[j] * dz);
     const double inv = r2 > kCoincidentSquaredDistance<double> ? 1.0 / (r2 * r2) : 0.0;
-    const double ab = a * b;
+    double ab = a * b;
+    if constexpr (Moments) {
+      // The unclamped moment term (the far field's), in the kernel's units
+      // times r^4: 1/2 H : M = b / r^6 (a (12 d.M.d / r^2 - 2 tr M) - 4 n_i.M.d)
+      const double px = mxx[j] * dx + mxy[j] * dy + mxz[j] * dz;
+      const double py = mxy[j] * dx + myy[j] * dy + myz[j] * dz;
+      const double pz = mxz[j] * dx + myz[j] * dy + mzz[j] * dz;
+      const double dmd = dx * px + dy * py + dz * pz, nmd = nxi * px + nyi * py + nzi * pz;
+      const double inv2 = r2 > kCoincidentSquaredDistance<double> ? 1.0 / r2 : 0.0;
+      ab += b * inv2 * (a * (12.0 * dmd * inv2 - 2.0 * (mxx[j] + myy[j] + mzz[j])) - 4.0 * nmd);
+    }
     // One product, assigned to one side: no difference of two roundings
     // (a contracted multiply-add would leave 1e-16 of F on the smooth side)
     const double kernel = (ab < 0.0 ? -ab : ab) * inv * ap[j];
@@ -150,6 +184,7 @@ MixedPairBudget::Screen MixedPairBudget::screen(int target, int source, bool smo
   const double nhi0 = boxes.nhi[s][0], nhi1 = boxes.nhi[s][1], nhi2 = boxes.nhi[s][2];
   const double o0 = 0.5 * (lo0 + hi0), o1 = 0.5 * (lo1 + hi1), o2 = 0.5 * (lo2 + hi2);
   const double eLo = boxes.eLo[s], eHi = boxes.eHi[s];
+  const double traceS = traceMax_.empty() ? 0.0 : traceMax_[s];
   const double* __restrict x = rows_.x.data();
   const double* __restrict y = rows_.y.data();
   const double* __restrict z = rows_.z.data();
@@ -208,16 +243,20 @@ MixedPairBudget::Screen MixedPairBudget::screen(int target, int source, bool smo
       const double negA = upper(0.0, -aLo), negB = upper(0.0, -bLo);
       const bool someFacing = (aHi > 0.0) & (bHi > 0.0);
       const bool allFacing = (aLo > 0.0) & (bLo > 0.0), noneFacing = !someFacing;
-      const double facingAll = lower(aHi * bHi * inv, cap);
-      const double clampedAll = lower(upper(negA * absB, absA * negB) * inv, cap);
+      // The moment terms, with source moments (trace 0 without):
+      // |1/2 H : M| <= 14 |b| tr(M) / r^5 (mixed_pairs.hpp). The square
+      // root vectorises: this file is built with -fno-math-errno
+      const double moment = 14.0 * absB * traceS * inv * std::sqrt(cap);
+      const double facingAll = lower(aHi * bHi * inv, cap) + moment;
+      const double clampedAll = lower(upper(negA * absB, absA * negB) * inv, cap) + moment;
       const double facing = someFacing ? facingAll : 0.0;
       const double clamped = allFacing ? 0.0 : clampedAll;
       const double farInv = kLowerMargin / (far2 * far2);
       // The least |a| over the range (0 when it holds 0), and |b|'s
       const double minA = upper(upper(aLo, -aHi), 0.0);
       const double minB = upper(upper(bLo, -bHi), 0.0);
-      const double zeroLowAll = aLo * bLo * farInv * weight;
-      const double smoothLowAll = minA * minB * farInv * weight;
+      const double zeroLowAll = (aLo * bLo * farInv - moment) * weight;
+      const double smoothLowAll = (minA * minB * farInv - moment) * weight;
       const double zeroLow = allFacing ? zeroLowAll : 0.0;
       const double smoothLow = noneFacing ? smoothLowAll : 0.0;
       zeroOut |= spent[i] + zeroLow > tolerance_ ? 1 : 0;
@@ -342,6 +381,7 @@ double MixedPairBudget::largestSpent() const {
 void MixedPairBudget::release() {
   largestSpent_ = largestSpent();
   rows_ = RowPatches{};
+  traceMax_ = {};
   weightPrefix_ = {};
   areaPrefix_ = {};
   boxes_ = nullptr;

@@ -12,7 +12,14 @@
 //           dS_ij = A_j |a b| / (pi r^4) where a <= 0 or b <= 0
 //
 // (a = n_i.d, b = -n_j.d, d = c_j - c_i; the smooth model's interpolation
-// error comes on top, as for every facing far pair.)
+// error comes on top, as for every facing far pair.) With source moments
+// (--far-rule moment: every pair's rule is the moment rule, the far field's
+// too, unclamped) the kernel gains the moment term g_ij = 1/2 H : M_j of
+// kernel/triangle_quadrature's momentCorrection, so dZ_ij = |F_ij| with the
+// term where both cosines are positive, and dS_ij = A_j |a b / r^4 + g_ij| / pi
+// where a clamp holds; the screen bounds |g_ij| by 14 |b| tr(M_j) / r^5
+// (g = b / r^6 (a (12 d.M.d / r^2 - 2 tr M) - 4 n_i.M.d) with |a| <= r,
+// 0 <= d.M.d <= tr(M) r^2 and |M d| <= tr(M) r, M positive semidefinite).
 //
 // The budget is per receiver i and in the units of y = F x: the admitted
 // pairs' error sum_S sum_{j in S} d_ij x_j must stay below `tolerance`.
@@ -82,6 +89,9 @@ constexpr int kScreenSamples = 2;
 struct RowPatches {
   std::vector<double> x, y, z, nx, ny, nz;
   std::vector<double> areaOverPi;  // A_j / pi, kernel frame
+  // The triangles' second moments, packed as secondMoment's, same frame:
+  // empty for point sources (the moment terms above only with them)
+  std::array<std::vector<double>, 6> moment;
 };
 
 // w_j: a bound on the radiosity source j will have, the largest channel of
@@ -188,7 +198,8 @@ class MixedPairBudget {
   // The largest budget spent by any receiver (<= tolerance), in y's units
   // with the bounds w.
   double largestSpent() const;
-  // After the traversal: frees the rows (7 doubles per patch), keeping the
+  // After the traversal: frees the rows (7 doubles per patch, 13 with
+  // moments), keeping the
   // bounds and the per-row budget spent, which realisedBound reads.
   void release();
 
@@ -215,6 +226,8 @@ class MixedPairBudget {
   // Receiver row i against source rows [j0, j1): {zero weighted, smooth
   // weighted, zero unit, smooth unit}, the exact check's sums
   std::array<double, 4> receiverErrors(Index i, Index j0, Index j1) const;
+  template <bool Moments>
+  std::array<double, 4> receiverErrorsOf(Index i, Index j0, Index j1) const;
 
   const BoxTree& tree_;
   const NodeBoxes* boxes_;
@@ -223,6 +236,7 @@ class MixedPairBudget {
   std::vector<double> weightPrefix_, areaPrefix_;  // over rows: sums of w_j A_j / pi and of A_j / pi
   double tolerance_, maxCheckPairs_, maxCheckedPairs_;
   std::vector<double> spent_;  // per row
+  std::vector<double> traceMax_;  // per node: the largest tr(M_j) of its rows (empty: point sources)
   std::vector<Admitted> admitted_;
   Counts counts_;
   double reservedPairs_ = 0.0;

@@ -378,6 +378,15 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       rows.nz[r] = patches.normal(id, 2);
       rows.areaOverPi[r] = frame.areaFromWorld(patches.area(id)) * std::numbers::inv_pi;
     }
+    // The moment rule's terms in the budget's errors (mixed_pairs.hpp)
+    if (options_.sourceMoments) {
+      for (auto& m : rows.moment) m.resize(n);
+      for (size_t r = 0; r < n; ++r) {
+        double m[6];
+        secondMomentInFrame(patches, frame, t.order[r], m);
+        for (size_t e = 0; e < 6; ++e) rows.moment[e][r] = m[e];
+      }
+    }
     return rows;
   }
 

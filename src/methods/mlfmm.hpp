@@ -103,10 +103,8 @@ struct MlfmmOptions {
   // P2P by pair and the far field by P2M (the interpolation weights'
   // Hessians contracted with M), so no P2L pass (its sources would need
   // the kernel's Hessian): what P2L would take goes to M2L. Set by
-  // makeOperator from the form factor. Not in the mixed pairs' budget
-  // (mixed_pairs.hpp): it bounds the point rule's part of an admitted
-  // pair's error, not the moment term of its clamped pairs (which the far
-  // field carries unclamped; about (size / r)^2 of the kernel there).
+  // makeOperator from the form factor. The mixed pairs' budget counts the
+  // moment terms too (mixed_pairs.hpp).
   bool sourceMoments = false;
 };
 
