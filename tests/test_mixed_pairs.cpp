@@ -49,8 +49,12 @@ TEST(MixedPairs, DroppedPairsStayWithinTheReportedBoundAndTheBudget) {
   // the reported bound sums pair by pair. In double the two differ
   // otherwise only by summation order (1e-15 of |y|). With x <= 1 and the
   // bound w = 1, the reported bound is within the budget.
-  // With source moments (--far-rule moment) the dropped pairs' moment
-  // terms are in the bound too.
+  // Also with source moments (--far-rule moment): the wiring (mlfmm hands
+  // the budget its moments, direct the same rule). The moment terms are
+  // about 1e-4 of the kernel here, far inside the bound's slack, so the
+  // budget's own sums of them are checked by
+  // ExactCheckWithMomentsIsTheMomentRulesError and the screen's by
+  // ScreenBoundsHoldReceiverByReceiver.
   const double tolerance = 1e-3;
   for (const bool moments : {false, true})
   for (const char* file : {"b.json", "a.json"}) {
@@ -130,10 +134,11 @@ TEST(MixedPairs, ScreenBoundsHoldReceiverByReceiver) {
   // With source moments (--far-rule moment) both the exact errors and the
   // bounds carry the moment terms.
   const double tolerance = 1e-3;
+  for (const bool moments : {false, true}) {
+  SCOPED_TRACE(moments ? "with moments" : "point sources");
   int zeroRejected = 0, smoothRejected = 0, zeroFits = 0;
-  for (const bool moments : {false, true})
   for (const char* file : {"a.json", "b.json"}) {
-    SCOPED_TRACE(std::string(file) + (moments ? " with moments" : ""));
+    SCOPED_TRACE(file);
     const BudgetInputs inputs = budgetInputs(scene(file, 3000).patches, moments);
     const BoxTree& t = inputs.split.tree;
     const NodeBoxes& boxes = inputs.boxes;
@@ -169,12 +174,13 @@ TEST(MixedPairs, ScreenBoundsHoldReceiverByReceiver) {
         if (zeroBoundMax <= tolerance) ++zeroFits;
       }
     }
-    RecordProperty(std::string("mixed_pairs_") + file, mixed);
+    RecordProperty(std::string("mixed_pairs_") + file + (moments ? "_moments" : ""), mixed);
   }
-  RecordProperty("zero_admitted_on_bound", zeroFits);
+  RecordProperty(moments ? "zero_admitted_on_bound_moments" : "zero_admitted_on_bound", zeroFits);
   EXPECT_GT(zeroRejected, 0);
   EXPECT_GT(smoothRejected, 0);
   EXPECT_GT(zeroFits, 0);
+  }
 }
 
 TEST(MixedPairs, ExactCheckWithMomentsIsTheMomentRulesError) {
@@ -182,9 +188,11 @@ TEST(MixedPairs, ExactCheckWithMomentsIsTheMomentRulesError) {
   // written out pair by pair with Eigen (mixed_pairs.hpp): dZ = |F| with the
   // moment term where both cosines are positive, dS = |a b / r^4 + 1/2 H : M|
   // where a clamp holds, times w_j A_j / pi. Scene A at N = 3000, every
-  // mixed node pair the check may take: the same sums to 1e-12 of the
-  // largest (summation order only). Without the moment terms the check
-  // differs by a measured 1.1e-4 of the largest (zero model), so this can fail.
+  // mixed node pair the check may take (the first 200): the same sums to
+  // 1e-12 of the largest (summation order, and M n_j = 0 to rounding, which
+  // the code's closed form assumes and this general Hessian does not).
+  // Without the moment terms the check differs by a measured 1.1e-4 of the
+  // largest (zero model), so this can fail.
   const BudgetInputs inputs = budgetInputs(scene("a.json", 3000).patches, /*moments=*/true);
   const BoxTree& t = inputs.split.tree;
   const RowPatches& rows = inputs.in.rows;
@@ -211,7 +219,15 @@ TEST(MixedPairs, ExactCheckWithMomentsIsTheMomentRulesError) {
               rows.moment[4][k], rows.moment[2][k], rows.moment[4][k], rows.moment[5][k];
           const double r2 = d.squaredNorm(), a = ni.dot(d), b = -nj.dot(d);
           if (!(r2 > 0.0)) continue;
-          const double g = b / (r2 * r2 * r2) * (a * (12.0 * d.dot(m * d) / r2 - 2.0 * m.trace()) - 4.0 * ni.dot(m * d));
+          // 1/2 H : M from the kernel a b s's Hessian in the source point,
+          // s = r^-4, grad a = n_i, grad b = -n_j (not the code's closed form)
+          const double sr = 1.0 / (r2 * r2);
+          const Eigen::Vector3d ga = ni, gb = -nj, gs = -4.0 * sr / r2 * d;
+          const Eigen::Matrix3d hs = -4.0 * sr / r2 * Eigen::Matrix3d::Identity() + 24.0 * sr / (r2 * r2) * d * d.transpose();
+          const Eigen::Matrix3d h = sr * (ga * gb.transpose() + gb * ga.transpose()) +
+                                    a * (gb * gs.transpose() + gs * gb.transpose()) +
+                                    b * (ga * gs.transpose() + gs * ga.transpose()) + a * b * hs;
+          const double g = 0.5 * h.cwiseProduct(m).sum();
           const double value = std::abs(a * b / (r2 * r2) + g) * rows.areaOverPi[k] * inputs.in.weights[k];
           (a > 0.0 && b > 0.0 ? zero : smooth) += value;
           if (a > 0.0 && b > 0.0) withoutMoments += std::abs(a * b / (r2 * r2)) * rows.areaOverPi[k] * inputs.in.weights[k];

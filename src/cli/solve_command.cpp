@@ -481,7 +481,7 @@ void addSolveCommand(CLI::App& app) {
   cmd->add_option("--far-rule", args->farRule,
                   "With --form-factor polygon: the rule beyond the moment radius (2.41 source sizes at "
                   "the default --near-tol). point (default): the moment rule out to the band's edge, "
-                  "which grows as the mesh is refined (55 sizes on scene B at N = 1e6), Eq. (2) beyond. "
+                  "which grows as the mesh is refined (about 55 sizes on scene B at N = 1e6), Eq. (2) beyond. "
                   "moment: the moment rule at every distance, no edge: more accurate, and mlfmm carries "
                   "it in its far field (P2M with the triangles' second moments) instead of a band of "
                   "pairs that grows as N^(5/3); --method direct or mlfmm only, --visibility none")
