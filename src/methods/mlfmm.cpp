@@ -565,70 +565,76 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     }
   }
 
-  // P2M: M_a = sum_j S_a(c_j) (A_j / pi) x_j n_j, 3 channels x 3 components.
+  // P2M: M_a = sum_j S_a(c_j) (A_j / pi) x_j n_j, 3 channels x 3 components,
+  // per leaf as one product W^T Q (W: the rows' weights, #rows by P; Q: the
+  // rows' 9 values), which vectorises where a loop over points and
+  // components per row did not.
   void p2m() {
     const BoxTree& t = split_.tree;
-    const int points = points_;
     const auto count = static_cast<Index>(p2mLeaves_.size());
-#pragma omp parallel for schedule(dynamic, 4)
-    for (Index k = 0; k < count; ++k) {
-      const int leaf = p2mLeaves_[static_cast<size_t>(k)];
-      Real* m = multipole(leaf);
-      std::fill(m, m + 9 * points, Real(0));
-      Real w[3 * kMaxChebyshevOrder];
-      for (Index r = t.patchBegin[at(leaf)]; r < t.patchEnd[at(leaf)]; ++r) {
-        const auto i = static_cast<size_t>(r);
-        const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
-        const Real c[3] = {weights_.r[i], weights_.g[i], weights_.b[i]};
-        if (cloud_.hasMoments()) {
-          momentP2M(leaf, r, n, c, m);
-          continue;
+#pragma omp parallel
+    {
+      RowWeights w;
+      Eigen::Matrix<Real, Eigen::Dynamic, 9> q;
+#pragma omp for schedule(dynamic, 4)
+      for (Index k = 0; k < count; ++k) {
+        const int leaf = p2mLeaves_[static_cast<size_t>(k)];
+        const Index r0 = t.patchBegin[at(leaf)], rows = t.patchEnd[at(leaf)] - r0;
+        leafWeights(leaf, cloud_.hasMoments(), w);
+        q.resize(rows, 9);
+        for (Index r = 0; r < rows; ++r) {
+          const auto i = static_cast<size_t>(r0 + r);
+          const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
+          const Real c[3] = {weights_.r[i], weights_.g[i], weights_.b[i]};
+          for (int ch = 0; ch < 3; ++ch) {
+            for (int d = 0; d < 3; ++d) q(r, 3 * ch + d) = c[ch] * n[d];
+          }
         }
-        cellWeights(leaf, r, w);
-        Real q[9];
-        for (int ch = 0; ch < 3; ++ch) {
-          for (int d = 0; d < 3; ++d) q[3 * ch + d] = c[ch] * n[d];
-        }
-        forEachPoint(w, [&](int a, Real s) {
-          for (int comp = 0; comp < 9; ++comp) m[comp * points + a] += s * q[comp];
-        });
+        Block(multipole(leaf), points_, 9).noalias() = w.transpose() * q;
       }
     }
   }
 
-  // P2M of row r with its moment rule: S_a(c_r) + 1/2 M_r : Hess S_a(c_r)
-  // for the weight of point a, the moment rule applied to the
-  // interpolated kernel (M in the kernel frame, so the cell's 1/h^2).
-  void momentP2M(int leaf, Index r, const Real n[3], const Real c[3], Real* m) const {
+  // The interpolation weights of a leaf's rows, #rows by P: S_a(c_r), or
+  // with moments (P2M under the moment rule) S_a(c_r) + 1/2 M_r : Hess S_a(c_r),
+  // the moment rule applied to the interpolated kernel (M in the kernel
+  // frame, so the cell's 1/h^2).
+  using RowWeights = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  void leafWeights(int leaf, bool moments, RowWeights& out) const {
     const BoxTree& t = split_.tree;
-    const int p = options_.order, points = points_;
+    const int p = options_.order;
     const auto u = at(leaf);
-    const auto i = static_cast<size_t>(r);
+    const Index r0 = t.patchBegin[u], rows = t.patchEnd[u] - r0;
+    out.resize(rows, points_);
     const double inv = 1.0 / t.halfWidth[u];
-    const Real xyz[3] = {cloud_.x[i], cloud_.y[i], cloud_.z[i]};
-    Real w[3][kMaxChebyshevOrder], d[3][kMaxChebyshevOrder], dd[3][kMaxChebyshevOrder];
-    for (int k = 0; k < 3; ++k) {
-      const Real xi = static_cast<Real>((static_cast<double>(xyz[k]) - t.centre[u][k]) * inv);
-      basis_.weightsAndDerivatives(std::clamp(xi, Real(-1), Real(1)), w[k], d[k], dd[k]);
-    }
-    // M / h^2, halved: the Hessian's factor (packed xx, xy, xz, yy, yz, zz)
-    const Real h2 = static_cast<Real>(0.5 * inv * inv);
-    const Real mxx = h2 * cloud_.moment[0][i], mxy = h2 * cloud_.moment[1][i], mxz = h2 * cloud_.moment[2][i],
-               myy = h2 * cloud_.moment[3][i], myz = h2 * cloud_.moment[4][i], mzz = h2 * cloud_.moment[5][i];
-    Real q[9];
-    for (int ch = 0; ch < 3; ++ch) {
-      for (int k = 0; k < 3; ++k) q[3 * ch + k] = c[ch] * n[k];
-    }
-    for (int ax = 0; ax < p; ++ax) {
-      for (int ay = 0; ay < p; ++ay) {
-        for (int az = 0; az < p; ++az) {
-          const Real s = w[0][ax] * w[1][ay] * w[2][az] +
-                         mxx * dd[0][ax] * w[1][ay] * w[2][az] + myy * w[0][ax] * dd[1][ay] * w[2][az] +
-                         mzz * w[0][ax] * w[1][ay] * dd[2][az] +
-                         2 * (mxy * d[0][ax] * d[1][ay] * w[2][az] + mxz * d[0][ax] * w[1][ay] * d[2][az] +
-                              myz * w[0][ax] * d[1][ay] * d[2][az]);
-          const int a = (ax * p + ay) * p + az;
-          for (int comp = 0; comp < 9; ++comp) m[comp * points + a] += s * q[comp];
+    for (Index r = 0; r < rows; ++r) {
+      Real* s = out.row(r).data();
+      if (!moments) {
+        Real w[3 * kMaxChebyshevOrder];
+        cellWeights(leaf, r0 + r, w);
+        forEachPoint(w, [&](int a, Real value) { s[a] = value; });
+        continue;
+      }
+      const auto i = static_cast<size_t>(r0 + r);
+      const Real xyz[3] = {cloud_.x[i], cloud_.y[i], cloud_.z[i]};
+      Real w[3][kMaxChebyshevOrder], d[3][kMaxChebyshevOrder], dd[3][kMaxChebyshevOrder];
+      for (int k = 0; k < 3; ++k) {
+        const Real xi = static_cast<Real>((static_cast<double>(xyz[k]) - t.centre[u][k]) * inv);
+        basis_.weightsAndDerivatives(std::clamp(xi, Real(-1), Real(1)), w[k], d[k], dd[k]);
+      }
+      // M / h^2, halved: the Hessian's factor (packed xx, xy, xz, yy, yz, zz)
+      const Real h2 = static_cast<Real>(0.5 * inv * inv);
+      const Real mxx = h2 * cloud_.moment[0][i], mxy = h2 * cloud_.moment[1][i], mxz = h2 * cloud_.moment[2][i],
+                 myy = h2 * cloud_.moment[3][i], myz = h2 * cloud_.moment[4][i], mzz = h2 * cloud_.moment[5][i];
+      for (int ax = 0; ax < p; ++ax) {
+        for (int ay = 0; ay < p; ++ay) {
+          for (int az = 0; az < p; ++az) {
+            s[(ax * p + ay) * p + az] =
+                w[0][ax] * w[1][ay] * w[2][az] + mxx * dd[0][ax] * w[1][ay] * w[2][az] +
+                myy * w[0][ax] * dd[1][ay] * w[2][az] + mzz * w[0][ax] * w[1][ay] * dd[2][az] +
+                2 * (mxy * d[0][ax] * d[1][ay] * w[2][az] + mxz * d[0][ax] * w[1][ay] * d[2][az] +
+                     myz * w[0][ax] * d[1][ay] * d[2][az]);
+          }
         }
       }
     }
@@ -792,26 +798,27 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     }
   }
 
-  // L2P: y_i -= n_i . sum_a S_a(c_i) L_a, per channel.
+  // L2P: y_i -= n_i . sum_a S_a(c_i) L_a, per channel; per leaf as one
+  // product W L (W: the rows' weights, #rows by P), as P2M.
   void l2p(RgbField& ys) {
     const BoxTree& t = split_.tree;
-    const int points = points_;
     const auto count = static_cast<Index>(l2pLeaves_.size());
-#pragma omp parallel for schedule(dynamic, 4)
-    for (Index k = 0; k < count; ++k) {
-      const int leaf = l2pLeaves_[static_cast<size_t>(k)];
-      const Real* l = local(leaf);
-      Real w[3 * kMaxChebyshevOrder];
-      for (Index r = t.patchBegin[at(leaf)]; r < t.patchEnd[at(leaf)]; ++r) {
-        const auto i = static_cast<size_t>(r);
-        cellWeights(leaf, r, w);
-        Real v[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-        forEachPoint(w, [&](int a, Real s) {
-          for (int comp = 0; comp < 9; ++comp) v[comp] += s * l[comp * points + a];
-        });
-        const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
-        for (int ch = 0; ch < 3; ++ch) {
-          ys(r, ch) -= static_cast<double>(n[0] * v[3 * ch] + n[1] * v[3 * ch + 1] + n[2] * v[3 * ch + 2]);
+#pragma omp parallel
+    {
+      RowWeights w;
+      Eigen::Matrix<Real, Eigen::Dynamic, 9> v;
+#pragma omp for schedule(dynamic, 4)
+      for (Index k = 0; k < count; ++k) {
+        const int leaf = l2pLeaves_[static_cast<size_t>(k)];
+        const Index r0 = t.patchBegin[at(leaf)], rows = t.patchEnd[at(leaf)] - r0;
+        leafWeights(leaf, false, w);  // the receivers are points
+        v.noalias() = w * Block(local(leaf), points_, 9);
+        for (Index r = 0; r < rows; ++r) {
+          const auto i = static_cast<size_t>(r0 + r);
+          const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
+          for (int ch = 0; ch < 3; ++ch) {
+            ys(r0 + r, ch) -= static_cast<double>(n[0] * v(r, 3 * ch) + n[1] * v(r, 3 * ch + 1) + n[2] * v(r, 3 * ch + 2));
+          }
         }
       }
     }
