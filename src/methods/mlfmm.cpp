@@ -570,27 +570,39 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   // rows' 9 values), which vectorises where a loop over points and
   // components per row did not.
   void p2m() {
+    overLeaves(p2mLeaves_, cloud_.hasMoments(), [&](int leaf, Index r0, Index rows, const RowWeights& w, Values& q) {
+      q.resize(rows, 9);
+      for (Index r = 0; r < rows; ++r) {
+        const auto i = static_cast<size_t>(r0 + r);
+        const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
+        const Real c[3] = {weights_.r[i], weights_.g[i], weights_.b[i]};
+        for (int ch = 0; ch < 3; ++ch) {
+          for (int d = 0; d < 3; ++d) q(r, 3 * ch + d) = c[ch] * n[d];
+        }
+      }
+      Block(multipole(leaf), points_, 9).noalias() = w.transpose() * q;
+    });
+  }
+
+  // body(leaf, first row, rows, the rows' weights, a scratch #rows by 9)
+  // for every leaf of `leaves`, in parallel, each thread with its own
+  // weights and scratch.
+  using RowWeights = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  using Values = Eigen::Matrix<Real, Eigen::Dynamic, 9>;
+  template <class Body>
+  void overLeaves(const std::vector<int>& leaves, bool moments, Body body) {
     const BoxTree& t = split_.tree;
-    const auto count = static_cast<Index>(p2mLeaves_.size());
+    const auto count = static_cast<Index>(leaves.size());
 #pragma omp parallel
     {
       RowWeights w;
-      Eigen::Matrix<Real, Eigen::Dynamic, 9> q;
+      Values scratch;
 #pragma omp for schedule(dynamic, 4)
       for (Index k = 0; k < count; ++k) {
-        const int leaf = p2mLeaves_[static_cast<size_t>(k)];
-        const Index r0 = t.patchBegin[at(leaf)], rows = t.patchEnd[at(leaf)] - r0;
-        leafWeights(leaf, cloud_.hasMoments(), w);
-        q.resize(rows, 9);
-        for (Index r = 0; r < rows; ++r) {
-          const auto i = static_cast<size_t>(r0 + r);
-          const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
-          const Real c[3] = {weights_.r[i], weights_.g[i], weights_.b[i]};
-          for (int ch = 0; ch < 3; ++ch) {
-            for (int d = 0; d < 3; ++d) q(r, 3 * ch + d) = c[ch] * n[d];
-          }
-        }
-        Block(multipole(leaf), points_, 9).noalias() = w.transpose() * q;
+        const int leaf = leaves[static_cast<size_t>(k)];
+        const Index r0 = t.patchBegin[at(leaf)];
+        leafWeights(leaf, moments, w);
+        body(leaf, r0, t.patchEnd[at(leaf)] - r0, w, scratch);
       }
     }
   }
@@ -599,7 +611,6 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   // with moments (P2M under the moment rule) S_a(c_r) + 1/2 M_r : Hess S_a(c_r),
   // the moment rule applied to the interpolated kernel (M in the kernel
   // frame, so the cell's 1/h^2).
-  using RowWeights = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   void leafWeights(int leaf, bool moments, RowWeights& out) const {
     const BoxTree& t = split_.tree;
     const int p = options_.order;
@@ -801,27 +812,17 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   // L2P: y_i -= n_i . sum_a S_a(c_i) L_a, per channel; per leaf as one
   // product W L (W: the rows' weights, #rows by P), as P2M.
   void l2p(RgbField& ys) {
-    const BoxTree& t = split_.tree;
-    const auto count = static_cast<Index>(l2pLeaves_.size());
-#pragma omp parallel
-    {
-      RowWeights w;
-      Eigen::Matrix<Real, Eigen::Dynamic, 9> v;
-#pragma omp for schedule(dynamic, 4)
-      for (Index k = 0; k < count; ++k) {
-        const int leaf = l2pLeaves_[static_cast<size_t>(k)];
-        const Index r0 = t.patchBegin[at(leaf)], rows = t.patchEnd[at(leaf)] - r0;
-        leafWeights(leaf, false, w);  // the receivers are points
-        v.noalias() = w * Block(local(leaf), points_, 9);
-        for (Index r = 0; r < rows; ++r) {
-          const auto i = static_cast<size_t>(r0 + r);
-          const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
-          for (int ch = 0; ch < 3; ++ch) {
-            ys(r0 + r, ch) -= static_cast<double>(n[0] * v(r, 3 * ch) + n[1] * v(r, 3 * ch + 1) + n[2] * v(r, 3 * ch + 2));
-          }
+    // The receivers are points: no moments
+    overLeaves(l2pLeaves_, false, [&](int leaf, Index r0, Index rows, const RowWeights& w, Values& v) {
+      v.noalias() = w * Block(local(leaf), points_, 9);
+      for (Index r = 0; r < rows; ++r) {
+        const auto i = static_cast<size_t>(r0 + r);
+        const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
+        for (int ch = 0; ch < 3; ++ch) {
+          ys(r0 + r, ch) -= static_cast<double>(n[0] * v(r, 3 * ch) + n[1] * v(r, 3 * ch + 1) + n[2] * v(r, 3 * ch + 2));
         }
       }
-    }
+    });
   }
 
   void setupLap(const char* name, Timer& timer) {
