@@ -22,6 +22,7 @@
 #include "methods/near_rule.hpp"
 #include "scene/random_patches.hpp"
 #include "scene_fields.hpp"
+#include "small_tree_options.hpp"
 
 namespace radfmm {
 namespace {
@@ -212,11 +213,8 @@ TEST(FarRule, MlfmmCarriesTheMomentRuleInItsFarField) {
     const Patches& p = testing::cachedScene(c.file, 3000).patches;
     const RgbField x = testField(p.size());
     const RgbField direct = applyOnce(*makeDirectOperator(p, Precision::Double, {}, /*moments=*/true), x);
-    MlfmmOptions o;
-    o.leafSize = 16;
+    MlfmmOptions o = testing::smallTree(16);
     o.order = 5;
-    o.tensorCost = 1e-9;
-    o.mixedTolerance = 0.0;
     o.sourceMoments = true;
     auto op = makeMlfmm(p, o, Precision::Double);
     const RgbField y = applyOnce(*op, x);

@@ -2,13 +2,16 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "core/error.hpp"
 
 namespace radfmm {
 
 ChebyshevBasis::ChebyshevBasis(int p) : p_(p) {
-  if (p < 1) throw InputError("Chebyshev order must be >= 1");
+  if (p < 1 || p > kMaxChebyshevOrder) {
+    throw InputError("Chebyshev order must be in [1, " + std::to_string(kMaxChebyshevOrder) + "]");
+  }
   const auto n = static_cast<size_t>(p);
   nodes_.resize(n);
   for (int m = 0; m < p; ++m) nodes_[static_cast<size_t>(m)] = std::cos((2 * m + 1) * std::numbers::pi / (2 * p));

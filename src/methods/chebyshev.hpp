@@ -18,9 +18,13 @@
 
 namespace radfmm {
 
+// The most points per axis (p^6 M2L evaluations per far pair: beyond 10 it
+// is never cheaper)
+constexpr int kMaxChebyshevOrder = 10;
+
 class ChebyshevBasis {
  public:
-  explicit ChebyshevBasis(int p);  // 1 <= p
+  explicit ChebyshevBasis(int p);  // 1 <= p <= kMaxChebyshevOrder
 
   int order() const { return p_; }
   int points() const { return p_ * p_ * p_; }
@@ -60,6 +64,38 @@ class ChebyshevBasis {
       tPrev = t, t = next;
       dPrev = dt, dt = dNext;
       ddPrev = ddt, ddt = ddNext;
+    }
+  }
+
+  // The weights of all P points of the cube at xi (3 coordinates in
+  // [-1, 1]) into out[P]: S_a = S(x_ax, xi_x) S(x_ay, xi_y) S(x_az, xi_z),
+  // a = (ax p + ay) p + az. With m (6 numbers, packed xx, xy, xz, yy, yz,
+  // zz: half a second moment in the cube's units, M / (2 h^2)) each weight
+  // gains m : Hess S_a, the moment rule applied to the interpolant; null
+  // for point sources.
+  template <typename Real>
+  void cubeWeights(const Real xi[3], const Real* m, Real* out) const {
+    const int p = p_;
+    Real w[3][kMaxChebyshevOrder], d[3][kMaxChebyshevOrder], dd[3][kMaxChebyshevOrder];
+    for (int k = 0; k < 3; ++k) {
+      if (m) {
+        weightsAndDerivatives(xi[k], w[k], d[k], dd[k]);
+      } else {
+        weights(xi[k], w[k]);
+      }
+    }
+    for (int ax = 0; ax < p; ++ax) {
+      for (int ay = 0; ay < p; ++ay) {
+        const Real wxy = w[0][ax] * w[1][ay];
+        for (int az = 0; az < p; ++az) {
+          out[(ax * p + ay) * p + az] =
+              !m ? wxy * w[2][az]
+                 : wxy * w[2][az] + m[0] * dd[0][ax] * w[1][ay] * w[2][az] +
+                       m[3] * w[0][ax] * dd[1][ay] * w[2][az] + m[5] * w[0][ax] * w[1][ay] * dd[2][az] +
+                       2 * (m[1] * d[0][ax] * d[1][ay] * w[2][az] + m[2] * d[0][ax] * w[1][ay] * d[2][az] +
+                            m[4] * w[0][ax] * d[1][ay] * d[2][az]);
+        }
+      }
     }
   }
 

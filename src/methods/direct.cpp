@@ -136,10 +136,9 @@ const char* precisionName(Precision p) { return p == Precision::Float ? "float" 
 RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows,
                           const RgbField& x, const FormFactorOptions& formFactor) {
   checkFarRule(formFactor);
-  PointCloud<double> cloud = makePointCloud<double>(patches, kernelFrame(patches));
-  if (formFactor.rule == FormFactorRule::Polygon && momentBase(formFactor)) {
-    setSecondMoments(cloud, patches, kernelFrame(patches));
-  }
+  const KernelFrame frame = kernelFrame(patches);
+  PointCloud<double> cloud = makePointCloud<double>(patches, frame);
+  if (formFactor.rule == FormFactorRule::Polygon && momentBase(formFactor)) setSecondMoments(cloud, patches, frame);
   SourceWeights<double> w;
   setWeights(cloud, x, w);
   RgbField y(static_cast<Index>(rows.size()), 3);

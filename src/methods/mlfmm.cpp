@@ -539,32 +539,6 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   Real* local(int node) { return locals_.data() + at(lSlot_[at(node)]) * at(9 * points_); }
   using Block = Eigen::Map<Eigen::Matrix<Real, Eigen::Dynamic, 9>>;
 
-  // The three axes' interpolation weights of row r in node `node`'s cell.
-  void cellWeights(int node, Index r, Real* w) const {
-    const BoxTree& t = split_.tree;
-    const auto u = at(node);
-    const auto i = static_cast<size_t>(r);
-    const double inv = 1.0 / t.halfWidth[u];
-    const Real xyz[3] = {cloud_.x[i], cloud_.y[i], cloud_.z[i]};
-    for (int d = 0; d < 3; ++d) {
-      const Real xi = static_cast<Real>((static_cast<double>(xyz[d]) - t.centre[u][d]) * inv);
-      basis_.weights(std::clamp(xi, Real(-1), Real(1)), w + d * options_.order);
-    }
-  }
-
-  // Visits every interpolation point a of a cell with its weight
-  // s = w_x[ax] w_y[ay] w_z[az] (w from cellWeights).
-  template <class Visit>
-  void forEachPoint(const Real* w, Visit visit) const {
-    const int p = options_.order;
-    for (int ax = 0; ax < p; ++ax) {
-      for (int ay = 0; ay < p; ++ay) {
-        const Real wxy = w[ax] * w[p + ay];
-        for (int az = 0; az < p; ++az) visit((ax * p + ay) * p + az, wxy * w[2 * p + az]);
-      }
-    }
-  }
-
   // P2M: M_a = sum_j S_a(c_j) (A_j / pi) x_j n_j, 3 channels x 3 components,
   // per leaf as one product W^T Q (W: the rows' weights, #rows by P; Q: the
   // rows' 9 values), which vectorises where a loop over points and
@@ -613,41 +587,23 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   // frame, so the cell's 1/h^2).
   void leafWeights(int leaf, bool moments, RowWeights& out) const {
     const BoxTree& t = split_.tree;
-    const int p = options_.order;
     const auto u = at(leaf);
     const Index r0 = t.patchBegin[u], rows = t.patchEnd[u] - r0;
     out.resize(rows, points_);
     const double inv = 1.0 / t.halfWidth[u];
+    // M / h^2, halved: the Hessian's factor in the cell's units
+    const Real h2 = static_cast<Real>(0.5 * inv * inv);
     for (Index r = 0; r < rows; ++r) {
-      Real* s = out.row(r).data();
-      if (!moments) {
-        Real w[3 * kMaxChebyshevOrder];
-        cellWeights(leaf, r0 + r, w);
-        forEachPoint(w, [&](int a, Real value) { s[a] = value; });
-        continue;
-      }
       const auto i = static_cast<size_t>(r0 + r);
       const Real xyz[3] = {cloud_.x[i], cloud_.y[i], cloud_.z[i]};
-      Real w[3][kMaxChebyshevOrder], d[3][kMaxChebyshevOrder], dd[3][kMaxChebyshevOrder];
+      Real xi[3], m[6];
       for (int k = 0; k < 3; ++k) {
-        const Real xi = static_cast<Real>((static_cast<double>(xyz[k]) - t.centre[u][k]) * inv);
-        basis_.weightsAndDerivatives(std::clamp(xi, Real(-1), Real(1)), w[k], d[k], dd[k]);
+        xi[k] = std::clamp(static_cast<Real>((static_cast<double>(xyz[k]) - t.centre[u][k]) * inv), Real(-1), Real(1));
       }
-      // M / h^2, halved: the Hessian's factor (packed xx, xy, xz, yy, yz, zz)
-      const Real h2 = static_cast<Real>(0.5 * inv * inv);
-      const Real mxx = h2 * cloud_.moment[0][i], mxy = h2 * cloud_.moment[1][i], mxz = h2 * cloud_.moment[2][i],
-                 myy = h2 * cloud_.moment[3][i], myz = h2 * cloud_.moment[4][i], mzz = h2 * cloud_.moment[5][i];
-      for (int ax = 0; ax < p; ++ax) {
-        for (int ay = 0; ay < p; ++ay) {
-          for (int az = 0; az < p; ++az) {
-            s[(ax * p + ay) * p + az] =
-                w[0][ax] * w[1][ay] * w[2][az] + mxx * dd[0][ax] * w[1][ay] * w[2][az] +
-                myy * w[0][ax] * dd[1][ay] * w[2][az] + mzz * w[0][ax] * w[1][ay] * dd[2][az] +
-                2 * (mxy * d[0][ax] * d[1][ay] * w[2][az] + mxz * d[0][ax] * w[1][ay] * d[2][az] +
-                     myz * w[0][ax] * d[1][ay] * d[2][az]);
-          }
-        }
+      if (moments) {
+        for (size_t e = 0; e < 6; ++e) m[e] = h2 * cloud_.moment[e][i];
       }
+      basis_.cubeWeights(xi, moments ? m : nullptr, out.row(r).data());
     }
   }
 

@@ -23,6 +23,7 @@
 #include <memory>
 #include <string>
 
+#include "methods/chebyshev.hpp"
 #include "methods/direct.hpp"
 #include "methods/dual_tree.hpp"
 #include "visibility/shape_facing.hpp"
@@ -33,7 +34,6 @@ namespace radfmm {
 // together set the time; order and theta the error.
 constexpr int kDefaultLeafSize = 64;
 constexpr int kDefaultChebyshevOrder = 5;
-constexpr int kMaxChebyshevOrder = 10;  // p^6 M2L evaluations per far pair: beyond 10 it is never cheaper
 constexpr double kDefaultTheta = 0.5;
 // The mixed pairs' error budget per receiver, in units of y = F x (the
 // radiosity's): 1e-4 is a fortieth of the seed's visible 1/255 and a third
