@@ -38,6 +38,9 @@ solve() {
   [ "$3" = none ] || k=(--visibility-samples "$samples")
   # rays-block: rays with one sampled correction per receiver and leaf block (mlfmm)
   [ "$3" = rays-block ] && v=rays && k+=(--visibility-grain block)
+  # mlfmm without rays sums the band as it does with them (methods/band_model.hpp),
+  # so that its apply is the baseline of their overhead
+  [ "$2" = mlfmm ] && [ "$3" = none ] && k+=(--band sum)
   "$bin" solve -q --scene "scenes/$1.json" --n "$n" --method "$2" --visibility "$v" "${k[@]}" \
     --iterations 3 --out "$name.csv" --metrics "$name.json"
 }

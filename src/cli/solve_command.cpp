@@ -46,6 +46,7 @@ struct SolveArgs {
   double polygonThreshold = 0.0;  // not given: the --near-tol rule
   double nearTol = kDefaultNearTol;
   std::string farRule = farRuleName(FormFactorOptions{}.farRule);
+  std::string band;  // empty: not given (carry, or sum under visibility)
   std::string solver = "jacobi";
   std::string bicgstabChannels;  // empty: not given (stacked)
   int iterations = 0;
@@ -119,7 +120,7 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
     }
   }
   if (args.method != "mlfmm") {
-    for (const char* option : {"--leaf-size", "--order", "--theta", "--mixed-tol", "--mixed-order", "--m2l", "--m2l-tol"}) {
+    for (const char* option : {"--leaf-size", "--order", "--theta", "--mixed-tol", "--mixed-order", "--m2l", "--m2l-tol", "--band"}) {
       if (given(option)) {
         throw InputError(fmt::format("{} applies to --method mlfmm, not to --method {}", option, args.method));
       }
@@ -146,7 +147,18 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
   if (args.farRule != "point" && args.visibility != "none") {
     throw InputError("--far-rule moment is not modelled with visibility: use --visibility none (the default)");
   }
-  for (const char* option : {"--polygon-threshold", "--near-tol", "--far-rule"}) {
+  if (given("--band")) {
+    parseBandModel(args.band);  // an unknown value named as such first
+    if (args.farRule != "point" || given("--polygon-threshold")) {
+      throw InputError("--band applies to the --near-tol rule's band under --far-rule point, not to "
+                       "--far-rule moment or --polygon-threshold");
+    }
+    if (args.band == "carry" && args.visibility != "none") {
+      throw InputError("--band carry is not modelled with visibility (its correction removes the "
+                       "rule's F pair by pair): use --band sum, or --visibility none");
+    }
+  }
+  for (const char* option : {"--polygon-threshold", "--near-tol", "--far-rule", "--band"}) {
     if (given(option) && args.formFactor != "polygon") {
       throw InputError(fmt::format("{} applies to --form-factor polygon, not {}", option,
                                    args.formFactor));
@@ -285,6 +297,10 @@ void runSolve(SolveArgs args) {
   methodOptions.mlfmm.mixedTolerance = args.mixedTol;
   methodOptions.mlfmm.mixedOrder = parseMixedOrder(args.mixedOrder);
   setM2lMode(methodOptions.mlfmm, args.m2l, args.m2lTol);
+  // The band carried unless visibility's correction needs the rule pair by pair
+  methodOptions.mlfmm.band = !args.band.empty()        ? parseBandModel(args.band)
+                             : args.visibility != "none" ? BandModel::Sum
+                                                         : BandModel::Carry;
   validate(methodOptions.mlfmm);
   if (args.boxes < 0) throw InputError("--boxes must be >= 1 (or 0: chosen from N)");
   if (!(args.fitCutoff >= 0.0 && args.fitCutoff < 1.0)) {
@@ -486,6 +502,14 @@ void addSolveCommand(CLI::App& app) {
                   "it in its far field (P2M with the triangles' second moments) instead of a band of "
                   "pairs that grows as N^(5/3); --method direct or mlfmm only, --visibility none")
       ->capture_default_str();
+  cmd->add_option("--band", args->band,
+                  "mlfmm, --form-factor polygon by --near-tol, --far-rule point: how the band (the "
+                  "moment rule out to its edge) is summed. carry (default without visibility): the far "
+                  "field carries the moment rule, and so do the P2P pairs near some band edge, so the "
+                  "band is not summed pair by pair; the far field's pairs beyond the edge then get the "
+                  "moment rule instead of Eq. (2), within the rule's own modelled error there, and the "
+                  "sampled error counts it. sum (default with visibility): the band pair by pair, exact "
+                  "to the rule, its pairs growing as N^(5/3) (5.9 s an apply on scene B at 1e6)");
   cmd->add_option("--polygon-threshold", args->polygonThreshold,
                   "With --form-factor polygon, instead of --near-tol (issue 4's rule): pairs with "
                   "|c_i - c_j| < T * (longest edge of the source) are exact, Eq. (2) beyond; inf "

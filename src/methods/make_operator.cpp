@@ -29,6 +29,16 @@ void checkFarRuleMethod(const std::string& method, const FormFactorOptions& form
 
 namespace {
 
+// Whether mlfmm carries the polygon rule's band (methods/band_model.hpp):
+// the tolerance rule with a band, the point far rule, --band carry.
+bool carriesBand(const MethodOptions& options) {
+  const FormFactorOptions& f = options.formFactor;
+  if (options.method != "mlfmm" || options.mlfmm.band != BandModel::Carry) return false;
+  if (f.rule != FormFactorRule::Polygon || f.threshold > 0.0 || momentBase(f)) return false;
+  const NearRadii radii = nearRadii(f);
+  return radii.band > radii.exact;
+}
+
 // facing: the shapes' proof, for mlfmm and the near field (one for both).
 std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& options,
                                                       const Patches& patches, const ShapeFacing& facing) {
@@ -47,7 +57,8 @@ std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& optio
   }
   if (options.method == "mlfmm") {
     MlfmmOptions ml = options.mlfmm;
-    ml.sourceMoments = moments;
+    ml.sourceMoments = moments || carriesBand(options);
+    if (carriesBand(options)) ml.pointBeyondBand = nearRadii(options.formFactor);
     return makeMlfmm(patches, ml, options.precision, &facing);
   }
   for (BoxMethod m : {BoxMethod::PreFmmS, BoxMethod::PreFmmR, BoxMethod::Slfmm}) {
@@ -75,7 +86,7 @@ std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const
   if (options.formFactor.rule == FormFactorRule::Point) return op;
   // The near field for the same receivers as the method (one rank's share under MPI)
   return withNearField(std::move(op), patches, options.formFactor, options.precision,
-                       options.rows, &facing);
+                       options.rows, &facing, carriesBand(options));
 }
 
 }  // namespace radfmm

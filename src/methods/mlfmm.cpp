@@ -22,6 +22,7 @@
 #include "methods/m2l_per_offset.hpp"
 #include "methods/mixed_pairs.hpp"
 #include "methods/morton_partition.hpp"
+#include "methods/near_field_correction.hpp"
 #include "methods/occluded_lists.hpp"
 #include "methods/zero_by_shape.hpp"
 #include "surfaces/surface.hpp"
@@ -119,6 +120,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     }
     cloud_ = toPointCloud<Real>(s);
     if (options_.sourceMoments) setSecondMoments(cloud_, patches, frame, t.order);
+    if (options_.sourceMoments && options_.pointBeyondBand.band > 0.0) carryBand(patches, frame);
     patchRows_ = {t.patchBegin, t.patchEnd};
     compileDirect();
     setupLap("direct-lists", stage);
@@ -169,6 +171,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     RgbField ys = RgbField::Zero(n, 3);
 
     gatherList(cloud_, patchRows_, directTargets_, cloud_, weights_, directSources_, ys);
+    if (!directPointTargets_.empty()) {
+      gatherList(cloud_, patchRows_, directPointTargets_, pointCloud_, weights_, directPointSources_, ys);
+    }
     lap("P2P", timer);
     if (multipoleNodes_ > 0) {
       p2m();
@@ -202,10 +207,13 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   std::vector<StageTime> lastApplyStages() const override { return stages_; }
 
   std::size_t setupBytes() const override {
-    std::size_t bytes = cloud_.bytes() + sizeof(Real) * (multipoles_.size() + locals_.size());
+    std::size_t bytes = cloud_.bytes() + pointCloud_.bytes() + sizeof(double) * rowReach_.size() +
+                        sizeof(Real) * (multipoles_.size() + locals_.size());
     bytes += sizeof(int) * static_cast<std::size_t>(lists_.far.entries() + lists_.m2p.entries() +
                                                     lists_.p2l.entries() + lists_.direct.entries());
-    for (const Ranges& r : directSources_) bytes += sizeof(Ranges::value_type) * r.size();
+    for (const auto* list : {&directSources_, &directPointSources_}) {
+      for (const Ranges& r : *list) bytes += sizeof(Ranges::value_type) * r.size();
+    }
     if (perOffset_) bytes += perOffset_->bytes();
     return bytes;
   }
@@ -224,6 +232,8 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
         {"interpolation_points", points_},
         {"theta", options_.theta},
         {"source_moments", options_.sourceMoments},
+        // The polygon rule's band carried by the far field (methods/band_model.hpp)
+        {"band_carried", !rowReach_.empty()},
         {"tree",
          {{"normal_classes", split_.roots.size()},
           {"shared_cube", options_.sharedCube},
@@ -236,6 +246,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           {"far_m2p_entries", lists_.m2p.entries()},
           {"far_p2l_entries", lists_.p2l.entries()},
           {"direct_p2p_entries", lists_.direct.entries()},
+          {"direct_p2p_entries_point", directPointEntries_},
           {"node_pairs_visited", lists_.nodePairsVisited},
           {"multipole_nodes", multipoleNodes_},
           {"local_nodes", localNodes_}}},
@@ -403,6 +414,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
 
   // occludeFarField(ByBlocks)
   FarFieldOcclusionResult occlude(const FarFieldClassifier& classifier, bool blocks) {
+    // The visibility correction removes the rule's F pair by pair, which the
+    // carried band's far field does not hold beyond the edges (band_model.hpp)
+    if (!rowReach_.empty()) throw std::logic_error("mlfmm: visibility with the band carried (use BandModel::Sum)");
     Timer timer;
     const long long cap = static_cast<long long>(options_.leafSize) * options_.leafSize;
     const NodePairProof prove = [&](int a, int b) {
@@ -466,13 +480,49 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     return out;
   }
 
-  // The P2P lists compiled against the patch rows, and their targets
-  void compileDirect() {
-    directSources_ = compileList(lists_.direct, patchRows_);
-    directTargets_.clear();
-    for (int leaf : split_.tree.leaves) {
-      if (!lists_.direct.of(leaf).empty()) directTargets_.push_back(leaf);
+  // The carried band (methods/band_model.hpp): each row's band edge, and
+  // the sources as points for the P2P pairs beyond every edge.
+  void carryBand(const Patches& patches, const KernelFrame& frame) {
+    const BoxTree& t = split_.tree;
+    const Eigen::VectorXd size = triangleSizes(patches) / frame.scale;
+    rowReach_.resize(t.order.size());
+    for (size_t r = 0; r < t.order.size(); ++r) {
+      const double s = size(t.order[r]);
+      rowReach_[r] = options_.pointBeyondBand.bandAt(s) * s;
     }
+    pointCloud_.x = cloud_.x;
+    pointCloud_.y = cloud_.y;
+    pointCloud_.z = cloud_.z;
+    pointCloud_.nx = cloud_.nx;
+    pointCloud_.ny = cloud_.ny;
+    pointCloud_.nz = cloud_.nz;
+    pointCloud_.areaOverPi = cloud_.areaOverPi;
+  }
+
+  // The P2P lists compiled against the patch rows, and their targets: with
+  // the band carried, the leaf pairs beyond every source's band edge apart,
+  // as point pairs.
+  void compileDirect() {
+    const BoxTree& t = split_.tree;
+    directPointSources_.clear();
+    directPointEntries_ = 0;
+    if (rowReach_.empty()) {
+      directSources_ = compileList(lists_.direct, patchRows_);
+    } else {
+      const SplitDirectList split = splitAtBandEdge(lists_.direct, t, rowReach_);
+      directSources_ = compileList(split.moment, patchRows_);
+      directPointSources_ = compileList(split.point, patchRows_);
+      directPointEntries_ = split.point.entries();
+    }
+    const auto targetsOf = [&](const std::vector<Ranges>& compiled) {
+      std::vector<int> leaves;
+      for (int leaf : t.leaves) {
+        if (!compiled.empty() && !compiled[static_cast<size_t>(leaf)].empty()) leaves.push_back(leaf);
+      }
+      return leaves;
+    };
+    directTargets_ = targetsOf(directSources_);
+    directPointTargets_ = targetsOf(directPointSources_);
   }
 
   // Which nodes carry multipoles (the far sources and everything below
@@ -802,6 +852,13 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   SourceWeights<Real> weights_;
   NodeRows patchRows_;
   std::vector<Ranges> directSources_;
+  // The carried band (carryBand): each sorted row's band edge, the sources
+  // without moments, and the P2P lists beyond every edge (empty otherwise)
+  std::vector<double> rowReach_;
+  PointCloud<Real> pointCloud_;
+  std::vector<Ranges> directPointSources_;
+  std::vector<int> directPointTargets_;
+  Index directPointEntries_ = 0;
   std::vector<int> directTargets_, farTargets_, p2lTargets_, m2pTargets_, p2mLeaves_, l2pLeaves_;
   std::vector<std::vector<int>> m2mLevels_, l2lLevels_;  // inner nodes with multipoles; nodes taking their parent's local
   std::vector<int> mSlot_, lSlot_, octant_;

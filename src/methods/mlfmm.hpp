@@ -23,9 +23,11 @@
 #include <memory>
 #include <string>
 
+#include "methods/band_model.hpp"
 #include "methods/chebyshev.hpp"
 #include "methods/direct.hpp"
 #include "methods/dual_tree.hpp"
+#include "methods/form_factor_rule.hpp"
 #include "visibility/shape_facing.hpp"
 
 namespace radfmm {
@@ -106,6 +108,15 @@ struct MlfmmOptions {
   // makeOperator from the form factor. The mixed pairs' budget counts the
   // moment terms too (mixed_pairs.hpp).
   bool sourceMoments = false;
+  // How the polygon rule's band is summed under FarRule::Point
+  // (methods/band_model.hpp; `--band`): makeOperator reads it and, to carry
+  // the band, sets sourceMoments and pointBeyondBand.
+  BandModel band = BandModel::Carry;
+  // With sourceMoments: the rule's radii when the band is carried, so that
+  // P2P leaf pairs farther apart than every source's band edge
+  // (NearRadii::bandAt) take Eq. (2), the rule there; band == 0 (FarRule::Moment):
+  // every P2P pair takes the moment rule.
+  NearRadii pointBeyondBand{};
 };
 
 // --visibility-grain block: the segments that screen a node pair above

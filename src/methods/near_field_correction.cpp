@@ -20,6 +20,7 @@
 #include "kernel/form_factor.hpp"
 #include "kernel/polygon_form_factor.hpp"
 #include "kernel/triangle_quadrature.hpp"
+#include "methods/band_model.hpp"
 #include "methods/near_band.hpp"
 
 namespace radfmm {
@@ -133,12 +134,13 @@ class ExactNearFieldOperator final : public GatherOperator, public OperatorWrapp
   // C's row r is receiver firstRow + r (C holds a contiguous share of rows).
   ExactNearFieldOperator(std::unique_ptr<GatherOperator> inner, NearFieldCorrection correction,
                          std::unique_ptr<NearBand> band, FormFactorOptions options,
-                         Index firstRow = 0)
+                         Index firstRow = 0, bool carriedBand = false)
       : inner_(std::move(inner)),
         correction_(std::move(correction)),
         band_(std::move(band)),
         options_(options),
-        firstRow_(firstRow) {}
+        firstRow_(firstRow),
+        carriedBand_(carriedBand) {}
 
   std::string name() const override { return inner_->name(); }
 
@@ -197,9 +199,12 @@ class ExactNearFieldOperator final : public GatherOperator, public OperatorWrapp
       p["near_tol"] = options_.nearTol;
       p["near_exact_radius"] = radii.exact;
       // The band's outer radius for the largest sources (it grows for
-      // smaller ones); with the moment far rule it ends at the moment radius
-      p["near_band_radius"] = momentBase(options_) ? nearMomentRadius(options_) : radii.band;
+      // smaller ones); with the moment far rule, or the band carried by the
+      // inner operator (methods/band_model.hpp), it ends at the moment radius
+      const bool momentBand = momentBase(options_) || carriedBand_;
+      p["near_band_radius"] = momentBand ? nearMomentRadius(options_) : radii.band;
       p["far_rule"] = farRuleName(options_.farRule);
+      if (!momentBase(options_)) p["band_model"] = bandModelName(carriedBand_ ? BandModel::Carry : BandModel::Sum);
       p["near_band_pairs"] = band_ ? band_->pairs() : 0;
       p["near_band_candidates_zero_by_shape"] = band_ ? band_->candidatesZeroByShape() : 0;
       p["near_band_bytes"] = band_ ? band_->bytes() : 0;
@@ -219,6 +224,7 @@ class ExactNearFieldOperator final : public GatherOperator, public OperatorWrapp
   std::unique_ptr<NearBand> band_;
   FormFactorOptions options_;
   Index firstRow_;
+  bool carriedBand_;  // the inner operator carries the band (band_model.hpp)
   std::vector<StageTime> stages_;
 };
 
@@ -360,7 +366,7 @@ std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> in
                                               const Patches& patches,
                                               const FormFactorOptions& options,
                                               Precision precision, RowRange rows,
-                                              const ShapeFacing* given) {
+                                              const ShapeFacing* given, bool carriedBand) {
   const NearRadii radii = nearRadii(options);
   const Index begin = rows.begin, end = rows.end < 0 ? patches.size() : rows.end;
   if (begin < 0 || begin > end || end > patches.size()) {
@@ -392,14 +398,16 @@ std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> in
     // FarRule::Moment: the inner operator computes the moment rule for
     // every pair, so the band ends at the moment radius and its
     // quadratures subtract that rule (near_band.hpp)
+    // The same when the inner operator carries the band (band_model.hpp)
+    const bool momentBand = momentBase(options) || carriedBand;
     const double mid = nearMomentRadius(options);
     NearRadii reach = radii;
-    if (momentBase(options)) reach = NearRadii{radii.exact, mid};
+    if (momentBand) reach = NearRadii{radii.exact, mid};
     band = makeNearBand(patches, 0.0, nearFineRadius(options), mid, reach, precision, {begin, end},
-                        &facing, momentBase(options));
+                        &facing, momentBand);
   }
   return std::make_unique<ExactNearFieldOperator>(std::move(inner), std::move(correction),
-                                                  std::move(band), options, begin);
+                                                  std::move(band), options, begin, withBand && carriedBand);
 }
 
 }  // namespace radfmm

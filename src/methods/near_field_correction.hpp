@@ -72,10 +72,14 @@ std::unique_ptr<GatherOperator> withExactNearField(std::unique_ptr<GatherOperato
 // parallel/distributed_rows.hpp); each row's correction is the same to the
 // bit whatever the share, and the counts in parameters() are the share's.
 // facing: shapeFacing(patches) when the caller has it, else computed here.
+// carriedBand: `inner` computes the moment rule for every pair closer than
+// its source's band edge (mlfmm carrying the band, methods/band_model.hpp),
+// so the band ends at the moment radius, as under FarRule::Moment.
 std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> inner,
                                               const Patches& patches,
                                               const FormFactorOptions& options,
                                               Precision precision, RowRange rows = {},
-                                              const ShapeFacing* facing = nullptr);
+                                              const ShapeFacing* facing = nullptr,
+                                              bool carriedBand = false);
 
 }  // namespace radfmm

@@ -1,0 +1,62 @@
+#include "methods/band_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+
+namespace radfmm {
+
+BandModel parseBandModel(const std::string& name) {
+  if (name == "carry") return BandModel::Carry;
+  if (name == "sum") return BandModel::Sum;
+  throw InputError(fmt::format("--band '{}': must be carry or sum", name));
+}
+
+const char* bandModelName(BandModel model) { return model == BandModel::Carry ? "carry" : "sum"; }
+
+namespace {
+
+// The distance between two nodes' cubes (0 when they touch or overlap).
+double cubeGap(const BoxTree& tree, int a, int b) {
+  const auto ua = static_cast<size_t>(a), ub = static_cast<size_t>(b);
+  const double h = tree.halfWidth[ua] + tree.halfWidth[ub];
+  double g2 = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const double g = std::max(0.0, std::abs(tree.centre[ua][d] - tree.centre[ub][d]) - h);
+    g2 += g * g;
+  }
+  return std::sqrt(g2);
+}
+
+}  // namespace
+
+SplitDirectList splitAtBandEdge(const InteractionList& direct, const BoxTree& tree,
+                                std::span<const double> reach) {
+  // Each node's largest edge among its rows
+  std::vector<double> nodeReach(static_cast<size_t>(tree.nodes()), 0.0);
+  for (int node = 0; node < tree.nodes(); ++node) {
+    const auto u = static_cast<size_t>(node);
+    for (Index r = tree.patchBegin[u]; r < tree.patchEnd[u]; ++r) {
+      nodeReach[u] = std::max(nodeReach[u], reach[static_cast<size_t>(r)]);
+    }
+  }
+  SplitDirectList out;
+  const auto targets = static_cast<int>(direct.begin.size()) - 1;
+  out.moment.begin.assign(1, 0);
+  out.point.begin.assign(1, 0);
+  for (int t = 0; t < targets; ++t) {
+    for (int s : direct.of(t)) {
+      auto& list = cubeGap(tree, t, s) < nodeReach[static_cast<size_t>(s)] ? out.moment : out.point;
+      list.source.push_back(s);
+    }
+    out.moment.begin.push_back(out.moment.entries());
+    out.point.begin.push_back(out.point.entries());
+  }
+  return out;
+}
+
+}  // namespace radfmm
