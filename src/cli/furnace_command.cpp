@@ -32,7 +32,8 @@ struct FurnaceArgs {
   double polygonThreshold = 0.0;  // not given: the --near-tol rule
   double nearTol = kDefaultNearTol;
   std::string farRule = farRuleName(FormFactorOptions{}.farRule);
-  bool nearTolGiven = false, thresholdGiven = false, farRuleGiven = false;
+  std::string band = bandModelName(MlfmmOptions{}.band);
+  bool nearTolGiven = false, thresholdGiven = false, farRuleGiven = false, bandGiven = false;
   double rho = 0.5;
   int iterations = 6;
   std::string out, json;
@@ -77,6 +78,10 @@ void runFurnace(const FurnaceArgs& args) {
   }
   options.formFactor = parseFormFactorOptions(args.formFactor, args.polygonThreshold, args.nearTol, args.farRule);
   checkFarRuleMethod(args.method, options.formFactor);  // before any work
+  options.mlfmm.band = parseBandModel(args.band);
+  if (args.bandGiven && args.method != "mlfmm") {
+    throw InputError(fmt::format("--band applies to --method mlfmm, not to --method {}", args.method));
+  }
   if (!(args.rho > 0.0 && args.rho < 1.0)) throw InputError("--rho must be in (0, 1)");
   if (args.iterations < 1) throw InputError("--iterations must be >= 1");
 
@@ -180,6 +185,8 @@ void addFurnaceCommand(CLI::App& app) {
                   "Eq. (2) beyond (inf: all)");
   cmd->add_option("--far-rule", args->farRule, "point | moment: the rule beyond the moment radius (see `solve --help`)")
       ->capture_default_str();
+  cmd->add_option("--band", args->band, "mlfmm: carry | sum, how the band is summed (see `solve --help`)")
+      ->capture_default_str();
   cmd->add_option("--rho", args->rho, "Furnace reflectance, in (0, 1)")->capture_default_str();
   cmd->add_option("--iterations", args->iterations, "Furnace Jacobi steps")
       ->capture_default_str();
@@ -192,6 +199,7 @@ void addFurnaceCommand(CLI::App& app) {
     args->nearTolGiven = cmd->count("--near-tol") > 0;
     args->thresholdGiven = cmd->count("--polygon-threshold") > 0;
     args->farRuleGiven = cmd->count("--far-rule") > 0;
+    args->bandGiven = cmd->count("--band") > 0;
     runFurnace(*args);
   });
 }
