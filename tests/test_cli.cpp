@@ -46,6 +46,25 @@ TEST_F(Cli, BoxMethodWithSampledApplyError) {
   EXPECT_NE(r.err.find("sampled receivers"), std::string::npos) << r.err;
 }
 
+TEST_F(Cli, MlfmmCarryingTheBandReportsBothReferences) {
+  // mlfmm's default under the polygon rule carries the band
+  // (methods/band_model.hpp): its sampled error is against direct with the
+  // rule and, beside it, against the moment rule it carries; --band sum
+  // has the first alone. Both runs say which they did.
+  const auto file = write("s.json", scene(kPlate + "," + kOpposite));
+  for (const std::string band : {"carry", "sum"}) {
+    const auto metrics = dir_ / ("m-" + band + ".json");
+    const RunResult r = run("solve --scene " + file.string() + " --n 2000 --method mlfmm --band " + band +
+                            " --iterations 2 --sample-error 50 --out " + (dir_ / "r.csv").string() +
+                            " --metrics " + metrics.string());
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string m = slurp(metrics);
+    EXPECT_NE(m.find("\"band_model\": \"" + band + "\""), std::string::npos) << band;
+    EXPECT_EQ(m.find("\"against_moment_rule\"") != std::string::npos, band == "carry") << band;
+    EXPECT_EQ(r.err.find("against --far-rule moment") != std::string::npos, band == "carry") << r.err;
+  }
+}
+
 TEST_F(Cli, CompareRefusesDifferentScenes) {
   const auto file = write("s.json", scene(kPlate + "," + kOpposite));
   ASSERT_EQ(run("solve -q --scene " + file.string() + " --n 200 --iterations 1 --out " +

@@ -12,6 +12,12 @@ namespace radfmm {
 ErrorReport sampledApplyError(GatherOperator& op, const Patches& patches, const RgbField& x,
                               long count, const FormFactorOptions& formFactor,
                               const ReferenceCorrection& correction, bool overRanks) {
+  return sampledApplyErrors(op, patches, x, count, {&formFactor, 1}, correction, overRanks).front();
+}
+
+std::vector<ErrorReport> sampledApplyErrors(GatherOperator& op, const Patches& patches, const RgbField& x,
+                                            long count, std::span<const FormFactorOptions> formFactors,
+                                            const ReferenceCorrection& correction, bool overRanks) {
   std::vector<Index> all(static_cast<size_t>(patches.size()));
   std::iota(all.begin(), all.end(), Index{0});
   std::vector<Index> rows;
@@ -28,14 +34,18 @@ ErrorReport sampledApplyError(GatherOperator& op, const Patches& patches, const 
   const auto first = static_cast<size_t>(starts[me]), last = static_cast<size_t>(starts[me + 1]);
   const std::vector<Index> mine(rows.begin() + static_cast<std::ptrdiff_t>(first),
                                 rows.begin() + static_cast<std::ptrdiff_t>(last));
-  RgbField reference = RgbField::Zero(static_cast<Index>(rows.size()), 3);
-  if (!mine.empty()) {
-    RgbField part = directGatherRows(patches, mine, x, formFactor);
-    if (correction) part += correction(mine, x);
-    reference.middleRows(static_cast<Index>(first), static_cast<Index>(mine.size())) = part;
+  std::vector<ErrorReport> reports;
+  for (const FormFactorOptions& formFactor : formFactors) {
+    RgbField reference = RgbField::Zero(static_cast<Index>(rows.size()), 3);
+    if (!mine.empty()) {
+      RgbField part = directGatherRows(patches, mine, x, formFactor);
+      if (correction) part += correction(mine, x);
+      reference.middleRows(static_cast<Index>(first), static_cast<Index>(mine.size())) = part;
+    }
+    if (ranks > 1) allgatherRows(reference, starts);
+    reports.push_back(compareRadiosity(sampled, reference));
   }
-  if (ranks > 1) allgatherRows(reference, starts);
-  return compareRadiosity(sampled, reference);
+  return reports;
 }
 
 }  // namespace radfmm

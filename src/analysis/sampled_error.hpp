@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
 
 #include "analysis/errors.hpp"
@@ -33,5 +34,13 @@ using ReferenceCorrection = std::function<RgbField(const std::vector<Index>& row
 ErrorReport sampledApplyError(GatherOperator& op, const Patches& patches, const RgbField& x,
                               long count, const FormFactorOptions& formFactor,
                               const ReferenceCorrection& correction = {}, bool overRanks = false);
+
+// The same apply against several references, one report per form factor
+// (mlfmm carrying the band: against its rule, and against the moment rule
+// it carries, methods/band_model.hpp).
+std::vector<ErrorReport> sampledApplyErrors(GatherOperator& op, const Patches& patches, const RgbField& x,
+                                            long count, std::span<const FormFactorOptions> formFactors,
+                                            const ReferenceCorrection& correction = {},
+                                            bool overRanks = false);
 
 }  // namespace radfmm

@@ -80,11 +80,14 @@ struct SolveArgs {
 // The error of one apply F R at the solution, on sampled receivers.
 // Against direct with the run's visibility where it cast rays: the same
 // k segments per pair (under auto, for the shape pairs the audit left)
+// With the band carried (methods/band_model.hpp) also against direct with
+// the moment rule, which the carried operator follows but for its P2P
+// pairs beyond every band edge.
 nlohmann::json sampledApplyErrorJson(GatherOperator& op, const GeneratedScene& scene,
                                      const RgbField& r, long count,
                                      const FormFactorOptions& formFactor,
                                      const VisibilityOptions& visibility, bool rays,
-                                     const SharedShapeGeometries& shapes) {
+                                     const SharedShapeGeometries& shapes, bool carriedBand) {
   const Patches& patches = scene.patches;
   ReferenceCorrection correction;
   std::optional<OcclusionAudit> audit;
@@ -95,8 +98,20 @@ nlohmann::json sampledApplyErrorJson(GatherOperator& op, const GeneratedScene& s
     };
   }
   // Under mpirun every rank is here, with op split over them: the ranks share the reference too
-  nlohmann::json j = toJson(
-      sampledApplyError(op, patches, r, count, formFactor, correction, /*overRanks=*/true));
+  std::vector<FormFactorOptions> references{formFactor};
+  if (carriedBand) {
+    references.push_back(formFactor);
+    references.back().farRule = FarRule::Moment;
+  }
+  const std::vector<ErrorReport> reports =
+      sampledApplyErrors(op, patches, r, count, references, correction, /*overRanks=*/true);
+  nlohmann::json j = toJson(reports.front());
+  if (carriedBand) {
+    j["against_moment_rule"] = toJson(reports.back());
+    j["against_moment_rule"]["what"] =
+        "the same apply against the direct sum with --far-rule moment (the rule the carried band's far "
+        "field follows beyond the band's edge)";
+  }
   j["seed"] = kSampleSeed;
   j["what"] = rays ? fmt::format("one apply y = F R at the solution R, on sampled receivers, against the "
                                  "direct sum with --visibility {} (k = {})",
@@ -438,11 +453,17 @@ void runSolve(SolveArgs args) {
   nlohmann::json sampled;
   if (args.sampleError > 0) {
     sampled = sampledApplyErrorJson(*op, scene, result.radiosity, args.sampleError,
-                                    methodOptions.formFactor, visibility, decided.rays, shapes);
+                                    methodOptions.formFactor, visibility, decided.rays, shapes,
+                                    carriesBand(methodOptions));
     if (!args.quiet) {
       fmt::print(stderr, "apply error on {} sampled receivers: max abs {:.3e}, rel L2 {:.3e}\n",
                  sampled["patches"].get<long>(), sampled["all"]["max_abs"].get<double>(),
                  sampled["all"]["rel_l2"].get<double>());
+      if (sampled.contains("against_moment_rule")) {
+        const auto& m = sampled["against_moment_rule"]["all"];
+        fmt::print(stderr, "  against --far-rule moment (the band carried): max abs {:.3e}, rel L2 {:.3e}\n",
+                   m["max_abs"].get<double>(), m["rel_l2"].get<double>());
+      }
     }
   }
   if (!args.quiet && result.converged) {

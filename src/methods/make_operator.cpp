@@ -27,10 +27,6 @@ void checkFarRuleMethod(const std::string& method, const FormFactorOptions& form
                                method));
 }
 
-namespace {
-
-// Whether mlfmm carries the polygon rule's band (methods/band_model.hpp):
-// the tolerance rule with a band, the point far rule, --band carry.
 bool carriesBand(const MethodOptions& options) {
   const FormFactorOptions& f = options.formFactor;
   if (options.method != "mlfmm" || options.mlfmm.band != BandModel::Carry) return false;
@@ -38,6 +34,8 @@ bool carriesBand(const MethodOptions& options) {
   const NearRadii radii = nearRadii(f);
   return radii.band > radii.exact;
 }
+
+namespace {
 
 // facing: the shapes' proof, for mlfmm and the near field (one for both).
 std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& options,

@@ -30,6 +30,10 @@ const std::vector<std::string>& methodNames();
 // moment rule: direct and mlfmm; an unknown method named as such).
 void checkFarRuleMethod(const std::string& method, const FormFactorOptions& formFactor);
 
+// Whether makeOperator gives mlfmm the band carried (methods/band_model.hpp):
+// mlfmm, --band carry, the polygon rule by --near-tol with a band, --far-rule point.
+bool carriesBand(const MethodOptions& options);
+
 // Throws InputError for an unknown method (listing the known ones). With the
 // polygon form factor the method (a point-rule operator) is wrapped with the
 // exact near field (methods/near_field_correction.hpp). shapes: the solve's
