@@ -116,9 +116,11 @@ TEST(BandModel, CarriedDiffersFromTheMomentRuleByThePointPairsAlone) {
   // field) the difference is at most the tail bound (the moment term summed
   // over every source beyond its edge) plus 1e-12 of the row for rounding;
   // it is not zero (the point pairs are used). Measured: largest difference
-  // 1.5e-6, largest bound 2.0e-4. P2M without the moments makes it 4.0e-4
-  // and fails, as would point pairs inside an edge (a split at half the
-  // edges fails here and in the test above).
+  // 1.5e-6, largest bound 2.0e-4. P2M without the moments in the carried
+  // operator alone makes it 4.0e-4 and fails. Point pairs inside the edges
+  // fail here when many (a split at a tenth of the edges); a split at half
+  // the edges stays within this loose bound (1.1e-4), and only the split
+  // test above catches it.
   const Patches& p = testing::cachedScene("b.json", 5000).patches;
   const RgbField x = testField(p.size());
   MethodOptions o;

@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <span>
 #include <vector>
 
 #include "kernel/p2p.hpp"
@@ -21,6 +22,8 @@
 #include "methods/near_field_correction.hpp"
 #include "methods/near_rule.hpp"
 #include "scene/random_patches.hpp"
+#include "scene/generate.hpp"
+#include "scene/scene_file.hpp"
 #include "scene_fields.hpp"
 #include "small_tree_options.hpp"
 
@@ -119,6 +122,95 @@ TEST(FarRule, PairLoopsTakeTheMomentRuleWhereTheSourcesHaveMoments) {
   }
   // The moment term is not negligible here, so the comparison can fail
   EXPECT_GT(largestShare, 1e-3);
+}
+
+TEST(FarRule, PairLoopsRampTheMomentTermBySize) {
+  // With setMomentRamp the loops weight each pair's moment term by
+  // momentRamp(r^2 / size_j^2) (0 inside half a size, 1 beyond one): the
+  // scalar point + ramp * moment term of every pair to 1e-12 of the row, in
+  // double, on the same random triangles as above (many pairs within a
+  // size). Without the ramp in the reference the rows differ by more than
+  // 1e-6 of the row somewhere (asserted), so the test sees the ramp.
+  const Patches p = randomPatches(300, 11, 0.05);
+  const KernelFrame frame = kernelFrame(p);
+  PointCloud<double> cloud = makePointCloud<double>(p, frame);
+  setSecondMoments(cloud, p, frame);
+  const Eigen::VectorXd sizes = triangleSizes(p) / frame.scale;
+  setMomentRamp(cloud, std::span<const double>(sizes.data(), static_cast<size_t>(sizes.size())));
+  const RgbField x = testField(p.size());
+  SourceWeights<double> w;
+  setWeights(cloud, x, w);
+  double largestRampEffect = 0.0;
+  for (Index i = 0; i < p.size(); i += 7) {
+    const auto u = static_cast<size_t>(i);
+    const double ci[3] = {cloud.x[u], cloud.y[u], cloud.z[u]}, ni[3] = {cloud.nx[u], cloud.ny[u], cloud.nz[u]};
+    double ramped[3] = {0, 0, 0}, unramped[3] = {0, 0, 0};
+    for (Index j = 0; j < p.size(); ++j) {
+      if (j == i) continue;
+      double v[9];
+      frameTriangle(p, frame, j, v);
+      const auto k = static_cast<size_t>(j);
+      const double nj[3] = {cloud.nx[k], cloud.ny[k], cloud.nz[k]}, cj[3] = {cloud.x[k], cloud.y[k], cloud.z[k]};
+      const double area = frame.areaFromWorld(p.area(j));
+      const double f0 = pointFormFactor(ci, ni, cj, nj, area), fm = momentFormFactor(ci, ni, v, nj, area);
+      const double r2 = (cj[0] - ci[0]) * (cj[0] - ci[0]) + (cj[1] - ci[1]) * (cj[1] - ci[1]) + (cj[2] - ci[2]) * (cj[2] - ci[2]);
+      const double ramp = momentRamp(r2 / (sizes(j) * sizes(j)));
+      for (int c = 0; c < 3; ++c) ramped[c] += (f0 + ramp * (fm - f0)) * x(j, c), unramped[c] += fm * x(j, c);
+    }
+    double out[3];
+    p2pGather(ci[0], ci[1], ci[2], ni[0], ni[1], ni[2], cloud, w, 0, cloud.size(), out);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(out[c], ramped[c], 1e-12 * std::abs(ramped[c]) + 1e-15) << "row " << i;
+      if (ramped[c] > 0) largestRampEffect = std::max(largestRampEffect, std::abs(unramped[c] - ramped[c]) / ramped[c]);
+    }
+  }
+  EXPECT_GT(largestRampEffect, 1e-6);
+}
+
+TEST(FarRule, StackedSurfacesKeepFloatPrecision) {
+  // Two facing unit plates 1e-3 apart (centres far closer than the
+  // triangles' size, about 0.03): the moment term of their pairs would be
+  // (size / gap)^2 = 900 times the pair's factor, all lost in float. With
+  // the ramp, mlfmm's carried band and direct under --far-rule moment in
+  // float are within the point base's float error of the double
+  // reference. Measured at N = 2,000 (max abs over 200 sampled receivers,
+  // x in [0.2, 1]): carried band 1.0e-4, direct moment 8.3e-5, --band sum
+  // 9.0e-5; without the ramp (momentRamp 1 everywhere) 1.2e-2 for both.
+  // Asserted: at most 3x sum's and 2e-4.
+  const Patches p = generateScene(parseScene(R"({"format": "radfmm-scene", "version": 1, "shapes": [
+      {"type": "quad", "reflectance": [0.5, 0.5, 0.5], "emission": [1, 1, 1],
+       "corners": [[0,0,0], [1,0,0], [1,1,0], [0,1,0]]},
+      {"type": "quad", "reflectance": [0.5, 0.5, 0.5],
+       "corners": [[0,0,0.001], [0,1,0.001], [1,1,0.001], [1,0,0.001]]}]})",
+                                              "stacked", "."),
+                                   2000)
+                          .patches;
+  const RgbField x = testField(p.size());
+  std::vector<Index> rows;
+  for (Index i = 0; i < p.size(); i += 10) rows.push_back(i);
+  const auto worst = [&](const MethodOptions& o) {
+    const RgbField y = applyOnce(*makeOperator(o, p), x);
+    const RgbField reference = directGatherRows(p, rows, x, o.formFactor);
+    double e = 0.0;
+    for (size_t k = 0; k < rows.size(); ++k) {
+      e = std::max(e, (y.row(rows[k]) - reference.row(static_cast<Index>(k))).cwiseAbs().maxCoeff());
+    }
+    return e;
+  };
+  MethodOptions o;
+  o.method = "mlfmm";
+  o.mlfmm.band = BandModel::Sum;
+  const double sum = worst(o);
+  o.mlfmm.band = BandModel::Carry;
+  const double carried = worst(o);
+  o.method = "direct";
+  o.formFactor.farRule = FarRule::Moment;
+  const double direct = worst(o);
+  std::cout << "max abs: sum " << sum << ", carried " << carried << ", direct moment " << direct << "\n";
+  EXPECT_LT(carried, std::max(3.0 * sum, 1e-6));
+  EXPECT_LT(direct, std::max(3.0 * sum, 1e-6));
+  EXPECT_LT(carried, 2e-4);
+  EXPECT_LT(direct, 2e-4);
 }
 
 TEST(FarRule, DirectIsTheRulePairByPair) {

@@ -125,7 +125,7 @@ void expectEveryPairExactlyOnce(const BoxTree& t, const OctreeLists& lists, cons
 // half-widths (geometry, independent of the integer cells): <= 0 when the
 // closed cubes meet. Rounding is 1e-12 of the root; a gap between
 // non-adjacent nodes is at least the finer node's side.
-double cubeGap(const BoxTree& t, int a, int b) {
+double axisGap(const BoxTree& t, int a, int b) {
   const Vec3 d = (t.centre[at(a)] - t.centre[at(b)]).cwiseAbs();
   return d.maxCoeff() - t.halfWidth[at(a)] - t.halfWidth[at(b)];
 }
@@ -136,10 +136,10 @@ void expectListShapes(const BoxTree& t, const OctreeLists& l) {
   for (int b = 0; b < t.nodes(); ++b) {
     for (int s : l.u.of(b)) {
       EXPECT_TRUE(t.isLeaf(s) && adjacent(t, b, s));
-      EXPECT_LE(cubeGap(t, b, s), rounding) << "U: cubes meet";
+      EXPECT_LE(axisGap(t, b, s), rounding) << "U: cubes meet";
     }
-    for (int s : l.v.of(b)) EXPECT_GE(cubeGap(t, b, s), 2 * t.halfWidth[at(b)] - rounding) << "V: one box apart";
-    for (int s : l.w.of(b)) EXPECT_GE(cubeGap(t, b, s), 2 * t.halfWidth[at(s)] - rounding) << "W: separated";
+    for (int s : l.v.of(b)) EXPECT_GE(axisGap(t, b, s), 2 * t.halfWidth[at(b)] - rounding) << "V: one box apart";
+    for (int s : l.w.of(b)) EXPECT_GE(axisGap(t, b, s), 2 * t.halfWidth[at(s)] - rounding) << "W: separated";
     if (!t.isLeaf(b)) {
       EXPECT_TRUE(l.u.of(b).empty());
       EXPECT_TRUE(l.w.of(b).empty());

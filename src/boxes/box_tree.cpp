@@ -1,6 +1,20 @@
 #include "boxes/box_tree.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace radfmm {
+
+double cubeGap(const BoxTree& tree, int a, int b) {
+  const auto ua = static_cast<size_t>(a), ub = static_cast<size_t>(b);
+  const double h = tree.halfWidth[ua] + tree.halfWidth[ub];
+  double g2 = 0.0;
+  for (int d = 0; d < 3; ++d) {
+    const double g = std::max(0.0, std::abs(tree.centre[ua][d] - tree.centre[ub][d]) - h);
+    g2 += g * g;
+  }
+  return std::sqrt(g2);
+}
 
 BoxTree oneLevelTree(const BoxGrid& grid) {
   BoxTree t;

@@ -33,6 +33,10 @@ struct BoxTree {
   }
 };
 
+// The distance between two nodes' cubes (centre +- halfWidth; 0 when they
+// touch or overlap): no patch centre of one is closer to one of the other.
+double cubeGap(const BoxTree& tree, int a, int b);
+
 // The grid's boxes as the leaves (level 1) of a root at level 0: leaf l is
 // grid box l, node l + 1, with the grid's cell coordinates and patch ranges.
 BoxTree oneLevelTree(const BoxGrid& grid);

@@ -78,10 +78,8 @@ void runFurnace(const FurnaceArgs& args) {
   }
   options.formFactor = parseFormFactorOptions(args.formFactor, args.polygonThreshold, args.nearTol, args.farRule);
   checkFarRuleMethod(args.method, options.formFactor);  // before any work
+  if (args.bandGiven) checkBandOption(args.band, args.method, options.formFactor, /*visibility=*/false);
   options.mlfmm.band = parseBandModel(args.band);
-  if (args.bandGiven && args.method != "mlfmm") {
-    throw InputError(fmt::format("--band applies to --method mlfmm, not to --method {}", args.method));
-  }
   if (!(args.rho > 0.0 && args.rho < 1.0)) throw InputError("--rho must be in (0, 1)");
   if (args.iterations < 1) throw InputError("--iterations must be >= 1");
 

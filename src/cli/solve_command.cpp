@@ -159,25 +159,19 @@ void checkOptionsAgree(const CLI::App& cmd, const SolveArgs& args) {
     probe.farRule = parseFarRule(args.farRule);
     checkFarRuleMethod(args.method, probe);
   }
-  if (args.farRule != "point" && args.visibility != "none") {
-    throw InputError("--far-rule moment is not modelled with visibility: use --visibility none (the default)");
-  }
-  if (given("--band")) {
-    parseBandModel(args.band);  // an unknown value named as such first
-    if (args.farRule != "point" || given("--polygon-threshold")) {
-      throw InputError("--band applies to the --near-tol rule's band under --far-rule point, not to "
-                       "--far-rule moment or --polygon-threshold");
-    }
-    if (args.band == "carry" && args.visibility != "none") {
-      throw InputError("--band carry is not modelled with visibility (its correction removes the "
-                       "rule's F pair by pair): use --band sum, or --visibility none");
-    }
-  }
   for (const char* option : {"--polygon-threshold", "--near-tol", "--far-rule", "--band"}) {
     if (given(option) && args.formFactor != "polygon") {
       throw InputError(fmt::format("{} applies to --form-factor polygon, not {}", option,
                                    args.formFactor));
     }
+  }
+  if (args.farRule != "point" && args.visibility != "none") {
+    throw InputError("--far-rule moment is not modelled with visibility: use --visibility none (the default)");
+  }
+  if (given("--band")) {
+    checkBandOption(args.band, args.method,
+                    parseFormFactorOptions(args.formFactor, args.polygonThreshold, args.nearTol, args.farRule),
+                    args.visibility != "none");
   }
   for (const char* option : {"--visibility-samples", "--visibility-memory", "--visibility-grain"}) {
     if (given(option) && args.visibility == "none") {
@@ -527,8 +521,9 @@ void addSolveCommand(CLI::App& app) {
                   "mlfmm, --form-factor polygon by --near-tol, --far-rule point: how the band (the "
                   "moment rule out to its edge) is summed. carry (default without visibility): the far "
                   "field carries the moment rule, and so do the P2P pairs near some band edge, so the "
-                  "band is not summed pair by pair; the far field's pairs beyond the edge then get the "
-                  "moment rule instead of Eq. (2), within the rule's own modelled error there, and the "
+                  "band is not summed pair by pair; the far field's pairs beyond the edge, and those P2P "
+                  "pairs near some edge, then get the moment rule instead of Eq. (2), within the rule's "
+                  "own modelled error there, and the "
                   "sampled error counts it. sum (default with visibility): the band pair by pair, exact "
                   "to the rule, its pairs growing as N^(5/3) (5.9 s an apply on scene B at 1e6)");
   cmd->add_option("--polygon-threshold", args->polygonThreshold,

@@ -47,20 +47,24 @@ struct MomentArrays {
   const Real* __restrict yy = nullptr;
   const Real* __restrict yz = nullptr;
   const Real* __restrict zz = nullptr;
+  const Real* __restrict invSize2 = nullptr;  // the ramp's 1 / size^2
   explicit MomentArrays(const PointCloud<Real>& s) {
     if (!s.hasMoments()) return;
     xx = s.moment[0].data(), xy = s.moment[1].data(), xz = s.moment[2].data();
     yy = s.moment[3].data(), yz = s.moment[4].data(), zz = s.moment[5].data();
+    invSize2 = s.momentInvSize2.data();
   }
 };
 
 // The moment rule's term of source j (1/2 H : M, kernel/triangle_quadrature's
-// momentCorrection), for pair loops whose sources have moments.
+// momentCorrection) times its ramp (momentRamp), for pair loops whose
+// sources have moments.
 template <typename Real>
 inline Real momentTerm(Real dx, Real dy, Real dz, Real nix, Real niy, Real niz, Real njx, Real njy, Real njz,
                        const MomentArrays<Real>& m, Index j) {
-  return momentCorrection(dx, dy, dz, nix, niy, niz, njx, njy, njz, m.xx[j], m.xy[j], m.xz[j], m.yy[j], m.yz[j],
-                          m.zz[j], m.xx[j] + m.yy[j] + m.zz[j]);
+  const Real ramp = momentRamp((dx * dx + dy * dy + dz * dz) * m.invSize2[j]);
+  return ramp * momentCorrection(dx, dy, dz, nix, niy, niz, njx, njy, njz, m.xx[j], m.xy[j], m.xz[j], m.yy[j],
+                                 m.yz[j], m.zz[j], m.xx[j] + m.yy[j] + m.zz[j]);
 }
 
 template <bool Moments, typename Real>

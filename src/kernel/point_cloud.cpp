@@ -43,6 +43,7 @@ void setSecondMoments(PointCloud<Real>& cloud, const Patches& patches, const Ker
                       std::span<const Index> order) {
   const auto n = static_cast<std::size_t>(cloud.size());
   for (auto& m : cloud.moment) m.resize(n);
+  cloud.momentInvSize2.assign(n, static_cast<Real>(kNoMomentRamp));
   for (std::size_t r = 0; r < n; ++r) {
     double m[6];
     secondMomentInFrame(patches, frame, order.empty() ? static_cast<Index>(r) : order[r], m);

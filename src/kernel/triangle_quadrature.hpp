@@ -117,6 +117,26 @@ inline Real momentCorrection(Real dx, Real dy, Real dz, Real nix, Real niy, Real
   return (u > Real(0) && v > Real(0)) ? g : Real(0);
 }
 
+// The moment base's ramp (issue 11): an operator that adds the moment term
+// to Eq. (2) for every pair (FarRule::Moment, or mlfmm carrying the band)
+// weights it by momentRamp(r^2 / size_j^2): 0 closer than
+// kMomentRampInner source sizes, 1 beyond kMomentRampOuter, linear in r^2
+// between. The term grows as (size / r)^2 times the pair's factor, so at
+// stacked facing surfaces (r far below the size) float would lose it all;
+// every pair closer than kMomentRampOuter sizes is inside the exact radius
+// (kMinExactRadius), where C replaces the base by the exact rule anyway
+// (C subtracts the same ramped base). Continuous, so that a float loop and
+// C in double agree to rounding wherever they put a pair.
+constexpr double kMomentRampInner = 0.5;
+constexpr double kMomentRampOuter = 1.0;
+template <typename Real>
+inline Real momentRamp(Real q) {
+  constexpr double inner2 = kMomentRampInner * kMomentRampInner, outer2 = kMomentRampOuter * kMomentRampOuter;
+  constexpr Real a = static_cast<Real>(1.0 / (outer2 - inner2)), b = static_cast<Real>(inner2 / (outer2 - inner2));
+  const Real w = q * a - b;
+  return w < Real(0) ? Real(0) : (w > Real(1) ? Real(1) : w);
+}
+
 // The band rule for one pair, in double: receiver point x, normal n; source
 // triangle v with unit normal nj and area. The scalar reference for tests.
 inline double quadratureFormFactor(const double x[3], const double n[3], const double v[9],

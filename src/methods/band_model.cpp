@@ -18,22 +18,6 @@ BandModel parseBandModel(const std::string& name) {
 
 const char* bandModelName(BandModel model) { return model == BandModel::Carry ? "carry" : "sum"; }
 
-namespace {
-
-// The distance between two nodes' cubes (0 when they touch or overlap).
-double cubeGap(const BoxTree& tree, int a, int b) {
-  const auto ua = static_cast<size_t>(a), ub = static_cast<size_t>(b);
-  const double h = tree.halfWidth[ua] + tree.halfWidth[ub];
-  double g2 = 0.0;
-  for (int d = 0; d < 3; ++d) {
-    const double g = std::max(0.0, std::abs(tree.centre[ua][d] - tree.centre[ub][d]) - h);
-    g2 += g * g;
-  }
-  return std::sqrt(g2);
-}
-
-}  // namespace
-
 SplitDirectList splitAtBandEdge(const InteractionList& direct, const BoxTree& tree,
                                 std::span<const double> reach) {
   // Each node's largest edge among its rows

@@ -12,13 +12,20 @@
 //          sources' second moments, as under FarRule::Moment), and so do the
 //          P2P leaf pairs closer than some source's band edge; P2P leaf
 //          pairs farther than every source's edge take Eq. (2), the rule
-//          there. The band then holds only the 6- and 4-point rules' parts,
-//          inside the moment radius. What differs from the rule is the far
-//          field's pairs beyond the edge, which get the moment rule instead
-//          of Eq. (2): per pair at most the point rule's modelled error at
+//          there. What is left of the band, inside the moment radius, is
+//          precomputed in C (near_field_correction.hpp, NearBase::Moment):
+//          a few pairs a patch. What differs from the rule is the far
+//          field's pairs beyond the edge, and those of P2P leaf pairs near
+//          some edge, which get the moment rule instead of Eq. (2): per
+//          pair at most the point rule's modelled error at
 //          the edge (near-tol, tightened for small sources), the rule's own
 //          tolerance, and the moment rule is the more accurate of the two.
 //          mlfmm's sampled error, against direct with the rule, includes it.
+//
+// The moment term is ramped off inside a source size (kernel/
+// triangle_quadrature.hpp, momentRamp), so that stacked facing surfaces
+// keep float's precision, and far passes are refused closer than that
+// (FarCosts::minFarGap).
 //
 // Carry applies to mlfmm without visibility (the visibility correction
 // removes the rule's F pair by pair); elsewhere the band is summed.

@@ -31,7 +31,13 @@ class DirectOperator final : public GatherOperator {
     if (begin_ < 0 || begin_ > end_ || end_ > patches.size()) {
       throw std::invalid_argument("DirectOperator: rows outside the patches");
     }
-    if (moments) setSecondMoments(cloud_, patches, kernelFrame(patches));
+    if (moments) {
+      // The moment term ramped by size (momentRamp), as C assumes
+      const KernelFrame frame = kernelFrame(patches);
+      setSecondMoments(cloud_, patches, frame);
+      const Eigen::VectorXd sizes = triangleSizes(patches) / frame.scale;
+      setMomentRamp(cloud_, std::span<const double>(sizes.data(), static_cast<size_t>(sizes.size())));
+    }
   }
 
   std::string name() const override { return "direct"; }

@@ -302,7 +302,8 @@ class Traversal {
 
   bool separated(int target, int source) const {
     const double r = std::sqrt(3.0) * (t_.halfWidth[at(target)] + t_.halfWidth[at(source)]);
-    return r <= theta_ * (t_.centre[at(target)] - t_.centre[at(source)]).norm();
+    if (!(r <= theta_ * (t_.centre[at(target)] - t_.centre[at(source)]).norm())) return false;
+    return costs_.minFarGap.empty() || cubeGap(t_, target, source) >= costs_.minFarGap[at(source)];
   }
 
   // The target's leaves each gather the source's patches.

@@ -28,6 +28,7 @@
 // dropped, admitted, far or direct node pair (the counts add up to N^2).
 
 #include <utility>
+#include <span>
 #include <vector>
 
 #include "boxes/admissibility.hpp"
@@ -53,6 +54,12 @@ struct FarCosts {
   double m2lShare;
   // Whether P2L may be chosen (mlfmm's sources with moments have no P2L)
   bool p2l = true;
+  // Empty, or per source node the least distance between the two nodes'
+  // cubes for a far pass (mlfmm's sources with moments: kMomentRampOuter
+  // times the node's largest triangle, so that every far pair has the
+  // whole moment term, as P2M gives it; kernel/triangle_quadrature's
+  // momentRamp). Closer pairs are refined as if not separated.
+  std::span<const double> minFarGap;
   // From a tensor cost alone (what the tests ask for): M2L on the fly
   FarCosts(double tensorCost = kTensorCostPerPair, double m2lShareOfTensors = 1.0)  // NOLINT: implicit
       : tensor(tensorCost), m2lShare(m2lShareOfTensors) {}

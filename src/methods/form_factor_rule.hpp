@@ -47,13 +47,14 @@ enum class FormFactorRule { Point, Polygon };
 //           the band's pairs grow as N^(5/3), and an edge at a pair distance
 //           cannot be carried by a far-field expansion). The methods then
 //           compute the moment rule for every pair (point + 1/2 H : M, M the
-//           source triangle's second moment) and the band only the 6- and
-//           4-point rules' differences from it, inside the moment radius.
+//           source triangle's second moment), and the near correction C
+//           holds the rule inside the moment radius minus it (exact and
+//           the 6- and 4-point rules, precomputed: NearBase::Moment).
 //           direct and mlfmm only (mlfmm's far field takes M in its P2M).
-//           In float, facing triangles whose centres are far closer than
-//           their size (stacked surfaces) lose (size / gap)^2 more precision
-//           than under the point base: the base's moment term there is large
-//           and the band removes it again; use --precision double there.
+//           The base's moment term is ramped off inside a source size
+//           (momentRamp, kernel/triangle_quadrature.hpp): it grows as
+//           (size / r)^2 times the pair's factor, and at stacked facing
+//           surfaces float would lose the pair to it.
 enum class FarRule { Point, Moment };
 FarRule parseFarRule(const std::string& name);  // "point" | "moment"
 const char* farRuleName(FarRule rule);

@@ -27,6 +27,27 @@ void checkFarRuleMethod(const std::string& method, const FormFactorOptions& form
                                method));
 }
 
+void checkBandOption(const std::string& band, const std::string& method, const FormFactorOptions& f,
+                     bool visibility) {
+  const BandModel model = parseBandModel(band);  // an unknown value named as such first
+  if (method != "mlfmm") throw InputError(fmt::format("--band applies to --method mlfmm, not to --method {}", method));
+  if (f.rule != FormFactorRule::Polygon) {
+    throw InputError(fmt::format("--band applies to --form-factor polygon, not {}", formFactorRuleName(f.rule)));
+  }
+  if (f.threshold > 0.0 || momentBase(f)) {
+    throw InputError("--band applies to the --near-tol rule's band under --far-rule point, not to "
+                     "--far-rule moment or --polygon-threshold");
+  }
+  const NearRadii radii = nearRadii(f);
+  if (!(radii.band > radii.exact)) {
+    throw InputError(fmt::format("--band: --near-tol {} leaves no quadrature band to sum or carry", f.nearTol));
+  }
+  if (model == BandModel::Carry && visibility) {
+    throw InputError("--band carry is not modelled with visibility (its correction removes the "
+                     "rule's F pair by pair): use --band sum, or --visibility none");
+  }
+}
+
 bool carriesBand(const MethodOptions& options) {
   const FormFactorOptions& f = options.formFactor;
   if (options.method != "mlfmm" || options.mlfmm.band != BandModel::Carry) return false;

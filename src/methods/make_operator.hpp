@@ -30,6 +30,13 @@ const std::vector<std::string>& methodNames();
 // moment rule: direct and mlfmm; an unknown method named as such).
 void checkFarRuleMethod(const std::string& method, const FormFactorOptions& formFactor);
 
+// An InputError naming --band unless `band` ("carry" | "sum") applies: mlfmm,
+// the polygon rule by --near-tol with a quadrature band, --far-rule point,
+// and carry only without visibility (its correction removes the rule's F
+// pair by pair).
+void checkBandOption(const std::string& band, const std::string& method, const FormFactorOptions& formFactor,
+                     bool visibility);
+
 // Whether makeOperator gives mlfmm the band carried (methods/band_model.hpp):
 // mlfmm, --band carry, the polygon rule by --near-tol with a band, --far-rule point.
 bool carriesBand(const MethodOptions& options);

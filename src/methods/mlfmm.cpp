@@ -102,6 +102,19 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       byShape_ = std::make_unique<ZeroByShape>(zeroByShape(t, patches, facing ? *facing : shapeFacing(patches)));
     }
     setupLap("zero-by-shape", stage);
+    // Source moments: each row's size (the moment term's ramp) and each
+    // node's least far gap (FarCosts::minFarGap)
+    if (options_.sourceMoments) {
+      const Eigen::VectorXd size = triangleSizes(patches) / frame.scale;
+      rowSize_.resize(static_cast<size_t>(n));
+      for (Index r = 0; r < n; ++r) rowSize_[static_cast<size_t>(r)] = size(t.order[static_cast<size_t>(r)]);
+      minFarGap_.assign(static_cast<size_t>(t.nodes()), 0.0);
+      for (int node = 0; node < t.nodes(); ++node) {
+        for (Index r = t.patchBegin[at(node)]; r < t.patchEnd[at(node)]; ++r) {
+          minFarGap_[at(node)] = std::max(minFarGap_[at(node)], kMomentRampOuter * rowSize_[static_cast<size_t>(r)]);
+        }
+      }
+    }
     lists_ = dualTreeLists(split_, boxes, options_.theta, points_, farCosts(), budget_.get(),
                            byShape_.get(), options_.mixedOrder);
     if (budget_) budget_->release();
@@ -119,8 +132,11 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       s.area(r) = frame.areaFromWorld(patches.area(id));
     }
     cloud_ = toPointCloud<Real>(s);
-    if (options_.sourceMoments) setSecondMoments(cloud_, patches, frame, t.order);
-    if (options_.sourceMoments && options_.pointBeyondBand.band > 0.0) carryBand(patches, frame);
+    if (options_.sourceMoments) {
+      setSecondMoments(cloud_, patches, frame, t.order);
+      setMomentRamp(cloud_, rowSize_);
+    }
+    if (options_.sourceMoments && options_.pointBeyondBand.band > 0.0) carryBand();
     patchRows_ = {t.patchBegin, t.patchEnd};
     compileDirect();
     setupLap("direct-lists", stage);
@@ -363,6 +379,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     // (2.1 -> 6.4 s) for the same whole apply. The point rule's prices are kept
     FarCosts c{options_.tensorCost, options_.m2lCostShare};
     c.p2l = !options_.sourceMoments;  // P2L's sources would need the kernel's Hessian
+    c.minFarGap = minFarGap_;         // far pairs beyond the moment term's ramp
     return c;
   }
 
@@ -482,12 +499,10 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
 
   // The carried band (methods/band_model.hpp): each row's band edge, and
   // the sources as points for the P2P pairs beyond every edge.
-  void carryBand(const Patches& patches, const KernelFrame& frame) {
-    const BoxTree& t = split_.tree;
-    const Eigen::VectorXd size = triangleSizes(patches) / frame.scale;
-    rowReach_.resize(t.order.size());
-    for (size_t r = 0; r < t.order.size(); ++r) {
-      const double s = size(t.order[r]);
+  void carryBand() {
+    rowReach_.resize(rowSize_.size());
+    for (size_t r = 0; r < rowSize_.size(); ++r) {
+      const double s = rowSize_[r];
       rowReach_[r] = options_.pointBeyondBand.bandAt(s) * s;
     }
     pointCloud_.x = cloud_.x;
@@ -855,6 +870,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   // The carried band (carryBand): each sorted row's band edge, the sources
   // without moments, and the P2P lists beyond every edge (empty otherwise)
   std::vector<double> rowReach_;
+  // With source moments: each sorted row's size (kernel frame) and each
+  // node's least far gap (FarCosts::minFarGap); empty otherwise
+  std::vector<double> rowSize_, minFarGap_;
   PointCloud<Real> pointCloud_;
   std::vector<Ranges> directPointSources_;
   std::vector<int> directPointTargets_;

@@ -23,8 +23,8 @@ template <typename Real>
 class NearBandImpl final : public NearBand {
  public:
   NearBandImpl(const Patches& patches, double inner, double fine, double mid,
-               const NearRadii& radii, RowRange rows, const ShapeFacing* facing, bool momentBase)
-      : begin_(rows.begin), end_(rows.end < 0 ? patches.size() : rows.end), momentBase_(momentBase) {
+               const NearRadii& radii, RowRange rows, const ShapeFacing* facing)
+      : begin_(rows.begin), end_(rows.end < 0 ? patches.size() : rows.end) {
     Timer timer;
     const Index n = patches.size();
     if (begin_ < 0 || begin_ > end_ || end_ > n) {
@@ -310,13 +310,8 @@ class NearBandImpl final : public NearBand {
       for (std::uint32_t v = k % kBandBlock == 0 ? 0 : visitEnd_[k - 1]; v < visitEnd_[k]; ++v) {
         const std::uint32_t visit = visits[v];
         const size_t bi = visit >> kVisitShift;
-        if (momentBase_) {
-          if (visit & kFineLoop) fineGather<true>(lanes_[bi], fineLanes_[bi], w[bi], rc, acc);
-          if (visit & kOuterLoop) outerGather<true>(lanes_[bi], outerLanes_[bi], w[bi], rc, acc);
-        } else {
-          if (visit & kFineLoop) fineGather<false>(lanes_[bi], fineLanes_[bi], w[bi], rc, acc);
-          if (visit & kOuterLoop) outerGather<false>(lanes_[bi], outerLanes_[bi], w[bi], rc, acc);
-        }
+        if (visit & kFineLoop) fineGather(lanes_[bi], fineLanes_[bi], w[bi], rc, acc);
+        if (visit & kOuterLoop) outerGather(lanes_[bi], outerLanes_[bi], w[bi], rc, acc);
         if (visit & kMomentLoop) momentGather(lanes_[bi], w[bi], rc, acc);
       }
       double sum[3] = {0, 0, 0};
@@ -386,17 +381,9 @@ class NearBandImpl final : public NearBand {
                              kPlanarTolerance);
   }
 
-  // The moment rule's term of lane j (MomentBase: the operator's base
-  // includes it, so the quadratures subtract it too).
-  static Real momentOf(const LaneBlock<Real>& b, Real dx, Real dy, Real dz, const Receiver& rc, Index j) {
-    return momentCorrection(dx, dy, dz, rc.nx, rc.ny, rc.nz, b.nx[j], b.ny[j], b.nz[j], b.m[0][j], b.m[1][j],
-                            b.m[2][j], b.m[3][j], b.m[4][j], b.m[5][j], b.m[0][j] + b.m[3][j] + b.m[5][j]);
-  }
-
   // The band's kernel over one block: (6-point quadrature - point) where
-  // the pair is in [inner, fine), 0 elsewhere (minus the moment rule's term
-  // too, MomentBase); branch-free so that it vectorises.
-  template <bool MomentBase>
+  // the pair is in [inner, fine), 0 elsewhere; branch-free so that it
+  // vectorises.
   static void fineGather(const LaneBlock<Real>& b, const FineBlock<Real>& f,
                          const WeightBlock<Real>& w, const Receiver& rc,
                          Real (&acc)[3][kBandBlock]) {
@@ -415,8 +402,7 @@ class NearBandImpl final : public NearBand {
                              f.q[9 + 3 * m + 2][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2);
       }
       const Real point = pointKernel(dx, dy, dz, ni0, ni1, ni2, mj0, mj1, mj2);
-      Real g = w0 * quadA + w3 * quadB - point;
-      if constexpr (MomentBase) g -= momentOf(b, dx, dy, dz, rc, j);
+      const Real g = w0 * quadA + w3 * quadB - point;
       const Real band = (r2 >= b.fineLo2[j] && r2 < b.fineHi2[j]) ? g : Real(0);
       acc[0][j] += band * w.r[j];
       acc[1][j] += band * w.g[j];
@@ -426,8 +412,7 @@ class NearBandImpl final : public NearBand {
 
   // The 4-point part: (4-point quadrature - point) where the pair is in
   // [max(inner, fine), mid); the centroid's kernel serves both rules, so
-  // 4 evaluations a pair (and the moment rule's term, MomentBase).
-  template <bool MomentBase>
+  // 4 evaluations a pair.
   static void outerGather(const LaneBlock<Real>& b, const OuterBlock<Real>& ob,
                           const WeightBlock<Real>& w, const Receiver& rc,
                           Real (&acc)[3][kBandBlock]) {
@@ -444,8 +429,7 @@ class NearBandImpl final : public NearBand {
           pointKernel(ob.o[3][j] - xi, ob.o[4][j] - yi, ob.o[5][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2) +
           pointKernel(ob.o[6][j] - xi, ob.o[7][j] - yi, ob.o[8][j] - zi, ni0, ni1, ni2, mj0, mj1, mj2);
       const Real point = pointKernel(dx, dy, dz, ni0, ni1, ni2, mj0, mj1, mj2);
-      Real g = wq * quad + wc * point;
-      if constexpr (MomentBase) g -= momentOf(b, dx, dy, dz, rc, j);
+      const Real g = wq * quad + wc * point;
       const Real band = (r2 >= b.outerLo2[j] && r2 < b.outerHi2[j]) ? g : Real(0);
       acc[0][j] += band * w.r[j];
       acc[1][j] += band * w.g[j];
@@ -474,7 +458,6 @@ class NearBandImpl final : public NearBand {
   }
 
   Index begin_, end_;         // the receivers corrected: patches [begin_, end_)
-  bool momentBase_;           // the base is the moment rule (quadratures subtract it)
   std::vector<Index> order_;  // sorted index -> patch
   std::vector<Real> aop_;     // A_j / (pi scale^2), sorted
   std::vector<Receiver> recv_;
@@ -520,11 +503,11 @@ double nearMomentRadius(const FormFactorOptions& options) {
 
 std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double fine,
                                        double mid, const NearRadii& outer, Precision precision,
-                                       RowRange rows, const ShapeFacing* facing, bool momentBase) {
+                                       RowRange rows, const ShapeFacing* facing) {
   if (precision == Precision::Float) {
-    return std::make_unique<NearBandImpl<float>>(patches, inner, fine, mid, outer, rows, facing, momentBase);
+    return std::make_unique<NearBandImpl<float>>(patches, inner, fine, mid, outer, rows, facing);
   }
-  return std::make_unique<NearBandImpl<double>>(patches, inner, fine, mid, outer, rows, facing, momentBase);
+  return std::make_unique<NearBandImpl<double>>(patches, inner, fine, mid, outer, rows, facing);
 }
 
 }  // namespace radfmm

@@ -82,13 +82,12 @@ double nearMomentRadius(const FormFactorOptions& options);
 // A receiver's sum is the same, to the bit, whatever the share: its visits
 // and their order depend only on its tile and itself. facing: null, or the
 // shape pairs whose blocks a receiver skips (a block of sources of one shape
-// that cannot face the receiver's). momentBase: the operator it corrects
-// computes the moment rule for every pair (FarRule::Moment), so the 6- and
-// 4-point parts subtract that (quadrature - point - 1/2 H : M) instead of
-// the point rule; the caller then gives outer = mid (no moment part).
+// that cannot face the receiver's). An operator with the moment rule as
+// its base (FarRule::Moment, or mlfmm carrying the band) needs no band:
+// what is left of it, inside the moment radius, is in C
+// (near_field_correction.hpp, NearBase::Moment).
 std::unique_ptr<NearBand> makeNearBand(const Patches& patches, double inner, double fine,
                                        double mid, const NearRadii& outer, Precision precision,
-                                       RowRange rows = {}, const ShapeFacing* facing = nullptr,
-                                       bool momentBase = false);
+                                       RowRange rows = {}, const ShapeFacing* facing = nullptr);
 
 }  // namespace radfmm

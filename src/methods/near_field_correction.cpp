@@ -201,8 +201,10 @@ class ExactNearFieldOperator final : public GatherOperator, public OperatorWrapp
       // The band's outer radius for the largest sources (it grows for
       // smaller ones); with the moment far rule, or the band carried by the
       // inner operator (methods/band_model.hpp), it ends at the moment radius
+      // (there C holds the band, precomputed: near_band_pairs 0)
       const bool momentBand = momentBase(options_) || carriedBand_;
       p["near_band_radius"] = momentBand ? nearMomentRadius(options_) : radii.band;
+      p["near_band_in_c"] = momentBand;
       p["far_rule"] = farRuleName(options_.farRule);
       if (!momentBase(options_)) p["band_model"] = bandModelName(carriedBand_ ? BandModel::Carry : BandModel::Sum);
       p["near_band_pairs"] = band_ ? band_->pairs() : 0;
@@ -249,7 +251,8 @@ Eigen::VectorXd triangleSizes(const Patches& patches) {
 
 NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double threshold,
                                             const std::vector<Index>& rows, NearBase base,
-                                            const ShapeFacing* facing) {
+                                            const ShapeFacing* facing, const NearRule* rule) {
+  if (base == NearBase::Moment && !rule) throw std::invalid_argument("makeNearFieldCorrection: the moment base needs its rule");
   if (!(threshold > 0.0)) {
     throw InputError(fmt::format("--polygon-threshold must be > 0 (got {})", threshold));
   }
@@ -301,6 +304,8 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   std::vector<FramePatch> inFrame(static_cast<size_t>(patches.size()));
 #pragma omp parallel for schedule(static)
   for (Index j = 0; j < patches.size(); ++j) inFrame[static_cast<size_t>(j)] = framePatch(patches, frame, j);
+  // The moment base's sizes: world (the exact side, as the search decides) and kernel frame (the band's rules)
+  const Eigen::VectorXd sizes = base == NearBase::Moment ? triangleSizes(patches) : Eigen::VectorXd();
   std::vector<std::vector<std::pair<int, double>>> entries(static_cast<size_t>(count));
   SetupProgress progress(count);
   const bool byShape = facing && facing->shapes > 0;
@@ -311,7 +316,6 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
     const FramePatch& pi = inFrame[static_cast<size_t>(i)];
     const int si = byShape ? patches.shape[static_cast<size_t>(i)] : kSeveralShapes;
     auto& row = entries[static_cast<size_t>(r)];
-    row.reserve(static_cast<size_t>(rowPairs[static_cast<size_t>(r) + 1] - rowPairs[static_cast<size_t>(r)]));
     search.forEachNear(i, [&](Index j) {
       // Both rules 0 (a sphere's own neighbours): nothing to store
       if (byShape && facing->cannotFace(si, patches.shape[static_cast<size_t>(j)])) {
@@ -319,13 +323,27 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
         return;
       }
       const FramePatch& pj = inFrame[static_cast<size_t>(j)];
-      const double exact = polygonFormFactor(pi.c, pi.n, pj.v);
-      const double point = base == NearBase::Point
-                               ? pointFormFactor(pi.c, pi.n, pj.c, pj.n, pj.area)
-                               : quadratureFormFactor(pi.c, pi.n, pj.v, pj.n, pj.area);
-      if (std::abs(exact - point) > kNegligibleCorrection) {
-        row.emplace_back(static_cast<int>(j), exact - point);
+      double value = 0.0;
+      if (base == NearBase::Moment) {
+        // The rule inside the moment radius minus the moment rule
+        const double size = sizes(j), reach = rule->radii.exact * size;
+        const bool exactPair = (patches.centre.row(j) - patches.centre.row(i)).squaredNorm() < reach * reach;
+        double r2 = 0.0;
+        for (int d = 0; d < 3; ++d) r2 += (pj.c[d] - pi.c[d]) * (pj.c[d] - pi.c[d]);
+        const double f = exactPair ? polygonFormFactor(pi.c, pi.n, pj.v)
+                                   : rule->band(pi.c, pi.n, pj.v, pj.n, pj.area, size / frame.scale, r2);
+        // The operator's base: Eq. (2) plus the ramped moment term (momentRamp)
+        const double point = pointFormFactor(pi.c, pi.n, pj.c, pj.n, pj.area);
+        const double ramp = momentRamp(r2 / ((size / frame.scale) * (size / frame.scale)));
+        value = f - point - ramp * (momentFormFactor(pi.c, pi.n, pj.v, pj.n, pj.area) - point);
+      } else {
+        const double exact = polygonFormFactor(pi.c, pi.n, pj.v);
+        const double point = base == NearBase::Point
+                                 ? pointFormFactor(pi.c, pi.n, pj.c, pj.n, pj.area)
+                                 : quadratureFormFactor(pi.c, pi.n, pj.v, pj.n, pj.area);
+        value = exact - point;
       }
+      if (std::abs(value) > kNegligibleCorrection) row.emplace_back(static_cast<int>(j), value);
     });
     std::sort(row.begin(), row.end());
     progress.rowDone();
@@ -376,35 +394,33 @@ std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> in
   // closer than its outer radius: a pair is exact or quadrature whichever
   // side of the inner radius rounding puts it (C's search runs in world
   // coordinates, the band in the kernel frame and maybe float), never both
-  // or neither.
+  // or neither. When the inner operator computes the moment rule for every
+  // pair closer than the band's edge (FarRule::Moment, or mlfmm carrying
+  // the band, band_model.hpp), what is left of the band ends at the moment
+  // radius, a few pairs a patch: C holds it, precomputed (NearBase::Moment).
   const bool withBand = radii.band > radii.exact;
-  const NearBase base = withBand ? NearBase::Quadrature : NearBase::Point;
+  const bool momentBand = withBand && (momentBase(options) || carriedBand);
+  const NearBase base = momentBand ? NearBase::Moment : withBand ? NearBase::Quadrature : NearBase::Point;
+  const NearRule rule(options);
+  const double threshold = momentBand ? rule.mid : radii.exact;
   const ShapeFacing facing = given ? *given : shapeFacing(patches);
   NearFieldCorrection correction;
   if (begin == 0 && end == patches.size()) {
-    correction = makeNearFieldCorrection(patches, radii.exact, {}, base, &facing);
+    correction = makeNearFieldCorrection(patches, threshold, {}, base, &facing, &rule);
   } else if (begin < end) {
     // The share's receivers only: C's setup is split like its rows
     std::vector<Index> share(static_cast<size_t>(end - begin));
     std::iota(share.begin(), share.end(), begin);
-    correction = makeNearFieldCorrection(patches, radii.exact, share, base, &facing);
+    correction = makeNearFieldCorrection(patches, threshold, share, base, &facing, &rule);
   } else {
     // No rows (more ranks than patches): an empty C ({} would mean all rows)
-    correction.threshold = radii.exact;
+    correction.threshold = threshold;
     correction.c.resize(0, patches.size());
   }
   std::unique_ptr<NearBand> band;
-  if (withBand) {
-    // FarRule::Moment: the inner operator computes the moment rule for
-    // every pair, so the band ends at the moment radius and its
-    // quadratures subtract that rule (near_band.hpp)
-    // The same when the inner operator carries the band (band_model.hpp)
-    const bool momentBand = momentBase(options) || carriedBand;
-    const double mid = nearMomentRadius(options);
-    NearRadii reach = radii;
-    if (momentBand) reach = NearRadii{radii.exact, mid};
-    band = makeNearBand(patches, 0.0, nearFineRadius(options), mid, reach, precision, {begin, end},
-                        &facing, momentBand);
+  if (withBand && !momentBand) {
+    band = makeNearBand(patches, 0.0, nearFineRadius(options), rule.mid, radii, precision, {begin, end},
+                        &facing);
   }
   return std::make_unique<ExactNearFieldOperator>(std::move(inner), std::move(correction),
                                                   std::move(band), options, begin, withBand && carriedBand);

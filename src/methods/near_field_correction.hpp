@@ -21,6 +21,7 @@
 #include "methods/direct.hpp"
 #include "methods/form_factor_rule.hpp"
 #include "methods/gather_operator.hpp"
+#include "methods/near_rule.hpp"
 #include "scene/patches.hpp"
 #include "visibility/shape_facing.hpp"
 
@@ -40,17 +41,28 @@ struct NearFieldCorrection {
 };
 
 // What C corrects: Eq. (2) (issue 4's rule), or the band's quadrature
-// (the tolerance rule, whose band runs under C: C_ij = exact - quadrature).
-enum class NearBase { Point, Quadrature };
+// (the tolerance rule, whose band runs under C: C_ij = exact - quadrature),
+// or the moment rule of an operator that computes it for every pair
+// (FarRule::Moment, or mlfmm carrying the band, band_model.hpp): C then
+// holds the whole rule inside the moment radius, the band's part too,
+// C_ij = exact - base closer than the exact radius (world coordinates,
+// as the search decides) and 6- or 4-point quadrature - base beyond
+// (NearRule::band), so that no band is evaluated on the fly; the base is
+// Eq. (2) plus the moment term ramped by momentRamp (kernel/
+// triangle_quadrature.hpp), as the operators compute it.
+enum class NearBase { Point, Quadrature, Moment };
 
 // C for receivers `rows` (all patches when empty), in the order given.
 // Throws InputError when the pairs would not fit in memory (threshold too
 // large for N), before allocating them.
 // facing: null, or the shape pairs whose patch pairs are skipped.
+// With NearBase::Moment, threshold is the moment radius and rule the
+// near rule it composes (its exact, fine and moment radii).
 NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double threshold,
                                             const std::vector<Index>& rows = {},
                                             NearBase base = NearBase::Point,
-                                            const ShapeFacing* facing = nullptr);
+                                            const ShapeFacing* facing = nullptr,
+                                            const NearRule* rule = nullptr);
 
 // The longest edge of each triangle: the "size" the threshold counts in. #N.
 Eigen::VectorXd triangleSizes(const Patches& patches);

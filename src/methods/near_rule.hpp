@@ -12,8 +12,9 @@
 //
 // (with FarRule::Moment the moment rule at every r >= mid). The operators
 // reach it as base + band (quadrature - base) + exact (exact - 6-point),
-// base the point rule (or the moment rule for every pair with
-// FarRule::Moment); this is the same rule pair by pair, for what needs one
+// base the point rule (with the moment rule for every pair, FarRule::Moment
+// or mlfmm carrying the band: base + C, C the rule minus the moment rule
+// inside the moment radius); this is the same rule pair by pair, for what needs one
 // pair's factor: direct's scalar band rows and the visibility correction,
 // whose -(1 - V) F must remove what the operator adds.
 
