@@ -128,7 +128,7 @@ TEST(FarRule, PairLoopsRampTheMomentTermBySize) {
   // With setMomentRamp the loops weight each pair's moment term by
   // momentRamp(r^2 / size_j^2) (0 inside half a size, 1 beyond one): the
   // scalar point + ramp * moment term of every pair to 1e-12 of the row, in
-  // double, on the same random triangles as above (many pairs within a
+  // double, on the same random triangles as above (some pairs within a
   // size). Without the ramp in the reference the rows differ by more than
   // 1e-6 of the row somewhere (asserted), so the test sees the ramp.
   const Patches p = randomPatches(300, 11, 0.05);
@@ -169,8 +169,9 @@ TEST(FarRule, PairLoopsRampTheMomentTermBySize) {
 
 TEST(FarRule, StackedSurfacesKeepFloatPrecision) {
   // Two facing unit plates 1e-3 apart (centres far closer than the
-  // triangles' size, about 0.03): the moment term of their pairs would be
-  // (size / gap)^2 = 900 times the pair's factor, all lost in float. With
+  // triangles' size, about 0.064 at this N): the moment term of their
+  // pairs would be about (size / gap)^2 = 4,000 times the pair's factor,
+  // all lost in float. With
   // the ramp, mlfmm's carried band and direct under --far-rule moment in
   // float are within the point base's float error of the double
   // reference. Measured at N = 2,000 (max abs over 200 sampled receivers,

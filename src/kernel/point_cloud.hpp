@@ -4,6 +4,7 @@
 
 #include <array>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "scene/patches.hpp"
@@ -49,6 +50,9 @@ void setSecondMoments(PointCloud<Real>& cloud, const Patches& patches, const Ker
 // setSecondMoments.
 template <typename Real>
 void setMomentRamp(PointCloud<Real>& cloud, std::span<const double> sizes) {
+  if (cloud.momentInvSize2.size() != sizes.size()) {
+    throw std::invalid_argument("setMomentRamp: a size per row of a cloud with moments (setSecondMoments first)");
+  }
   for (std::size_t r = 0; r < sizes.size(); ++r) {
     cloud.momentInvSize2[r] = static_cast<Real>(1.0 / (sizes[r] * sizes[r]));
   }

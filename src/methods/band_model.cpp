@@ -1,7 +1,6 @@
 #include "methods/band_model.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <vector>
 
 #include <fmt/format.h>

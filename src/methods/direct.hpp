@@ -31,7 +31,11 @@ std::unique_ptr<GatherOperator> makeDirectOperator(const Patches& patches, Preci
 // (F x) at the patches `rows` only, by the direct sum in double: the exact
 // reference for one apply of a fast method on sampled receivers (as FMM
 // libraries validate at N too large for a full direct solve), with the
-// given form factor. #rows by 3.
+// given form factor. #rows by 3. Composed apart from the operators: under
+// the moment base its cloud is not ramped (kernel/triangle_quadrature's
+// momentRamp) and its band rows remove the moment term again, in double, so
+// at extreme stacking (gaps orders of magnitude below the triangles' size)
+// it, not the operator, would lose precision first.
 RgbField directGatherRows(const Patches& patches, const std::vector<Index>& rows,
                           const RgbField& x, const FormFactorOptions& formFactor);
 

@@ -54,7 +54,10 @@ enum class FormFactorRule { Point, Polygon };
 //           The base's moment term is ramped off inside a source size
 //           (momentRamp, kernel/triangle_quadrature.hpp): it grows as
 //           (size / r)^2 times the pair's factor, and at stacked facing
-//           surfaces float would lose the pair to it.
+//           surfaces float would lose the pair to it. What the point base
+//           itself loses there in float (its F is large: about 1e-4 of
+//           the rows at plates 1e-3 apart, test_far_rule) stays, as under
+//           either far rule; --precision double there.
 enum class FarRule { Point, Moment };
 FarRule parseFarRule(const std::string& name);  // "point" | "moment"
 const char* farRuleName(FarRule rule);

@@ -289,6 +289,14 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
       static_cast<double>(rowPairs.back()) * kBytesPerPair + static_cast<double>(count) * kBytesPerRow;
   if (needed > 0.5 * physicalMemoryBytes() ||
       rowPairs.back() > std::numeric_limits<int>::max()) {
+    // An upper bound: every candidate counted, though pairs where the rules
+    // agree (a wall's own) are not stored
+    if (base == NearBase::Moment) {
+      throw InputError(fmt::format(
+          "--near-tol: {} near pairs inside the moment radius ({:.3g} sizes) could need {:.1f} GiB, "
+          "more than half the memory ({:.1f} GiB); raise --near-tol",
+          rowPairs.back(), threshold, needed / (1 << 30), physicalMemoryBytes() / (1 << 30)));
+    }
     throw InputError(fmt::format(
         "--polygon-threshold {}: {} near pairs would need {:.1f} GiB, more than half the memory "
         "({:.1f} GiB); lower the threshold",

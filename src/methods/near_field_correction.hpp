@@ -74,7 +74,10 @@ std::unique_ptr<GatherOperator> withExactNearField(std::unique_ptr<GatherOperato
 // `inner` (a point-rule operator) with the near field of `options` (rule
 // polygon): C over the exact radius of nearRadii(options), and with the
 // tolerance rule the quadrature band (methods/near_band) on the fly, timed
-// as "near-band". Both skip the pairs of shapes that cannot face each other
+// as "near-band" (with a moment base, FarRule::Moment or carriedBand, C
+// alone over the moment radius, NearBase::Moment: its metrics'
+// near_exact_pairs then count the band's pairs too, near_band_in_c says
+// so). Both skip the pairs of shapes that cannot face each other
 // (zero under every rule, up to the rounding slack of
 // visibility/shape_geometry.hpp). Every method gets the same two
 // corrections, so a fast method differs from direct only by its far-field
@@ -86,7 +89,8 @@ std::unique_ptr<GatherOperator> withExactNearField(std::unique_ptr<GatherOperato
 // facing: shapeFacing(patches) when the caller has it, else computed here.
 // carriedBand: `inner` computes the moment rule for every pair closer than
 // its source's band edge (mlfmm carrying the band, methods/band_model.hpp),
-// so the band ends at the moment radius, as under FarRule::Moment.
+// so what is left of the band is inside the moment radius, in C, as under
+// FarRule::Moment.
 std::unique_ptr<GatherOperator> withNearField(std::unique_ptr<GatherOperator> inner,
                                               const Patches& patches,
                                               const FormFactorOptions& options,
