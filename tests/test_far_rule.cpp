@@ -167,6 +167,20 @@ TEST(FarRule, PairLoopsRampTheMomentTermBySize) {
   EXPECT_GT(largestRampEffect, 1e-6);
 }
 
+TEST(FarRule, TheRampEndsInsideTheExactRadius) {
+  // Every pair whose moment term is ramped (closer than kMomentRampOuter
+  // sizes) must be one C replaces by the exact rule (closer than the exact
+  // radius, at least kMinExactRadius sizes), so that the ramp changes the
+  // base and never the rule.
+  EXPECT_LT(kMomentRampOuter, kMinExactRadius);
+  EXPECT_LT(kMomentRampInner, kMomentRampOuter);
+  for (double eps : {1e-1, 1e-2, 1e-3, 1e-5}) {
+    FormFactorOptions o;
+    o.nearTol = eps;
+    EXPECT_GE(nearRadii(o).exact, kMinExactRadius) << "near-tol " << eps;
+  }
+}
+
 TEST(FarRule, StackedSurfacesKeepFloatPrecision) {
   // Two facing unit plates 1e-3 apart (centres far closer than the
   // triangles' size, about 0.064 at this N): the moment term of their
