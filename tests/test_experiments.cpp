@@ -104,6 +104,45 @@ TEST(ExperimentFile, MlfmmParametersMultiplyOnlyMlfmm) {
   EXPECT_EQ(keys.size(), 6u);  // every configuration its own stored run
 }
 
+// band is an axis of mlfmm under the polygon rule's band: carry and sum
+// are two configurations, each naming its model in key and label; the
+// point rule's mlfmm has no band, so its key is that of before; a band
+// where there is none is refused, naming the field.
+TEST(ExperimentFile, BandIsAnAxisOfMlfmmUnderTheBand) {
+  const ExperimentSpec both = parseExperiment(
+      experiment(R"("scenes": ["b"], "n": [1000], "methods": ["mlfmm", "slfmm"],
+                    "parameters": {"band": ["carry", "sum"]})"),
+      "t.json");
+  std::set<std::string> mlfmmKeys;
+  std::set<std::string> labels;
+  int slfmm = 0;
+  for (const auto& c : both.configs) {
+    if (c.method.method != "mlfmm") {
+      ++slfmm;
+      continue;
+    }
+    mlfmmKeys.insert(configKey(c));
+    labels.insert(configLabel(c));
+  }
+  EXPECT_EQ(slfmm, 1) << "the box methods ignore it";
+  EXPECT_EQ(mlfmmKeys.size(), 2u);
+  ASSERT_EQ(labels.size(), 2u);
+  EXPECT_NE(labels.begin()->find("band="), std::string::npos) << *labels.begin();
+  const ExperimentSpec point = parseExperiment(
+      experiment(R"("scenes": ["b"], "n": [1000], "methods": ["mlfmm"], "parameters": {"form_factor": ["point"]})"),
+      "t.json");
+  ASSERT_EQ(point.configs.size(), 1u);
+  EXPECT_EQ(toJson(point.configs.front()).count("band"), 0u) << "no band under the point rule";
+  try {
+    parseExperiment(experiment(R"("scenes": ["b"], "n": [10], "methods": ["mlfmm"],
+                                  "parameters": {"band": ["sum"], "far_rule": ["moment"]})"),
+                    "t.json");
+    ADD_FAILURE() << "accepted --band with the moment far rule";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("parameters.band"), std::string::npos) << e.what();
+  }
+}
+
 // far_rule is an axis of its own; the point rule's configurations keep the
 // identity they had before the key existed (their stored runs stay theirs),
 // and "moment" is refused where it cannot run, naming the field.

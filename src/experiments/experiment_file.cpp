@@ -186,11 +186,11 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
     axes.push_back(axisOf(*it, list, [](long v) { return v; },
                           [](RunConfig& c, long v) { c.iterations = static_cast<int>(v); }));
   }
-  std::optional<JsonField> farRuleField;  // checked against each configuration below
+  std::optional<JsonField> farRuleField, bandField;  // checked against each configuration below
   if (auto p = root.find("parameters")) {
     p->requireObject({"precision", "form_factor", "polygon_threshold", "far_rule", "boxes", "proxies", "checks", "checks_per_proxy", "radius",
                       "fit_cutoff", "s_proxy", "s_check", "r_proxy", "r_check",
-                      "leaf_size", "order", "theta", "mixed_tol"});
+                      "leaf_size", "order", "theta", "mixed_tol", "band"});
     if (p->has("checks") && p->has("checks_per_proxy")) {
       p->at("checks").fail("give \"checks\" or \"checks_per_proxy\", not both");
     }
@@ -281,6 +281,11 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
                             mlfmmValue([](MlfmmOptions& o, double v) { o.mixedTolerance = v; }),
                             [](RunConfig& c, double v) { c.method.mlfmm.mixedTolerance = v; }));
     }
+    if (auto f = p->find("band")) {
+      bandField = f;
+      axes.push_back(axisOf(*f, strings(*f), parseBandModel,
+                            [](RunConfig& c, BandModel v) { c.method.mlfmm.band = v; }));
+    }
     // Last, so that it sees the proxies of this configuration.
     if (auto f = p->find("checks_per_proxy")) {
       axes.push_back(axisOf(*f, integers(*f, 1), same, [](RunConfig& c, long v) {
@@ -298,6 +303,17 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
         checkFarRuleMethod(c.method.method, c.method.formFactor);
       } catch (const InputError& e) {
         farRuleField->fail(e.what());
+      }
+    }
+  }
+  // The band's model: mlfmm under the polygon rule's band (the box methods ignore it)
+  if (bandField) {
+    for (const RunConfig& c : spec.configs) {
+      if (c.method.method != "mlfmm") continue;
+      try {
+        checkBandOption(bandModelName(c.method.mlfmm.band), c.method.method, c.method.formFactor, false);
+      } catch (const InputError& e) {
+        bandField->fail(e.what());
       }
     }
   }

@@ -44,6 +44,8 @@
 //       "theta": [0.5], "mixed_tol": [1e-4]    as mlfmm ignores the box keys); each value
 //                                              checked as solve's --leaf-size, --order,
 //                                              --theta, --mixed-tol
+//       "band": ["carry", "sum"]               mlfmm under the polygon rule's band
+//                                              (solve's --band; checked as it is)
 //     }
 //   }
 
