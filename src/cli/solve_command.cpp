@@ -520,12 +520,12 @@ void addSolveCommand(CLI::App& app) {
   cmd->add_option("--band", args->band,
                   "mlfmm, --form-factor polygon by --near-tol, --far-rule point: how the band (the "
                   "moment rule out to its edge) is summed. carry (default without visibility): the far "
-                  "field carries the moment rule, and so do the P2P pairs near some band edge, so the "
-                  "band is not summed pair by pair; the far field's pairs beyond the edge, and those P2P "
-                  "pairs near some edge, then get the moment rule instead of Eq. (2), within the rule's "
-                  "own modelled error there, and the "
-                  "sampled error counts it. sum (default with visibility): the band pair by pair, exact "
-                  "to the rule, its pairs growing as N^(5/3) (5.9 s an apply on scene B at 1e6)");
+                  "field, and the P2P pairs near some band edge, carry the moment rule, so the band is "
+                  "not summed pair by pair; their pairs beyond the edge get the moment rule instead of "
+                  "Eq. (2), within the rule's own modelled error there, which the sampled error counts "
+                  "(it is also given against --far-rule moment). sum (default with visibility): the band "
+                  "pair by pair, exact to the rule, its pairs growing as N^(5/3) (5.9 s an apply on "
+                  "scene B at 1e6)");
   cmd->add_option("--polygon-threshold", args->polygonThreshold,
                   "With --form-factor polygon, instead of --near-tol (issue 4's rule): pairs with "
                   "|c_i - c_j| < T * (longest edge of the source) are exact, Eq. (2) beyond; inf "
