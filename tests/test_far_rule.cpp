@@ -129,8 +129,9 @@ TEST(FarRule, PairLoopsRampTheMomentTermBySize) {
   // momentRamp(r^2 / size_j^2) (0 inside half a size, 1 beyond one): the
   // scalar point + ramp * moment term of every pair to 1e-12 of the row, in
   // double, on the same random triangles as above (some pairs within a
-  // size). Without the ramp in the reference the rows differ by more than
-  // 1e-6 of the row somewhere (asserted), so the test sees the ramp.
+  // size), through p2pGather and p2pGather4. Without the ramp in the
+  // reference the rows differ by more than 1e-6 of the row somewhere
+  // (asserted), so the test sees the ramp.
   const Patches p = randomPatches(300, 11, 0.05);
   const KernelFrame frame = kernelFrame(p);
   PointCloud<double> cloud = makePointCloud<double>(p, frame);
@@ -141,7 +142,7 @@ TEST(FarRule, PairLoopsRampTheMomentTermBySize) {
   SourceWeights<double> w;
   setWeights(cloud, x, w);
   double largestRampEffect = 0.0;
-  for (Index i = 0; i < p.size(); i += 7) {
+  for (Index i = 0; i + 3 < p.size(); i += 7) {
     const auto u = static_cast<size_t>(i);
     const double ci[3] = {cloud.x[u], cloud.y[u], cloud.z[u]}, ni[3] = {cloud.nx[u], cloud.ny[u], cloud.nz[u]};
     double ramped[3] = {0, 0, 0}, unramped[3] = {0, 0, 0};
@@ -157,10 +158,14 @@ TEST(FarRule, PairLoopsRampTheMomentTermBySize) {
       const double ramp = momentRamp(r2 / (sizes(j) * sizes(j)));
       for (int c = 0; c < 3; ++c) ramped[c] += (f0 + ramp * (fm - f0)) * x(j, c), unramped[c] += fm * x(j, c);
     }
-    double out[3];
+    double out[3], four[4][3];
     p2pGather(ci[0], ci[1], ci[2], ni[0], ni[1], ni[2], cloud, w, 0, cloud.size(), out);
+    // The four-row loop (mlfmm's and direct's gathers), row i first
+    const Index rows4[4] = {i, i + 1, i + 2, i + 3};
+    p2pGather4(cloud, rows4, cloud, w, 0, cloud.size(), four);
     for (int c = 0; c < 3; ++c) {
       EXPECT_NEAR(out[c], ramped[c], 1e-12 * std::abs(ramped[c]) + 1e-15) << "row " << i;
+      EXPECT_NEAR(four[0][c], ramped[c], 1e-12 * std::abs(ramped[c]) + 1e-15) << "row " << i << ", four rows";
       if (ramped[c] > 0) largestRampEffect = std::max(largestRampEffect, std::abs(unramped[c] - ramped[c]) / ramped[c]);
     }
   }
