@@ -16,6 +16,15 @@ double cubeGap(const BoxTree& tree, int a, int b) {
   return std::sqrt(g2);
 }
 
+std::vector<double> nodeMaxima(const BoxTree& tree, std::span<const double> rows) {
+  std::vector<double> out(static_cast<size_t>(tree.nodes()), 0.0);
+  for (int node = 0; node < tree.nodes(); ++node) {
+    const auto u = static_cast<size_t>(node);
+    for (Index r = tree.patchBegin[u]; r < tree.patchEnd[u]; ++r) out[u] = std::max(out[u], rows[static_cast<size_t>(r)]);
+  }
+  return out;
+}
+
 BoxTree oneLevelTree(const BoxGrid& grid) {
   BoxTree t;
   const int boxes = grid.boxes();

@@ -6,6 +6,7 @@
 // grid's non-empty boxes; an adaptive octree fills the same arrays deeper.
 
 #include <array>
+#include <span>
 #include <vector>
 
 #include "boxes/box_grid.hpp"
@@ -36,6 +37,10 @@ struct BoxTree {
 // The distance between two nodes' cubes (centre +- halfWidth; 0 when they
 // touch or overlap): no patch centre of one is closer to one of the other.
 double cubeGap(const BoxTree& tree, int a, int b);
+
+// Per node, the largest of `rows` (#N, one value per sorted row) over its
+// rows [patchBegin, patchEnd); 0 for a node without rows.
+std::vector<double> nodeMaxima(const BoxTree& tree, std::span<const double> rows);
 
 // The grid's boxes as the leaves (level 1) of a root at level 0: leaf l is
 // grid box l, node l + 1, with the grid's cell coordinates and patch ranges.

@@ -4,22 +4,9 @@
 
 #include <cstdint>
 
-#include "methods/make_operator.hpp"
 #include "methods/method_descriptor.hpp"
 
 namespace radfmm {
-
-namespace {
-
-// Whether mlfmm has the polygon rule's band to carry or sum here
-// (methods/band_model.hpp): the tolerance rule with a band, the point far rule.
-bool hasBand(const MethodOptions& method) {
-  MethodOptions carried = method;
-  carried.mlfmm.band = BandModel::Carry;
-  return carriesBand(carried);
-}
-
-}  // namespace
 
 nlohmann::json toJson(const RunConfig& c) {
   const std::string& m = c.method.method;
@@ -47,7 +34,7 @@ nlohmann::json toJson(const RunConfig& c) {
     j["theta"] = o.theta;
     j["mixed_tol"] = o.mixedTolerance;
     // Where there is a band: how it is summed (runs of before, summed, had no key)
-    if (hasBand(c.method)) j["band"] = bandModelName(o.band);
+    if (hasBandEdge(c.method.formFactor)) j["band"] = bandModelName(o.band);
   }
   const MethodDescriptor& d = methodDescriptor(m);
   if (!d.boxes) return j;
@@ -88,7 +75,7 @@ std::string configLabel(const RunConfig& c) {
   if (c.method.method == "mlfmm") {
     const MlfmmOptions& o = c.method.mlfmm;
     label += fmt::format(" leaf={} p={} theta={} tol={}", o.leafSize, o.order, o.theta, o.mixedTolerance);
-    if (hasBand(c.method)) label += fmt::format(" band={}", bandModelName(o.band));
+    if (hasBandEdge(c.method.formFactor)) label += fmt::format(" band={}", bandModelName(o.band));
   }
   if (c.method.formFactor.rule == FormFactorRule::Polygon) {
     label += c.method.formFactor.threshold > 0.0

@@ -1,6 +1,5 @@
 #include "methods/band_model.hpp"
 
-#include <algorithm>
 #include <vector>
 
 #include <fmt/format.h>
@@ -19,14 +18,7 @@ const char* bandModelName(BandModel model) { return model == BandModel::Carry ? 
 
 SplitDirectList splitAtBandEdge(const InteractionList& direct, const BoxTree& tree,
                                 std::span<const double> reach) {
-  // Each node's largest edge among its rows
-  std::vector<double> nodeReach(static_cast<size_t>(tree.nodes()), 0.0);
-  for (int node = 0; node < tree.nodes(); ++node) {
-    const auto u = static_cast<size_t>(node);
-    for (Index r = tree.patchBegin[u]; r < tree.patchEnd[u]; ++r) {
-      nodeReach[u] = std::max(nodeReach[u], reach[static_cast<size_t>(r)]);
-    }
-  }
+  const std::vector<double> nodeReach = nodeMaxima(tree, reach);  // each node's farthest edge
   SplitDirectList out;
   const auto targets = static_cast<int>(direct.begin.size()) - 1;
   out.moment.begin.assign(1, 0);

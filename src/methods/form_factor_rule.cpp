@@ -70,6 +70,12 @@ NearRadii nearRadii(const FormFactorOptions& o) {
   return r;
 }
 
+bool hasBandEdge(const FormFactorOptions& o) {
+  if (o.rule != FormFactorRule::Polygon || o.threshold > 0.0 || momentBase(o)) return false;
+  const NearRadii radii = nearRadii(o);
+  return radii.band > radii.exact;
+}
+
 double NearRadii::bandAt(double size) const {
   if (!(growthExponent > 0.0) || !(size < growthLength)) return band;
   return band * std::pow(growthLength / size, growthExponent);

@@ -129,4 +129,9 @@ void checkFarRule(const FormFactorOptions& options);
 // Whether the operators compute the moment rule for every pair (FarRule::Moment)
 inline bool momentBase(const FormFactorOptions& o) { return o.farRule == FarRule::Moment; }
 
+// Whether the rule has a band with an edge, which mlfmm carries or sums
+// (methods/band_model.hpp): the polygon rule by --near-tol with a
+// quadrature band, under FarRule::Point.
+bool hasBandEdge(const FormFactorOptions& o);
+
 }  // namespace radfmm

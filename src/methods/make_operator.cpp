@@ -38,8 +38,7 @@ void checkBandOption(const std::string& band, const std::string& method, const F
     throw InputError("--band applies to the --near-tol rule's band under --far-rule point, not to "
                      "--far-rule moment or --polygon-threshold");
   }
-  const NearRadii radii = nearRadii(f);
-  if (!(radii.band > radii.exact)) {
+  if (!hasBandEdge(f)) {
     throw InputError(fmt::format("--band: --near-tol {} leaves no quadrature band to sum or carry", f.nearTol));
   }
   if (model == BandModel::Carry && visibility) {
@@ -49,11 +48,7 @@ void checkBandOption(const std::string& band, const std::string& method, const F
 }
 
 bool carriesBand(const MethodOptions& options) {
-  const FormFactorOptions& f = options.formFactor;
-  if (options.method != "mlfmm" || options.mlfmm.band != BandModel::Carry) return false;
-  if (f.rule != FormFactorRule::Polygon || f.threshold > 0.0 || momentBase(f)) return false;
-  const NearRadii radii = nearRadii(f);
-  return radii.band > radii.exact;
+  return options.method == "mlfmm" && options.mlfmm.band == BandModel::Carry && hasBandEdge(options.formFactor);
 }
 
 namespace {
@@ -76,8 +71,9 @@ std::unique_ptr<GatherOperator> makePointRuleOperator(const MethodOptions& optio
   }
   if (options.method == "mlfmm") {
     MlfmmOptions ml = options.mlfmm;
-    ml.sourceMoments = moments || carriesBand(options);
-    if (carriesBand(options)) ml.pointBeyondBand = nearRadii(options.formFactor);
+    const bool carried = carriesBand(options);
+    ml.sourceMoments = moments || carried;
+    if (carried) ml.pointBeyondBand = nearRadii(options.formFactor);
     return makeMlfmm(patches, ml, options.precision, &facing);
   }
   for (BoxMethod m : {BoxMethod::PreFmmS, BoxMethod::PreFmmR, BoxMethod::Slfmm}) {

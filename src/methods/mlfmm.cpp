@@ -108,12 +108,8 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       const Eigen::VectorXd size = triangleSizes(patches) / frame.scale;
       rowSize_.resize(static_cast<size_t>(n));
       for (Index r = 0; r < n; ++r) rowSize_[static_cast<size_t>(r)] = size(t.order[static_cast<size_t>(r)]);
-      minFarGap_.assign(static_cast<size_t>(t.nodes()), 0.0);
-      for (int node = 0; node < t.nodes(); ++node) {
-        for (Index r = t.patchBegin[at(node)]; r < t.patchEnd[at(node)]; ++r) {
-          minFarGap_[at(node)] = std::max(minFarGap_[at(node)], kMomentRampOuter * rowSize_[static_cast<size_t>(r)]);
-        }
-      }
+      minFarGap_ = nodeMaxima(t, rowSize_);
+      for (double& g : minFarGap_) g *= kMomentRampOuter;
     }
     lists_ = dualTreeLists(split_, boxes, options_.theta, points_, farCosts(), budget_.get(),
                            byShape_.get(), options_.mixedOrder);

@@ -334,15 +334,15 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
       double value = 0.0;
       if (base == NearBase::Moment) {
         // The rule inside the moment radius minus the moment rule
-        const double size = sizes(j), reach = rule->radii.exact * size;
+        const double reach = rule->radii.exact * sizes(j), size = sizes(j) / frame.scale;
         const bool exactPair = (patches.centre.row(j) - patches.centre.row(i)).squaredNorm() < reach * reach;
         double r2 = 0.0;
         for (int d = 0; d < 3; ++d) r2 += (pj.c[d] - pi.c[d]) * (pj.c[d] - pi.c[d]);
         const double f = exactPair ? polygonFormFactor(pi.c, pi.n, pj.v)
-                                   : rule->band(pi.c, pi.n, pj.v, pj.n, pj.area, size / frame.scale, r2);
+                                   : rule->band(pi.c, pi.n, pj.v, pj.n, pj.area, size, r2);
         // The operator's base: Eq. (2) plus the ramped moment term (momentRamp)
         const double point = pointFormFactor(pi.c, pi.n, pj.c, pj.n, pj.area);
-        const double ramp = momentRamp(r2 / ((size / frame.scale) * (size / frame.scale)));
+        const double ramp = momentRamp(r2 / (size * size));
         value = f - point - ramp * (momentFormFactor(pi.c, pi.n, pj.v, pj.n, pj.area) - point);
       } else {
         const double exact = polygonFormFactor(pi.c, pi.n, pj.v);
