@@ -79,6 +79,38 @@ TEST(Chebyshev, DerivativesOfTheWeightsAreThoseOfTheInterpolant) {
   }
 }
 
+// The cube's weights with a moment applied to a cubic reproduce f + m : Hess f
+// at the point (interpolation is exact for degree < p, so to rounding:
+// 1e-12 on values of order 1), in float to float rounding (1e-5).
+TEST(Chebyshev, CubeWeightsWithAMomentApplyTheHessian) {
+  const auto f = [](const double* x) { return x[0] * x[0] * x[1] + x[1] * x[2] * x[2] + x[0] * x[2] + 0.5 * x[1] * x[1] * x[2] + 3.0; };
+  const auto rule = [&](const double* x, const double* m) {
+    const double fxx = 2 * x[1], fyy = x[2], fzz = 2 * x[1], fxy = 2 * x[0], fxz = 1, fyz = 2 * x[2] + x[1];
+    return f(x) + m[0] * fxx + m[3] * fyy + m[5] * fzz + 2 * (m[1] * fxy + m[2] * fxz + m[4] * fyz);
+  };
+  for (int p : {4, 5, 7}) {
+    const ChebyshevBasis basis(p);
+    const double xi[3] = {0.31, -0.72, 0.05}, m[6] = {0.02, -0.011, 0.004, 0.03, 0.007, -0.015};
+    const float xif[3] = {0.31f, -0.72f, 0.05f}, mf[6] = {0.02f, -0.011f, 0.004f, 0.03f, 0.007f, -0.015f};
+    std::vector<double> w(static_cast<size_t>(basis.points()));
+    std::vector<float> wf(w.size());
+    basis.cubeWeights(xi, m, w.data());
+    basis.cubeWeights(xif, mf, wf.data());
+    double sum = 0, sumf = 0, plain = 0;
+    std::vector<double> wp(w.size());
+    basis.cubeWeights(xi, static_cast<const double*>(nullptr), wp.data());
+    for (int a = 0; a < basis.points(); ++a) {
+      const double x[3] = {basis.unit(a, 0), basis.unit(a, 1), basis.unit(a, 2)};
+      sum += w[static_cast<size_t>(a)] * f(x);
+      sumf += static_cast<double>(wf[static_cast<size_t>(a)]) * f(x);
+      plain += wp[static_cast<size_t>(a)] * f(x);
+    }
+    EXPECT_NEAR(sum, rule(xi, m), 1e-12) << "p " << p;
+    EXPECT_NEAR(sumf, rule(xi, m), 1e-5) << "p " << p;
+    EXPECT_NEAR(plain, f(xi), 1e-12) << "p " << p << ": no moment, the interpolant";
+  }
+}
+
 TEST(FarRule, PairLoopsTakeTheMomentRuleWhereTheSourcesHaveMoments) {
   // p2pGather and p2pGather4 over a cloud with second moments against the
   // scalar moment rule (momentFormFactor) of every pair, in double: the

@@ -84,17 +84,26 @@ class ChebyshevBasis {
         weights(xi[k], w[k]);
       }
     }
+    if (!m) {
+      for (int ax = 0; ax < p; ++ax) {
+        for (int ay = 0; ay < p; ++ay) {
+          const Real wxy = w[0][ax] * w[1][ay];
+          for (int az = 0; az < p; ++az) out[(ax * p + ay) * p + az] = wxy * w[2][az];
+        }
+      }
+      return;
+    }
+    // S_a + m : Hess S_a grouped by the z axis' factors, a w_z + b dd_z +
+    // c d_z with a, b, c per (ax, ay): three multiply-adds a weight instead
+    // of seven products
     for (int ax = 0; ax < p; ++ax) {
       for (int ay = 0; ay < p; ++ay) {
-        const Real wxy = w[0][ax] * w[1][ay];
-        for (int az = 0; az < p; ++az) {
-          out[(ax * p + ay) * p + az] =
-              !m ? wxy * w[2][az]
-                 : wxy * w[2][az] + m[0] * dd[0][ax] * w[1][ay] * w[2][az] +
-                       m[3] * w[0][ax] * dd[1][ay] * w[2][az] + m[5] * w[0][ax] * w[1][ay] * dd[2][az] +
-                       2 * (m[1] * d[0][ax] * d[1][ay] * w[2][az] + m[2] * d[0][ax] * w[1][ay] * d[2][az] +
-                            m[4] * w[0][ax] * d[1][ay] * d[2][az]);
-        }
+        const Real wx = w[0][ax], dx = d[0][ax], ddx = dd[0][ax], wy = w[1][ay], dy = d[1][ay], ddy = dd[1][ay];
+        const Real a = wx * wy + m[0] * ddx * wy + m[3] * wx * ddy + 2 * m[1] * dx * dy;
+        const Real b = m[5] * wx * wy;
+        const Real c = 2 * (m[2] * dx * wy + m[4] * wx * dy);
+        Real* row = out + (ax * p + ay) * p;
+        for (int az = 0; az < p; ++az) row[az] = a * w[2][az] + b * dd[2][az] + c * d[2][az];
       }
     }
   }
