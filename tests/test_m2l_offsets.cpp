@@ -242,12 +242,15 @@ TEST(M2lOffsets, PerOffsetOperatorsGiveTheOnTheFlyResults) {
     o.mixedTolerance = 0.0;
     o.sharedCube = true;
     o.order = 3;
+    // planar: the planar nodes' contracted operators (methods/planar_nodes.hpp),
+    // off where the counts are the keys'
     const auto run = [&](int minEntries, double tolerance, Precision precision, nlohmann::json* params = nullptr,
-                         bool bySymmetry = false) {
+                         bool bySymmetry = false, bool planar = false) {
       MlfmmOptions q = o;
       q.m2lPerOffsetMinEntries = minEntries;
       q.m2lRankTolerance = tolerance;
       q.m2lBySymmetry = bySymmetry;
+      q.planarNodes = planar;
       auto op = makeMlfmm(p, q, precision);
       const RgbField y = testing::applyOnce(*op, x);
       if (params) *params = op->parameters();
@@ -283,6 +286,26 @@ TEST(M2lOffsets, PerOffsetOperatorsGiveTheOnTheFlyResults) {
     note << std::scientific << lowErr << " at mean rank " << params["m2l_per_offset"]["mean_rank"].get<double>();
     RecordProperty(std::string(file) + " truncated 1e-7", note.str());
     EXPECT_LT(lowErr, 1e-7);
+    // Planar nodes: on B every wall but the bilinear left one, on A's
+    // spheres only nodes of one patch. Dense, up to the symmetries and
+    // truncated, the same bounds: the contraction with one normal is exact
+    // (to the normals' 1e-9)
+    const bool b = std::string(file) == "b.json";
+    const RgbField planarSym = run(1, 0.0, Precision::Double, &params, true, true);
+    const auto& planar = params["m2l_per_offset"];
+    if (b) {
+      EXPECT_GT(planar["planar_entries"].get<Index>(), 0);
+      EXPECT_GT(planar["half_planar_entries"].get<Index>(), 0);
+      EXPECT_GT(planar["operators"].get<Index>(), params["m2l_offsets"]["symmetric_keys"].get<Index>())
+          << "normals split the keys";
+    }
+    EXPECT_EQ(planar["covered_entries"].get<Index>(), params["m2l_offsets"]["entries"].get<Index>());
+    EXPECT_LT((planarSym - fly).cwiseAbs().maxCoeff() / scale, 1e-12);
+    const RgbField planarLow = run(1, 1e-7, Precision::Double, &params, true, true);
+    RecordProperty(std::string(file) + " planar truncated 1e-7",
+                   ::testing::PrintToString((planarLow - fly).cwiseAbs().maxCoeff() / scale));
+    EXPECT_LT((planarLow - fly).cwiseAbs().maxCoeff() / scale, 1e-7)
+        << "fails with Eigen's BDCSVD unchecked (1.7e-6: m2l_low_rank.cpp)";
   }
 }
 

@@ -67,18 +67,23 @@ inline void m2lOnTheFly(const UnitGrid<Real>& u, const Vec3& dc, Real hs, Real h
 
 // The same operator as a dense 3P x 3P matrix, in double (grid in double).
 // Memory: 9 P^2 values (P = 125 at the default order 5: 140,625 values,
-// 562.5 KB in float) per distinct offset.
-inline Eigen::MatrixXd m2lMatrix(const UnitGrid<double>& u, const Vec3& dc, double hs, double ht) {
-  const int p = u.points;
-  Eigen::MatrixXd k(3 * p, 3 * p);
+// 562.5 KB in float) per distinct offset. With a target normal nt, its
+// P rows n_T . (row block): the scalar (n_T . d) d^T / r^4; with a source
+// normal ns, its P columns (block) . n_S (a planar node's side,
+// methods/planar_nodes.hpp).
+inline Eigen::MatrixXd m2lMatrix(const UnitGrid<double>& u, const Vec3& dc, double hs, double ht,
+                                 const Vec3* nt = nullptr, const Vec3* ns = nullptr) {
+  const int p = u.points, ti = nt ? 1 : 3, sj = ns ? 1 : 3;
+  Eigen::MatrixXd k(ti * p, sj * p);
   for (int b = 0; b < p; ++b) {
     for (int a = 0; a < p; ++a) {
-      const double d[3] = {dc[0] + hs * u.x[b] - ht * u.x[a], dc[1] + hs * u.y[b] - ht * u.y[a],
-                           dc[2] + hs * u.z[b] - ht * u.z[a]};
-      const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-      const double inv = 1.0 / (r2 * r2);
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) k(i * p + a, j * p + b) = d[i] * d[j] * inv;
+      const Vec3 d(dc[0] + hs * u.x[b] - ht * u.x[a], dc[1] + hs * u.y[b] - ht * u.y[a],
+                   dc[2] + hs * u.z[b] - ht * u.z[a]);
+      const double inv = 1.0 / (d.squaredNorm() * d.squaredNorm());
+      const double t[3] = {nt ? nt->dot(d) : d[0], d[1], d[2]};
+      const double s[3] = {ns ? ns->dot(d) : d[0], d[1], d[2]};
+      for (int i = 0; i < ti; ++i) {
+        for (int j = 0; j < sj; ++j) k(i * p + a, j * p + b) = t[i] * s[j] * inv;
       }
     }
   }

@@ -10,9 +10,28 @@
 namespace radfmm {
 namespace {
 
-constexpr Eigen::Index kFirstSamples = 64;  // rank ~45 at 1e-7 on the keys of order 5 (note9)
-
-using Svd = Eigen::BDCSVD<Eigen::MatrixXd>;
+// A thin SVD, by divide and conquer where it reproduces a (Eigen 3.4's
+// BDCSVD does not always: a planar M2L key at order 3, 27 x 27 with paired
+// and zero singular values, came back with |a - U S V^T|_F = 1.2e-3 |a|_F),
+// else by Jacobi rotations. The check costs one product, a fraction of the
+// SVD's own.
+struct Svd {
+  Eigen::MatrixXd u, v;
+  Eigen::VectorXd s;
+  explicit Svd(const Eigen::MatrixXd& a) {
+    const Eigen::BDCSVD<Eigen::MatrixXd> fast(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    u = fast.matrixU(), v = fast.matrixV(), s = fast.singularValues();
+    if ((a - u * s.asDiagonal() * v.transpose()).norm() <= kSvdCheck * a.norm()) return;
+    const Eigen::JacobiSVD<Eigen::MatrixXd> sure(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    u = sure.matrixU(), v = sure.matrixV(), s = sure.singularValues();
+  }
+  // Far above double's rounding of a product of this size (1e-14-ish),
+  // far below any tolerance the operators take
+  static constexpr double kSvdCheck = 1e-11;
+  const Eigen::VectorXd& singularValues() const { return s; }
+  const Eigen::MatrixXd& matrixU() const { return u; }
+  const Eigen::MatrixXd& matrixV() const { return v; }
+};
 
 // Keeps s_i > tolerance s_0 of B = U S V^T; L = basis U_r S_r.
 void truncate(const Eigen::MatrixXd& basis, const Svd& svd, double tolerance, LowRank& out) {
@@ -43,14 +62,14 @@ double largestSingularValueBelow(const Eigen::MatrixXd& b) {
 
 }  // namespace
 
-LowRank lowRank(const Eigen::MatrixXd& k, double tolerance, std::uint64_t seed) {
+LowRank lowRank(const Eigen::MatrixXd& k, double tolerance, std::uint64_t seed, Eigen::Index firstSamples) {
   const Eigen::Index m = k.rows(), n = k.cols(), full = std::min(m, n);
   std::mt19937_64 random(seed);
   Eigen::MatrixXd signs(n, 0);
   LowRank out;
   // Samples doubled while below half of full: beyond, the full SVD costs
   // about as much as the sketch and its checks
-  for (Eigen::Index l = std::min(kFirstSamples, full); 2 * l <= full; l *= 2) {
+  for (Eigen::Index l = std::min(std::max<Eigen::Index>(firstSamples, 1), full); 2 * l <= full; l *= 2) {
     // The new columns of W only: the earlier draws are kept
     const Eigen::Index old = signs.cols();
     signs.conservativeResize(n, l);
@@ -63,13 +82,13 @@ LowRank lowRank(const Eigen::MatrixXd& k, double tolerance, std::uint64_t seed) 
     const double s0 = largestSingularValueBelow(b);
     const double residual = (k - q * b).norm();  // Frobenius: bounds the spectral norm
     if (!(residual <= 0.5 * tolerance * s0)) continue;
-    const Svd svd(b, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const Svd svd(b);
     truncate(q, svd, tolerance, out);
     out.samples = l;
     out.residual = residual / svd.singularValues()[0];
     return out;
   }
-  truncate(Eigen::MatrixXd::Identity(m, m), Svd(k, Eigen::ComputeThinU | Eigen::ComputeThinV), tolerance, out);
+  truncate(Eigen::MatrixXd::Identity(m, m), Svd(k), tolerance, out);
   out.samples = full;
   return out;
 }

@@ -31,6 +31,10 @@ struct LowRank {
 
 // tolerance in (0, 1); seed fixes the random signs, so that a key's
 // factorisation does not depend on which thread makes it.
-LowRank lowRank(const Eigen::MatrixXd& k, double tolerance, std::uint64_t seed);
+// firstSamples: the first sketch's columns (doubled from there); the
+// default suits 3P x 3P keys at order 5.
+constexpr Eigen::Index kFirstSamples = 64;  // rank ~45 at 1e-7 on the keys of order 5 (note9)
+LowRank lowRank(const Eigen::MatrixXd& k, double tolerance, std::uint64_t seed,
+                Eigen::Index firstSamples = kFirstSamples);
 
 }  // namespace radfmm

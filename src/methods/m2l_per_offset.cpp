@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <map>
+#include <tuple>
 
 #include "core/timer.hpp"
 #include "methods/m2l_kernel.hpp"
@@ -16,6 +17,9 @@ namespace {
 // are two blocks of 288 KB in float at P = 125, beside the operator's 562 KB
 constexpr size_t kBatchEntries = 64;
 
+// The range finder's first sketch for an operator with a planar side
+constexpr Eigen::Index kPlanarFirstSamples = 24;
+
 // A signed permutation R of the axes, (R d)_k = sign_k d_axis[k], and the
 // entry's key in R's frame: R maps the offset to its canonical form (|q|
 // sorted descending, all >= 0; ties in axis order), the symmetric key of
@@ -24,6 +28,18 @@ struct AxisMap {
   std::array<int, 3> axis{0, 1, 2};
   std::array<int, 3> sign{1, 1, 1};
   int id() const { return ((axis[0] * 3 + axis[1]) * 3 + axis[2]) * 8 + (sign[0] < 0) * 4 + (sign[1] < 0) * 2 + (sign[2] < 0); }
+};
+
+// An operator's key: the offset's (symmetric) key and, for a planar side,
+// its normal in the key's frame (zero for a tensor side)
+struct OperatorKey {
+  M2lKey offset;
+  std::array<double, 3> target{}, source{};
+  bool planarTarget = false, planarSource = false;
+  bool operator<(const OperatorKey& o) const {
+    return std::tie(offset, planarTarget, planarSource, target, source) <
+           std::tie(o.offset, o.planarTarget, o.planarSource, o.target, o.source);
+  }
 };
 
 AxisMap canonical(const M2lKey& key) {
@@ -38,7 +54,8 @@ AxisMap canonical(const M2lKey& key) {
 
 template <typename Real>
 M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far, const ChebyshevBasis& basis,
-                                 int minEntries, double rankTolerance, bool bySymmetry, int taskEntries)
+                                 int minEntries, double rankTolerance, bool bySymmetry, int taskEntries,
+                                 const PlanarNodes& planar)
     : rows_(3 * basis.points()) {
   Timer timer;
   const int p = basis.points(), q = basis.order();
@@ -47,19 +64,42 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
   const auto nodes = static_cast<int>(far.begin.size()) - 1;
   std::vector<int> targetOf(static_cast<size_t>(far.entries()));
   std::vector<AxisMap> mapOf(static_cast<size_t>(far.entries()));
-  std::map<M2lKey, std::vector<Index>> groups;
+  // The planar nodes' normals, as the passes' Real normals
+  normal_.assign(static_cast<size_t>(tree.nodes()), {Real(0), Real(0), Real(0)});
+  const auto isPlanar = [&](int node) { return !planar.empty() && planar.planar[static_cast<size_t>(node)]; };
+  for (int n = 0; n < tree.nodes(); ++n) {
+    if (!isPlanar(n)) continue;
+    ++planarNodes_;
+    for (int d = 0; d < 3; ++d) {
+      normal_[static_cast<size_t>(n)][static_cast<size_t>(d)] = static_cast<Real>(planar.normal[static_cast<size_t>(n)][d]);
+    }
+  }
+  std::map<OperatorKey, std::vector<Index>> groups;
   for (int t = 0; t < nodes; ++t) {
     for (Index k = far.begin[static_cast<size_t>(t)]; k < far.begin[static_cast<size_t>(t) + 1]; ++k) {
       const auto u = static_cast<size_t>(k);
+      const int source = far.source[u];
       targetOf[u] = t;
-      M2lKey key = scaleFreeKey(tree, t, far.source[u]);
+      OperatorKey key{scaleFreeKey(tree, t, source)};
       if (bySymmetry) {
-        mapOf[u] = canonical(key);
-        const M2lKey original = key;
+        mapOf[u] = canonical(key.offset);
+        const M2lKey original = key.offset;
         for (int d = 0; d < 3; ++d) {
-          key[static_cast<size_t>(d)] = mapOf[u].sign[static_cast<size_t>(d)] * original[static_cast<size_t>(mapOf[u].axis[static_cast<size_t>(d)])];
+          key.offset[static_cast<size_t>(d)] = mapOf[u].sign[static_cast<size_t>(d)] * original[static_cast<size_t>(mapOf[u].axis[static_cast<size_t>(d)])];
         }
       }
+      // A planar side's normal in the key's frame: (R n)_d = sign_d n_axis[d]
+      // (the identity without symmetry)
+      const auto inFrame = [&](int node) {
+        const auto& n = normal_[static_cast<size_t>(node)];
+        std::array<double, 3> out{};
+        for (int d = 0; d < 3; ++d) {
+          out[static_cast<size_t>(d)] = mapOf[u].sign[static_cast<size_t>(d)] * static_cast<double>(n[static_cast<size_t>(mapOf[u].axis[static_cast<size_t>(d)])]);
+        }
+        return out;
+      };
+      if (isPlanar(t)) key.planarTarget = true, key.target = inFrame(t);
+      if (isPlanar(source)) key.planarSource = true, key.source = inFrame(source);
       groups[key].push_back(k);
     }
   }
@@ -74,6 +114,7 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
     Relabel m;
     m.from.resize(static_cast<size_t>(rows_));
     m.sign.resize(static_cast<size_t>(rows_));
+    m.point.resize(static_cast<size_t>(p));
     for (int a = 0; a < p; ++a) {
       const int digit[3] = {a / (q * q), (a / q) % q, a % q};
       int c[3];
@@ -87,6 +128,7 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
         m.from[row] = r.axis[static_cast<size_t>(k)] * p + a;
         m.sign[row] = static_cast<Real>(r.sign[static_cast<size_t>(k)]);
       }
+      m.point[static_cast<size_t>(sigma)] = a;
     }
     const int index = static_cast<int>(relabels_.size());
     relabels_.push_back(std::move(m));
@@ -103,9 +145,26 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
   // One operator per key with enough entries: the unit pair of its first,
   // the keys spread over the threads (each factorisation's random signs
   // seeded by its key's index, so that it does not depend on the thread)
-  std::vector<const std::vector<Index>*> kept;
+  // Normals split an offset's entries: a planar group too small for its
+  // own operator joins its offset's tensor operator, which covers what the
+  // offset alone would (an offset of at least minEntries entries). An own
+  // operator for fewer, minEntries / 4, was measured: B at 1e6, 4x the
+  // operators, 3 s more setup, 200 MB more, the same M2L time.
+  std::map<M2lKey, Index> perOffset;
+  for (const auto& [key, entries] : groups) perOffset[key.offset] += static_cast<Index>(entries.size());
+  std::map<OperatorKey, std::vector<Index>> covering;
   for (const auto& [key, entries] : groups) {
-    if (static_cast<Index>(entries.size()) >= minEntries) kept.push_back(&entries);
+    const bool own = static_cast<Index>(entries.size()) >= minEntries;
+    if (!own && perOffset[key.offset] < minEntries) continue;
+    auto& to = covering[own ? key : OperatorKey{key.offset}];
+    to.insert(to.end(), entries.begin(), entries.end());
+  }
+  std::vector<const std::vector<Index>*> kept;
+  std::vector<const OperatorKey*> keptKey;
+  for (auto& [key, entries] : covering) {
+    std::sort(entries.begin(), entries.end());  // far's order within a key
+    kept.push_back(&entries);
+    keptKey.push_back(&key);
   }
   const auto keys = static_cast<Index>(kept.size());
   ops_.resize(static_cast<size_t>(keys));
@@ -118,11 +177,19 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
     const Vec3 offset = (tree.centre[s0] - tree.centre[t0]) / ht;
     Vec3 inFrame = offset;  // R offset
     for (int d = 0; d < 3; ++d) inFrame[d] = mapOf[first].sign[static_cast<size_t>(d)] * offset[mapOf[first].axis[static_cast<size_t>(d)]];
-    const Eigen::MatrixXd k = m2lMatrix(grid, inFrame, tree.halfWidth[s0] / ht, 1.0);
+    const OperatorKey& key = *keptKey[static_cast<size_t>(i)];
+    const Vec3 nt(key.target[0], key.target[1], key.target[2]), ns(key.source[0], key.source[1], key.source[2]);
+    const Eigen::MatrixXd k = m2lMatrix(grid, inFrame, tree.halfWidth[s0] / ht, 1.0, key.planarTarget ? &nt : nullptr,
+                                        key.planarSource ? &ns : nullptr);
     Operator& op = ops_[static_cast<size_t>(i)];
+    op.planarTarget = key.planarTarget;
+    op.planarSource = key.planarSource;
     if (rankTolerance > 0.0) {
       LowRank& f = factors[static_cast<size_t>(i)];
-      f = lowRank(k, rankTolerance, static_cast<std::uint64_t>(i));
+      // A planar side's P rows or columns: rank ~10 at 1e-5 (B), so a
+      // first sketch of 24 instead of a full SVD of P x P
+      const bool planarSide = key.planarTarget || key.planarSource;
+      f = lowRank(k, rankTolerance, static_cast<std::uint64_t>(i), planarSide ? kPlanarFirstSamples : kFirstSamples);
       op.left = f.left.cast<Real>();
       op.right = f.right.cast<Real>();
       op.truncated = true;
@@ -135,7 +202,7 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
   for (Index i = 0; i < keys; ++i) {
     const Operator& op = ops_[static_cast<size_t>(i)];
     const LowRank& f = factors[static_cast<size_t>(i)];
-    rankSum_ += op.truncated ? op.right.rows() : rows_;
+    rankSum_ += op.truncated ? op.right.rows() : op.left.rows();
     maxRank_ = std::max(maxRank_, op.truncated ? op.right.rows() : Eigen::Index{0});
     sampleSum_ += f.samples;
     largestResidual_ = std::max(largestResidual_, f.residual);
@@ -151,7 +218,26 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
       const bool identity = r.axis == std::array<int, 3>{0, 1, 2} && r.sign == std::array<int, 3>{1, 1, 1};
       relabelOf[u] = identity ? -1 : addMap(r);
     }
-    coveredEntries_ += static_cast<Index>(kept[static_cast<size_t>(i)]->size());
+    const auto count = static_cast<Index>(kept[static_cast<size_t>(i)]->size());
+    coveredEntries_ += count;
+    const OperatorKey& key = *keptKey[static_cast<size_t>(i)];
+    if (key.planarTarget && key.planarSource) planarEntries_ += count;
+    if (key.planarTarget != key.planarSource) halfPlanarEntries_ += count;
+  }
+  // The planar sides' nodes, each once, in node order
+  sourceIndex_.assign(static_cast<size_t>(tree.nodes()), -1);
+  targetIndex_.assign(sourceIndex_.size(), -1);
+  for (Index i = 0; i < keys; ++i) {
+    const OperatorKey& key = *keptKey[static_cast<size_t>(i)];
+    for (Index e : *kept[static_cast<size_t>(i)]) {
+      if (key.planarSource) sourceIndex_[static_cast<size_t>(far.source[static_cast<size_t>(e)])] = 0;
+      if (key.planarTarget) targetIndex_[static_cast<size_t>(targetOf[static_cast<size_t>(e)])] = 0;
+    }
+  }
+  for (int n = 0; n < tree.nodes(); ++n) {
+    const auto u = static_cast<size_t>(n);
+    if (sourceIndex_[u] == 0) sourceIndex_[u] = static_cast<int>(planarSources_.size()), planarSources_.push_back(n);
+    if (targetIndex_[u] == 0) targetIndex_[u] = static_cast<int>(planarTargets_.size()), planarTargets_.push_back(n);
   }
   // The tasks: consecutive targets with about taskEntries covered entries,
   // their entries by operator
@@ -188,7 +274,9 @@ template <typename Real>
 std::size_t M2lPerOffset<Real>::bytes() const {
   std::size_t b = covered_.size() + sizeof(Entry) * entries_.size() + sizeof(Batch) * batches_.size() +
                   sizeof(Index) * taskBegin_.size();
-  for (const Relabel& r : relabels_) b += r.from.size() * sizeof(int) + r.sign.size() * sizeof(Real);
+  for (const Relabel& r : relabels_) b += (r.from.size() + r.point.size()) * sizeof(int) + r.sign.size() * sizeof(Real);
+  b += normal_.size() * sizeof(normal_[0]) +
+       sizeof(int) * (planarSources_.size() + planarTargets_.size() + sourceIndex_.size() + targetIndex_.size());
   for (const Operator& op : ops_) b += sizeof(Real) * static_cast<std::size_t>(op.left.size() + op.right.size());
   return b;
 }
@@ -197,11 +285,30 @@ template <typename Real>
 void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& mSlot, Real* locals,
                                const std::vector<int>& lSlot) const {
   const auto block = static_cast<size_t>(3 * rows_);  // 9P values per node
+  const int points = rows_ / 3;
+  const auto compact = static_cast<size_t>(rows_);  // a planar node's P x 3 values
   using Map = Eigen::Map<Matrix>;
   using ConstMap = Eigen::Map<const Matrix>;
   const Index tasks = this->tasks();
+  // The planar sides' P x 3 values: n_S . M of each source, made once, and
+  // each target's l, added to its local as n_T (x) l once (a third of the
+  // values each entry would gather and scatter)
+  std::vector<Real> sourceValues(planarSources_.size() * compact), targetValues(planarTargets_.size() * compact, Real(0));
+  const auto sources = static_cast<Index>(planarSources_.size()), targets = static_cast<Index>(planarTargets_.size());
 #pragma omp parallel
   {
+#pragma omp for schedule(static)
+    for (Index k = 0; k < sources; ++k) {
+      const int node = planarSources_[static_cast<size_t>(k)];
+      const ConstMap from(multipoles + static_cast<size_t>(mSlot[static_cast<size_t>(node)]) * block, rows_, 3);
+      const auto& ns = normal_[static_cast<size_t>(node)];
+      Real* to = sourceValues.data() + static_cast<size_t>(k) * compact;
+      for (int ch = 0; ch < 3; ++ch) {
+        for (int b = 0; b < points; ++b) {
+          to[ch * points + b] = ns[0] * from(b, ch) + ns[1] * from(points + b, ch) + ns[2] * from(2 * points + b, ch);
+        }
+      }
+    }
     // Each thread's blocks. Eigen keeps its products serial inside a team
     // of more than one thread, or when one thread is allowed: mlfmm calls
     // this from serial code, so one of the two holds and the blocking (hence
@@ -219,42 +326,79 @@ void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& m
         const Entry* entries = entries_.data() + batch.begin;
         const auto cols = 3 * static_cast<Eigen::Index>(n);
         // Gather (into the key's frame), multiply, scatter (back)
+        const Eigen::Index sourceRows = op.planarSource ? points : rows_, targetRows = op.planarTarget ? points : rows_;
         for (size_t e = 0; e < n; ++e) {
           const Entry& x = entries[e];
-          const ConstMap from(multipoles + static_cast<size_t>(mSlot[static_cast<size_t>(x.source)]) * block, rows_, 3);
           const auto col = 3 * static_cast<Eigen::Index>(e);
-          if (x.relabel < 0) {
+          const Relabel* r = x.relabel < 0 ? nullptr : &relabels_[static_cast<size_t>(x.relabel)];
+          if (op.planarSource) {
+            // n_S . M is the same in the key's frame: its points relabelled
+            const Real* from = sourceValues.data() + static_cast<size_t>(sourceIndex_[static_cast<size_t>(x.source)]) * compact;
+            for (int ch = 0; ch < 3; ++ch) {
+              for (int row = 0; row < points; ++row) {
+                m(row, col + ch) = from[ch * points + (r ? r->point[static_cast<size_t>(row)] : row)];
+              }
+            }
+            continue;
+          }
+          const ConstMap from(multipoles + static_cast<size_t>(mSlot[static_cast<size_t>(x.source)]) * block, rows_, 3);
+          if (!r) {
             m.middleCols(col, 3) = from;
             continue;
           }
-          const Relabel& r = relabels_[static_cast<size_t>(x.relabel)];
           for (int ch = 0; ch < 3; ++ch) {
             for (int row = 0; row < rows_; ++row) {
-              m(row, col + ch) = r.sign[static_cast<size_t>(row)] * from(r.from[static_cast<size_t>(row)], ch);
+              m(row, col + ch) = r->sign[static_cast<size_t>(row)] * from(r->from[static_cast<size_t>(row)], ch);
             }
           }
         }
         if (op.truncated) {
           const auto rank = op.right.rows();
-          mid.topLeftCorner(rank, cols).noalias() = op.right * m.leftCols(cols);
-          l.leftCols(cols).noalias() = op.left * mid.topLeftCorner(rank, cols);
+          mid.topLeftCorner(rank, cols).noalias() = op.right * m.topLeftCorner(sourceRows, cols);
+          l.topLeftCorner(targetRows, cols).noalias() = op.left * mid.topLeftCorner(rank, cols);
         } else {
-          l.leftCols(cols).noalias() = op.left * m.leftCols(cols);
+          l.topLeftCorner(targetRows, cols).noalias() = op.left * m.topLeftCorner(sourceRows, cols);
         }
         for (size_t e = 0; e < n; ++e) {
           const Entry& x = entries[e];
-          Map to(locals + static_cast<size_t>(lSlot[static_cast<size_t>(x.target)]) * block, rows_, 3);
           const auto col = 3 * static_cast<Eigen::Index>(e);
-          if (x.relabel < 0) {
+          const Relabel* r = x.relabel < 0 ? nullptr : &relabels_[static_cast<size_t>(x.relabel)];
+          if (op.planarTarget) {
+            // The task owns its targets, so their l too
+            Real* to = targetValues.data() + static_cast<size_t>(targetIndex_[static_cast<size_t>(x.target)]) * compact;
+            for (int ch = 0; ch < 3; ++ch) {
+              for (int row = 0; row < points; ++row) {
+                to[ch * points + (r ? r->point[static_cast<size_t>(row)] : row)] += x.scale * l(row, col + ch);
+              }
+            }
+            continue;
+          }
+          Map to(locals + static_cast<size_t>(lSlot[static_cast<size_t>(x.target)]) * block, rows_, 3);
+          if (!r) {
             to += x.scale * l.middleCols(col, 3);
             continue;
           }
-          const Relabel& r = relabels_[static_cast<size_t>(x.relabel)];
           for (int ch = 0; ch < 3; ++ch) {
             for (int row = 0; row < rows_; ++row) {
-              to(r.from[static_cast<size_t>(row)], ch) += x.scale * r.sign[static_cast<size_t>(row)] * l(row, col + ch);
+              to(r->from[static_cast<size_t>(row)], ch) += x.scale * r->sign[static_cast<size_t>(row)] * l(row, col + ch);
             }
           }
+        }
+      }
+    }
+    // (after the loop's barrier: every task's l is in)
+#pragma omp for schedule(static)
+    for (Index k = 0; k < targets; ++k) {
+      const int node = planarTargets_[static_cast<size_t>(k)];
+      Map to(locals + static_cast<size_t>(lSlot[static_cast<size_t>(node)]) * block, rows_, 3);
+      const auto& nt = normal_[static_cast<size_t>(node)];
+      const Real* from = targetValues.data() + static_cast<size_t>(k) * compact;
+      for (int ch = 0; ch < 3; ++ch) {
+        for (int a = 0; a < points; ++a) {
+          const Real v = from[ch * points + a];
+          to(a, ch) += nt[0] * v;
+          to(points + a, ch) += nt[1] * v;
+          to(2 * points + a, ch) += nt[2] * v;
         }
       }
     }
@@ -264,7 +408,8 @@ void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& m
 template <typename Real>
 nlohmann::json toJson(const M2lPerOffset<Real>* op) {
   if (!op) {
-    return {{"relabels", 0}, {"operators", 0}, {"covered_entries", 0}, {"mean_rank", 0.0}, {"bytes", 0},
+    return {{"relabels", 0}, {"operators", 0}, {"covered_entries", 0}, {"planar_nodes", 0},
+            {"planar_entries", 0}, {"half_planar_entries", 0}, {"mean_rank", 0.0}, {"bytes", 0},
             {"tasks", 0}, {"batches", 0}, {"mean_samples", 0.0}, {"largest_range_residual", 0.0},
             {"setup_seconds", 0.0}};
   }
@@ -275,6 +420,9 @@ nlohmann::json toJson(const M2lPerOffset<Real>* op) {
   return {{"relabels", op->relabels()},
           {"operators", op->operators()},
           {"covered_entries", op->coveredEntries()},
+          {"planar_nodes", op->planarNodes()},
+          {"planar_entries", op->planarEntries()},
+          {"half_planar_entries", op->halfPlanarEntries()},
           {"mean_rank", perOperator(op->rankSum())},
           {"bytes", op->bytes()},
           {"tasks", op->tasks()},

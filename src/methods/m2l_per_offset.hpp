@@ -24,9 +24,16 @@
 // it pays only where keys repeat, which needs the shared cube
 // (MlfmmOptions::sharedCube): with each class's own cube almost every
 // entry has a key of its own.
+//
+// Planar nodes (methods/planar_nodes.hpp), when given: an entry whose target
+// or source has one normal gets the operator contracted with it on that
+// side (P rows or columns instead of 3P), keyed by its normals in the key's
+// frame too. Its source's multipole enters as n_S . M (P x 3) and its
+// target's local gains n_T (x) l, of which L2P reads n_T . L = l: exact.
 
 #include <Eigen/Core>
 
+#include <array>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -34,6 +41,7 @@
 #include "boxes/box_tree.hpp"
 #include "boxes/interaction_lists.hpp"
 #include "methods/chebyshev.hpp"
+#include "methods/planar_nodes.hpp"
 
 namespace radfmm {
 
@@ -43,8 +51,10 @@ class M2lPerOffset {
   // bySymmetry: keys up to the 48 signed axis permutations (the symmetric
   // key of m2l_offsets.hpp): each entry's multipoles are relabelled into
   // its key's frame before the product and its locals back after it.
+  // planar: empty, or per node of tree (planarNodes of the cloud mlfmm's
+  // passes read).
   M2lPerOffset(const BoxTree& tree, const InteractionList& far, const ChebyshevBasis& basis, int minEntries,
-               double rankTolerance, bool bySymmetry, int taskEntries);
+               double rankTolerance, bool bySymmetry, int taskEntries, const PlanarNodes& planar = {});
 
   // Per entry of far (far.source's order): 1 when an operator here covers
   // it (the caller evaluates the others on the fly).
@@ -57,6 +67,10 @@ class M2lPerOffset {
 
   Index operators() const { return static_cast<Index>(ops_.size()); }
   Index coveredEntries() const { return coveredEntries_; }
+  // Covered entries with a planar target and source, with one planar side
+  Index planarEntries() const { return planarEntries_; }
+  Index halfPlanarEntries() const { return halfPlanarEntries_; }
+  Index planarNodes() const { return planarNodes_; }
   Index rankSum() const { return rankSum_; }  // of the truncated operators (3P each when dense)
   std::size_t bytes() const;
   Index relabels() const { return static_cast<Index>(relabels_.size()); }
@@ -76,11 +90,13 @@ class M2lPerOffset {
   struct Relabel {
     std::vector<int> from;   // 3P rows
     std::vector<Real> sign;  // +-1
+    std::vector<int> point;  // P: from's points, for a planar node's P values
   };
   struct Operator {
-    Matrix left;   // K (3P x 3P), or U S (3P x r)
-    Matrix right;  // V^T (r x 3P) when truncated
+    Matrix left;   // K (3P x 3P), or U S (3P x r); P rows for a planar target
+    Matrix right;  // V^T (r x 3P) when truncated; P columns for a planar source
     bool truncated = false;
+    bool planarTarget = false, planarSource = false;
   };
   struct Batch {
     int op;
@@ -96,6 +112,11 @@ class M2lPerOffset {
   std::vector<Relabel> relabels_;
   std::map<int, int> mapIndex_;  // AxisMap id -> relabels_
   std::vector<char> covered_;
+  std::vector<std::array<Real, 3>> normal_;  // per node: its one normal (planar nodes), else zero
+  // The nodes on a planar side of a covered entry (node order), and each
+  // node's index among them (-1: none)
+  std::vector<int> planarSources_, planarTargets_, sourceIndex_, targetIndex_;
+  Index planarEntries_ = 0, halfPlanarEntries_ = 0, planarNodes_ = 0;
   Index coveredEntries_ = 0, rankSum_ = 0, sampleSum_ = 0;
   double largestResidual_ = 0.0;
   double setupSeconds_ = 0.0;

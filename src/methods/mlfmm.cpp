@@ -20,6 +20,7 @@
 #include "methods/m2l_kernel.hpp"
 #include "methods/m2l_offsets.hpp"
 #include "methods/m2l_per_offset.hpp"
+#include "methods/planar_nodes.hpp"
 #include "methods/mixed_pairs.hpp"
 #include "methods/morton_partition.hpp"
 #include "methods/near_field_correction.hpp"
@@ -133,6 +134,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       setMomentRamp(cloud_, rowSize_);
     }
     if (options_.sourceMoments && options_.pointBeyondBand.band > 0.0) carryBand();
+    if (options_.planarNodes) planar_ = planarNodes(t, cloud_.nx.data(), cloud_.ny.data(), cloud_.nz.data());
     patchRows_ = {t.patchBegin, t.patchEnd};
     compileDirect();
     setupLap("direct-lists", stage);
@@ -607,6 +609,20 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   void p2m() {
     overLeaves(p2mLeaves_, cloud_.hasMoments(), [&](int leaf, Index r0, Index rows, const RowWeights& w, Values& q) {
       q.resize(rows, 9);
+      Block to(multipole(leaf), points_, 9);
+      if (isPlanar(leaf)) {
+        // M = n (x) W^T c: a third of the product
+        for (Index r = 0; r < rows; ++r) {
+          const auto i = static_cast<size_t>(r0 + r);
+          q(r, 0) = weights_.r[i], q(r, 1) = weights_.g[i], q(r, 2) = weights_.b[i];
+        }
+        const Eigen::Matrix<Real, Eigen::Dynamic, 3> m = w.transpose() * q.leftCols(3);
+        const Vec3& n = planar_.normal[at(leaf)];
+        for (int ch = 0; ch < 3; ++ch) {
+          for (int d = 0; d < 3; ++d) to.col(3 * ch + d) = static_cast<Real>(n[d]) * m.col(ch);
+        }
+        return;
+      }
       for (Index r = 0; r < rows; ++r) {
         const auto i = static_cast<size_t>(r0 + r);
         const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
@@ -615,9 +631,11 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           for (int d = 0; d < 3; ++d) q(r, 3 * ch + d) = c[ch] * n[d];
         }
       }
-      Block(multipole(leaf), points_, 9).noalias() = w.transpose() * q;
+      to.noalias() = w.transpose() * q;
     });
   }
+
+  bool isPlanar(int node) const { return !planar_.empty() && planar_.planar[at(node)]; }
 
   // body(leaf, first row, rows, the rows' weights, a scratch #rows by 9)
   // for every leaf of `leaves`, in parallel, each thread with its own
@@ -693,7 +711,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     if (options_.m2lPerOffsetMinEntries > 0) {
       perOffset_ = std::make_unique<M2lPerOffset<Real>>(split_.tree, lists_.far, basis_, options_.m2lPerOffsetMinEntries,
                                                         options_.m2lRankTolerance, options_.m2lBySymmetry,
-                                                        options_.m2lTaskEntries);
+                                                        options_.m2lTaskEntries, planar_);
     }
   }
 
@@ -831,7 +849,23 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   void l2p(RgbField& ys) {
     // The receivers are points: no moments
     overLeaves(l2pLeaves_, false, [&](int leaf, Index r0, Index rows, const RowWeights& w, Values& v) {
-      v.noalias() = w * Block(local(leaf), points_, 9);
+      const Block local(this->local(leaf), points_, 9);
+      if (isPlanar(leaf)) {
+        // n . (W L) = W (n . L): a third of the product
+        const Vec3& n = planar_.normal[at(leaf)];
+        Eigen::Matrix<Real, Eigen::Dynamic, 3> ln(points_, 3);
+        for (int ch = 0; ch < 3; ++ch) {
+          ln.col(ch) = static_cast<Real>(n[0]) * local.col(3 * ch) + static_cast<Real>(n[1]) * local.col(3 * ch + 1) +
+                       static_cast<Real>(n[2]) * local.col(3 * ch + 2);
+        }
+        v.resize(rows, 9);
+        v.leftCols(3).noalias() = w * ln;
+        for (Index r = 0; r < rows; ++r) {
+          for (int ch = 0; ch < 3; ++ch) ys(r0 + r, ch) -= static_cast<double>(v(r, ch));
+        }
+        return;
+      }
+      v.noalias() = w * local;
       for (Index r = 0; r < rows; ++r) {
         const auto i = static_cast<size_t>(r0 + r);
         const Real n[3] = {cloud_.nx[i], cloud_.ny[i], cloud_.nz[i]};
@@ -862,6 +896,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   PointCloud<Real> cloud_;
   SourceWeights<Real> weights_;
   NodeRows patchRows_;
+  PlanarNodes planar_;  // empty unless options_.planarNodes
   std::vector<Ranges> directSources_;
   // The carried band (carryBand): each sorted row's band edge, the sources
   // without moments, and the P2P lists beyond every edge (empty otherwise)

@@ -100,6 +100,12 @@ struct MlfmmOptions {
   // (methods/m2l_per_offset.hpp); tests set a few so that small trees
   // have many tasks.
   int m2lTaskEntries = kM2lTaskEntries;
+  // A node whose patches share one normal (methods/planar_nodes.hpp) takes
+  // its multipole as n (x) m and its local as n . L: P2M and L2P make a
+  // third of their products, and per-offset M2L has P rows or columns
+  // instead of 3P on its side. Exact to the normals' tolerance; tests turn
+  // it off to compare.
+  bool planarNodes = true;
   // The sources are their triangles' centroids with second moments: every
   // pair takes the moment rule (FarRule::Moment; methods/form_factor_rule.hpp),
   // P2P by pair and the far field by P2M (the interpolation weights'
