@@ -287,9 +287,14 @@ TEST(M2lOffsets, PerOffsetOperatorsGiveTheOnTheFlyResults) {
     RecordProperty(std::string(file) + " truncated 1e-7", note.str());
     EXPECT_LT(lowErr, 1e-7);
     // Planar nodes: on B every wall but the bilinear left one, on A's
-    // spheres only nodes of one patch. Dense, up to the symmetries and
-    // truncated, the same bounds: the contraction with one normal is exact
-    // (to the normals' 1e-9)
+    // spheres only nodes of one patch. Dense, up to the symmetries,
+    // truncated, and with planar groups too small for their own operator
+    // merged into their offset's tensor one: on B the same bounds, as its
+    // flat walls' normals agree to 1e-13 (their coordinates' rounding) and
+    // round to the axes, so the contraction with one normal is exact to
+    // rounding; on A a node's normal is its one patch's rounded to a
+    // multiple of 1e-9 (planar_nodes.hpp), measured 2.8e-11 of max |y|,
+    // bound 1e-9 (the rounding's own size)
     const bool b = std::string(file) == "b.json";
     const RgbField planarSym = run(1, 0.0, Precision::Double, &params, true, true);
     const auto& planar = params["m2l_per_offset"];
@@ -300,12 +305,21 @@ TEST(M2lOffsets, PerOffsetOperatorsGiveTheOnTheFlyResults) {
           << "normals split the keys";
     }
     EXPECT_EQ(planar["covered_entries"].get<Index>(), params["m2l_offsets"]["entries"].get<Index>());
-    EXPECT_LT((planarSym - fly).cwiseAbs().maxCoeff() / scale, 1e-12);
+    const double planarBound = b ? 1e-12 : 1e-9;
+    EXPECT_LT((planarSym - fly).cwiseAbs().maxCoeff() / scale, planarBound);
     const RgbField planarLow = run(1, 1e-7, Precision::Double, &params, true, true);
     RecordProperty(std::string(file) + " planar truncated 1e-7",
                    ::testing::PrintToString((planarLow - fly).cwiseAbs().maxCoeff() / scale));
     EXPECT_LT((planarLow - fly).cwiseAbs().maxCoeff() / scale, 1e-7)
         << "fails with Eigen's BDCSVD unchecked (1.7e-6: m2l_low_rank.cpp)";
+    const int some = b ? 16 : 4;
+    run(some, 0.0, Precision::Double, &params, true, false);
+    const Index tensorCovered = params["m2l_per_offset"]["covered_entries"].get<Index>();
+    const RgbField planarPartly = run(some, 0.0, Precision::Double, &params, true, true);
+    EXPECT_EQ(params["m2l_per_offset"]["covered_entries"].get<Index>(), tensorCovered)
+        << "small planar groups join their offset's tensor operator";
+    if (b) EXPECT_GT(params["m2l_per_offset"]["planar_entries_merged"].get<Index>(), 0) << "the merge is exercised";
+    EXPECT_LT((planarPartly - fly).cwiseAbs().maxCoeff() / scale, planarBound);
   }
 }
 

@@ -149,6 +149,9 @@ MlfmmOptions sketched(double tolerance) {
   setM2lMode(o, "per-offset", tolerance);
   o.m2lPerOffsetMinEntries = 1;
   o.order = 5;
+  // The tensor keys (3P = 375) whose sketches this is about: planar nodes'
+  // operators (P = 125 rows or columns, a first sketch of 24) off
+  o.planarNodes = false;
   return o;
 }
 

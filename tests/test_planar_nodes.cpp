@@ -1,12 +1,16 @@
-// Planar nodes (methods/planar_nodes.hpp): which nodes have one normal, and
-// that mlfmm's passes taking it (P2M, L2P, per-offset M2L) give the tensor
-// form's sums.
+// Planar nodes (methods/planar_nodes.hpp): which nodes have one normal, the
+// contracted M2L operator, and that mlfmm's passes taking it (P2M, L2P,
+// per-offset M2L) give the tensor form's sums.
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <vector>
 
 #include "boxes/normal_split.hpp"
+#include "methods/chebyshev.hpp"
+#include "methods/m2l_kernel.hpp"
 #include "methods/make_operator.hpp"
 #include "methods/mlfmm.hpp"
 #include "methods/planar_nodes.hpp"
@@ -25,37 +29,40 @@ std::array<std::vector<Real>, 3> rowNormals(const BoxTree& t, const Vec3Field& n
   return n;
 }
 
-TEST(PlanarNodes, ANodeIsPlanarWhenEveryNormalIsWithinTheTolerance) {
-  // Brute force over every node of B's tree (leaves of 16): planar exactly
-  // when each row's normal is within kPlanarNormalTolerance of the node's
-  // first row's, per component; B has both kinds (flat walls, the bilinear
-  // left wall)
+TEST(PlanarNodes, FlatWallsArePlanarTheBilinearWallIsNot) {
+  // B's tree (leaves of 16) by shape: a node of one flat wall's (or the
+  // light's) patches is planar, with its wall's normal rounded to exactly
+  // the axis (their coordinates' rounding is 1e-13-ish); a node holding two
+  // or more patches of the bilinear left wall (shape 4, normals 1e-4 apart
+  // at this N) is not
   const Patches& p = testing::cachedScene("b.json", 3000).patches;
   const NormalSplitTree split = normalSplitTree(p.centre, p.normal, 16);
   const BoxTree& t = split.tree;
   const auto n = rowNormals<float>(t, p.normal);
   const PlanarNodes planar = planarNodes(t, n[0].data(), n[1].data(), n[2].data());
-  Index planarWithMany = 0, notPlanar = 0;
+  constexpr int kLeftWall = 4;
+  Index flat = 0, bilinear = 0;
   for (int node = 0; node < t.nodes(); ++node) {
     const auto u = static_cast<size_t>(node);
-    bool same = true;
-    const auto first = static_cast<size_t>(t.patchBegin[u]);
-    for (auto i = first; i < static_cast<size_t>(t.patchEnd[u]); ++i) {
+    Index left = 0, others = 0;
+    for (Index r = t.patchBegin[u]; r < t.patchEnd[u]; ++r) {
+      (p.shape[static_cast<size_t>(t.order[static_cast<size_t>(r)])] == kLeftWall ? left : others) += 1;
+    }
+    if (left >= 2) {
+      EXPECT_FALSE(planar.planar[u]) << "node " << node;
+      ++bilinear;
+    }
+    if (left == 0 && planar.planar[u]) {
+      ++flat;
       for (int d = 0; d < 3; ++d) {
-        const auto& c = n[static_cast<size_t>(d)];
-        same = same && std::abs(static_cast<double>(c[i]) - static_cast<double>(c[first])) <= kPlanarNormalTolerance;
+        const double c = planar.normal[u][d];
+        EXPECT_TRUE(c == 0.0 || c == 1.0 || c == -1.0) << "node " << node << " component " << d << ": " << c;
       }
     }
-    EXPECT_EQ(planar.planar[u] != 0, same) << "node " << node;
-    if (planar.planar[u]) {
-      for (int d = 0; d < 3; ++d) EXPECT_EQ(planar.normal[u][d], static_cast<double>(n[static_cast<size_t>(d)][first]));
-    }
-    planarWithMany += planar.planar[u] && t.patchesIn(node) > 1;
-    notPlanar += !planar.planar[u];
+    if (left == 0 && !planar.planar[u]) ADD_FAILURE() << "flat node " << node << " not planar";
   }
-  EXPECT_GT(planarWithMany, t.nodes() / 2) << "the flat walls' nodes";
-  EXPECT_GT(notPlanar, 0) << "the left wall's nodes";
-  EXPECT_EQ(planar.count(), t.nodes() - notPlanar);
+  EXPECT_GT(flat, t.nodes() / 2);
+  EXPECT_GT(bilinear, 0);
 }
 
 TEST(PlanarNodes, ToleranceSeparatesRoundingFromATilt) {
@@ -73,13 +80,37 @@ TEST(PlanarNodes, ToleranceSeparatesRoundingFromATilt) {
   }
 }
 
+TEST(PlanarNodes, ContractedOperatorIsTheTensorOnesWithTheNormals) {
+  // m2lMatrix with a target and/or source normal against the 3P x 3P
+  // tensor operator contracted by hand with them: the same products in
+  // another order, 1e-14 of the largest entry
+  const ChebyshevBasis basis(3);
+  const int p = basis.points();
+  std::array<std::vector<double>, 3> axes;
+  for (int d = 0; d < 3; ++d) {
+    for (int a = 0; a < p; ++a) axes[static_cast<size_t>(d)].push_back(basis.unit(a, d));
+  }
+  const UnitGrid<double> grid{axes[0].data(), axes[1].data(), axes[2].data(), p};
+  const Vec3 offset(3.1, -1.7, 0.6), nt = Vec3(0.3, 0.9, -0.2).normalized(), ns = Vec3(-0.5, 0.1, 0.8).normalized();
+  const Eigen::MatrixXd k = m2lMatrix(grid, offset, 0.5, 1.0);
+  Eigen::MatrixXd rows(p, 3 * p), both(p, p), cols(3 * p, p);
+  rows = nt[0] * k.topRows(p) + nt[1] * k.middleRows(p, p) + nt[2] * k.bottomRows(p);
+  cols = ns[0] * k.leftCols(p) + ns[1] * k.middleCols(p, p) + ns[2] * k.rightCols(p);
+  both = ns[0] * rows.leftCols(p) + ns[1] * rows.middleCols(p, p) + ns[2] * rows.rightCols(p);
+  const double scale = k.cwiseAbs().maxCoeff();
+  EXPECT_LT((m2lMatrix(grid, offset, 0.5, 1.0, &nt, nullptr) - rows).cwiseAbs().maxCoeff(), 1e-14 * scale);
+  EXPECT_LT((m2lMatrix(grid, offset, 0.5, 1.0, nullptr, &ns) - cols).cwiseAbs().maxCoeff(), 1e-14 * scale);
+  EXPECT_LT((m2lMatrix(grid, offset, 0.5, 1.0, &nt, &ns) - both).cwiseAbs().maxCoeff(), 1e-14 * scale);
+}
+
 TEST(PlanarNodes, MlfmmGivesTheTensorFormsSums) {
   // On the fly (P2M and L2P take the planar form) and per offset (M2L too,
   // dense: no truncation), against the same options with planarNodes off,
   // every facing separated pair through the far field (tensorCost near 0).
-  // Double: the same sums in another order and the normals' 1e-9, bound
-  // 1e-12 of max |y| (measured below 1e-14 on B). Float: both float's
-  // rounding, 3e-6 as test_m2l_offsets' dense float.
+  // Double: the same sums in another order, bound 1e-12 of max |y|, as B's
+  // flat walls' normals agree to 1e-13 (the planar tolerance, 1e-9, would
+  // allow more). Float: both float's rounding, 3e-6 as test_m2l_offsets'
+  // dense float. The metrics say the planar nodes were used.
   const Patches& p = testing::cachedScene("b.json", 3000).patches;
   const RgbField x = testing::testField(p.size());
   for (int perOffset : {0, 1}) {
@@ -98,7 +129,9 @@ TEST(PlanarNodes, MlfmmGivesTheTensorFormsSums) {
       auto planarOp = makeMlfmm(p, o, precision);
       const RgbField y = testing::applyOnce(*planarOp, x);
       const RgbField reference = testing::applyOnce(*makeMlfmm(p, off, precision), x);
-      if (perOffset) EXPECT_GT(planarOp->parameters()["m2l_per_offset"]["planar_entries"].get<Index>(), 0);
+      const auto params = planarOp->parameters();
+      EXPECT_GT(params["planar_nodes"]["nodes"].get<Index>(), 0);
+      if (perOffset) EXPECT_GT(params["m2l_per_offset"]["planar_entries"].get<Index>(), 0);
       const double err = (y - reference).cwiseAbs().maxCoeff() / reference.cwiseAbs().maxCoeff();
       EXPECT_LT(err, precision == Precision::Double ? 1e-12 : 3e-6);
     }

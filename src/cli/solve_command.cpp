@@ -602,8 +602,11 @@ void addSolveCommand(CLI::App& app) {
                   "Experimental. How M2L is made: on-the-fly (each far pair's tensor sums; the "
                   "default) | per-offset (every normal class's octree over one shared cube, so that "
                   "offsets repeat; one operator per offset up to the cube's 48 symmetries, truncated "
-                  "at --m2l-tol, for offsets of at least 8 entries: a different tree, so a different "
-                  "error, and a setup cost; parameters.m2l_per_offset in the metrics)")
+                  "at --m2l-tol, for offsets of at least 8 entries, and contracted with the normal "
+                  "of a node whose patches share one (P rows or columns instead of 3P): a different "
+                  "tree, so a different error, and a setup cost; parameters.m2l_per_offset in the "
+                  "metrics). On scene B at 1e6, per-offset with --leaf-size 256 --m2l-tol 1e-5 "
+                  "--theta 0.7 applies about 6x faster than the default (README, \"Planar nodes\")")
       ->capture_default_str()
       ->group(mlGroup);
   cmd->add_option("--m2l-tol", args->m2lTol,

@@ -18,16 +18,18 @@ namespace {
 struct Svd {
   Eigen::MatrixXd u, v;
   Eigen::VectorXd s;
-  explicit Svd(const Eigen::MatrixXd& a) {
+  bool fellBack = false;  // Jacobi's
+  // tolerance: the truncation's; the check is a tenth of it, at most 1e-11
+  // (far above double's rounding of a product of this size, 1e-14-ish)
+  Svd(const Eigen::MatrixXd& a, double tolerance) {
     const Eigen::BDCSVD<Eigen::MatrixXd> fast(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
     u = fast.matrixU(), v = fast.matrixV(), s = fast.singularValues();
-    if ((a - u * s.asDiagonal() * v.transpose()).norm() <= kSvdCheck * a.norm()) return;
+    const double check = std::min(1e-11, 0.1 * tolerance);
+    if ((a - u * s.asDiagonal() * v.transpose()).norm() <= check * a.norm()) return;
     const Eigen::JacobiSVD<Eigen::MatrixXd> sure(a, Eigen::ComputeThinU | Eigen::ComputeThinV);
     u = sure.matrixU(), v = sure.matrixV(), s = sure.singularValues();
+    fellBack = true;
   }
-  // Far above double's rounding of a product of this size (1e-14-ish),
-  // far below any tolerance the operators take
-  static constexpr double kSvdCheck = 1e-11;
   const Eigen::VectorXd& singularValues() const { return s; }
   const Eigen::MatrixXd& matrixU() const { return u; }
   const Eigen::MatrixXd& matrixV() const { return v; }
@@ -82,13 +84,16 @@ LowRank lowRank(const Eigen::MatrixXd& k, double tolerance, std::uint64_t seed, 
     const double s0 = largestSingularValueBelow(b);
     const double residual = (k - q * b).norm();  // Frobenius: bounds the spectral norm
     if (!(residual <= 0.5 * tolerance * s0)) continue;
-    const Svd svd(b);
+    const Svd svd(b, tolerance);
+    out.jacobi = svd.fellBack;
     truncate(q, svd, tolerance, out);
     out.samples = l;
     out.residual = residual / svd.singularValues()[0];
     return out;
   }
-  truncate(Eigen::MatrixXd::Identity(m, m), Svd(k), tolerance, out);
+  const Svd svd(k, tolerance);
+  truncate(Eigen::MatrixXd::Identity(m, m), svd, tolerance, out);
+  out.jacobi = svd.fellBack;
   out.samples = full;
   return out;
 }

@@ -5,7 +5,7 @@
 // and 5.1) checked against K itself:
 //
 //   Y = K W (W: n x l random signs), Q = an orthonormal basis of Y,
-//   E = K - Q Q^T K, l doubled from 64 until |E|_F <= tol s_0 / 2,
+//   E = K - Q Q^T K, l doubled from 64 (firstSamples) until |E|_F <= tol s_0 / 2,
 //   B = Q^T K = U S V^T (l x n, small), kept where s_i > tol s_0,
 //   L = Q U_r S_r, R = V_r^T
 //
@@ -27,6 +27,7 @@ struct LowRank {
   Eigen::MatrixXd right;  // r x n: V_r^T
   Eigen::Index samples = 0;  // columns of the final sketch (min(m, n): the full SVD)
   double residual = 0.0;     // |K - Q Q^T K|_F / s_0 of the accepted sketch (0 for the full SVD)
+  bool jacobi = false;       // the SVD fell back to Jacobi's (m2l_low_rank.cpp)
 };
 
 // tolerance in (0, 1); seed fixes the random signs, so that a key's

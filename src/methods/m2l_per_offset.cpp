@@ -142,7 +142,7 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
   }
   const UnitGrid<double> grid{axes[0].data(), axes[1].data(), axes[2].data(), p};
 
-  // One operator per key with enough entries: the unit pair of its first,
+  // One operator per covering key: the unit pair of its first,
   // the keys spread over the threads (each factorisation's random signs
   // seeded by its key's index, so that it does not depend on the thread)
   // Normals split an offset's entries: a planar group too small for its
@@ -206,6 +206,7 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
     maxRank_ = std::max(maxRank_, op.truncated ? op.right.rows() : Eigen::Index{0});
     sampleSum_ += f.samples;
     largestResidual_ = std::max(largestResidual_, f.residual);
+    jacobiFallbacks_ += f.jacobi;
   }
   // Each covered entry's operator and relabelling
   std::vector<int> opOf(static_cast<size_t>(far.entries()), -1), relabelOf(opOf.size(), -1);
@@ -223,6 +224,10 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
     const OperatorKey& key = *keptKey[static_cast<size_t>(i)];
     if (key.planarTarget && key.planarSource) planarEntries_ += count;
     if (key.planarTarget != key.planarSource) halfPlanarEntries_ += count;
+    if (key.planarTarget || key.planarSource) continue;
+    for (Index e : *kept[static_cast<size_t>(i)]) {
+      mergedEntries_ += isPlanar(targetOf[static_cast<size_t>(e)]) || isPlanar(far.source[static_cast<size_t>(e)]);
+    }
   }
   // The planar sides' nodes, each once, in node order
   sourceIndex_.assign(static_cast<size_t>(tree.nodes()), -1);
@@ -409,8 +414,8 @@ template <typename Real>
 nlohmann::json toJson(const M2lPerOffset<Real>* op) {
   if (!op) {
     return {{"relabels", 0}, {"operators", 0}, {"covered_entries", 0}, {"planar_nodes", 0},
-            {"planar_entries", 0}, {"half_planar_entries", 0}, {"mean_rank", 0.0}, {"bytes", 0},
-            {"tasks", 0}, {"batches", 0}, {"mean_samples", 0.0}, {"largest_range_residual", 0.0},
+            {"planar_entries", 0}, {"half_planar_entries", 0}, {"planar_entries_merged", 0}, {"mean_rank", 0.0}, {"bytes", 0},
+            {"tasks", 0}, {"batches", 0}, {"mean_samples", 0.0}, {"largest_range_residual", 0.0}, {"jacobi_fallbacks", 0},
             {"setup_seconds", 0.0}};
   }
   // A sum over the operators as a mean per operator
@@ -423,12 +428,14 @@ nlohmann::json toJson(const M2lPerOffset<Real>* op) {
           {"planar_nodes", op->planarNodes()},
           {"planar_entries", op->planarEntries()},
           {"half_planar_entries", op->halfPlanarEntries()},
+          {"planar_entries_merged", op->mergedEntries()},
           {"mean_rank", perOperator(op->rankSum())},
           {"bytes", op->bytes()},
           {"tasks", op->tasks()},
           {"batches", op->batches()},
           {"mean_samples", perOperator(op->sampleSum())},
           {"largest_range_residual", op->largestResidual()},
+          {"jacobi_fallbacks", op->jacobiFallbacks()},
           {"setup_seconds", op->setupSeconds()}};
 }
 

@@ -2,7 +2,8 @@
 // Experimental (issue 11, part 5): mlfmm's M2L precomputed per relative
 // offset, as PVFMM and exafmm-t do. The far entries are grouped by their
 // scale-free key (methods/m2l_offsets.hpp); every key with at least
-// `minEntries` entries gets one operator K of the key's unit pair
+// `minEntries` entries gets one operator K of the key's unit pair (split
+// by the planar sides' normals where planar nodes are given, below)
 // (h_T = 1; methods/m2l_kernel.hpp), dense, or truncated by SVD where
 // rankTolerance > 0 (the singular values above rankTolerance x the
 // largest kept: K ~ (U S) V^T, by the randomised range finder of
@@ -60,7 +61,8 @@ class M2lPerOffset {
   // it (the caller evaluates the others on the fly).
   const std::vector<char>& covered() const { return covered_; }
 
-  // locals += the covered entries' M2L. Node n's multipole (local) is the
+  // locals += the covered entries' M2L (of a planar target, n_T (x) n_T . M2L:
+  // all that L2P reads). Node n's multipole (local) is the
   // 9P values at multipoles + mSlot[n] 9P (locals + lSlot[n] 9P), as mlfmm
   // stores them. The tasks spread over OpenMP's threads.
   void apply(const Real* multipoles, const std::vector<int>& mSlot, Real* locals, const std::vector<int>& lSlot) const;
@@ -71,7 +73,14 @@ class M2lPerOffset {
   Index planarEntries() const { return planarEntries_; }
   Index halfPlanarEntries() const { return halfPlanarEntries_; }
   Index planarNodes() const { return planarNodes_; }
-  Index rankSum() const { return rankSum_; }  // of the truncated operators (3P each when dense)
+  // Covered entries with a planar side on a tensor operator (their planar
+  // group too small for its own)
+  Index mergedEntries() const { return mergedEntries_; }
+  // Factorisations whose divide-and-conquer SVD missed its check (m2l_low_rank.cpp)
+  Index jacobiFallbacks() const { return jacobiFallbacks_; }
+  // Of the truncated operators (each dense one's rows: 3P, or P for a
+  // planar target); with planar operators not comparable with a run without
+  Index rankSum() const { return rankSum_; }
   std::size_t bytes() const;
   Index relabels() const { return static_cast<Index>(relabels_.size()); }
   Index tasks() const { return static_cast<Index>(taskBegin_.size()) - 1; }
@@ -105,7 +114,7 @@ class M2lPerOffset {
 
   int rows_;  // 3P
   Eigen::Index maxRank_ = 0;
-  std::vector<Operator> ops_;  // one per key
+  std::vector<Operator> ops_;  // one per key (offset and planar normals)
   std::vector<Entry> entries_;  // by task, then operator, then far's order
   std::vector<Batch> batches_;  // by task
   std::vector<Index> taskBegin_{0};  // task k: batches_[taskBegin_[k], taskBegin_[k + 1])
@@ -116,14 +125,15 @@ class M2lPerOffset {
   // The nodes on a planar side of a covered entry (node order), and each
   // node's index among them (-1: none)
   std::vector<int> planarSources_, planarTargets_, sourceIndex_, targetIndex_;
-  Index planarEntries_ = 0, halfPlanarEntries_ = 0, planarNodes_ = 0;
-  Index coveredEntries_ = 0, rankSum_ = 0, sampleSum_ = 0;
+  Index planarEntries_ = 0, halfPlanarEntries_ = 0, planarNodes_ = 0, mergedEntries_ = 0;
+  Index coveredEntries_ = 0, rankSum_ = 0, sampleSum_ = 0, jacobiFallbacks_ = 0;
   double largestResidual_ = 0.0;
   double setupSeconds_ = 0.0;
 };
 
-// The metrics' counts of `op` (relabels, operators, covered entries, mean
-// rank, bytes, setup seconds); zeros for none (null: the experiment off).
+// The metrics' counts of `op` (relabels, operators, covered entries and
+// those with planar sides, mean rank, bytes, SVD fallbacks, setup
+// seconds); zeros for none (null: the experiment off).
 template <typename Real>
 nlohmann::json toJson(const M2lPerOffset<Real>* op);
 

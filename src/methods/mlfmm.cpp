@@ -321,6 +321,8 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
                                 {"task_entries", options_.m2lTaskEntries},
                                 {"mode", perOffset_ ? "per-offset" : "on-the-fly"},
                                 {"cost_share", options_.m2lCostShare}});
+    // Planar nodes (P2M, L2P and per-offset M2L take their one normal)
+    j["planar_nodes"] = {{"enabled", options_.planarNodes}, {"nodes", planar_.empty() ? Index{0} : planar_.count()}};
     if (!farVisibility_.is_null()) j["far_visibility"] = farVisibility_;
     nlohmann::json setup = nlohmann::json::object();
     for (const StageTime& st : setupStages_) setup[st.name] = st.seconds;

@@ -24,7 +24,8 @@ PlanarNodes planarNodes(const BoxTree& tree, const Real* nx, const Real* ny, con
     for (auto i = begin + 1; same && i < end; ++i) same = near(nx[i], n0) && near(ny[i], n1) && near(nz[i], n2);
     if (!same) continue;
     out.planar[u] = 1;
-    out.normal[u] = Vec3(static_cast<double>(n0), static_cast<double>(n1), static_cast<double>(n2));
+    const auto rounded = [](Real c) { return std::round(static_cast<double>(c) / kPlanarNormalTolerance) * kPlanarNormalTolerance; };
+    out.normal[u] = Vec3(rounded(n0), rounded(n1), rounded(n2));
   }
   return out;
 }

@@ -3,8 +3,9 @@
 // part 5: every pair gets the cheapest model that is exact for it). For
 // such a node S the multipole of mlfmm (methods/mlfmm.hpp) is n_S (x) m,
 // M_a = sum_j S_a(c_j) (A_j / pi) x_j n_j = n_S m_a, and of a planar
-// target T only n_T . L reaches L2P (its children are planar with the same
-// normal), so M2L between them needs the scalar kernel
+// target T only n_T . L reaches L2P (L2L takes it to T's children, whose
+// normals are T's to the tolerance), so M2L between them needs the scalar
+// kernel
 //
 //   (n_T . d)(n_S . d) / r^4   (P x P)
 //
@@ -12,13 +13,19 @@
 // side only its 3P x P or P x 3P part (methods/m2l_per_offset.hpp).
 //
 // "One normal": every component within kPlanarNormalTolerance of the node's
-// first patch's. That admits the rounding noise of a wall's coordinates
-// (B's back wall, z = 559.2 interpolated over its grid, gives normals whose
-// zero components are 1e-13-ish, not 0), not a modelling choice: a patch
-// whose normal differs by e per component changes its far contribution by
-// at most sqrt(3) e relative, 1.7e-9 here, below float's rounding (6e-8).
-// B's bilinear left wall (3.2 mm off planar, normals 1e-3 apart) keeps the
-// tensor form.
+// first patch's; the node's normal is that first normal rounded to a
+// multiple of the tolerance, so that the nodes of one flat wall share it
+// bit for bit (per-offset M2L keys its operators by it). That admits the
+// rounding noise of a wall's coordinates (B's back wall, z = 559.2
+// interpolated over its grid, gives normals whose zero components are
+// 1e-13-ish, not 0): each patch's normal is within 1.5e-9 per component of
+// its node's, which moves each side's factor n . d by at most 2.6e-9 |d|,
+// below float's rounding (6e-8) and far below the far field's own error
+// in double. The planar forms also take |n| = 1 (n_S . M = |n_S|^2 m), as
+// the scene's normals are. In float, components above 2^-6 differ by at
+// least an ulp of 1.9e-9, so float and double may call different nodes
+// planar. B's bilinear left wall (3.2 mm off planar, normals 1e-3 apart)
+// keeps the tensor form.
 
 #include <vector>
 
@@ -31,7 +38,7 @@ constexpr double kPlanarNormalTolerance = 1e-9;
 
 struct PlanarNodes {
   std::vector<char> planar;  // #nodes: 1 when the node's patches have one normal
-  std::vector<Vec3> normal;  // #nodes: that normal (zero where not planar)
+  std::vector<Vec3> normal;  // #nodes: that normal, rounded (zero where not planar)
 
   bool empty() const { return planar.empty(); }
   Index count() const;  // planar nodes
