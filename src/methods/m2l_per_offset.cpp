@@ -142,9 +142,6 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
   }
   const UnitGrid<double> grid{axes[0].data(), axes[1].data(), axes[2].data(), p};
 
-  // One operator per covering key: the unit pair of its first,
-  // the keys spread over the threads (each factorisation's random signs
-  // seeded by its key's index, so that it does not depend on the thread)
   // Normals split an offset's entries: a planar group too small for its
   // own operator joins its offset's tensor operator, which covers what the
   // offset alone would (an offset of at least minEntries entries). An own
@@ -166,6 +163,9 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
     kept.push_back(&entries);
     keptKey.push_back(&key);
   }
+  // One operator per covering key: the unit pair of its first entry, the
+  // keys spread over the threads (each factorisation's random signs
+  // seeded by its key's index, so that it does not depend on the thread)
   const auto keys = static_cast<Index>(kept.size());
   ops_.resize(static_cast<size_t>(keys));
   std::vector<LowRank> factors(static_cast<size_t>(keys));

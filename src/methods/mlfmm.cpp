@@ -20,11 +20,11 @@
 #include "methods/m2l_kernel.hpp"
 #include "methods/m2l_offsets.hpp"
 #include "methods/m2l_per_offset.hpp"
-#include "methods/planar_nodes.hpp"
 #include "methods/mixed_pairs.hpp"
 #include "methods/morton_partition.hpp"
 #include "methods/near_field_correction.hpp"
 #include "methods/occluded_lists.hpp"
+#include "methods/planar_nodes.hpp"
 #include "methods/zero_by_shape.hpp"
 #include "surfaces/surface.hpp"
 
