@@ -293,8 +293,9 @@ TEST(M2lOffsets, PerOffsetOperatorsGiveTheOnTheFlyResults) {
     // flat walls' normals agree to 1e-13 (their coordinates' rounding) and
     // round to the axes, so the contraction with one normal is exact to
     // rounding; on A a node's normal is its one patch's rounded to a
-    // multiple of 1e-9 (planar_nodes.hpp), measured 2.8e-11 of max |y|,
-    // bound 1e-9 (the rounding's own size)
+    // multiple of 1e-9 and renormalised (planar_nodes.hpp): a few 1e-9 of
+    // each planar side's factor at worst, measured 2.8e-11 of max |y|
+    // before the renormalisation; bound 1e-9, empirical (35x the measure)
     const bool b = std::string(file) == "b.json";
     const RgbField planarSym = run(1, 0.0, Precision::Double, &params, true, true);
     const auto& planar = params["m2l_per_offset"];
@@ -311,7 +312,8 @@ TEST(M2lOffsets, PerOffsetOperatorsGiveTheOnTheFlyResults) {
     RecordProperty(std::string(file) + " planar truncated 1e-7",
                    ::testing::PrintToString((planarLow - fly).cwiseAbs().maxCoeff() / scale));
     EXPECT_LT((planarLow - fly).cwiseAbs().maxCoeff() / scale, 1e-7)
-        << "fails with Eigen's BDCSVD unchecked (1.7e-6: m2l_low_rank.cpp)";
+        << "with the node normals unrounded (12d6bfc) this failed with Eigen's BDCSVD unchecked (1.7e-6); "
+           "M2lLowRank.MeetsItsBoundWhereEigensDivideAndConquerSvdDoesNot now guards that";
     const int some = b ? 16 : 4;
     run(some, 0.0, Precision::Double, &params, true, false);
     const Index tensorCovered = params["m2l_per_offset"]["covered_entries"].get<Index>();

@@ -81,6 +81,31 @@ MlfmmOptions perOffset(int taskEntries) {
   return o;
 }
 
+TEST(M2lLowRank, MeetsItsBoundWhereEigensDivideAndConquerSvdDoesNot) {
+  // A planar key (methods/planar_nodes.hpp) found by a search over offsets
+  // and axis normals at order 3: P x P = 27 x 27, whose BDCSVD (Eigen 3.4)
+  // reconstructs it only to 2.5e-6 of |K|_F. lowRank must notice and take
+  // Jacobi's SVD: |K - L R|_2 <= 1.5 tol s_0 (its bound), at a tolerance far
+  // below that defect. Skipped where Eigen's SVD is right (nothing to catch).
+  const ChebyshevBasis basis(3);
+  const int p = basis.points();
+  std::array<std::vector<double>, 3> axes;
+  for (int d = 0; d < 3; ++d) {
+    for (int a = 0; a < p; ++a) axes[static_cast<size_t>(d)].push_back(basis.unit(a, d));
+  }
+  const UnitGrid<double> grid{axes[0].data(), axes[1].data(), axes[2].data(), p};
+  const Vec3 nt(0, 1, 0), ns(0, 0, 1);
+  const Eigen::MatrixXd k = m2lMatrix(grid, Vec3(4, 0, 6), 0.5, 1.0, &nt, &ns);
+  const Eigen::BDCSVD<Eigen::MatrixXd> fast(k, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const double fastError =
+      (k - fast.matrixU() * fast.singularValues().asDiagonal() * fast.matrixV().transpose()).norm() / k.norm();
+  if (fastError <= 1e-11) GTEST_SKIP() << "this Eigen's BDCSVD reconstructs the key (" << fastError << ")";
+  const double tol = 1e-9;
+  const LowRank f = lowRank(k, tol, 1);
+  EXPECT_TRUE(f.jacobi);
+  EXPECT_LE(spectral(k - f.left * f.right), 1.5 * tol * spectral(k)) << "BDCSVD alone: " << fastError;
+}
+
 TEST(M2lPerOffsetThreads, OneAndTwoThreadsAgreeBitForBit) {
   // Each task owns its targets and its batches are fixed at setup: the
   // thread count changes the schedule, not one sum. Tasks of 16 entries so

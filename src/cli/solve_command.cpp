@@ -606,7 +606,7 @@ void addSolveCommand(CLI::App& app) {
                   "of a node whose patches share one (P rows or columns instead of 3P): a different "
                   "tree, so a different error, and a setup cost; parameters.m2l_per_offset in the "
                   "metrics). On scene B at 1e6, per-offset with --leaf-size 256 --m2l-tol 1e-5 "
-                  "--theta 0.7 applies about 6x faster than the default (README, \"Planar nodes\")")
+                  "--theta 0.7 applies about 7x faster than the default (README, \"Planar nodes\")")
       ->capture_default_str()
       ->group(mlGroup);
   cmd->add_option("--m2l-tol", args->m2lTol,

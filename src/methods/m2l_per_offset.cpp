@@ -145,8 +145,9 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
   // Normals split an offset's entries: a planar group too small for its
   // own operator joins its offset's tensor operator, which covers what the
   // offset alone would (an offset of at least minEntries entries). An own
-  // operator for fewer, minEntries / 4, was measured: B at 1e6, 4x the
-  // operators, 3 s more setup, 200 MB more, the same M2L time.
+  // operator for fewer, minEntries / 4, was measured (before the node
+  // normals were rounded, 12d6bfc): B at 1e6, 4x the operators, 3 s more
+  // setup, 200 MB more, the same M2L time.
   std::map<M2lKey, Index> perOffset;
   for (const auto& [key, entries] : groups) perOffset[key.offset] += static_cast<Index>(entries.size());
   std::map<OperatorKey, std::vector<Index>> covering;

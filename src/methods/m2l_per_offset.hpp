@@ -29,8 +29,11 @@
 // Planar nodes (methods/planar_nodes.hpp), when given: an entry whose target
 // or source has one normal gets the operator contracted with it on that
 // side (P rows or columns instead of 3P), keyed by its normals in the key's
-// frame too. Its source's multipole enters as n_S . M (P x 3) and its
-// target's local gains n_T (x) l, of which L2P reads n_T . L = l: exact.
+// frame too; a planar group of fewer than minEntries entries joins its
+// offset's tensor operator (so the covered entries are the tensor keys').
+// Its source's multipole enters as n_S . M (P x 3) and its target's local
+// gains n_T (x) l, of which L2P reads n_T . L = l: exact to the normals'
+// tolerance (1e-9).
 
 #include <Eigen/Core>
 

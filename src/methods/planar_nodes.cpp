@@ -25,7 +25,7 @@ PlanarNodes planarNodes(const BoxTree& tree, const Real* nx, const Real* ny, con
     if (!same) continue;
     out.planar[u] = 1;
     const auto rounded = [](Real c) { return std::round(static_cast<double>(c) / kPlanarNormalTolerance) * kPlanarNormalTolerance; };
-    out.normal[u] = Vec3(rounded(n0), rounded(n1), rounded(n2));
+    out.normal[u] = Vec3(rounded(n0), rounded(n1), rounded(n2)).normalized();
   }
   return out;
 }

@@ -14,18 +14,21 @@
 //
 // "One normal": every component within kPlanarNormalTolerance of the node's
 // first patch's; the node's normal is that first normal rounded to a
-// multiple of the tolerance, so that the nodes of one flat wall share it
-// bit for bit (per-offset M2L keys its operators by it). That admits the
-// rounding noise of a wall's coordinates (B's back wall, z = 559.2
+// multiple of the tolerance and renormalised (the planar forms take
+// |n| = 1: n_S . M = |n_S|^2 m), so that the nodes of one flat wall share
+// it bit for bit (per-offset M2L keys its operators by it): always for a
+// wall along the axes, and for a tilted one unless its noise straddles a
+// rounding midpoint (then two keys, a cost, not an error). That admits
+// the rounding noise of a wall's coordinates (B's back wall, z = 559.2
 // interpolated over its grid, gives normals whose zero components are
-// 1e-13-ish, not 0): each patch's normal is within 1.5e-9 per component of
-// its node's, which moves each side's factor n . d by at most 2.6e-9 |d|,
-// below float's rounding (6e-8) and far below the far field's own error
-// in double. The planar forms also take |n| = 1 (n_S . M = |n_S|^2 m), as
-// the scene's normals are. In float, components above 2^-6 differ by at
-// least an ulp of 1.9e-9, so float and double may call different nodes
-// planar. B's bilinear left wall (3.2 mm off planar, normals 1e-3 apart)
-// keeps the tensor form.
+// 1e-13-ish, not 0): each patch's normal is within about 1.5e-9 per
+// component of its node's (and L2P reads a leaf's against an ancestor's,
+// another as much), which moves each side's factor n . d by a few 1e-9
+// |d|, below float's rounding (6e-8) and far below the far field's own
+// error in double. In float, components above 2^-6 differ by at least an
+// ulp of 1.9e-9, so float and double may call different nodes planar.
+// B's bilinear left wall (3.2 mm off planar, normals 1e-4 apart at
+// N = 3000) keeps the tensor form.
 
 #include <vector>
 
