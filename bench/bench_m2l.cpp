@@ -46,16 +46,10 @@ const Vec3 kOffsets[] = {Vec3(8, 0, 0), Vec3(6, 4, 2)};
 struct Fixture {
   radfmm::ChebyshevBasis basis{kOrder};
   int p = basis.points();
-  std::array<std::vector<float>, 3> axesF;
-  std::array<std::vector<double>, 3> axesD;
+  radfmm::UnitAxes<float> axesF{basis};
+  radfmm::UnitAxes<double> axesD{basis};
   std::vector<std::vector<float>> multipoles, locals;  // per entry: 9 P
   explicit Fixture(int batch) {
-    for (int d = 0; d < 3; ++d) {
-      for (int a = 0; a < p; ++a) {
-        axesD[static_cast<size_t>(d)].push_back(basis.unit(a, d));
-        axesF[static_cast<size_t>(d)].push_back(static_cast<float>(basis.unit(a, d)));
-      }
-    }
     std::mt19937 rng(5);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     multipoles.assign(static_cast<size_t>(batch), std::vector<float>(static_cast<size_t>(9 * p)));
@@ -64,8 +58,8 @@ struct Fixture {
     }
     locals.assign(static_cast<size_t>(batch), std::vector<float>(static_cast<size_t>(9 * p), 0.0f));
   }
-  radfmm::UnitGrid<float> gridF() const { return {axesF[0].data(), axesF[1].data(), axesF[2].data(), p}; }
-  radfmm::UnitGrid<double> gridD() const { return {axesD[0].data(), axesD[1].data(), axesD[2].data(), p}; }
+  radfmm::UnitGrid<float> gridF() const { return axesF.view(); }
+  radfmm::UnitGrid<double> gridD() const { return axesD.view(); }
 };
 
 void perEntry(benchmark::State& state, int batch) {

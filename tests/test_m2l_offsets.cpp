@@ -26,19 +26,6 @@ namespace {
 
 constexpr int kOrder = 5;  // mlfmm's default (methods/mlfmm.hpp)
 
-// The unit grid of the order-kOrder basis in Real, one array per axis.
-template <typename Real>
-struct Grid {
-  std::array<std::vector<Real>, 3> axes;
-  int points;
-  explicit Grid(const ChebyshevBasis& basis) : points(basis.points()) {
-    for (int d = 0; d < 3; ++d) {
-      for (int a = 0; a < points; ++a) axes[static_cast<size_t>(d)].push_back(static_cast<Real>(basis.unit(a, d)));
-    }
-  }
-  UnitGrid<Real> view() const { return {axes[0].data(), axes[1].data(), axes[2].data(), points}; }
-};
-
 std::vector<double> randomMultipole(int points, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -51,8 +38,8 @@ std::vector<double> randomMultipole(int points, unsigned seed) {
 // rounding scale (|K| |m|)_row, the sum of its terms' magnitudes.
 template <typename Real>
 double scaledDifference(const ChebyshevBasis& basis, const Vec3& dc, double hs, double ht) {
-  const Grid<Real> grid(basis);
-  const Grid<double> exact(basis);
+  const UnitAxes<Real> grid(basis);
+  const UnitAxes<double> exact(basis);
   const int p = basis.points();
   const std::vector<double> m = randomMultipole(p, 11);
   std::vector<Real> mr(m.begin(), m.end()), l(m.size(), Real(0));
@@ -99,7 +86,7 @@ TEST(M2lOffsets, OperatorDependsOnTheScaleFreeOffsetUpToCubeSymmetries) {
   // component. Equal in exact arithmetic; in double the entries differ by
   // the rounding of d (1e-16 relative): 1e-13.
   const ChebyshevBasis basis(kOrder);
-  const Grid<double> g(basis);
+  const UnitAxes<double> g(basis);
   const int p = basis.points(), q = basis.order();
   const double ht = 1.0, hs = 2.0;
   const Vec3 dc(9.5, 3.0, -1.5);
@@ -320,7 +307,9 @@ TEST(M2lOffsets, PerOffsetOperatorsGiveTheOnTheFlyResults) {
     const RgbField planarPartly = run(some, 0.0, Precision::Double, &params, true, true);
     EXPECT_EQ(params["m2l_per_offset"]["covered_entries"].get<Index>(), tensorCovered)
         << "small planar groups join their offset's tensor operator";
-    if (b) EXPECT_GT(params["m2l_per_offset"]["planar_entries_merged"].get<Index>(), 0) << "the merge is exercised";
+    if (b) {
+      EXPECT_GT(params["m2l_per_offset"]["planar_entries_merged"].get<Index>(), 0) << "the merge is exercised";
+    }
     EXPECT_LT((planarPartly - fly).cwiseAbs().maxCoeff() / scale, planarBound);
   }
 }

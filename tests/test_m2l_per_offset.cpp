@@ -38,11 +38,8 @@ TEST(M2lLowRank, MeetsItsBoundOnM2lKeys) {
   // The rank must not exceed the full SVD's truncated rank by more than a
   // few (the sketch's s_i approximate K's from below): +2 allowed.
   const ChebyshevBasis basis(5);
-  std::array<std::vector<double>, 3> axes;
-  for (int d = 0; d < 3; ++d) {
-    for (int a = 0; a < basis.points(); ++a) axes[static_cast<size_t>(d)].push_back(basis.unit(a, d));
-  }
-  const UnitGrid<double> grid{axes[0].data(), axes[1].data(), axes[2].data(), basis.points()};
+  const UnitAxes<double> axes(basis);
+  const UnitGrid<double> grid = axes.view();
   struct Key {
     Vec3 offset;
     double ratio;
@@ -88,12 +85,8 @@ TEST(M2lLowRank, MeetsItsBoundWhereEigensDivideAndConquerSvdDoesNot) {
   // Jacobi's SVD: |K - L R|_2 <= 1.5 tol s_0 (its bound), at a tolerance far
   // below that defect. Skipped where Eigen's SVD is right (nothing to catch).
   const ChebyshevBasis basis(3);
-  const int p = basis.points();
-  std::array<std::vector<double>, 3> axes;
-  for (int d = 0; d < 3; ++d) {
-    for (int a = 0; a < p; ++a) axes[static_cast<size_t>(d)].push_back(basis.unit(a, d));
-  }
-  const UnitGrid<double> grid{axes[0].data(), axes[1].data(), axes[2].data(), p};
+  const UnitAxes<double> axes(basis);
+  const UnitGrid<double> grid = axes.view();
   const Vec3 nt(0, 1, 0), ns(0, 0, 1);
   const Eigen::MatrixXd k = m2lMatrix(grid, Vec3(4, 0, 6), 0.5, 1.0, &nt, &ns);
   const Eigen::BDCSVD<Eigen::MatrixXd> fast(k, Eigen::ComputeThinU | Eigen::ComputeThinV);

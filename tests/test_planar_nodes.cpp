@@ -86,11 +86,8 @@ TEST(PlanarNodes, ContractedOperatorIsTheTensorOnesWithTheNormals) {
   // another order, 1e-14 of the largest entry
   const ChebyshevBasis basis(3);
   const int p = basis.points();
-  std::array<std::vector<double>, 3> axes;
-  for (int d = 0; d < 3; ++d) {
-    for (int a = 0; a < p; ++a) axes[static_cast<size_t>(d)].push_back(basis.unit(a, d));
-  }
-  const UnitGrid<double> grid{axes[0].data(), axes[1].data(), axes[2].data(), p};
+  const UnitAxes<double> axes(basis);
+  const UnitGrid<double> grid = axes.view();
   const Vec3 offset(3.1, -1.7, 0.6), nt = Vec3(0.3, 0.9, -0.2).normalized(), ns = Vec3(-0.5, 0.1, 0.8).normalized();
   const Eigen::MatrixXd k = m2lMatrix(grid, offset, 0.5, 1.0);
   Eigen::MatrixXd rows(p, 3 * p), both(p, p), cols(3 * p, p);
@@ -131,7 +128,9 @@ TEST(PlanarNodes, MlfmmGivesTheTensorFormsSums) {
       const RgbField reference = testing::applyOnce(*makeMlfmm(p, off, precision), x);
       const auto params = planarOp->parameters();
       EXPECT_GT(params["planar_nodes"]["nodes"].get<Index>(), 0);
-      if (perOffset) EXPECT_GT(params["m2l_per_offset"]["planar_entries"].get<Index>(), 0);
+      if (perOffset) {
+        EXPECT_GT(params["m2l_per_offset"]["planar_entries"].get<Index>(), 0);
+      }
       const double err = (y - reference).cwiseAbs().maxCoeff() / reference.cwiseAbs().maxCoeff();
       EXPECT_LT(err, precision == Precision::Double ? 1e-12 : 3e-6);
     }

@@ -21,7 +21,11 @@
 
 #include <Eigen/Core>
 
+#include <array>
+#include <vector>
+
 #include "core/types.hpp"
+#include "methods/chebyshev.hpp"
 
 namespace radfmm {
 
@@ -32,6 +36,19 @@ struct UnitGrid {
   const Real* y;
   const Real* z;
   int points;
+};
+
+// A basis' unit grid in Real, owning the three axes a UnitGrid views.
+template <typename Real>
+struct UnitAxes {
+  std::array<std::vector<Real>, 3> axes;
+  int points;
+  explicit UnitAxes(const ChebyshevBasis& basis) : points(basis.points()) {
+    for (int d = 0; d < 3; ++d) {
+      for (int a = 0; a < points; ++a) axes[static_cast<size_t>(d)].push_back(static_cast<Real>(basis.unit(a, d)));
+    }
+  }
+  UnitGrid<Real> view() const { return {axes[0].data(), axes[1].data(), axes[2].data(), points}; }
 };
 
 // l (9 P) += the M2L of m (9 P) from source (centre c_T + dc, half width hs)

@@ -136,11 +136,8 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
     return index;
   };
   covered_.assign(static_cast<size_t>(far.entries()), 0);
-  std::array<std::vector<double>, 3> axes;
-  for (int d = 0; d < 3; ++d) {
-    for (int a = 0; a < p; ++a) axes[static_cast<size_t>(d)].push_back(basis.unit(a, d));
-  }
-  const UnitGrid<double> grid{axes[0].data(), axes[1].data(), axes[2].data(), p};
+  const UnitAxes<double> axes(basis);
+  const UnitGrid<double> grid = axes.view();
 
   // Normals split an offset's entries: a planar group too small for its
   // own operator joins its offset's tensor operator, which covers what the

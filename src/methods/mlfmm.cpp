@@ -594,10 +594,6 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     multipoles_.assign(block * static_cast<size_t>(multipoleNodes_), Real(0));
     locals_.assign(block * static_cast<size_t>(localNodes_), Real(0));
     for (int o = 0; o < 8; ++o) m2m_[at(o)] = basis_.childToParent(o).template cast<Real>();
-    for (int d = 0; d < 3; ++d) {
-      unit_[at(d)].resize(at(points_));
-      for (int a = 0; a < points_; ++a) unit_[at(d)][at(a)] = static_cast<Real>(basis_.unit(a, d));
-    }
   }
 
   Real* multipole(int node) { return multipoles_.data() + at(mSlot_[at(node)]) * at(9 * points_); }
@@ -738,7 +734,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
 
   void m2lPair(int target, int source) {
     const BoxTree& t = split_.tree;
-    const UnitGrid<Real> grid{unit_[0].data(), unit_[1].data(), unit_[2].data(), points_};
+    const UnitGrid<Real> grid = unit_.view();
     m2lOnTheFly(grid, t.centre[at(source)] - t.centre[at(target)], static_cast<Real>(t.halfWidth[at(source)]),
                 static_cast<Real>(t.halfWidth[at(target)]), multipole(source), local(target));
   }
@@ -768,9 +764,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       for (int source : lists_.p2l.of(target)) {
         const Index j0 = t.patchBegin[at(source)], j1 = t.patchEnd[at(source)];
         for (int a = 0; a < points; ++a) {
-          const Real xa = static_cast<Real>(t.centre[u][0]) + ht * unit_[0][at(a)];
-          const Real ya = static_cast<Real>(t.centre[u][1]) + ht * unit_[1][at(a)];
-          const Real za = static_cast<Real>(t.centre[u][2]) + ht * unit_[2][at(a)];
+          const Real xa = static_cast<Real>(t.centre[u][0]) + ht * unit_.axes[0][at(a)];
+          const Real ya = static_cast<Real>(t.centre[u][1]) + ht * unit_.axes[1][at(a)];
+          const Real za = static_cast<Real>(t.centre[u][2]) + ht * unit_.axes[2][at(a)];
           Real l0 = 0, l1 = 0, l2 = 0, l3 = 0, l4 = 0, l5 = 0, l6 = 0, l7 = 0, l8 = 0;
 #pragma omp simd reduction(+ : l0, l1, l2, l3, l4, l5, l6, l7, l8)
           for (Index j = j0; j < j1; ++j) {
@@ -794,9 +790,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   void m2p(RgbField& ys) {
     const BoxTree& t = split_.tree;
     const int points = points_;
-    const Real* __restrict ux = unit_[0].data();
-    const Real* __restrict uy = unit_[1].data();
-    const Real* __restrict uz = unit_[2].data();
+    const Real* __restrict ux = unit_.axes[0].data();
+    const Real* __restrict uy = unit_.axes[1].data();
+    const Real* __restrict uz = unit_.axes[2].data();
     const auto count = static_cast<Index>(m2pTargets_.size());
 #pragma omp parallel for schedule(dynamic, 1)
     for (Index k = 0; k < count; ++k) {
@@ -916,7 +912,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   int multipoleNodes_ = 0, localNodes_ = 0;
   std::vector<Real> multipoles_, locals_;  // per slot: 9 columns (channel x component) of P points
   std::array<Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>, 8> m2m_;
-  std::array<std::vector<Real>, 3> unit_;
+  UnitAxes<Real> unit_{basis_};  // the basis' unit grid in Real (basis_ is declared first)
   double setupSeconds_ = 0.0;
   std::unique_ptr<MixedPairBudget> budget_;  // null with --mixed-tol 0
   std::unique_ptr<ZeroByShape> byShape_;     // null when options_.zeroByShape is off
