@@ -3,10 +3,13 @@
 // generated scenes cached per (file, N) so that each is built once per test
 // binary.
 
+#include <array>
 #include <map>
 #include <string>
 #include <utility>
+#include <vector>
 
+#include "boxes/box_tree.hpp"
 #include "methods/gather_operator.hpp"
 #include "scene/generate.hpp"
 #include "scene/scene_file.hpp"
@@ -27,6 +30,17 @@ inline RgbField testField(Index n) {
     for (int c = 0; c < 3; ++c) x(i, c) = 0.2 + 0.8 * static_cast<double>((i * 7919 + c * 104729) % 1000) / 1000.0;
   }
   return x;
+}
+
+// A #N by 3 field's columns in the tree's row order (tree.order), in Real,
+// as the methods' point clouds hold them
+template <typename Real>
+std::array<std::vector<Real>, 3> sortedRows(const BoxTree& tree, const Vec3Field& f) {
+  std::array<std::vector<Real>, 3> out;
+  for (Index id : tree.order) {
+    for (int d = 0; d < 3; ++d) out[static_cast<size_t>(d)].push_back(static_cast<Real>(f(id, d)));
+  }
+  return out;
 }
 
 // scenes/FILE at N, generated once.

@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <array>
 #include <cmath>
 #include <vector>
 
@@ -19,16 +18,6 @@
 namespace radfmm {
 namespace {
 
-// The normals of the sorted rows, in Real
-template <typename Real>
-std::array<std::vector<Real>, 3> rowNormals(const BoxTree& t, const Vec3Field& normals) {
-  std::array<std::vector<Real>, 3> n;
-  for (Index id : t.order) {
-    for (int d = 0; d < 3; ++d) n[static_cast<size_t>(d)].push_back(static_cast<Real>(normals(id, d)));
-  }
-  return n;
-}
-
 TEST(PlanarNodes, FlatWallsArePlanarTheBilinearWallIsNot) {
   // B's tree (leaves of 16) by shape: a node of one flat wall's (or the
   // light's) patches is planar, with its wall's normal rounded to exactly
@@ -38,7 +27,7 @@ TEST(PlanarNodes, FlatWallsArePlanarTheBilinearWallIsNot) {
   const Patches& p = testing::cachedScene("b.json", 3000).patches;
   const NormalSplitTree split = normalSplitTree(p.centre, p.normal, 16);
   const BoxTree& t = split.tree;
-  const auto n = rowNormals<float>(t, p.normal);
+  const auto n = testing::sortedRows<float>(t, p.normal);
   const PlanarNodes planar = planarNodes(t, n[0].data(), n[1].data(), n[2].data());
   constexpr int kLeftWall = 4;
   Index flat = 0, bilinear = 0;
@@ -73,7 +62,7 @@ TEST(PlanarNodes, ToleranceSeparatesRoundingFromATilt) {
   for (double off : {0.5 * kPlanarNormalTolerance, 2.0 * kPlanarNormalTolerance}) {
     normals << 0.0, 0.0, 1.0, off, 0.0, 1.0;
     const NormalSplitTree split = normalSplitTree(centres, normals, 4);
-    const auto n = rowNormals<double>(split.tree, normals);
+    const auto n = testing::sortedRows<double>(split.tree, normals);
     const PlanarNodes planar = planarNodes(split.tree, n[0].data(), n[1].data(), n[2].data());
     ASSERT_EQ(split.tree.nodes(), 1);
     EXPECT_EQ(planar.planar[0] != 0, off < kPlanarNormalTolerance) << off;

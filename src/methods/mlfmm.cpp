@@ -16,6 +16,7 @@
 #include "methods/chebyshev.hpp"
 #include "methods/dual_tree.hpp"
 #include "methods/far_field_occlusion.hpp"
+#include "methods/flat_leaves.hpp"
 #include "methods/fmm_passes.hpp"
 #include "methods/m2l_kernel.hpp"
 #include "methods/m2l_offsets.hpp"
@@ -135,6 +136,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     }
     if (options_.sourceMoments && options_.pointBeyondBand.band > 0.0) carryBand();
     if (options_.planarNodes) planar_ = planarNodes(t, cloud_.nx.data(), cloud_.ny.data(), cloud_.nz.data());
+    if (options_.planarNodes && options_.flatLeaves) {
+      flat_ = flatLeaves(t, planar_, cloud_.x.data(), cloud_.y.data(), cloud_.z.data());
+    }
     patchRows_ = {t.patchBegin, t.patchEnd};
     compileDirect();
     setupLap("direct-lists", stage);
@@ -323,6 +327,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
                                 {"cost_share", options_.m2lCostShare}});
     // Planar nodes (P2M, L2P and per-offset M2L take their one normal)
     j["planar_nodes"] = {{"enabled", options_.planarNodes}, {"nodes", planar_.empty() ? Index{0} : planar_.count()}};
+    j["flat_leaves"] = {{"enabled", !flat_.empty()}, {"leaves", flat_.count()}};
     if (!farVisibility_.is_null()) j["far_visibility"] = farVisibility_;
     nlohmann::json setup = nlohmann::json::object();
     for (const StageTime& st : setupStages_) setup[st.name] = st.seconds;
@@ -614,7 +619,14 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           const auto i = static_cast<size_t>(r0 + r);
           q(r, 0) = weights_.r[i], q(r, 1) = weights_.g[i], q(r, 2) = weights_.b[i];
         }
-        const Eigen::Matrix<Real, Eigen::Dynamic, 3> m = w.transpose() * q.leftCols(3);
+        Eigen::Matrix<Real, Eigen::Dynamic, 3> m(points_, 3);
+        if (flat_.flat(leaf)) {
+          // The rows' sums of p^2 (3 p^2) weights, expanded along the flat axis
+          const Eigen::Matrix<Real, Eigen::Dynamic, 3> sums = w.transpose() * q.leftCols(3);
+          expandFlat<Real>(basis_, flat_.axis[at(leaf)], flat_.xi[at(leaf)], cloud_.hasMoments(), sums, m);
+        } else {
+          m.noalias() = w.transpose() * q.leftCols(3);
+        }
         const Vec3& n = planar_.normal[at(leaf)];
         for (int ch = 0; ch < 3; ++ch) {
           for (int d = 0; d < 3; ++d) to.col(3 * ch + d) = static_cast<Real>(n[d]) * m.col(ch);
@@ -661,12 +673,15 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   // The interpolation weights of a leaf's rows, #rows by P: S_a(c_r), or
   // with moments (P2M under the moment rule) S_a(c_r) + 1/2 M_r : Hess S_a(c_r),
   // the moment rule applied to the interpolated kernel (M in the kernel
-  // frame, so the cell's 1/h^2).
+  // frame, so the cell's 1/h^2). A flat leaf's are its factored weights
+  // (methods/flat_leaves.hpp): #rows by p^2, or 3 p^2 with moments.
   void leafWeights(int leaf, bool moments, RowWeights& out) const {
     const BoxTree& t = split_.tree;
     const auto u = at(leaf);
     const Index r0 = t.patchBegin[u], rows = t.patchEnd[u] - r0;
-    out.resize(rows, points_);
+    const bool flat = flat_.flat(leaf);
+    const int q = basis_.order() * basis_.order();
+    out.resize(rows, flat ? (moments ? 3 * q : q) : points_);
     const double inv = 1.0 / t.halfWidth[u];
     // M / h^2, halved: the Hessian's factor in the cell's units
     const Real h2 = static_cast<Real>(0.5 * inv * inv);
@@ -680,7 +695,11 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       if (moments) {
         for (size_t e = 0; e < 6; ++e) m[e] = h2 * cloud_.moment[e][i];
       }
-      basis_.cubeWeights(xi, moments ? m : nullptr, out.row(r).data());
+      if (flat) {
+        flatRowWeights(basis_, flat_.axis[u], xi, moments ? m : nullptr, out.row(r).data());
+      } else {
+        basis_.cubeWeights(xi, moments ? m : nullptr, out.row(r).data());
+      }
     }
   }
 
@@ -857,7 +876,14 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
                        static_cast<Real>(n[2]) * local.col(3 * ch + 2);
         }
         v.resize(rows, 9);
-        v.leftCols(3).noalias() = w * ln;
+        if (flat_.flat(leaf)) {
+          // Contracted along the flat axis once, then p^2 weights a row
+          Eigen::Matrix<Real, Eigen::Dynamic, 3> lk(basis_.order() * basis_.order(), 3);
+          contractFlat<Real>(basis_, flat_.axis[at(leaf)], flat_.xi[at(leaf)], ln, lk);
+          v.leftCols(3).noalias() = w * lk;
+        } else {
+          v.leftCols(3).noalias() = w * ln;
+        }
         for (Index r = 0; r < rows; ++r) {
           for (int ch = 0; ch < 3; ++ch) ys(r0 + r, ch) -= static_cast<double>(v(r, ch));
         }
@@ -895,6 +921,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   SourceWeights<Real> weights_;
   NodeRows patchRows_;
   PlanarNodes planar_;  // empty unless options_.planarNodes
+  FlatLeaves flat_;     // empty unless options_.flatLeaves (and planarNodes)
   std::vector<Ranges> directSources_;
   // The carried band (carryBand): each sorted row's band edge, the sources
   // without moments, and the P2P lists beyond every edge (empty otherwise)

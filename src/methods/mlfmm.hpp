@@ -106,6 +106,11 @@ struct MlfmmOptions {
   // instead of 3P on its side. Exact to the normals' tolerance; tests turn
   // it off to compare.
   bool planarNodes = true;
+  // A planar leaf in one coordinate plane of its cube (methods/flat_leaves.hpp)
+  // factors its weights along that axis: P2M and L2P take p^2 weights a
+  // row instead of p^3. Exact to the shared coordinate's tolerance; needs
+  // planarNodes; tests turn it off to compare.
+  bool flatLeaves = true;
   // The sources are their triangles' centroids with second moments: every
   // pair takes the moment rule (FarRule::Moment; methods/form_factor_rule.hpp),
   // P2P by pair and the far field by P2M (the interpolation weights'
