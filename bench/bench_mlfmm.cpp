@@ -200,6 +200,7 @@ const bool kM2lExperiment = [] {
       // These variants keep the cost model's share at 1, so that all of
       // them have the shared cube's on-the-fly lists and differ only in
       // the operators; PerOffsetCli above has the CLI's share and lists
+      radfmm::setM2lMode(o.mlfmm, "on-the-fly", radfmm::kDefaultM2lRankTolerance);
       o.mlfmm.sharedCube = v.minEntries >= 0;
       o.mlfmm.m2lPerOffsetMinEntries = std::max(0, v.minEntries);
       o.mlfmm.m2lRankTolerance = v.tolerance;

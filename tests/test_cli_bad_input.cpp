@@ -377,7 +377,7 @@ INSTANTIATE_TEST_SUITE_P(
                  .args = "--n 100 --iterations 1 --method mlfmm --m2l per-offset --m2l-tol 0",
                  .expected = {"--m2l-tol 0: must be in (0, 1)"}},
         BadInput{.name = "M2lTolWithoutPerOffset",
-                 .args = "--n 100 --iterations 1 --method mlfmm --m2l-tol 1e-6",
+                 .args = "--n 100 --iterations 1 --method mlfmm --m2l on-the-fly --m2l-tol 1e-6",
                  .expected = {"--m2l-tol applies to --m2l per-offset, not to --m2l on-the-fly"}},
         BadInput{.name = "M2lWithDirect",
                  .args = "--n 100 --iterations 1 --method direct --m2l per-offset",

@@ -104,6 +104,37 @@ TEST(ExperimentFile, MlfmmParametersMultiplyOnlyMlfmm) {
   EXPECT_EQ(keys.size(), 6u);  // every configuration its own stored run
 }
 
+// m2l is an axis of mlfmm: per-offset (the default, at the default
+// tolerance) and on-the-fly are two configurations with their mode in key,
+// label and options; a bad mode is refused, naming the field.
+TEST(ExperimentFile, M2lIsAnAxisOfMlfmm) {
+  const ExperimentSpec spec = parseExperiment(
+      experiment(R"("scenes": ["b"], "n": [1000], "methods": ["mlfmm"], "parameters": {"m2l": ["per-offset", "on-the-fly"]})"),
+      "t.json");
+  ASSERT_EQ(spec.configs.size(), 2u);
+  const RunConfig& perOffset = spec.configs[0];
+  const RunConfig& onTheFly = spec.configs[1];
+  EXPECT_STREQ(m2lModeName(perOffset.method.mlfmm), "per-offset");
+  EXPECT_EQ(perOffset.method.mlfmm.m2lRankTolerance, kDefaultM2lRankTolerance);
+  EXPECT_STREQ(m2lModeName(onTheFly.method.mlfmm), "on-the-fly");
+  EXPECT_FALSE(onTheFly.method.mlfmm.sharedCube);
+  EXPECT_NE(configKey(perOffset), configKey(onTheFly));
+  EXPECT_NE(configLabel(perOffset).find("m2l=per-offset"), std::string::npos) << configLabel(perOffset);
+  EXPECT_NE(configLabel(onTheFly).find("m2l=on-the-fly"), std::string::npos) << configLabel(onTheFly);
+  // Without the key every mlfmm run is the tool's default
+  const ExperimentSpec plain =
+      parseExperiment(experiment(R"("scenes": ["b"], "n": [1000], "methods": ["mlfmm"])"), "t.json");
+  ASSERT_EQ(plain.configs.size(), 1u);
+  EXPECT_EQ(configKey(plain.configs[0]), configKey(perOffset));
+  try {
+    parseExperiment(experiment(R"("scenes": ["b"], "n": [1000], "methods": ["mlfmm"], "parameters": {"m2l": ["dense"]})"),
+                    "t.json");
+    ADD_FAILURE() << "a bad m2l mode was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("parameters.m2l"), std::string::npos) << e.what();
+  }
+}
+
 // band is an axis of mlfmm under the polygon rule's band: carry and sum
 // are two configurations, each naming its model in key and label; the
 // point rule's mlfmm has no band, so its key is that of before; a band

@@ -20,6 +20,7 @@
 #include "methods/make_operator.hpp"
 #include "methods/mlfmm.hpp"
 #include "scene_fields.hpp"
+#include "small_tree_options.hpp"
 
 namespace radfmm {
 namespace {
@@ -178,6 +179,7 @@ TEST(M2lOffsets, SharedCubeRepeatsOffsetsWithinTheFarFieldBound) {
       SCOPED_TRACE(shared ? "shared cube" : "own cubes");
       MlfmmOptions o;
       o.leafSize = 16;
+      o.theta = testing::kMeasuredTheta;
       o.tensorCost = 1e-9;
       o.mixedTolerance = 0.0;
       o.sharedCube = shared;

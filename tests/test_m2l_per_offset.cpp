@@ -67,12 +67,16 @@ TEST(M2lLowRank, MeetsItsBoundOnM2lKeys) {
 
 // --m2l per-offset's options on a small tree with every facing separated
 // pair through the far field, in tasks of `taskEntries` covered entries.
+// The truncation these tests' bounds were measured at (the default until
+// it became kDefaultM2lRankTolerance = 1e-5)
+constexpr double kMeasuredRankTolerance = 1e-7;
+
 MlfmmOptions perOffset(int taskEntries) {
   MlfmmOptions o;
   o.leafSize = 16;
   o.tensorCost = 1e-9;
   o.mixedTolerance = 0.0;
-  setM2lMode(o, "per-offset", kDefaultM2lRankTolerance);
+  setM2lMode(o, "per-offset", kMeasuredRankTolerance);
   o.m2lPerOffsetMinEntries = 1;  // every key: as many covered entries as there are
   o.m2lTaskEntries = taskEntries;
   return o;

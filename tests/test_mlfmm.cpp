@@ -3,6 +3,7 @@
 // within the measured bound and falls with the order; threads do not change
 // a bit; the Chebyshev M2M keeps the moments the interpolation promises.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <omp.h>
 
@@ -16,6 +17,7 @@
 #include "scene/random_patches.hpp"
 #include "scene/scene_file.hpp"
 #include "scene_fields.hpp"
+#include "small_tree_options.hpp"
 
 namespace radfmm {
 namespace {
@@ -67,6 +69,7 @@ TEST(Mlfmm, PairClassesAddUpToAllPairs) {
 struct SceneCase {
   const char* file;
   int order;
+  double theta;
   double minFarShare;    // of the patch pairs: the far field must carry them
   double maxRel, relL2;  // measured bounds (see the test)
 };
@@ -79,22 +82,27 @@ TEST(Mlfmm, MatchesDirectOnScenesWithinTheMeasuredBound) {
   // mixed at this N: terminators, or zero pairs the bounds cannot prove).
   // Measured (this commit), max |y - direct| over the largest |y| and
   // relative L2: B p=3 1.1e-3 / 4.7e-4, p=5 1.1e-5 / 5.0e-6; A p=3
-  // 7.8e-4 / 2.4e-4, p=5 9.0e-6 / 1.4e-6. The bounds are about twice those:
-  // the test guards the convergence in the order, not a tuned number.
+  // 7.8e-4 / 2.4e-4, p=5 9.0e-6 / 1.4e-6, at theta 0.5; at the default
+  // theta 0.6, p=5: B 6.6e-5 / 2.2e-5, A 1.6e-5 / 1.7e-6 (a95a453). The bounds are about
+  // twice those: the test guards the convergence in the order, not a tuned number.
   // Mixed pairs are refined exactly (--mixed-tol 0): the far field alone is
   // under test here, the budget in test_mixed_pairs.cpp.
-  const SceneCase cases[] = {{"b.json", 3, 0.5, 2.5e-3, 1e-3},
-                             {"b.json", 5, 0.5, 2.5e-5, 1e-5},
-                             {"a.json", 3, 0.02, 2e-3, 5e-4},
-                             {"a.json", 5, 0.02, 2e-5, 3e-6}};
+  constexpr double kOld = testing::kMeasuredTheta;
+  const SceneCase cases[] = {{"b.json", 3, kOld, 0.5, 2.5e-3, 1e-3},
+                             {"b.json", 5, kOld, 0.5, 2.5e-5, 1e-5},
+                             {"b.json", 5, kDefaultTheta, 0.5, 1.3e-4, 4.5e-5},
+                             {"a.json", 3, kOld, 0.02, 2e-3, 5e-4},
+                             {"a.json", 5, kOld, 0.02, 2e-5, 3e-6},
+                             {"a.json", 5, kDefaultTheta, 0.02, 3.2e-5, 3.5e-6}};
   for (const SceneCase& c : cases) {
-    SCOPED_TRACE(std::string(c.file) + " order " + std::to_string(c.order));
+    SCOPED_TRACE(std::string(c.file) + " order " + std::to_string(c.order) + " theta " + std::to_string(c.theta));
     const Patches& p = scene(c.file, 3000);
     const RgbField x = testField(p.size());
     const RgbField direct = applyOnce(*makeDirectOperator(p, Precision::Double), x);
     MlfmmOptions o;
     o.leafSize = 16;
     o.order = c.order;
+    o.theta = c.theta;
     o.tensorCost = 1e-9;  // every facing, separated pair through the far field
     o.mixedTolerance = 0.0;
     auto op = makeMlfmm(p, o, Precision::Double);
@@ -107,8 +115,9 @@ TEST(Mlfmm, MatchesDirectOnScenesWithinTheMeasuredBound) {
     }
     const double maxRel = maxAbs(y, direct) / direct.cwiseAbs().maxCoeff();
     const double l2 = relL2(y, direct);
-    RecordProperty("max_rel", std::to_string(maxRel));
-    RecordProperty("rel_l2", std::to_string(l2));
+    const std::string key = fmt::format("{} p={} theta={}", c.file, c.order, c.theta);
+    RecordProperty("max_rel " + key, fmt::format("{:.3g}", maxRel));
+    RecordProperty("rel_l2 " + key, fmt::format("{:.3g}", l2));
     EXPECT_LT(maxRel, c.maxRel);
     EXPECT_LT(l2, c.relL2);
   }

@@ -22,6 +22,7 @@
 #include "methods/near_band.hpp"
 #include "methods/near_field_correction.hpp"
 #include "scene_fields.hpp"
+#include "small_tree_options.hpp"
 #include "visibility/shape_facing.hpp"
 
 namespace radfmm {
@@ -145,6 +146,7 @@ TEST(ZeroByShape, MlfmmDropsThemAndStillMatchesDirect) {
     const RgbField direct = applyOnce(*makeDirectOperator(p, Precision::Double), x);
     MlfmmOptions o;
     o.leafSize = 16;
+    o.theta = testing::kMeasuredTheta;
     o.order = 5;
     o.tensorCost = 1e-9;
     o.mixedTolerance = 0.0;

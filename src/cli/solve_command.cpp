@@ -66,7 +66,7 @@ struct SolveArgs {
   double theta = kDefaultTheta;
   double mixedTol = kDefaultMixedTolerance;
   std::string mixedOrder = "breadth-first";
-  std::string m2l = "on-the-fly";
+  std::string m2l = kDefaultM2lMode;
   double m2lTol = kDefaultM2lRankTolerance;
   long sampleError = 0;
   // none until scene B is settled (methods/visibility_correction.hpp says
@@ -599,14 +599,14 @@ void addSolveCommand(CLI::App& app) {
       ->capture_default_str()
       ->group(mlGroup);
   cmd->add_option("--m2l", args->m2l,
-                  "Experimental. How M2L is made: on-the-fly (each far pair's tensor sums; the "
-                  "default) | per-offset (every normal class's octree over one shared cube, so that "
-                  "offsets repeat; one operator per offset up to the cube's 48 symmetries, truncated "
-                  "at --m2l-tol, for offsets of at least 8 entries, and contracted with the normal "
-                  "of a node whose patches share one (P rows or columns instead of 3P): a different "
-                  "tree, so a different error, and a setup cost; parameters.m2l_per_offset in the "
-                  "metrics). On scene B at 1e6, per-offset with --leaf-size 256 --m2l-tol 1e-5 "
-                  "--theta 0.7 applies about 7x faster than the default (README, \"Planar nodes\")")
+                  "How M2L is made: per-offset (the default: every normal class's octree over "
+                  "one shared cube, so that offsets repeat; one operator per offset up to the "
+                  "cube's 48 symmetries, truncated at --m2l-tol, for offsets of at least 8 entries, "
+                  "and contracted with the normal of a node whose patches share one: P rows or "
+                  "columns instead of 3P; parameters.m2l_per_offset in the metrics) | on-the-fly "
+                  "(each far pair's tensor sums, each class's own cube: a different tree, so a "
+                  "different error; no operators to set up). On scene B at 1e6 per-offset applies "
+                  "about 7x faster (README, \"Planar nodes\")")
       ->capture_default_str()
       ->group(mlGroup);
   cmd->add_option("--m2l-tol", args->m2lTol,

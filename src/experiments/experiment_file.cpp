@@ -190,7 +190,7 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
   if (auto p = root.find("parameters")) {
     p->requireObject({"precision", "form_factor", "polygon_threshold", "far_rule", "boxes", "proxies", "checks", "checks_per_proxy", "radius",
                       "fit_cutoff", "s_proxy", "s_check", "r_proxy", "r_check",
-                      "leaf_size", "order", "theta", "mixed_tol", "band"});
+                      "leaf_size", "order", "theta", "mixed_tol", "m2l", "band"});
     if (p->has("checks") && p->has("checks_per_proxy")) {
       p->at("checks").fail("give \"checks\" or \"checks_per_proxy\", not both");
     }
@@ -280,6 +280,17 @@ ExperimentSpec parseExperiment(const std::string& text, const std::string& sourc
       axes.push_back(axisOf(*f, numbers(*f),
                             mlfmmValue([](MlfmmOptions& o, double v) { o.mixedTolerance = v; }),
                             [](RunConfig& c, double v) { c.method.mlfmm.mixedTolerance = v; }));
+    }
+    if (auto f = p->find("m2l")) {
+      // --m2l's values, at its default tolerance
+      const auto mode = [](const std::string& v) {
+        MlfmmOptions o;
+        setM2lMode(o, v, kDefaultM2lRankTolerance);
+        return v;
+      };
+      axes.push_back(axisOf(*f, strings(*f), mode, [](RunConfig& c, const std::string& v) {
+        setM2lMode(c.method.mlfmm, v, kDefaultM2lRankTolerance);
+      }));
     }
     if (auto f = p->find("band")) {
       bandField = f;

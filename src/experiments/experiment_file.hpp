@@ -40,10 +40,11 @@
 //       "checks_per_proxy": [4],               instead of "checks": M = this * P
 //       "radius": [5.196], "fit_cutoff": [1e-10],
 //       "s_proxy": ["subset"], "s_check": ["icosa-xyz"], "r_proxy": ["icosa"], "r_check": ["subset"],
-//       "leaf_size": [64], "order": [5],       mlfmm only (the box methods ignore them,
-//       "theta": [0.5], "mixed_tol": [1e-4]    as mlfmm ignores the box keys); each value
-//                                              checked as solve's --leaf-size, --order,
-//                                              --theta, --mixed-tol
+//       "leaf_size": [256], "order": [5],      mlfmm only (the box methods ignore them,
+//       "theta": [0.6], "mixed_tol": [1e-4],   as mlfmm ignores the box keys); each value
+//       "m2l": ["per-offset", "on-the-fly"]    checked as solve's --leaf-size, --order,
+//                                              --theta, --mixed-tol, --m2l (at its
+//                                              default --m2l-tol)
 //       "band": ["carry", "sum"]               mlfmm under the polygon rule's band
 //                                              (solve's --band; checked as it is)
 //     }

@@ -27,12 +27,15 @@ nlohmann::json toJson(const RunConfig& c) {
     if (momentBase(c.method.formFactor)) j["far_rule"] = farRuleName(c.method.formFactor.farRule);
   }
   if (m == "mlfmm") {
-    // Its own parameters (experiment_file.hpp: leaf_size, order, theta, mixed_tol)
+    // Its own parameters (experiment_file.hpp: leaf_size, order, theta,
+    // mixed_tol, m2l; m2l_tol where per offset)
     const MlfmmOptions& o = c.method.mlfmm;
     j["leaf_size"] = o.leafSize;
     j["order"] = o.order;
     j["theta"] = o.theta;
     j["mixed_tol"] = o.mixedTolerance;
+    j["m2l"] = m2lModeName(o);
+    if (o.m2lPerOffsetMinEntries > 0) j["m2l_tol"] = o.m2lRankTolerance;
     // Where there is a band: how it is summed (runs of before, summed, had no key)
     if (hasBandEdge(c.method.formFactor)) j["band"] = bandModelName(o.band);
   }
@@ -74,7 +77,9 @@ std::string configLabel(const RunConfig& c) {
   }
   if (c.method.method == "mlfmm") {
     const MlfmmOptions& o = c.method.mlfmm;
-    label += fmt::format(" leaf={} p={} theta={} tol={}", o.leafSize, o.order, o.theta, o.mixedTolerance);
+    label += fmt::format(" leaf={} p={} theta={} tol={} m2l={}", o.leafSize, o.order, o.theta, o.mixedTolerance,
+                         m2lModeName(o));
+    if (o.m2lPerOffsetMinEntries > 0) label += fmt::format(" m2l-tol={}", o.m2lRankTolerance);
     if (hasBandEdge(c.method.formFactor)) label += fmt::format(" band={}", bandModelName(o.band));
   }
   if (c.method.formFactor.rule == FormFactorRule::Polygon) {

@@ -37,6 +37,8 @@ const char* summaryHeader() {
     // Added after the rest (issue 11's --far-rule), so that the columns
     // before it keep their places in older summaries' readers
     h += ",far_rule";
+    // And mlfmm's M2L (issue 11: per-offset became the default), after it
+    h += ",m2l,m2l_tol";
     return h;
   }();
   return header.c_str();
@@ -273,6 +275,8 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     line = replaceAll(replaceAll(line, "{N}", n), "{K}", boxes);
     for (const auto& name : resultColumns()) line += "," + col[name];
     line += "," + std::string(farRuleName(c.method.formFactor.farRule));
+    const nlohmann::json key = toJson(c);
+    line += "," + value(key, "m2l") + "," + value(key, "m2l_tol");
     text += line + "\n";
   }
   writeFileAtomically(out, [&](std::ostream& os) { os << text; });

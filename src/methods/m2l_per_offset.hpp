@@ -1,5 +1,5 @@
 #pragma once
-// Experimental (issue 11, part 5): mlfmm's M2L precomputed per relative
+// Issue 11, part 5 (mlfmm's default, --m2l per-offset): its M2L precomputed per relative
 // offset, as PVFMM and exafmm-t do. The far entries are grouped by their
 // scale-free key (methods/m2l_offsets.hpp); every key with at least
 // `minEntries` entries gets one operator K of the key's unit pair (split

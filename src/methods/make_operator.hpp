@@ -18,7 +18,7 @@ struct MethodOptions {
   std::string method = "direct";
   Precision precision = Precision::Float;
   BoxMethodOptions box;  // pre-fmm-s, pre-fmm-r, slfmm
-  MlfmmOptions mlfmm;    // mlfmm
+  MlfmmOptions mlfmm = defaultMlfmmOptions();  // mlfmm
   FormFactorOptions formFactor;  // point rule everywhere, or exact near pairs (every method)
   RowRange rows;  // the receivers computed (direct only: one MPI rank's share)
 };

@@ -64,12 +64,21 @@ void setM2lMode(MlfmmOptions& o, const std::string& name, double tolerance) {
     throw InputError("--m2l: '" + name + "' is not one of on-the-fly, per-offset");
   }
   if (!(tolerance > 0.0 && tolerance < 1.0)) throw InputError(fmt::format("--m2l-tol {}: must be in (0, 1)", tolerance));
-  if (name == "on-the-fly") return;
-  o.sharedCube = true;
-  o.m2lBySymmetry = true;
-  o.m2lPerOffsetMinEntries = kPerOffsetMinEntries;
-  o.m2lRankTolerance = tolerance;
-  o.m2lCostShare = kPerOffsetM2lCostShare;
+  const MlfmmOptions plain;
+  const bool perOffset = name == "per-offset";
+  o.sharedCube = perOffset || plain.sharedCube;
+  o.m2lBySymmetry = perOffset || plain.m2lBySymmetry;
+  o.m2lPerOffsetMinEntries = perOffset ? kPerOffsetMinEntries : plain.m2lPerOffsetMinEntries;
+  o.m2lRankTolerance = perOffset ? tolerance : plain.m2lRankTolerance;
+  o.m2lCostShare = perOffset ? kPerOffsetM2lCostShare : plain.m2lCostShare;
+}
+
+const char* m2lModeName(const MlfmmOptions& o) { return o.m2lPerOffsetMinEntries > 0 ? "per-offset" : "on-the-fly"; }
+
+MlfmmOptions defaultMlfmmOptions() {
+  MlfmmOptions o;
+  setM2lMode(o, kDefaultM2lMode, kDefaultM2lRankTolerance);
+  return o;
 }
 
 namespace {

@@ -33,10 +33,16 @@
 namespace radfmm {
 
 // Defaults chosen by measurement (README, "mlfmm"): leaf size and order
-// together set the time; order and theta the error.
-constexpr int kDefaultLeafSize = 64;
+// together set the time; order and theta the error. Leaves of 256 and
+// theta 0.6 with per-offset M2L (kDefaultM2lMode): on scene B at N = 1e6
+// (default rule, 2 threads) 0.68 s an apply against 0.92 s at theta 0.5
+// and 0.63 s at 0.7, whose largest error at N = 2e4 under the point rule
+// is 3.4e-4 (0.6: 1.5e-4, 0.5: 3.7e-5); at 1e6 all three give 4.5e-5
+// (README, "Defaults"). Leaves of 64 (the first default) made P2P and
+// M2L's entries the apply's cost.
+constexpr int kDefaultLeafSize = 256;
 constexpr int kDefaultChebyshevOrder = 5;
-constexpr double kDefaultTheta = 0.5;
+constexpr double kDefaultTheta = 0.6;
 // The mixed pairs' error budget per receiver, in units of y = F x (the
 // radiosity's): 1e-4 is a fortieth of the seed's visible 1/255 and a third
 // of issue 11's largest-error target on scene B; 0 refines every mixed
@@ -80,13 +86,13 @@ struct MlfmmOptions {
   // Node pairs of shapes that cannot face each other dropped before the
   // bounds (methods/zero_by_shape.hpp); tests turn it off to compare.
   bool zeroByShape = true;
-  // Experimental (issue 11, part 5): every normal class's octree over one
-  // bounding cube (boxes/normal_split.hpp), so that M2L offsets repeat
-  // across classes (methods/m2l_offsets.hpp; the metrics' m2l_offsets).
-  // A different tree, hence a different error: set with --m2l per-offset
-  // only (setM2lMode below).
+  // Issue 11, part 5: every normal class's octree over one bounding cube
+  // (boxes/normal_split.hpp), so that M2L offsets repeat across classes
+  // (methods/m2l_offsets.hpp; the metrics' m2l_offsets). A different
+  // tree, hence a different error: set with the per-offset M2L only
+  // (setM2lMode below; the tool's default, defaultMlfmmOptions).
   bool sharedCube = false;
-  // Experimental (issue 11, part 5; methods/m2l_per_offset.hpp): M2L entries
+  // Issue 11, part 5 (methods/m2l_per_offset.hpp): M2L entries
   // whose offset key has at least this many entries through one
   // precomputed operator per key (0: every entry on the fly), dense or, with
   // m2lRankTolerance in (0, 1), truncated at that relative tolerance
@@ -136,12 +142,14 @@ struct MlfmmOptions {
 // segments traced or any cut refines it. Unmeasured against other counts
 constexpr int kNodeScreenReceivers = 64;
 
-// Experimental, `--m2l per-offset` (issue 11, part 5): the shared cube, keys
-// up to the cube's symmetries, operators truncated at `--m2l-tol` for the
-// keys of at least kPerOffsetMinEntries entries (the rest on the fly).
-// Not the default: a different tree (hence error), and a setup cost
-// (README, "mlfmm").
-constexpr double kDefaultM2lRankTolerance = 1e-7;
+// `--m2l per-offset` (issue 11, part 5), the tool's default
+// (defaultMlfmmOptions): the shared cube, keys up to the cube's
+// symmetries, operators truncated at `--m2l-tol` for the keys of at least
+// kPerOffsetMinEntries entries (the rest on the fly). 1e-5: on B at 1e6
+// the same largest error as 1e-7 (4.5e-5) at a third of the operators'
+// rank; 1e-4 raised the mean error to 1.3e-5, over issue 11's 1e-5.
+constexpr const char* kDefaultM2lMode = "per-offset";
+constexpr double kDefaultM2lRankTolerance = 1e-5;
 constexpr int kPerOffsetMinEntries = 8;
 // Its M2L entry's cost against one made on the fly, for the traversal's
 // choice of far pass or P2P: measured on scene B at N = 2e5 (point rule,
@@ -152,9 +160,19 @@ constexpr int kPerOffsetMinEntries = 8;
 // tolerance and order, and for the entries of keys too rare for an
 // operator (made on the fly): a model, not a measurement per entry.
 constexpr double kPerOffsetM2lCostShare = 0.25;
-// name: on-the-fly (the default, nothing changed) | per-offset; tolerance
-// in (0, 1). InputError naming --m2l or --m2l-tol otherwise.
+// name: on-the-fly (MlfmmOptions' own M2L: each class's cube, no
+// operators) | per-offset; tolerance in (0, 1). InputError naming --m2l or
+// --m2l-tol otherwise.
 void setM2lMode(MlfmmOptions& options, const std::string& name, double tolerance);
+
+// "per-offset" or "on-the-fly": the M2L mode `options` were set to
+const char* m2lModeName(const MlfmmOptions& options);
+
+// What the tool runs by default (solve, run, bench: MethodOptions::mlfmm):
+// MlfmmOptions{} with M2L per offset (kDefaultM2lMode at
+// kDefaultM2lRankTolerance). MlfmmOptions{} itself makes M2L on the fly,
+// the form the tests build on.
+MlfmmOptions defaultMlfmmOptions();
 
 // InputError naming the option (--leaf-size, --order, --theta, --mixed-tol) when out of range.
 void validate(const MlfmmOptions& options);
