@@ -200,8 +200,8 @@ TEST(BandModel, CarriedMatchesTheRuleToItsFarFieldAndTail) {
 
 TEST(BandModel, SumIsTheBandPairByPair) {
   // --band sum keeps the band on top of Eq. (2): within the far field's
-  // error of direct with the rule (measured max abs 9.6e-7 on scene B at
-  // N = 5,000, float, the default tree, x in [0.2, 1]; asserted 1e-5, far
+  // error of direct with the rule (measured max abs 9.5e-7 on scene B at
+  // N = 5,000, float, the default tree and M2L, x in [0.2, 1]; asserted 1e-5, far
   // below the carried band's tail there).
   const Patches& p = testing::cachedScene("b.json", 5000).patches;
   const RgbField x = testField(p.size());

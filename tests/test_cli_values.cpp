@@ -168,16 +168,28 @@ TEST_F(CliMlfmmPlates, TheSavedWorkOrderMatchesTheClosedForm) {
 }
 
 TEST_F(CliMlfmmPlates, PerOffsetM2lMatchesTheClosedForm) {
-  // --m2l per-offset (experimental) builds the shared-cube tree and its
+  // --m2l per-offset (the default) builds the shared-cube tree and its
   // truncated operators; the metrics show the mode, the shared cube and the
   // --m2l-tol given (an option read but not passed on would show the
-  // default 1e-7).
+  // default 1e-5).
   const nlohmann::json p = solvePlates("--m2l per-offset --m2l-tol 1e-6");
   ASSERT_FALSE(p.is_null());
   const auto& per = p["m2l_per_offset"];
   EXPECT_EQ(per["mode"], "per-offset") << per.dump();
   EXPECT_EQ(per["rank_tolerance"].get<double>(), 1e-6) << per.dump();
   EXPECT_TRUE(p["tree"]["shared_cube"].get<bool>());
+}
+
+TEST_F(CliMlfmmPlates, OnTheFlyM2lMatchesTheClosedForm) {
+  // --m2l on-the-fly (no longer the default) keeps each class's own cube
+  // and makes no operators: an option read but not passed on would show
+  // per-offset and the shared cube
+  const nlohmann::json p = solvePlates("--m2l on-the-fly");
+  ASSERT_FALSE(p.is_null());
+  const auto& per = p["m2l_per_offset"];
+  EXPECT_EQ(per["mode"], "on-the-fly") << per.dump();
+  EXPECT_FALSE(p["tree"]["shared_cube"].get<bool>());
+  EXPECT_EQ(per["cost_share"].get<double>(), 1.0) << per.dump();
 }
 
 TEST_F(Cli, TheChosenKIsPrinted) {

@@ -117,7 +117,12 @@ TEST(ExperimentFile, M2lIsAnAxisOfMlfmm) {
   EXPECT_STREQ(m2lModeName(perOffset.method.mlfmm), "per-offset");
   EXPECT_EQ(perOffset.method.mlfmm.m2lRankTolerance, kDefaultM2lRankTolerance);
   EXPECT_STREQ(m2lModeName(onTheFly.method.mlfmm), "on-the-fly");
-  EXPECT_FALSE(onTheFly.method.mlfmm.sharedCube);
+  // Every field of the mode reset to MlfmmOptions{}'s, not only the name's
+  const MlfmmOptions own;
+  EXPECT_EQ(onTheFly.method.mlfmm.sharedCube, own.sharedCube);
+  EXPECT_EQ(onTheFly.method.mlfmm.m2lBySymmetry, own.m2lBySymmetry);
+  EXPECT_EQ(onTheFly.method.mlfmm.m2lCostShare, own.m2lCostShare);
+  EXPECT_EQ(onTheFly.method.mlfmm.m2lRankTolerance, own.m2lRankTolerance);
   EXPECT_NE(configKey(perOffset), configKey(onTheFly));
   EXPECT_NE(configLabel(perOffset).find("m2l=per-offset"), std::string::npos) << configLabel(perOffset);
   EXPECT_NE(configLabel(onTheFly).find("m2l=on-the-fly"), std::string::npos) << configLabel(onTheFly);

@@ -376,8 +376,9 @@ TEST(FarRule, MlfmmCarriesTheMomentRuleInItsFarField) {
 TEST(FarRule, MlfmmWithTheNearFieldMatchesTheSampledReference) {
   // The whole operator as the CLI makes it (mlfmm, float, its defaults,
   // --far-rule moment) against directGatherRows at sampled receivers, scene
-  // B at N = 5,000: measured max abs 3.7e-6 for x in [0.2, 1] (float, order
-  // 5); asserted 2e-5. It checks the wiring (makeOperator gives mlfmm its
+  // B at N = 5,000: measured max abs 1.0e-6 for x in [0.2, 1] (float, order
+  // 5, the defaults of bf83230: leaves of 256, M2L per offset; 3.7e-6 at
+  // the first defaults); asserted 2e-5. It checks the wiring (makeOperator gives mlfmm its
   // moments, the band ends at the moment radius): at this N and leaf size
   // the far field is too small a share for it to see P2M's term (1.2e-5
   // without it), which MlfmmCarriesTheMomentRuleInItsFarField checks.

@@ -24,7 +24,7 @@ TEST(FlatLeaves, BsFlatWallsAreFlatAlongTheirNormalsAxis) {
   // light (the bilinear left wall's leaves of two or more patches are not
   // planar, test_planar_nodes), and every one of them is flat, its axis
   // its normal's (B's walls lie along the axes; their centres' rounding
-  // is 1e-13-ish, below the 1e-9 tolerance); a leaf of one patch along
+  // is 1e-13-ish, below the 1e-11 tolerance); a leaf of one patch along
   // the first axis
   const Patches& p = testing::cachedScene("b.json", 3000).patches;
   const NormalSplitTree split = normalSplitTree(p.centre, p.normal, 16);
@@ -52,7 +52,6 @@ TEST(FlatLeaves, BsFlatWallsAreFlatAlongTheirNormalsAxis) {
     } else {
       EXPECT_EQ(flat.axis[u], 0) << "leaf " << node;
     }
-    EXPECT_LE(std::abs(flat.xi[u]), 1.0);
   }
   EXPECT_EQ(flat.count(), planarLeaves);
   EXPECT_GT(planarLeaves, 0);

@@ -29,6 +29,7 @@
 #include "solver/jacobi.hpp"
 #include "mixed_budget_inputs.hpp"
 #include "scene_fields.hpp"
+#include "small_tree_options.hpp"
 
 namespace radfmm {
 namespace {
@@ -104,6 +105,7 @@ TEST(MixedPairs, SmoothPairsAddNoMoreThanTheBudgetToTheFarFieldsError) {
     const RgbField direct = applyOnce(*makeDirectOperator(p, Precision::Double, {}, moments), x);
     MlfmmOptions o;
     o.leafSize = 16;
+    o.theta = testing::kMeasuredTheta;  // the theta of the 2e-5 far-field bound
     o.tensorCost = 1e-9;
     o.mixedTolerance = tolerance;
     o.radiosityBound = 1.0;

@@ -123,6 +123,41 @@ TEST(Mlfmm, MatchesDirectOnScenesWithinTheMeasuredBound) {
   }
 }
 
+TEST(Mlfmm, TheToolsDefaultsMatchDirectWithinTheMeasuredBound) {
+  // defaultMlfmmOptions (what solve and run use: M2L per offset over the
+  // shared cube, truncated at 1e-5, planar nodes and flat leaves, theta
+  // 0.6) at the test's small tree (leaves of 16, every facing separated
+  // pair through the far field, exact mixed pairs), double, against
+  // direct on B and A at N = 3000. Measured: B 3.9e-6 / 2.0e-6, A 2.9e-5 /
+  // 1.1e-5 (max over the largest |y|, relative L2; B's shared cube gives
+  // another tree than MatchesDirect's own cubes); asserted about twice.
+  struct Case {
+    const char* file;
+    double maxRel, relL2;
+  };
+  for (const Case& c : {Case{"b.json", 8e-6, 4e-6}, Case{"a.json", 6e-5, 2.2e-5}}) {
+    SCOPED_TRACE(c.file);
+    const Patches& p = scene(c.file, 3000);
+    const RgbField x = testField(p.size());
+    const RgbField direct = applyOnce(*makeDirectOperator(p, Precision::Double), x);
+    MlfmmOptions o = defaultMlfmmOptions();
+    o.leafSize = 16;
+    o.tensorCost = 1e-9;
+    o.mixedTolerance = 0.0;
+    auto op = makeMlfmm(p, o, Precision::Double);
+    const RgbField y = applyOnce(*op, x);
+    const auto params = op->parameters();
+    EXPECT_EQ(params["m2l_per_offset"]["mode"], "per-offset");
+    EXPECT_GT(params["m2l_per_offset"]["covered_entries"].get<Index>(), 0) << "the operators are exercised";
+    const double maxRel = maxAbs(y, direct) / direct.cwiseAbs().maxCoeff();
+    const double l2 = relL2(y, direct);
+    RecordProperty(std::string("max_rel ") + c.file, fmt::format("{:.3g}", maxRel));
+    RecordProperty(std::string("rel_l2 ") + c.file, fmt::format("{:.3g}", l2));
+    EXPECT_LT(maxRel, c.maxRel);
+    EXPECT_LT(l2, c.relL2);
+  }
+}
+
 TEST(Mlfmm, OneAndTwoThreadsAgreeBitForBit) {
   // Every pass writes per node or per row, summing in list order: the
   // thread count changes the schedule, not one sum.

@@ -54,6 +54,8 @@ mlfmm_leaf=$(solve_default leaf-size)
 mlfmm_order=$(solve_default order)
 mlfmm_theta=$(solve_default theta)
 mlfmm_tol=$(solve_default mixed-tol)
+mlfmm_m2l=$(solve_default m2l)
+mlfmm_m2l_tol=$(solve_default m2l-tol)
 vis_samples=$(solve_default visibility-samples)
 samples=$(json_field sample_error)
 load=""
@@ -116,6 +118,8 @@ done
   printf '\\newcommand{\\MlfmmLeafSize}{%s}\n' "${mlfmm_leaf:-n/a}"
   printf '\\newcommand{\\MlfmmOrder}{%s}\n' "${mlfmm_order:-n/a}"
   printf '\\newcommand{\\MlfmmTheta}{%s}\n' "${mlfmm_theta:-n/a}"
+  printf '\\newcommand{\\MlfmmMtwoL}{%s}\n' "${mlfmm_m2l:-n/a}"
+  printf '\\newcommand{\\MlfmmMtwoLTol}{%s}\n' "$(awk -v t="${mlfmm_m2l_tol:-}" -f "$here/csv.awk" -f /dev/stdin <<< 'BEGIN { print t == "" ? "n/a" : pow10(t) }')"
   printf '\\newcommand{\\DefaultVisSamples}{%s}\n' "${vis_samples:-n/a}"
   printf '\\newcommand{\\MlfmmMixedTol}{%s}\n' "$(awk -v t="${mlfmm_tol:-}" -f "$here/csv.awk" -f /dev/stdin <<< 'BEGIN { print t == "" ? "n/a" : pow10(t) }')"
   CENSUS=$census_lines awk -f "$here/csv.awk" -f "$here/numbers_data.awk" \

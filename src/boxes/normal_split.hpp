@@ -38,7 +38,7 @@ struct NormalSplitTree {
 // every class's octree over the bounding cube of all the centres instead of
 // its own, so that the nodes of one level, of any class, lie on one lattice
 // and far pairs of equal nodes repeat their offsets (methods/m2l_offsets.hpp;
-// experimental, off by default).
+// mlfmm's per-offset M2L, its default).
 NormalSplitTree normalSplitTree(const Vec3Field& centres, const Vec3Field& normals, int leafSize,
                                 bool sharedCube = false);
 

@@ -605,8 +605,9 @@ void addSolveCommand(CLI::App& app) {
                   "and contracted with the normal of a node whose patches share one: P rows or "
                   "columns instead of 3P; parameters.m2l_per_offset in the metrics) | on-the-fly "
                   "(each far pair's tensor sums, each class's own cube: a different tree, so a "
-                  "different error; no operators to set up). On scene B at 1e6 per-offset applies "
-                  "about 7x faster (README, \"Planar nodes\")")
+                  "different error; no operators to set up). On scene B at N = 1e6 with the default "
+                  "leaves and theta: 0.69 s an apply per offset, 1.99 s on the fly (README, "
+                  "\"Defaults\")")
       ->capture_default_str()
       ->group(mlGroup);
   cmd->add_option("--m2l-tol", args->m2lTol,

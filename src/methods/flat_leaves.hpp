@@ -22,9 +22,13 @@
 // "Shared": every row's xi_k (its centre's coordinate in the cube's units,
 // as mlfmm's leafWeights computes it) within kFlatTolerance of the first
 // row's, which the flat form takes for all. That admits a flat wall's
-// rounding noise (B's back wall, z = 559.2 interpolated over its grid, 1e-13
-// off); a weight moves by at most about p^2 kFlatTolerance (d_k of the
-// order-p interpolant), far below float's rounding.
+// rounding noise in double (B's back wall, z = 559.2 interpolated over its
+// grid, 1e-13 off, a leaf's half width 1 to 100 mm); a weight moves by at
+// most |S'| kFlatTolerance <= (2/p) sum_{k<p} k^2 kFlatTolerance (12
+// tolerances at p = 5, 57 at p = 10), four orders below float's rounding
+// and near double's. In float the rows' coordinates are equal or an ulp
+// apart (1e-7 of the coordinate, above the tolerance: such a leaf keeps
+// the full weights).
 
 #include <vector>
 
@@ -37,7 +41,7 @@
 
 namespace radfmm {
 
-constexpr double kFlatTolerance = 1e-9;
+constexpr double kFlatTolerance = 1e-11;
 
 struct FlatLeaves {
   std::vector<signed char> axis;  // #nodes: k, or -1 where the node is not a flat leaf

@@ -615,7 +615,8 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   using Block = Eigen::Map<Eigen::Matrix<Real, Eigen::Dynamic, 9>>;
 
   // P2M: M_a = sum_j S_a(c_j) (A_j / pi) x_j n_j, 3 channels x 3 components,
-  // per leaf as one product W^T Q (W: the rows' weights, #rows by P; Q: the
+  // per leaf as one product W^T Q (W: the rows' weights, #rows by P, or
+  // factored on a flat leaf; Q: the
   // rows' 9 values), which vectorises where a loop over points and
   // components per row did not.
   void p2m() {
@@ -730,7 +731,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     }
   }
 
-  // The experimental per-offset operators (methods/m2l_per_offset.hpp), when asked
+  // The per-offset operators (methods/m2l_per_offset.hpp), unless M2L is on the fly
   void planM2l() {
     perOffset_.reset();
     m2lOffsets_.reset();
@@ -871,7 +872,8 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   }
 
   // L2P: y_i -= n_i . sum_a S_a(c_i) L_a, per channel; per leaf as one
-  // product W L (W: the rows' weights, #rows by P), as P2M.
+  // product W L (W: the rows' weights, #rows by P, or factored on a flat
+  // leaf), as P2M.
   void l2p(RgbField& ys) {
     // The receivers are points: no moments
     overLeaves(l2pLeaves_, false, [&](int leaf, Index r0, Index rows, const RowWeights& w, Values& v) {
