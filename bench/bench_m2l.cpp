@@ -1,7 +1,7 @@
 // One M2L entry of mlfmm (order 5, P = 125 points, float), three ways
 // (issue 11, part 5; methods/m2l_kernel.hpp):
 //
-//   OnTheFly  what mlfmm's apply does: the tensor kernel between the two
+//   OnTheFly  what mlfmm's apply does under --m2l on-the-fly: the tensor kernel between the two
 //             nodes' points evaluated for every entry (P^2 evaluations)
 //   Dense     one 3P x 3P operator per offset, applied to a batch of
 //             entries sharing it (the anchors' precomputation): the batch's

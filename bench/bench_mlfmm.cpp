@@ -164,8 +164,8 @@ RADFMM_MLFMM_BENCH("a", mlfmmA);
 RADFMM_MLFMM_BENCH("b", mlfmmB);
 
 // Issue 11's M2L per offset, an experiment (not in make bench: set
-// RADFMM_BENCH_M2L_EXPERIMENT): at N = 1e5 on A and B, the default tree
-// and the shared cube (MlfmmOptions::sharedCube) with M2L on the fly, and
+// RADFMM_BENCH_M2L_EXPERIMENT): at N = 1e5 on A and B, each class's own
+// cube (--m2l on-the-fly's tree) and the shared cube (MlfmmOptions::sharedCube) with M2L on the fly, and
 // the shared cube with per-offset operators (methods/m2l_per_offset.hpp)
 // for keys of >= 2 entries (or the variable's value), dense and truncated
 // at 1e-6, and per key up to the cube symmetries, dense and truncated at

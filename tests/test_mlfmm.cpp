@@ -149,6 +149,11 @@ TEST(Mlfmm, TheToolsDefaultsMatchDirectWithinTheMeasuredBound) {
     const auto params = op->parameters();
     EXPECT_EQ(params["m2l_per_offset"]["mode"], "per-offset");
     EXPECT_GT(params["m2l_per_offset"]["covered_entries"].get<Index>(), 0) << "the operators are exercised";
+    EXPECT_TRUE(params["tree"]["shared_cube"].get<bool>());
+    EXPECT_GT(params["planar_nodes"]["nodes"].get<Index>(), 0);
+    if (std::string(c.file) == "b.json") {
+      EXPECT_GT(params["flat_leaves"]["leaves"].get<Index>(), 0) << "B's walls: flat leaves exercised";
+    }
     const double maxRel = maxAbs(y, direct) / direct.cwiseAbs().maxCoeff();
     const double l2 = relL2(y, direct);
     RecordProperty(std::string("max_rel ") + c.file, fmt::format("{:.3g}", maxRel));

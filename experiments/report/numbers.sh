@@ -118,8 +118,17 @@ done
   printf '\\newcommand{\\MlfmmLeafSize}{%s}\n' "${mlfmm_leaf:-n/a}"
   printf '\\newcommand{\\MlfmmOrder}{%s}\n' "${mlfmm_order:-n/a}"
   printf '\\newcommand{\\MlfmmTheta}{%s}\n' "${mlfmm_theta:-n/a}"
+  m2l_tol_tex=$(awk -v t="${mlfmm_m2l_tol:-}" -f "$here/csv.awk" -f /dev/stdin <<< 'BEGIN { print t == "" ? "n/a" : pow10(t) }')
+  # The methods paragraph's clause for the default M2L mode, so that it
+  # stays true if the default changes
+  case "${mlfmm_m2l:-}" in
+    per-offset) m2l_clause="by one operator per relative offset on a cube shared by the normal classes (up to the cube's 48 symmetries, for offsets of at least 8 entries, the rest on the fly), precomputed, truncated at $m2l_tol_tex of its largest singular value, and contracted with the normal of a node whose patches share one" ;;
+    on-the-fly) m2l_clause="evaluated on the fly between the two nodes' points" ;;
+    *) m2l_clause="(mode not known)" ;;
+  esac
   printf '\\newcommand{\\MlfmmMtwoL}{%s}\n' "${mlfmm_m2l:-n/a}"
-  printf '\\newcommand{\\MlfmmMtwoLTol}{%s}\n' "$(awk -v t="${mlfmm_m2l_tol:-}" -f "$here/csv.awk" -f /dev/stdin <<< 'BEGIN { print t == "" ? "n/a" : pow10(t) }')"
+  printf '\\newcommand{\\MlfmmMtwoLTol}{%s}\n' "$m2l_tol_tex"
+  printf '\\newcommand{\\MlfmmMtwoLClause}{%s}\n' "$m2l_clause"
   printf '\\newcommand{\\DefaultVisSamples}{%s}\n' "${vis_samples:-n/a}"
   printf '\\newcommand{\\MlfmmMixedTol}{%s}\n' "$(awk -v t="${mlfmm_tol:-}" -f "$here/csv.awk" -f /dev/stdin <<< 'BEGIN { print t == "" ? "n/a" : pow10(t) }')"
   CENSUS=$census_lines awk -f "$here/csv.awk" -f "$here/numbers_data.awk" \

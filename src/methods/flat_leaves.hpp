@@ -25,10 +25,11 @@
 // rounding noise in double (B's back wall, z = 559.2 interpolated over its
 // grid, 1e-13 off, a leaf's half width 1 to 100 mm); a weight moves by at
 // most |S'| kFlatTolerance <= (2/p) sum_{k<p} k^2 kFlatTolerance (12
-// tolerances at p = 5, 57 at p = 10), four orders below float's rounding
-// and near double's. In float the rows' coordinates are equal or an ulp
-// apart (1e-7 of the coordinate, above the tolerance: such a leaf keeps
-// the full weights).
+// tolerances at p = 5, 57 at p = 10): 1.2e-10 at p = 5, about three
+// orders below float's rounding; in double B's actual 1e-13 moves a
+// weight by about 1e-12. In float the rows' coordinates are equal or an
+// ulp apart (1e-7 of the coordinate, above the tolerance: such a leaf
+// keeps the full weights).
 
 #include <vector>
 

@@ -9,9 +9,10 @@
 // so the operator of a pair depends only on (c_S - c_T, h_S, h_T), and, T
 // being homogeneous of degree -2, on ((c_S - c_T) / h_T, h_S / h_T) up to
 // the factor h_T^-2 (methods/m2l_offsets.hpp counts the distinct ones).
-// Two forms of one operator: evaluated on the fly (mlfmm's apply), and as a
-// dense 3P x 3P matrix, what an operator precomputed per offset would hold
-// (issue 11, part 5; tests/test_m2l_offsets.cpp checks they agree).
+// Two forms of one operator: evaluated on the fly (mlfmm's apply under
+// --m2l on-the-fly), and as a dense 3P x 3P matrix, what an operator
+// precomputed per offset holds before its truncation (issue 11, part 5;
+// tests/test_m2l_offsets.cpp checks they agree).
 //
 // Layout, as mlfmm's multipoles and locals: 9 columns of P values, column
 // 3 ch + i the component i of channel ch. Viewed as a 3P x 3 column-major

@@ -15,8 +15,9 @@
 //               and exafmm-t's cube symmetries reduce to)
 //
 // The normal-split forest (boxes/normal_split.hpp) gives each class its own
-// bounding cube, so two nodes of different classes have offsets on no
-// common lattice: such entries repeat only by accident. sameClassEntries
+// bounding cube unless the cube is shared (the per-offset default), so two
+// nodes of different classes have offsets on no common lattice: such
+// entries repeat only by accident. sameClassEntries
 // counts the entries whose two nodes share a class (and so a lattice).
 
 #include <array>

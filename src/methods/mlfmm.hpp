@@ -8,8 +8,9 @@
 //   facing, far    the smooth kernel (10), F_ij = -A_j n_i^T T(d) n_j,
 //                  through Chebyshev interpolation (methods/chebyshev.hpp):
 //                  P2M (A_j x_j n_j onto each leaf's p^3 points), M2M, M2L
-//                  (the 3x3 tensor T between two nodes' points, evaluated on
-//                  the fly), L2L, L2P (contracted with n_i)
+//                  (the 3x3 tensor T between two nodes' points: precomputed
+//                  per offset by default, methods/m2l_per_offset.hpp, or
+//                  on the fly), L2L, L2P (contracted with n_i)
 //   mixed, cheap   admitted by the error criterion of methods/mixed_pairs.hpp:
 //                  dropped, or through the far field as facing, while each
 //                  receiver's error budget (--mixed-tol) lasts
