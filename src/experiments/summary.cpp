@@ -188,7 +188,8 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
   std::string text = std::string(summaryHeader()) + "\n";
   for (size_t k = 0; k < configs.size(); ++k) {
     const RunConfig& c = configs[k];
-    std::string line = spec.name + "," + configColumns(toJson(c));
+    const nlohmann::json key = toJson(c);
+    std::string line = spec.name + "," + configColumns(key);
     const nlohmann::json& run = rows[k];
     std::map<std::string, std::string> col;  // result columns; absent ones stay empty
     const auto provenance = [&](const nlohmann::json& prov) {
@@ -275,7 +276,6 @@ void writeSummary(const ExperimentSpec& spec, const std::vector<RunConfig>& conf
     line = replaceAll(replaceAll(line, "{N}", n), "{K}", boxes);
     for (const auto& name : resultColumns()) line += "," + col[name];
     line += "," + std::string(farRuleName(c.method.formFactor.farRule));
-    const nlohmann::json key = toJson(c);
     line += "," + value(key, "m2l") + "," + value(key, "m2l_tol");
     text += line + "\n";
   }
