@@ -61,61 +61,123 @@ inline std::vector<Ranges> compileList(const InteractionList& list, const NodeRo
   return compiled;
 }
 
-// out.row(r) += the gather at target r in [r0, r1) of the sources in
-// `ranges`. Partial sums run in Real over blocks of at most kSourceBlock
+// Rows whose partial sums one pass over a list's sources serves
+// (gatherRanges): each source block is read once for all of them.
+constexpr Index kGatherTile = 256;
+
+// out.row(r) += the gather at target r in [r0, r1) of sources [first,
+// last). Partial sums run in Real over blocks of at most kSourceBlock
 // sources and are added in double, as in the direct method: float's
 // accumulation error is bounded by the block length, not by the far field's.
+// Sources outer, rows inner: each block is swept by every row of the tile
+// (up to kGatherTile) while it is in cache.
+template <typename Real, typename Out>
+void gatherRun(const PointCloud<Real>& targets, Index r0, Index r1, const PointCloud<Real>& sources,
+               const SourceWeights<Real>& w, Index first, Index last, Out&& out) {
+  for (Index c0 = r0; c0 < r1; c0 += kGatherTile) {
+    const Index c1 = std::min(r1, c0 + kGatherTile);
+    double acc[kGatherTile][3] = {};
+    for (Index j0 = first; j0 < last; j0 += kSourceBlock) {
+      const Index j1 = std::min(last, j0 + kSourceBlock);
+      // Four rows at a time (p2pGather4: each source loaded once for the
+      // four), then the rest one by one
+      Index r = c0;
+      for (; r + kGatherRows <= c1; r += kGatherRows) {
+        const Index rows[kGatherRows] = {r, r + 1, r + 2, r + 3};
+        Real part[kGatherRows][3];
+        p2pGather4(targets, rows, sources, w, j0, j1, part);
+        for (int k = 0; k < kGatherRows; ++k) {
+          double* a = acc[r - c0 + k];
+          a[0] += part[k][0];
+          a[1] += part[k][1];
+          a[2] += part[k][2];
+        }
+      }
+      for (; r < c1; ++r) {
+        const auto i = static_cast<size_t>(r);
+        Real part[3];
+        p2pGather(targets.x[i], targets.y[i], targets.z[i], targets.nx[i], targets.ny[i], targets.nz[i], sources,
+                  w, j0, j1, part);
+        double* a = acc[r - c0];
+        a[0] += part[0];
+        a[1] += part[1];
+        a[2] += part[2];
+      }
+    }
+    for (Index r = c0; r < c1; ++r) {
+      out(r, 0) += acc[r - c0][0];
+      out(r, 1) += acc[r - c0][1];
+      out(r, 2) += acc[r - c0][2];
+    }
+  }
+}
+
+// The sources of a list's ranges copied end to end (with their weights and
+// moments): what gatherRanges sweeps when a list has more than one range.
+template <typename Real>
+struct PackedSources {
+  PointCloud<Real> cloud;
+  SourceWeights<Real> w;
+};
+
+template <typename Real>
+void packRanges(const PointCloud<Real>& s, const SourceWeights<Real>& w, const Ranges& ranges,
+                PackedSources<Real>& p) {
+  size_t n = 0;
+  for (const auto& [first, last] : ranges) n += static_cast<size_t>(last - first);
+  const auto copy = [&](const std::vector<Real>& from, std::vector<Real>& to) {
+    to.resize(n);
+    size_t k = 0;
+    for (const auto& [first, last] : ranges) {
+      std::copy(from.begin() + first, from.begin() + last, to.begin() + static_cast<std::ptrdiff_t>(k));
+      k += static_cast<size_t>(last - first);
+    }
+  };
+  PointCloud<Real>& c = p.cloud;
+  copy(s.x, c.x), copy(s.y, c.y), copy(s.z, c.z);
+  copy(s.nx, c.nx), copy(s.ny, c.ny), copy(s.nz, c.nz);
+  copy(w.r, p.w.r), copy(w.g, p.w.g), copy(w.b, p.w.b);
+  for (size_t m = 0; m < s.moment.size(); ++m) {
+    if (s.hasMoments()) {
+      copy(s.moment[m], c.moment[m]);
+    } else {
+      c.moment[m].clear();
+    }
+  }
+  if (s.hasMoments()) copy(s.momentInvSize2, c.momentInvSize2);
+}
+
+// out.row(r) += the gather at target r in [r0, r1) of the sources in
+// `ranges` (gatherRun's sums). A list of several ranges is first packed
+// into one run (a copy per thread, reused): mlfmm's lists reach hundreds
+// of leaves (scene A at N = 1e6: about 400 source leaves of about 100
+// patches a target leaf), and on those short ranges the pair loop's
+// per-call work (its reductions and tails) and the reads of the whole list
+// once per four rows ran it at half the direct method's pair rate.
+// Packed, A's P2P at 1e6 took 5.1 s against 8.9 s (README, "P2P over
+// packed lists"). The partial sums are then over blocks of the packed run,
+// so sums move at float's rounding, not more.
 template <typename Real, typename Out>
 void gatherRanges(const PointCloud<Real>& targets, Index r0, Index r1,
                   const PointCloud<Real>& sources, const SourceWeights<Real>& w,
                   const Ranges& ranges, Out&& out) {
-  // Four rows at a time (p2pGather4: each source loaded once for the four;
-  // the lists' ranges are short, so the per-call work of one row's gather
-  // is shared too), then the rest one by one
-  Index r = r0;
-  for (; r + kGatherRows <= r1; r += kGatherRows) {
-    const Index rows[kGatherRows] = {r, r + 1, r + 2, r + 3};
-    double acc[kGatherRows][3] = {};
-    for (const auto& [first, last] : ranges) {
-      for (Index j0 = first; j0 < last; j0 += kSourceBlock) {
-        Real part[kGatherRows][3];
-        p2pGather4(targets, rows, sources, w, j0, std::min(last, j0 + kSourceBlock), part);
-        for (int k = 0; k < kGatherRows; ++k) {
-          acc[k][0] += part[k][0];
-          acc[k][1] += part[k][1];
-          acc[k][2] += part[k][2];
-        }
-      }
-    }
-    for (int k = 0; k < kGatherRows; ++k) {
-      out(r + k, 0) += acc[k][0];
-      out(r + k, 1) += acc[k][1];
-      out(r + k, 2) += acc[k][2];
-    }
+  if (ranges.empty()) return;
+  if (ranges.size() == 1) {
+    gatherRun(targets, r0, r1, sources, w, ranges.front().first, ranges.front().second, out);
+    return;
   }
-  for (; r < r1; ++r) {
-    const auto i = static_cast<size_t>(r);
-    double acc[3] = {0, 0, 0};
-    for (const auto& [first, last] : ranges) {
-      for (Index j0 = first; j0 < last; j0 += kSourceBlock) {
-        Real part[3];
-        p2pGather(targets.x[i], targets.y[i], targets.z[i], targets.nx[i], targets.ny[i],
-                  targets.nz[i], sources, w, j0, std::min(last, j0 + kSourceBlock), part);
-        acc[0] += part[0];
-        acc[1] += part[1];
-        acc[2] += part[2];
-      }
-    }
-    out(r, 0) += acc[0];
-    out(r, 1) += acc[1];
-    out(r, 2) += acc[2];
-  }
+  thread_local PackedSources<Real> packed;
+  packRanges(sources, w, ranges, packed);
+  gatherRun(targets, r0, r1, packed.cloud, packed.w, 0, packed.cloud.size(), out);
 }
 
 // Rows per parallel task of gatherList: a node's rows are split into tiles
 // so that few or uneven nodes (K = 1 is one node holding every patch) still
-// spread over the threads. A row's sum does not depend on the tiling.
-constexpr Index kTargetTile = 64;
+// spread over the threads. A row's sum does not depend on the tiling. A
+// tile packs its list once (gatherRanges): 256 rows, a whole leaf of
+// mlfmm's default size (64 before packing; at 256 scene A's P2P at
+// N = 1e6 took 6.7 s against 7.1 s even unpacked).
+constexpr Index kTargetTile = 256;
 
 // For every node in `targetNodes` (in parallel, by tiles of its rows): its
 // rows of `targets` gather `compiled[node]` of `sources`, added into out
