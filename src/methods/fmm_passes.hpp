@@ -154,9 +154,9 @@ void packRanges(const PointCloud<Real>& s, const SourceWeights<Real>& w, const R
 // patches a target leaf), and on those short ranges the pair loop's
 // per-call work (its reductions and tails) and the reads of the whole list
 // once per four rows ran it at half the direct method's pair rate.
-// Packed, A's P2P at 1e6 took 5.1 s against 8.9 s (README, "P2P over
-// packed lists"). The partial sums are then over blocks of the packed run,
-// so sums move at float's rounding, not more.
+// Packed, A's P2P at 1e6 took 4.8 s against 8.3 s (quiet machine, one run
+// each; README, "P2P over packed lists"). The partial sums are then over
+// blocks of the packed run, so sums move at float's rounding, not more.
 template <typename Real, typename Out>
 void gatherRanges(const PointCloud<Real>& targets, Index r0, Index r1,
                   const PointCloud<Real>& sources, const SourceWeights<Real>& w,
@@ -176,7 +176,7 @@ void gatherRanges(const PointCloud<Real>& targets, Index r0, Index r1,
 // spread over the threads. A row's sum does not depend on the tiling. A
 // tile packs its list once (gatherRanges): 256 rows, a whole leaf of
 // mlfmm's default size (64 before packing; at 256 scene A's P2P at
-// N = 1e6 took 6.7 s against 7.1 s even unpacked).
+// N = 1e6 took 6.7 s against 7.1 s even unpacked, one run each).
 constexpr Index kTargetTile = 256;
 
 // For every node in `targetNodes` (in parallel, by tiles of its rows): its
