@@ -13,8 +13,9 @@
 // P2M (sources to S-proxy values) and the R-fit (check values to R-proxy
 // values) are the per-node matrix products of Eq. (9), in the methods.
 // Lists hold node ids; they are compiled once in setup into merged index
-// ranges of the cloud they read, so the pair loop sweeps long contiguous
-// runs whatever the list's shape.
+// ranges of the cloud they read, and a list of several ranges is packed
+// into one run at each gather (gatherRanges), so the pair loop sweeps long
+// contiguous runs whatever the list's shape.
 
 #include <omp.h>
 
@@ -61,59 +62,65 @@ inline std::vector<Ranges> compileList(const InteractionList& list, const NodeRo
   return compiled;
 }
 
-// Rows whose partial sums one pass over a list's sources serves
-// (gatherRanges): each source block is read once for all of them.
+// Rows of one tile of gatherList (kTargetTile) are also what gatherRun
+// sweeps each source block with: a block is brought into cache once per
+// tile and then read by every group of four rows.
 constexpr Index kGatherTile = 256;
+static_assert(kGatherTile % kGatherRows == 0, "tiles of whole groups of four rows");
 
 // out.row(r) += the gather at target r in [r0, r1) of sources [first,
 // last). Partial sums run in Real over blocks of at most kSourceBlock
 // sources and are added in double, as in the direct method: float's
 // accumulation error is bounded by the block length, not by the far field's.
-// Sources outer, rows inner: each block is swept by every row of the tile
-// (up to kGatherTile) while it is in cache.
+// Sources outer, rows inner: each block is swept by every group of four
+// rows of the tile (up to kGatherTile rows) while it is in cache (L1 for a
+// point cloud's nine arrays of a block, 36 KB in float; L2 with moments).
 template <typename Real, typename Out>
 void gatherRun(const PointCloud<Real>& targets, Index r0, Index r1, const PointCloud<Real>& sources,
                const SourceWeights<Real>& w, Index first, Index last, Out&& out) {
-  for (Index c0 = r0; c0 < r1; c0 += kGatherTile) {
-    const Index c1 = std::min(r1, c0 + kGatherTile);
+  for (Index t0 = r0; t0 < r1; t0 += kGatherTile) {
+    const Index t1 = std::min(r1, t0 + kGatherTile);
     double acc[kGatherTile][3] = {};
     for (Index j0 = first; j0 < last; j0 += kSourceBlock) {
       const Index j1 = std::min(last, j0 + kSourceBlock);
       // Four rows at a time (p2pGather4: each source loaded once for the
       // four), then the rest one by one
-      Index r = c0;
-      for (; r + kGatherRows <= c1; r += kGatherRows) {
+      Index r = t0;
+      for (; r + kGatherRows <= t1; r += kGatherRows) {
         const Index rows[kGatherRows] = {r, r + 1, r + 2, r + 3};
         Real part[kGatherRows][3];
         p2pGather4(targets, rows, sources, w, j0, j1, part);
         for (int k = 0; k < kGatherRows; ++k) {
-          double* a = acc[r - c0 + k];
+          double* a = acc[r - t0 + k];
           a[0] += part[k][0];
           a[1] += part[k][1];
           a[2] += part[k][2];
         }
       }
-      for (; r < c1; ++r) {
+      for (; r < t1; ++r) {
         const auto i = static_cast<size_t>(r);
         Real part[3];
         p2pGather(targets.x[i], targets.y[i], targets.z[i], targets.nx[i], targets.ny[i], targets.nz[i], sources,
                   w, j0, j1, part);
-        double* a = acc[r - c0];
+        double* a = acc[r - t0];
         a[0] += part[0];
         a[1] += part[1];
         a[2] += part[2];
       }
     }
-    for (Index r = c0; r < c1; ++r) {
-      out(r, 0) += acc[r - c0][0];
-      out(r, 1) += acc[r - c0][1];
-      out(r, 2) += acc[r - c0][2];
+    for (Index r = t0; r < t1; ++r) {
+      out(r, 0) += acc[r - t0][0];
+      out(r, 1) += acc[r - t0][1];
+      out(r, 2) += acc[r - t0][2];
     }
   }
 }
 
-// The sources of a list's ranges copied end to end (with their weights and
-// moments): what gatherRanges sweeps when a list has more than one range.
+// The sources of a list's ranges copied end to end, with their weights and
+// moments: the arrays the pair loops read (areaOverPi is folded into w and
+// not copied). gatherRanges keeps one per thread and Real, reused: its
+// size is the longest list packed (scene A at N = 1e6: about 40,000
+// sources, 2.6 MB with moments), not counted in the methods' setup bytes.
 template <typename Real>
 struct PackedSources {
   PointCloud<Real> cloud;
@@ -137,33 +144,46 @@ void packRanges(const PointCloud<Real>& s, const SourceWeights<Real>& w, const R
   copy(s.x, c.x), copy(s.y, c.y), copy(s.z, c.z);
   copy(s.nx, c.nx), copy(s.ny, c.ny), copy(s.nz, c.nz);
   copy(w.r, p.w.r), copy(w.g, p.w.g), copy(w.b, p.w.b);
+  const bool moments = s.hasMoments();
   for (size_t m = 0; m < s.moment.size(); ++m) {
-    if (s.hasMoments()) {
+    if (moments) {
       copy(s.moment[m], c.moment[m]);
     } else {
       c.moment[m].clear();
     }
   }
-  if (s.hasMoments()) copy(s.momentInvSize2, c.momentInvSize2);
+  if (moments) {
+    copy(s.momentInvSize2, c.momentInvSize2);
+  } else {
+    c.momentInvSize2.clear();
+  }
 }
+
+// Targets below this many rows gather range by range: a copy of the list
+// for fewer rows than a group of four would cost more than the pairs it
+// speeds up.
+constexpr Index kPackRows = 2 * kGatherRows;
 
 // out.row(r) += the gather at target r in [r0, r1) of the sources in
 // `ranges` (gatherRun's sums). A list of several ranges is first packed
-// into one run (a copy per thread, reused): mlfmm's lists reach hundreds
-// of leaves (scene A at N = 1e6: about 400 source leaves of about 100
-// patches a target leaf), and on those short ranges the pair loop's
-// per-call work (its reductions and tails) and the reads of the whole list
-// once per four rows ran it at half the direct method's pair rate.
-// Packed, A's P2P at 1e6 took 4.8 s against 8.3 s (quiet machine, one run
-// each; README, "P2P over packed lists"). The partial sums are then over
-// blocks of the packed run, so sums move at float's rounding, not more.
+// into one run (PackedSources): every gather with several ranges, mlfmm's
+// P2P and the box methods' M2P, P2L and M2L over their V lists alike.
+// mlfmm's lists reach hundreds of leaves (scene A at N = 1e6: about 400
+// source leaves of about 100 patches a target leaf), and on those short
+// ranges the pair loop's per-call work (its reductions and tails) and the
+// reads of the whole list once per four rows ran its P2P at about half
+// the direct method's pair rate. Packed, A's P2P at 1e6 took 4.8 s against
+// 8.3 s (quiet machine, one run each; README, "P2P over packed lists").
+// The partial sums are then over blocks of the packed run: sums move at
+// float's rounding. They do not depend on where the packed arrays lie in
+// memory (tests/test_gather_ranges.cpp: the loops do not peel for
+// alignment), so each row's sum is the same whichever thread packs it.
 template <typename Real, typename Out>
 void gatherRanges(const PointCloud<Real>& targets, Index r0, Index r1,
                   const PointCloud<Real>& sources, const SourceWeights<Real>& w,
                   const Ranges& ranges, Out&& out) {
-  if (ranges.empty()) return;
-  if (ranges.size() == 1) {
-    gatherRun(targets, r0, r1, sources, w, ranges.front().first, ranges.front().second, out);
+  if (ranges.size() == 1 || r1 - r0 < kPackRows) {
+    for (const auto& [first, last] : ranges) gatherRun(targets, r0, r1, sources, w, first, last, out);
     return;
   }
   thread_local PackedSources<Real> packed;
@@ -175,9 +195,10 @@ void gatherRanges(const PointCloud<Real>& targets, Index r0, Index r1,
 // so that few or uneven nodes (K = 1 is one node holding every patch) still
 // spread over the threads. A row's sum does not depend on the tiling. A
 // tile packs its list once (gatherRanges): 256 rows, a whole leaf of
-// mlfmm's default size (64 before packing; at 256 scene A's P2P at
-// N = 1e6 took 6.7 s against 7.1 s even unpacked, one run each).
-constexpr Index kTargetTile = 256;
+// mlfmm's default size (64 before packing; on an idle machine, one run
+// each, scene A's P2P at N = 1e6 took 7.1 s with 64-row tiles and 6.7 s
+// with 256, both unpacked, against 8.3 s quiet at 3d0c178).
+constexpr Index kTargetTile = kGatherTile;
 
 // For every node in `targetNodes` (in parallel, by tiles of its rows): its
 // rows of `targets` gather `compiled[node]` of `sources`, added into out
