@@ -116,12 +116,13 @@ inline void p2pGather(Real xi, Real yi, Real zi, Real nxi, Real nyi, Real nzi,
 // box methods' short ranges (a node's list) this was a fifth faster than
 // four calls of p2pGather (README, "Fast methods"); on the direct method's
 // ranges of kSourceBlock sources it gains nothing, so direct keeps
-// p2pGather. Since session 17 the lists' ranges are packed into runs of
-// whole blocks (methods/fmm_passes.hpp, gatherRanges), and there too
-// p2pGather4 is the faster: mlfmm's P2P at N = 1e6 took 4.60 s on scene A
-// against 5.80 s one row at a time, 0.276 s on B against 0.296 s (quiet
-// machine, one run each). out[k][c]: receiver k's sum for channel c, the same terms as
-// p2pGather's, summed in a vector order of their own.
+// p2pGather. Since session 17 a list of several ranges is packed into one
+// run per tile of 8 rows or more (methods/fmm_passes.hpp, gatherRanges),
+// and there too p2pGather4 is the faster: mlfmm's P2P at N = 1e6 took
+// 4.60 s on scene A against 5.80 s one row at a time, 0.276 s on B against
+// 0.296 s (quiet machine, one run each, a build with a switch not kept).
+// out[k][c]: receiver k's sum for channel c, the same terms as p2pGather's,
+// summed in a vector order of their own.
 constexpr int kGatherRows = 4;
 
 template <bool Moments, typename Real>

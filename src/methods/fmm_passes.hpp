@@ -73,14 +73,16 @@ static_assert(kGatherTile % kGatherRows == 0, "tiles of whole groups of four row
 // sources and are added in double, as in the direct method: float's
 // accumulation error is bounded by the block length, not by the far field's.
 // Sources outer, rows inner: each block is swept by every group of four
-// rows of the tile (up to kGatherTile rows) while it is in cache (L1 for a
-// point cloud's nine arrays of a block, 36 KB in float; L2 with moments).
+// rows of the tile (up to kGatherTile rows) while it is in cache (L1 or L2:
+// a point cloud's nine arrays of a block are 36 KB in float, 64 KB with
+// moments).
 template <typename Real, typename Out>
 void gatherRun(const PointCloud<Real>& targets, Index r0, Index r1, const PointCloud<Real>& sources,
                const SourceWeights<Real>& w, Index first, Index last, Out&& out) {
   for (Index t0 = r0; t0 < r1; t0 += kGatherTile) {
     const Index t1 = std::min(r1, t0 + kGatherTile);
-    double acc[kGatherTile][3] = {};
+    double acc[kGatherTile][3];
+    std::fill_n(&acc[0][0], 3 * (t1 - t0), 0.0);  // the tile's rows only: small targets call this per range
     for (Index j0 = first; j0 < last; j0 += kSourceBlock) {
       const Index j1 = std::min(last, j0 + kSourceBlock);
       // Four rows at a time (p2pGather4: each source loaded once for the
@@ -118,14 +120,22 @@ void gatherRun(const PointCloud<Real>& targets, Index r0, Index r1, const PointC
 
 // The sources of a list's ranges copied end to end, with their weights and
 // moments: the arrays the pair loops read (areaOverPi is folded into w and
-// not copied). gatherRanges keeps one per thread and Real, reused: its
-// size is the longest list packed (scene A at N = 1e6: about 40,000
-// sources, 2.6 MB with moments), not counted in the methods' setup bytes.
+// not copied). gatherRanges keeps one per thread and Real
+// (threadPackedSources), reused for the thread's life across operators: it
+// grows to the longest list the thread packs (scene A at N = 1e6: lists of
+// about 40,000 sources on average, 2.6 MB with moments; the box methods'
+// V lists at small K nearly N), not counted in the methods' setup bytes.
 template <typename Real>
 struct PackedSources {
   PointCloud<Real> cloud;
   SourceWeights<Real> w;
 };
+
+template <typename Real>
+PackedSources<Real>& threadPackedSources() {
+  thread_local PackedSources<Real> packed;
+  return packed;
+}
 
 template <typename Real>
 void packRanges(const PointCloud<Real>& s, const SourceWeights<Real>& w, const Ranges& ranges,
@@ -159,15 +169,17 @@ void packRanges(const PointCloud<Real>& s, const SourceWeights<Real>& w, const R
   }
 }
 
-// Targets below this many rows gather range by range: a copy of the list
-// for fewer rows than a group of four would cost more than the pairs it
-// speeds up.
+// Targets below this many rows (two groups of four) gather range by range:
+// the copy of a list costs about one pass over it, which a few rows' pairs
+// would not repay (a guess, not measured: such targets are tiles' tails and
+// tiny leaves, a small share of the pairs).
 constexpr Index kPackRows = 2 * kGatherRows;
 
 // out.row(r) += the gather at target r in [r0, r1) of the sources in
 // `ranges` (gatherRun's sums). A list of several ranges is first packed
 // into one run (PackedSources): every gather with several ranges, mlfmm's
-// P2P and the box methods' M2P, P2L and M2L over their V lists alike.
+// P2P and the box methods' P2P over U lists and M2P, P2L and M2L over V
+// lists alike.
 // mlfmm's lists reach hundreds of leaves (scene A at N = 1e6: about 400
 // source leaves of about 100 patches a target leaf), and on those short
 // ranges the pair loop's per-call work (its reductions and tails) and the
@@ -175,29 +187,35 @@ constexpr Index kPackRows = 2 * kGatherRows;
 // the direct method's pair rate. Packed, A's P2P at 1e6 took 4.8 s against
 // 8.3 s (quiet machine, one run each; README, "P2P over packed lists").
 // The partial sums are then over blocks of the packed run: sums move at
-// float's rounding. They do not depend on where the packed arrays lie in
-// memory (tests/test_gather_ranges.cpp: the loops do not peel for
-// alignment), so each row's sum is the same whichever thread packs it.
+// float's rounding. With this compiler and flags they do not depend on
+// where the packed arrays lie in memory (the loops do not peel for
+// alignment; checked by tests/test_gather_ranges.cpp for p2pGather4 and
+// p2pGather, with and without moments), so each row's sum is the same
+// whichever thread packs it.
 template <typename Real, typename Out>
 void gatherRanges(const PointCloud<Real>& targets, Index r0, Index r1,
                   const PointCloud<Real>& sources, const SourceWeights<Real>& w,
                   const Ranges& ranges, Out&& out) {
+  if (ranges.empty()) return;
   if (ranges.size() == 1 || r1 - r0 < kPackRows) {
     for (const auto& [first, last] : ranges) gatherRun(targets, r0, r1, sources, w, first, last, out);
     return;
   }
-  thread_local PackedSources<Real> packed;
+  PackedSources<Real>& packed = threadPackedSources<Real>();
   packRanges(sources, w, ranges, packed);
   gatherRun(targets, r0, r1, packed.cloud, packed.w, 0, packed.cloud.size(), out);
 }
 
 // Rows per parallel task of gatherList: a node's rows are split into tiles
 // so that few or uneven nodes (K = 1 is one node holding every patch) still
-// spread over the threads. A row's sum does not depend on the tiling. A
-// tile packs its list once (gatherRanges): 256 rows, a whole leaf of
-// mlfmm's default size (64 before packing; on an idle machine, one run
-// each, scene A's P2P at N = 1e6 took 7.1 s with 64-row tiles and 6.7 s
-// with 256, both unpacked, against 8.3 s quiet at 3d0c178).
+// spread over the threads. A row's sum depends on the tiling only through
+// its tile's row count (under kPackRows range by range, else packed; in a
+// group of four or not), never on the threads. A tile packs its list once
+// (gatherRanges): 256 rows, a whole leaf of mlfmm's default size (64
+// before packing; an intermediate build, sources outer and rows inner
+// but unpacked, took 7.1 s for scene A's P2P at N = 1e6 with 64-row tiles
+// and 6.7 s with 256, one run each on an idle machine, against 8.3 s quiet
+// for 3d0c178).
 constexpr Index kTargetTile = kGatherTile;
 
 // For every node in `targetNodes` (in parallel, by tiles of its rows): its
