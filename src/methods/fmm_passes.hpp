@@ -179,12 +179,11 @@ constexpr Index kPackRows = 2 * kGatherRows;
 // `ranges` (gatherRun's sums). A list of several ranges is first packed
 // into one run (PackedSources): every gather with several ranges, mlfmm's
 // P2P and the box methods' P2P over U lists and M2P, P2L and M2L over V
-// lists alike.
-// mlfmm's lists reach hundreds of leaves (scene A at N = 1e6: about 400
-// source leaves of about 100 patches a target leaf), and on those short
-// ranges the pair loop's per-call work (its reductions and tails) and the
-// reads of the whole list once per four rows ran its P2P at about half
-// the direct method's pair rate. Packed, A's P2P at 1e6 took 4.8 s against
+// lists alike. mlfmm's lists reach hundreds of leaves (scene A at N = 1e6:
+// about 400 source leaves of about 100 patches a target leaf), and on
+// those short ranges the pair loop's per-call work (its reductions and
+// tails) and the reads of the whole list once per four rows ran its P2P
+// at about half the direct method's pair rate. Packed, A's P2P at 1e6 took 4.8 s against
 // 8.3 s (quiet machine, one run each; README, "P2P over packed lists").
 // The partial sums are then over blocks of the packed run: sums move at
 // float's rounding. With this compiler and flags they do not depend on
