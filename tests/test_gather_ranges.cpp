@@ -146,23 +146,13 @@ TEST(GatherRanges, PackedRunSumsDoNotDependOnTheArraysAlignment) {
     const Index n = packed.cloud.size();
     RgbField first;
     for (Index offset = 0; offset < 16; ++offset) {
-      // The packed run behind `offset` leading sources, which the run
-      // [offset, offset + n) does not read
-      const auto shift = [&](const std::vector<float>& a) {
-        if (a.empty()) return a;
-        std::vector<float> b(static_cast<size_t>(offset), 0.5f);
-        b.insert(b.end(), a.begin(), a.end());
-        return b;
-      };
-      PointCloud<float> c;
-      c.x = shift(packed.cloud.x), c.y = shift(packed.cloud.y), c.z = shift(packed.cloud.z);
-      c.nx = shift(packed.cloud.nx), c.ny = shift(packed.cloud.ny), c.nz = shift(packed.cloud.nz);
-      for (size_t k = 0; k < 6; ++k) c.moment[k] = shift(packed.cloud.moment[k]);
-      c.momentInvSize2 = shift(packed.cloud.momentInvSize2);
-      SourceWeights<float> cw;
-      cw.r = shift(packed.w.r), cw.g = shift(packed.w.g), cw.b = shift(packed.w.b);
+      // The packed run behind `offset` leading sources (copies of its
+      // first ones), which the run [offset, offset + n) does not read:
+      // packRanges itself lays them out
+      PackedSources<float> shifted;
+      packRanges(packed.cloud, packed.w, Ranges{{0, offset}, {0, n}}, shifted);
       RgbField y = RgbField::Zero(targets.size(), 3);
-      gatherRun(targets, 0, targets.size(), c, cw, offset, offset + n, y);
+      gatherRun(targets, 0, targets.size(), shifted.cloud, shifted.w, offset, offset + n, y);
       ASSERT_TRUE(y.allFinite());
       if (offset == 0) {
         first = y;

@@ -154,19 +154,13 @@ void packRanges(const PointCloud<Real>& s, const SourceWeights<Real>& w, const R
   copy(s.x, c.x), copy(s.y, c.y), copy(s.z, c.z);
   copy(s.nx, c.nx), copy(s.ny, c.ny), copy(s.nz, c.nz);
   copy(w.r, p.w.r), copy(w.g, p.w.g), copy(w.b, p.w.b);
+  // Without moments the packed cloud has none either (hasMoments() false)
   const bool moments = s.hasMoments();
-  for (size_t m = 0; m < s.moment.size(); ++m) {
-    if (moments) {
-      copy(s.moment[m], c.moment[m]);
-    } else {
-      c.moment[m].clear();
-    }
-  }
-  if (moments) {
-    copy(s.momentInvSize2, c.momentInvSize2);
-  } else {
-    c.momentInvSize2.clear();
-  }
+  const auto copyOrClear = [&](const std::vector<Real>& from, std::vector<Real>& to) {
+    moments ? copy(from, to) : to.clear();
+  };
+  for (size_t m = 0; m < s.moment.size(); ++m) copyOrClear(s.moment[m], c.moment[m]);
+  copyOrClear(s.momentInvSize2, c.momentInvSize2);
 }
 
 // Targets below this many rows (two groups of four) gather range by range:
