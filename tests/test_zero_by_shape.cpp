@@ -218,10 +218,26 @@ TEST(ZeroByShape, NearFieldSkipChangesNoBit) {
     const NearFieldCorrection with =
         makeNearFieldCorrection(p, radii.exact, {}, NearBase::Quadrature, &facing);
     const NearFieldCorrection without = makeNearFieldCorrection(p, radii.exact, {}, NearBase::Quadrature);
-    EXPECT_GT(with.zeroByShapePairs, 0);
-    EXPECT_EQ(without.zeroByShapePairs, 0);
+    EXPECT_GT(with.zeroByShapeCandidates, 0);
+    EXPECT_EQ(without.zeroByShapeCandidates, 0);
     ASSERT_EQ(with.c.nonZeros(), without.c.nonZeros());
     EXPECT_EQ((with.c - without.c).norm(), 0.0);
+    // The search skips runs of a shape whole (session 18): what it still
+    // evaluates is exactly the near pairs of shapes that may face, counted
+    // here pair by pair, and what it skipped holds at least the rest
+    const Eigen::VectorXd size = triangleSizes(p);
+    Index near = 0, mayFace = 0;
+    for (Index i = 0; i < p.size(); ++i) {
+      for (Index j = 0; j < p.size(); ++j) {
+        if (j == i || !((p.centre.row(i) - p.centre.row(j)).norm() < radii.exact * size(j))) continue;
+        ++near;
+        if (!facing.cannotFace(p.shape[static_cast<size_t>(i)], p.shape[static_cast<size_t>(j)])) ++mayFace;
+      }
+    }
+    EXPECT_EQ(without.candidatePairs, near);
+    EXPECT_EQ(with.candidatePairs, mayFace);
+    EXPECT_LT(mayFace, near) << "the scene has near pairs of shapes that cannot face";
+    EXPECT_GE(with.zeroByShapeCandidates, near - mayFace);
     const RgbField x = testField(p.size());
     for (Precision precision : {Precision::Float, Precision::Double}) {
       const auto bw = makeNearBand(p, 0.0, nearFineRadius(options), nearMomentRadius(options), radii,

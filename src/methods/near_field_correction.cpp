@@ -42,7 +42,11 @@ constexpr double kNegligibleCorrection = 1e-15;
 
 // The pairs (i, j) with |c_i - c_j| < threshold * size_j, j != i, found in
 // the neighbourhoods of a grid whose boxes are at least threshold * max size
-// wide (so that every near pair is in neighbouring boxes).
+// wide (so that every near pair is in neighbouring boxes). Each box's
+// patches (id order) are cut into runs of one shape, so that a caller can
+// skip a whole run whose shape cannot face the receiver's without testing
+// its patches: on scene A every near candidate is a sphere's own (41.7
+// million at N = 1e6, 1.2 s of setup tested pair by pair, session 18).
 class NearPairSearch {
  public:
   NearPairSearch(const Patches& patches, double threshold)
@@ -58,29 +62,56 @@ class NearPairSearch {
       k = static_cast<int>(std::min<double>(kMaxSearchCells, std::floor(side / reach)));
     }
     grid_ = makeBoxGrid(patches.centre, std::max(k, 1));
-  }
-
-  // Calls visit(j) for each near source j of receiver i.
-  template <typename Visit>
-  void forEachNear(Index i, Visit&& visit) const {
-    const Vec3 ci = patches_.centre.row(i).transpose();
-    const int box = grid_.boxOfPatch[static_cast<size_t>(i)];
-    for (int nb : grid_.near[static_cast<size_t>(box)]) {
-      for (Index s = grid_.begin[static_cast<size_t>(nb)]; s < grid_.begin[static_cast<size_t>(nb) + 1];
-           ++s) {
-        const Index j = grid_.order[static_cast<size_t>(s)];
-        if (j == i) continue;
-        const double reach = threshold_ * sizes_(j);
-        if ((patches_.centre.row(j).transpose() - ci).squaredNorm() < reach * reach) visit(j);
+    const std::vector<int>& shape = patches.shape;
+    const auto shapeOf = [&](Index id) { return shape.empty() ? kSeveralShapes : shape[static_cast<size_t>(id)]; };
+    for (size_t b = 0; b + 1 < grid_.begin.size(); ++b) {
+      boxRuns_.push_back(static_cast<Index>(runs_.size()));
+      for (Index s = grid_.begin[b]; s < grid_.begin[b + 1]; ++s) {
+        const int sj = shapeOf(grid_.order[static_cast<size_t>(s)]);
+        if (s == grid_.begin[b] || runs_.back().shape != sj) runs_.push_back({sj, s, s});
+        runs_.back().end = s + 1;
       }
     }
+    boxRuns_.push_back(static_cast<Index>(runs_.size()));
+  }
+
+  // Calls visit(j) for each near source j of receiver i, in the runs whose
+  // shape keep(shape) accepts; returns how many sources the refused runs of
+  // i's neighbouring boxes hold (not tested for nearness).
+  template <typename Keep, typename Visit>
+  Index forEachNear(Index i, Keep&& keep, Visit&& visit) const {
+    const Vec3 ci = patches_.centre.row(i).transpose();
+    const int box = grid_.boxOfPatch[static_cast<size_t>(i)];
+    Index skipped = 0;
+    for (int nb : grid_.near[static_cast<size_t>(box)]) {
+      for (Index run = boxRuns_[static_cast<size_t>(nb)]; run < boxRuns_[static_cast<size_t>(nb) + 1]; ++run) {
+        const Run& r = runs_[static_cast<size_t>(run)];
+        if (!keep(r.shape)) {
+          skipped += r.end - r.begin;
+          continue;
+        }
+        for (Index s = r.begin; s < r.end; ++s) {
+          const Index j = grid_.order[static_cast<size_t>(s)];
+          if (j == i) continue;
+          const double reach = threshold_ * sizes_(j);
+          if ((patches_.centre.row(j).transpose() - ci).squaredNorm() < reach * reach) visit(j);
+        }
+      }
+    }
+    return skipped;
   }
 
  private:
+  struct Run {
+    int shape;
+    Index begin, end;  // into grid_.order
+  };
   const Patches& patches_;
   Eigen::VectorXd sizes_;
   double threshold_;
   BoxGrid grid_;
+  std::vector<Run> runs_;       // by box, then order
+  std::vector<Index> boxRuns_;  // #boxes + 1: box b's runs are runs_[boxRuns_[b], boxRuns_[b + 1])
 };
 
 // Patch i's centre, normal and triangle in the kernel frame (the frame the
@@ -213,7 +244,7 @@ class ExactNearFieldOperator final : public GatherOperator, public OperatorWrapp
       p["near_band_setup_seconds"] = band_ ? band_->setupSeconds() : 0.0;
     }
     p["near_pairs"] = correction_.candidatePairs;
-    p["near_pairs_zero_by_shape"] = correction_.zeroByShapePairs;
+    p["near_candidates_zero_by_shape"] = correction_.zeroByShapeCandidates;
     p["near_exact_pairs"] = correction_.pairs();
     p["near_exact_bytes"] = correction_.bytes();
     p["near_exact_setup_seconds"] = correction_.setupSeconds;
@@ -275,13 +306,19 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
     }
   }
   const NearPairSearch search(patches, threshold);
+  // Runs of a shape that cannot face the receiver's are skipped whole: both
+  // rules are 0 there (a sphere's own neighbours, a wall's own)
+  const bool byShape = facing && facing->shapes > 0;
+  const auto shapeOf = [&](Index i) { return byShape ? patches.shape[static_cast<size_t>(i)] : kSeveralShapes; };
+  const auto canFace = [&](int si) { return [&facing, si](int sj) { return !facing || !facing->cannotFace(si, sj); }; };
 
   // Count the pairs first: refuse before allocating what cannot fit
   std::vector<Index> rowPairs(static_cast<size_t>(count) + 1, 0);
 #pragma omp parallel for schedule(dynamic, 64)
   for (Index r = 0; r < count; ++r) {
+    const Index i = receivers[static_cast<size_t>(r)];
     Index m = 0;
-    search.forEachNear(receivers[static_cast<size_t>(r)], [&](Index) { ++m; });
+    search.forEachNear(i, canFace(shapeOf(i)), [&](Index) { ++m; });
     rowPairs[static_cast<size_t>(r) + 1] = m;
   }
   std::partial_sum(rowPairs.begin(), rowPairs.end(), rowPairs.begin());
@@ -290,7 +327,7 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   if (needed > 0.5 * physicalMemoryBytes() ||
       rowPairs.back() > std::numeric_limits<int>::max()) {
     // An upper bound: every candidate counted, though pairs where the rules
-    // agree (a wall's own) are not stored
+    // agree (coplanar pairs of shapes that may face) are not stored
     if (base == NearBase::Moment) {
       throw InputError(fmt::format(
           "--near-tol: {} near pairs inside the moment radius ({:.3g} sizes) could need {:.1f} GiB, "
@@ -316,20 +353,13 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   const Eigen::VectorXd sizes = base == NearBase::Moment ? triangleSizes(patches) : Eigen::VectorXd();
   std::vector<std::vector<std::pair<int, double>>> entries(static_cast<size_t>(count));
   SetupProgress progress(count);
-  const bool byShape = facing && facing->shapes > 0;
   Index zeroByShape = 0;
 #pragma omp parallel for schedule(dynamic, 64) reduction(+ : zeroByShape)
   for (Index r = 0; r < count; ++r) {
     const Index i = receivers[static_cast<size_t>(r)];
     const FramePatch& pi = inFrame[static_cast<size_t>(i)];
-    const int si = byShape ? patches.shape[static_cast<size_t>(i)] : kSeveralShapes;
     auto& row = entries[static_cast<size_t>(r)];
-    search.forEachNear(i, [&](Index j) {
-      // Both rules 0 (a sphere's own neighbours): nothing to store
-      if (byShape && facing->cannotFace(si, patches.shape[static_cast<size_t>(j)])) {
-        ++zeroByShape;
-        return;
-      }
+    zeroByShape += search.forEachNear(i, canFace(shapeOf(i)), [&](Index j) {
       const FramePatch& pj = inFrame[static_cast<size_t>(j)];
       double value = 0.0;
       if (base == NearBase::Moment) {
@@ -361,7 +391,7 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   NearFieldCorrection out;
   out.threshold = threshold;
   out.candidatePairs = rowPairs.back();
-  out.zeroByShapePairs = zeroByShape;
+  out.zeroByShapeCandidates = zeroByShape;
   out.c.resize(count, patches.size());
   Index stored = 0;
   for (const auto& row : entries) stored += static_cast<Index>(row.size());

@@ -30,10 +30,15 @@ namespace radfmm {
 struct NearFieldCorrection {
   Eigen::SparseMatrix<double, Eigen::RowMajor> c;  // #rows by N
   double threshold = 0.0;
-  Index candidatePairs = 0;  // pairs within the threshold; C stores those where the rules differ
-  // Of candidatePairs: not evaluated, their shapes cannot face each other
-  // (visibility/shape_facing.hpp; both rules are 0 there)
-  Index zeroByShapePairs = 0;
+  // Pairs within the threshold whose shapes may face each other (all of
+  // them without a ShapeFacing); C stores those where the rules differ
+  Index candidatePairs = 0;
+  // Per receiver, the sources of its search neighbourhood that were not
+  // looked at, their shape being one that cannot face the receiver's
+  // (visibility/shape_facing.hpp; both rules are 0 there): skipped by runs
+  // of one shape, not tested for nearness, so more than the near pairs
+  // among them
+  Index zeroByShapeCandidates = 0;
   double setupSeconds = 0.0;
 
   Index pairs() const { return c.nonZeros(); }

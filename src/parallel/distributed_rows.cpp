@@ -18,7 +18,7 @@ namespace {
 // rank's value, "rank_" + name.
 constexpr const char* kShareCounts[] = {"near_pairs",          "near_exact_pairs",
                                         "near_exact_bytes",    "near_band_pairs",
-                                        "near_band_bytes",     "near_pairs_zero_by_shape",
+                                        "near_band_bytes",     "near_candidates_zero_by_shape",
                                         "near_band_candidates_zero_by_shape"};
 constexpr const char* kShareSeconds[] = {"near_exact_setup_seconds", "near_band_setup_seconds"};
 

@@ -54,14 +54,14 @@ for key in near_exact_pairs near_band_pairs; do
 done
 # The pairs skipped as zero by shape (B: its walls with themselves) are
 # counted over the ranks the same way (the band's may be 0 here: equal only)
-for key in near_pairs_zero_by_shape near_band_candidates_zero_by_shape; do
+for key in near_candidates_zero_by_shape near_band_candidates_zero_by_shape; do
   one=$(jq ".parameters.$key" "$dir/one.json")
   two=$(jq ".parameters.$key" "$dir/two.json")
   [ "$one" != null ] || fail "$key missing from one process's metrics"
   [ "$two" = "$one" ] || fail "$key: $two over 2 ranks, $one in one process"
 done
-[ "$(jq .parameters.near_pairs_zero_by_shape "$dir/one.json")" -gt 0 ] \
-  || fail "near_pairs_zero_by_shape is 0 in one process: this check needs such pairs"
+[ "$(jq .parameters.near_candidates_zero_by_shape "$dir/one.json")" -gt 0 ] \
+  || fail "near_candidates_zero_by_shape is 0 in one process: this check needs such pairs"
 [ "$(jq -cS .sampled_apply_error "$dir/one.json")" = "$(jq -cS .sampled_apply_error "$dir/two.json")" ] \
   || fail "sampled apply error over 2 ranks differs from one process's: $(jq -c .sampled_apply_error.all "$dir/two.json")"
 echo "mpi_test: 2-rank direct equals one process byte for byte, near field and sampled reference split over the ranks"
