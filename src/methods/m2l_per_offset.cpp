@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <map>
+#include <stdexcept>
 #include <tuple>
 
 #include "core/timer.hpp"
@@ -129,6 +130,21 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
         m.sign[row] = static_cast<Real>(r.sign[static_cast<size_t>(k)]);
       }
       m.point[static_cast<size_t>(sigma)] = a;
+    }
+    // The inverses, so that the scatter back is a gather too (it vectorises)
+    m.back.assign(static_cast<size_t>(rows_), -1);
+    m.backSign.resize(static_cast<size_t>(rows_));
+    m.pointBack.assign(static_cast<size_t>(p), -1);
+    for (int row = 0; row < rows_; ++row) {
+      const auto f = static_cast<size_t>(m.from[static_cast<size_t>(row)]);
+      if (m.back[f] >= 0) throw std::logic_error("M2lPerOffset: a relabel that is not a permutation");
+      m.back[f] = row;
+      m.backSign[f] = m.sign[static_cast<size_t>(row)];
+    }
+    for (int a = 0; a < p; ++a) {
+      const auto f = static_cast<size_t>(m.point[static_cast<size_t>(a)]);
+      if (m.pointBack[f] >= 0) throw std::logic_error("M2lPerOffset: a relabel that is not a permutation");
+      m.pointBack[f] = a;
     }
     const int index = static_cast<int>(relabels_.size());
     relabels_.push_back(std::move(m));
@@ -277,12 +293,54 @@ template <typename Real>
 std::size_t M2lPerOffset<Real>::bytes() const {
   std::size_t b = covered_.size() + sizeof(Entry) * entries_.size() + sizeof(Batch) * batches_.size() +
                   sizeof(Index) * taskBegin_.size();
-  for (const Relabel& r : relabels_) b += (r.from.size() + r.point.size()) * sizeof(int) + r.sign.size() * sizeof(Real);
+  for (const Relabel& r : relabels_) {
+    b += (r.from.size() + r.point.size() + r.back.size() + r.pointBack.size()) * sizeof(int) +
+         (r.sign.size() + r.backSign.size()) * sizeof(Real);
+  }
   b += normal_.size() * sizeof(normal_[0]) +
        sizeof(int) * (planarSources_.size() + planarTargets_.size() + sourceIndex_.size() + targetIndex_.size());
   for (const Operator& op : ops_) b += sizeof(Real) * static_cast<std::size_t>(op.left.size() + op.right.size());
   return b;
 }
+
+namespace {
+
+// to[k] = sign[k] from[index[k]] for k < count (index null: from[k]; sign
+// null: 1): a relabel's gather, in a loop that vectorises (gathers
+// instead of one scalar load and store per value)
+template <typename Real>
+inline void gatherColumn(Real* __restrict to, const Real* __restrict from, const int* __restrict index,
+                         const Real* __restrict sign, int count) {
+  if (!index) {
+    std::copy(from, from + count, to);
+  } else if (!sign) {
+#pragma omp simd
+    for (int k = 0; k < count; ++k) to[k] = from[index[k]];
+  } else {
+#pragma omp simd
+    for (int k = 0; k < count; ++k) to[k] = sign[k] * from[index[k]];
+  }
+}
+
+// to[k] += (scale sign[k]) from[index[k]] for k < count (index null:
+// from[k]; sign null: scale alone): the scatter back through a relabel's
+// inverse, each to[k] receiving the same one product the scatter gave it
+template <typename Real>
+inline void addGatheredColumn(Real* __restrict to, const Real* __restrict from, const int* __restrict index,
+                              const Real* __restrict sign, Real scale, int count) {
+  if (!index) {
+#pragma omp simd
+    for (int k = 0; k < count; ++k) to[k] += scale * from[k];
+  } else if (!sign) {
+#pragma omp simd
+    for (int k = 0; k < count; ++k) to[k] += scale * from[index[k]];
+  } else {
+#pragma omp simd
+    for (int k = 0; k < count; ++k) to[k] += scale * sign[k] * from[index[k]];
+  }
+}
+
+}  // namespace
 
 template <typename Real>
 void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& mSlot, Real* locals,
@@ -338,9 +396,7 @@ void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& m
             // n_S . M is the same in the key's frame: its points relabelled
             const Real* from = sourceValues.data() + static_cast<size_t>(sourceIndex_[static_cast<size_t>(x.source)]) * compact;
             for (int ch = 0; ch < 3; ++ch) {
-              for (int row = 0; row < points; ++row) {
-                m(row, col + ch) = from[ch * points + (r ? r->point[static_cast<size_t>(row)] : row)];
-              }
+              gatherColumn<Real>(&m(0, col + ch), from + ch * points, r ? r->point.data() : nullptr, nullptr, points);
             }
             continue;
           }
@@ -350,9 +406,7 @@ void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& m
             continue;
           }
           for (int ch = 0; ch < 3; ++ch) {
-            for (int row = 0; row < rows_; ++row) {
-              m(row, col + ch) = r->sign[static_cast<size_t>(row)] * from(r->from[static_cast<size_t>(row)], ch);
-            }
+            gatherColumn<Real>(&m(0, col + ch), from.data() + ch * rows_, r->from.data(), r->sign.data(), rows_);
           }
         }
         if (op.truncated) {
@@ -370,9 +424,8 @@ void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& m
             // The task owns its targets, so their l too
             Real* to = targetValues.data() + static_cast<size_t>(targetIndex_[static_cast<size_t>(x.target)]) * compact;
             for (int ch = 0; ch < 3; ++ch) {
-              for (int row = 0; row < points; ++row) {
-                to[ch * points + (r ? r->point[static_cast<size_t>(row)] : row)] += x.scale * l(row, col + ch);
-              }
+              addGatheredColumn<Real>(to + ch * points, &l(0, col + ch), r ? r->pointBack.data() : nullptr, nullptr, x.scale,
+                                points);
             }
             continue;
           }
@@ -382,9 +435,7 @@ void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& m
             continue;
           }
           for (int ch = 0; ch < 3; ++ch) {
-            for (int row = 0; row < rows_; ++row) {
-              to(r->from[static_cast<size_t>(row)], ch) += x.scale * r->sign[static_cast<size_t>(row)] * l(row, col + ch);
-            }
+            addGatheredColumn<Real>(&to(0, ch), &l(0, col + ch), r->back.data(), r->backSign.data(), x.scale, rows_);
           }
         }
       }

@@ -103,6 +103,11 @@ class M2lPerOffset {
     std::vector<int> from;   // 3P rows
     std::vector<Real> sign;  // +-1
     std::vector<int> point;  // P: from's points, for a planar node's P values
+    // The inverses: back[from[r]] = r, backSign[from[r]] = sign[r],
+    // pointBack[point[a]] = a (the scatter back as a gather)
+    std::vector<int> back;
+    std::vector<Real> backSign;
+    std::vector<int> pointBack;
   };
   struct Operator {
     Matrix left;   // K (3P x 3P), or U S (3P x r); P rows for a planar target
