@@ -229,9 +229,14 @@ TEST(ZeroByShape, NearFieldSkipChangesNoBit) {
     Index near = 0, mayFace = 0;
     for (Index i = 0; i < p.size(); ++i) {
       for (Index j = 0; j < p.size(); ++j) {
-        if (j == i || !((p.centre.row(i) - p.centre.row(j)).norm() < radii.exact * size(j))) continue;
+        // The search's own test (squared), so that the counts agree exactly
+        const double reach = radii.exact * size(j);
+        if (j == i || !((p.centre.row(j) - p.centre.row(i)).squaredNorm() < reach * reach)) {
+          continue;
+        }
         ++near;
-        if (!facing.cannotFace(p.shape[static_cast<size_t>(i)], p.shape[static_cast<size_t>(j)])) ++mayFace;
+        const int si = p.shape[static_cast<size_t>(i)], sj = p.shape[static_cast<size_t>(j)];
+        if (!facing.cannotFace(si, sj)) ++mayFace;
       }
     }
     EXPECT_EQ(without.candidatePairs, near);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cassert>
 #include <map>
 #include <stdexcept>
 #include <tuple>
@@ -137,13 +138,17 @@ M2lPerOffset<Real>::M2lPerOffset(const BoxTree& tree, const InteractionList& far
     m.pointBack.assign(static_cast<size_t>(p), -1);
     for (int row = 0; row < rows_; ++row) {
       const auto f = static_cast<size_t>(m.from[static_cast<size_t>(row)]);
-      if (m.back[f] >= 0) throw std::logic_error("M2lPerOffset: a relabel that is not a permutation");
+      if (m.back[f] >= 0) {
+        throw std::logic_error("M2lPerOffset: a relabel that is not a permutation");
+      }
       m.back[f] = row;
       m.backSign[f] = m.sign[static_cast<size_t>(row)];
     }
     for (int a = 0; a < p; ++a) {
       const auto f = static_cast<size_t>(m.point[static_cast<size_t>(a)]);
-      if (m.pointBack[f] >= 0) throw std::logic_error("M2lPerOffset: a relabel that is not a permutation");
+      if (m.pointBack[f] >= 0) {
+        throw std::logic_error("M2lPerOffset: a relabel that is not a permutation");
+      }
       m.pointBack[f] = a;
     }
     const int index = static_cast<int>(relabels_.size());
@@ -305,12 +310,13 @@ std::size_t M2lPerOffset<Real>::bytes() const {
 
 namespace {
 
-// to[k] = sign[k] from[index[k]] for k < count (index null: from[k]; sign
-// null: 1): a relabel's gather, in a loop that vectorises (gathers
-// instead of one scalar load and store per value)
+// to[k] = sign[k] from[index[k]] for k < count (index null: from[k], and
+// sign must then be null too; sign null: 1): a relabel's gather, in a loop
+// that vectorises (gathers instead of one scalar load and store per value)
 template <typename Real>
-inline void gatherColumn(Real* __restrict to, const Real* __restrict from, const int* __restrict index,
-                         const Real* __restrict sign, int count) {
+inline void gatherColumn(Real* __restrict to, const Real* __restrict from,
+                         const int* __restrict index, const Real* __restrict sign, int count) {
+  assert(index || !sign);
   if (!index) {
     std::copy(from, from + count, to);
   } else if (!sign) {
@@ -323,11 +329,14 @@ inline void gatherColumn(Real* __restrict to, const Real* __restrict from, const
 }
 
 // to[k] += (scale sign[k]) from[index[k]] for k < count (index null:
-// from[k]; sign null: scale alone): the scatter back through a relabel's
-// inverse, each to[k] receiving the same one product the scatter gave it
+// from[k], and sign must then be null too; sign null: scale alone): the
+// scatter back through a relabel's inverse, each to[k] receiving the same
+// one product the scatter gave it
 template <typename Real>
-inline void addGatheredColumn(Real* __restrict to, const Real* __restrict from, const int* __restrict index,
-                              const Real* __restrict sign, Real scale, int count) {
+inline void addGatheredColumn(Real* __restrict to, const Real* __restrict from,
+                              const int* __restrict index, const Real* __restrict sign, Real scale,
+                              int count) {
+  assert(index || !sign);
   if (!index) {
 #pragma omp simd
     for (int k = 0; k < count; ++k) to[k] += scale * from[k];
@@ -396,7 +405,8 @@ void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& m
             // n_S . M is the same in the key's frame: its points relabelled
             const Real* from = sourceValues.data() + static_cast<size_t>(sourceIndex_[static_cast<size_t>(x.source)]) * compact;
             for (int ch = 0; ch < 3; ++ch) {
-              gatherColumn<Real>(&m(0, col + ch), from + ch * points, r ? r->point.data() : nullptr, nullptr, points);
+              gatherColumn<Real>(&m(0, col + ch), from + ch * points, r ? r->point.data() : nullptr,
+                                 nullptr, points);
             }
             continue;
           }
@@ -406,7 +416,8 @@ void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& m
             continue;
           }
           for (int ch = 0; ch < 3; ++ch) {
-            gatherColumn<Real>(&m(0, col + ch), from.data() + ch * rows_, r->from.data(), r->sign.data(), rows_);
+            gatherColumn<Real>(&m(0, col + ch), from.data() + ch * rows_, r->from.data(),
+                               r->sign.data(), rows_);
           }
         }
         if (op.truncated) {
@@ -424,8 +435,8 @@ void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& m
             // The task owns its targets, so their l too
             Real* to = targetValues.data() + static_cast<size_t>(targetIndex_[static_cast<size_t>(x.target)]) * compact;
             for (int ch = 0; ch < 3; ++ch) {
-              addGatheredColumn<Real>(to + ch * points, &l(0, col + ch), r ? r->pointBack.data() : nullptr, nullptr, x.scale,
-                                points);
+              addGatheredColumn<Real>(to + ch * points, &l(0, col + ch),
+                                      r ? r->pointBack.data() : nullptr, nullptr, x.scale, points);
             }
             continue;
           }
@@ -435,7 +446,8 @@ void M2lPerOffset<Real>::apply(const Real* multipoles, const std::vector<int>& m
             continue;
           }
           for (int ch = 0; ch < 3; ++ch) {
-            addGatheredColumn<Real>(&to(0, ch), &l(0, col + ch), r->back.data(), r->backSign.data(), x.scale, rows_);
+            addGatheredColumn<Real>(&to(0, ch), &l(0, col + ch), r->back.data(), r->backSign.data(),
+                                    x.scale, rows_);
           }
         }
       }

@@ -46,7 +46,8 @@ constexpr double kNegligibleCorrection = 1e-15;
 // patches (id order) are cut into runs of one shape, so that a caller can
 // skip a whole run whose shape cannot face the receiver's without testing
 // its patches: on scene A every near candidate is a sphere's own (41.7
-// million at N = 1e6, 1.2 s of setup tested pair by pair, session 18).
+// million at N = 1e6; skipping them by runs took its near-field setup from
+// 1.26 to 0.43 s, session 18).
 class NearPairSearch {
  public:
   NearPairSearch(const Patches& patches, double threshold)
@@ -63,11 +64,13 @@ class NearPairSearch {
     }
     grid_ = makeBoxGrid(patches.centre, std::max(k, 1));
     const std::vector<int>& shape = patches.shape;
-    const auto shapeOf = [&](Index id) { return shape.empty() ? kSeveralShapes : shape[static_cast<size_t>(id)]; };
+    const auto runShape = [&](Index id) {
+      return shape.empty() ? kSeveralShapes : shape[static_cast<size_t>(id)];
+    };
     for (size_t b = 0; b + 1 < grid_.begin.size(); ++b) {
       boxRuns_.push_back(static_cast<Index>(runs_.size()));
       for (Index s = grid_.begin[b]; s < grid_.begin[b + 1]; ++s) {
-        const int sj = shapeOf(grid_.order[static_cast<size_t>(s)]);
+        const int sj = runShape(grid_.order[static_cast<size_t>(s)]);
         if (s == grid_.begin[b] || runs_.back().shape != sj) runs_.push_back({sj, s, s});
         runs_.back().end = s + 1;
       }
@@ -84,7 +87,8 @@ class NearPairSearch {
     const int box = grid_.boxOfPatch[static_cast<size_t>(i)];
     Index skipped = 0;
     for (int nb : grid_.near[static_cast<size_t>(box)]) {
-      for (Index run = boxRuns_[static_cast<size_t>(nb)]; run < boxRuns_[static_cast<size_t>(nb) + 1]; ++run) {
+      for (Index run = boxRuns_[static_cast<size_t>(nb)];
+           run < boxRuns_[static_cast<size_t>(nb) + 1]; ++run) {
         const Run& r = runs_[static_cast<size_t>(run)];
         if (!keep(r.shape)) {
           skipped += r.end - r.begin;
@@ -309,8 +313,12 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   // Runs of a shape that cannot face the receiver's are skipped whole: both
   // rules are 0 there (a sphere's own neighbours, a wall's own)
   const bool byShape = facing && facing->shapes > 0;
-  const auto shapeOf = [&](Index i) { return byShape ? patches.shape[static_cast<size_t>(i)] : kSeveralShapes; };
-  const auto canFace = [&](int si) { return [&facing, si](int sj) { return !facing || !facing->cannotFace(si, sj); }; };
+  const auto receiverShape = [&](Index i) {
+    return byShape ? patches.shape[static_cast<size_t>(i)] : kSeveralShapes;
+  };
+  const auto canFace = [&](int si) {
+    return [&facing, si](int sj) { return !facing || !facing->cannotFace(si, sj); };
+  };
 
   // Count the pairs first: refuse before allocating what cannot fit
   std::vector<Index> rowPairs(static_cast<size_t>(count) + 1, 0);
@@ -318,7 +326,7 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   for (Index r = 0; r < count; ++r) {
     const Index i = receivers[static_cast<size_t>(r)];
     Index m = 0;
-    search.forEachNear(i, canFace(shapeOf(i)), [&](Index) { ++m; });
+    search.forEachNear(i, canFace(receiverShape(i)), [&](Index) { ++m; });
     rowPairs[static_cast<size_t>(r) + 1] = m;
   }
   std::partial_sum(rowPairs.begin(), rowPairs.end(), rowPairs.begin());
@@ -341,9 +349,11 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   }
 
   // C_ij = exact - point rule, row by row (rows are independent). Pairs
-  // where both rules agree to kNegligibleCorrection are not stored: the
-  // coplanar pairs of a flat wall and the back-to-back pairs of a convex
-  // surface, where both are 0, are most near pairs of scenes A and B.
+  // where both rules agree to kNegligibleCorrection are not stored. With a
+  // ShapeFacing the coplanar pairs of a flat wall and the back-to-back pairs
+  // of a convex surface (both rules 0 there, most near pairs of scenes A and
+  // B) are skipped by their shapes before any rule; the threshold catches
+  // the rest (such pairs without a ShapeFacing, and rounding).
   // Every patch in the kernel frame once, not once per pair
   const KernelFrame frame = kernelFrame(patches);
   std::vector<FramePatch> inFrame(static_cast<size_t>(patches.size()));
@@ -359,7 +369,7 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
     const Index i = receivers[static_cast<size_t>(r)];
     const FramePatch& pi = inFrame[static_cast<size_t>(i)];
     auto& row = entries[static_cast<size_t>(r)];
-    zeroByShape += search.forEachNear(i, canFace(shapeOf(i)), [&](Index j) {
+    zeroByShape += search.forEachNear(i, canFace(receiverShape(i)), [&](Index j) {
       const FramePatch& pj = inFrame[static_cast<size_t>(j)];
       double value = 0.0;
       if (base == NearBase::Moment) {

@@ -36,8 +36,9 @@ struct NearFieldCorrection {
   // Per receiver, the sources of its search neighbourhood that were not
   // looked at, their shape being one that cannot face the receiver's
   // (visibility/shape_facing.hpp; both rules are 0 there): skipped by runs
-  // of one shape, not tested for nearness, so more than the near pairs
-  // among them
+  // of one shape, not tested for nearness, so at least as many as the near
+  // pairs among them (the receiver itself included when its shape cannot
+  // face itself, as the band's count does)
   Index zeroByShapeCandidates = 0;
   double setupSeconds = 0.0;
 

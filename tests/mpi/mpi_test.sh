@@ -52,7 +52,7 @@ for key in near_exact_pairs near_band_pairs; do
   echo "$ranks" | awk '{ exit !(NF == 2 && $1 > 0 && $2 > 0) }' \
     || fail "rank_$key is '$ranks': not 2 ranks each with pairs"
 done
-# The pairs skipped as zero by shape (B: its walls with themselves) are
+# The candidates skipped as zero by shape (B: its walls with themselves) are
 # counted over the ranks the same way (the band's may be 0 here: equal only)
 for key in near_candidates_zero_by_shape near_band_candidates_zero_by_shape; do
   one=$(jq ".parameters.$key" "$dir/one.json")
@@ -61,7 +61,7 @@ for key in near_candidates_zero_by_shape near_band_candidates_zero_by_shape; do
   [ "$two" = "$one" ] || fail "$key: $two over 2 ranks, $one in one process"
 done
 [ "$(jq .parameters.near_candidates_zero_by_shape "$dir/one.json")" -gt 0 ] \
-  || fail "near_candidates_zero_by_shape is 0 in one process: this check needs such pairs"
+  || fail "near_candidates_zero_by_shape is 0 in one process: this check needs such candidates"
 [ "$(jq -cS .sampled_apply_error "$dir/one.json")" = "$(jq -cS .sampled_apply_error "$dir/two.json")" ] \
   || fail "sampled apply error over 2 ranks differs from one process's: $(jq -c .sampled_apply_error.all "$dir/two.json")"
 echo "mpi_test: 2-rank direct equals one process byte for byte, near field and sampled reference split over the ranks"
