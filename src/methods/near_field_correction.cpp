@@ -313,10 +313,9 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   // Runs of a shape that cannot face the receiver's are skipped whole: both
   // rules are 0 there (a sphere's own neighbours, a wall's own)
   const bool byShape = facing && facing->shapes > 0;
-  const auto receiverShape = [&](Index i) {
-    return byShape ? patches.shape[static_cast<size_t>(i)] : kSeveralShapes;
-  };
-  const auto canFace = [&](int si) {
+  // keep(shape) of forEachNear for receiver i: the runs whose shape may face i's
+  const auto mayFace = [&](Index i) {
+    const int si = byShape ? patches.shape[static_cast<size_t>(i)] : kSeveralShapes;
     return [&facing, si](int sj) { return !facing || !facing->cannotFace(si, sj); };
   };
 
@@ -326,7 +325,7 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
   for (Index r = 0; r < count; ++r) {
     const Index i = receivers[static_cast<size_t>(r)];
     Index m = 0;
-    search.forEachNear(i, canFace(receiverShape(i)), [&](Index) { ++m; });
+    search.forEachNear(i, mayFace(i), [&](Index) { ++m; });
     rowPairs[static_cast<size_t>(r) + 1] = m;
   }
   std::partial_sum(rowPairs.begin(), rowPairs.end(), rowPairs.begin());
@@ -369,7 +368,7 @@ NearFieldCorrection makeNearFieldCorrection(const Patches& patches, double thres
     const Index i = receivers[static_cast<size_t>(r)];
     const FramePatch& pi = inFrame[static_cast<size_t>(i)];
     auto& row = entries[static_cast<size_t>(r)];
-    zeroByShape += search.forEachNear(i, canFace(receiverShape(i)), [&](Index j) {
+    zeroByShape += search.forEachNear(i, mayFace(i), [&](Index j) {
       const FramePatch& pj = inFrame[static_cast<size_t>(j)];
       double value = 0.0;
       if (base == NearBase::Moment) {
