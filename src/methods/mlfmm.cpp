@@ -27,6 +27,7 @@
 #include "methods/occluded_lists.hpp"
 #include "methods/planar_nodes.hpp"
 #include "methods/zero_by_shape.hpp"
+#include "methods/zero_chunks.hpp"
 #include "surfaces/surface.hpp"
 
 namespace radfmm {
@@ -285,6 +286,8 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           {"mixed_far_field", lists_.mixedFarPairs},
           {"direct", lists_.directPairs},
           {"direct_mixed", lists_.directMixedPairs},
+          // Of "direct": the pairs of the zero chunks dropped from P2P (methods/zero_chunks.hpp)
+          {"direct_zero_chunks", zeroChunks_.pairs},
           {"hidden", lists_.hiddenPairs}}},
         {"pair_shares",
          {{"zero", share(lists_.zeroPairs)},
@@ -296,8 +299,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           {"hidden", share(lists_.hiddenPairs)}}},
         {"mixed_criterion",
          {{"tolerance", options_.mixedTolerance},
-          {"radiosity_bound", options_.radiosityBound > 0.0 ? nlohmann::json(options_.radiosityBound)
-                                                            : nlohmann::json("from the scene's power balance")},
+          {"radiosity_bound", options_.radiosityBound > 0.0
+                                  ? nlohmann::json(options_.radiosityBound)
+                                  : nlohmann::json("from the scene's power balance")},
           {"screened_node_pairs", mixed.screenedNodePairs},
           {"sampled_pairs", mixed.sampledPairs},
           {"checked_node_pairs", mixed.checkedNodePairs},
@@ -337,6 +341,11 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     // Planar nodes (P2M, L2P and per-offset M2L take their one normal)
     j["planar_nodes"] = {{"enabled", options_.planarNodes}, {"nodes", planar_.empty() ? Index{0} : planar_.count()}};
     j["flat_leaves"] = {{"enabled", !flat_.empty()}, {"leaves", flat_.count()}};
+    j["zero_chunks"] = {{"enabled", options_.zeroChunks},
+                        {"chunk", kZeroChunk},
+                        {"chunks", zeroChunks_.chunks},
+                        {"patch_pairs", zeroChunks_.pairs},
+                        {"seconds", zeroChunksSeconds_}};
     if (!farVisibility_.is_null()) j["far_visibility"] = farVisibility_;
     nlohmann::json setup = nlohmann::json::object();
     for (const StageTime& st : setupStages_) setup[st.name] = st.seconds;
@@ -353,22 +362,35 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     j["setup_stages"] = setup;
     j["summary"] = fmt::format(
         "mlfmm tree: {} normal classes, {} levels, {} nodes, {} leaves (leaf size {}, largest {}); "
-        "lists: {} M2L, {} M2P, {} P2L, {} P2P entries; patch pairs: {:.2f}% zero ({:.2f}% by shape, "
+        "lists: {} M2L, {} M2P, {} P2L, {} P2P entries; patch pairs: {:.2f}% zero ({:.2f}% by "
+        "shape, "
         "{} node pairs, {} of them mixed by their bounds), {:.2f}% facing far field "
-        "(order {}), {:.3f}% direct ({:.1f} per patch, {:.1f} of them mixed); mixed pairs admitted "
-        "(--mixed-tol {:g}): {:.3f}% dropped, {:.3f}% far field; {} mixed node pairs screened, {} admitted "
-        "on their bounds, {} checked exactly ({:.1f} pairs per patch of a cap of {:.0f}), {} refused by the cap",
+        "(order {}), {:.3f}% direct ({:.1f} per patch, {:.1f} of them mixed, {:.1f} in zero "
+        "chunks); mixed pairs admitted "
+        "(--mixed-tol {:g}): {:.3f}% dropped, {:.3f}% far field; {} mixed node pairs screened, {} "
+        "admitted "
+        "on their bounds, {} checked exactly ({:.1f} pairs per patch of a cap of {:.0f}), {} "
+        "refused by the cap",
         split_.roots.size(), split_.depth + 1, t.nodes(), t.leaves.size(), options_.leafSize,
         largestLeaf, lists_.far.entries(), lists_.m2p.entries(), lists_.p2l.entries(),
         lists_.direct.entries(), 100 * share(lists_.zeroPairs), 100 * share(lists_.shapeZeroPairs),
         lists_.shapeZeroNodePairs, lists_.shapeZeroBoundsMixed, 100 * share(lists_.farPairs),
         options_.order, 100 * share(lists_.directPairs),
-        cloud_.size() ? static_cast<double>(lists_.directPairs) / static_cast<double>(cloud_.size()) : 0.0,
-        cloud_.size() ? static_cast<double>(lists_.directMixedPairs) / static_cast<double>(cloud_.size()) : 0.0,
-        options_.mixedTolerance, 100 * share(lists_.mixedZeroPairs), 100 * share(lists_.mixedFarPairs),
-        mixed.screenedNodePairs, mixed.boundAdmittedNodePairs, mixed.checkedNodePairs,
-        cloud_.size() ? static_cast<double>(mixed.checkedPairs) / static_cast<double>(cloud_.size()) : 0.0,
-        budget_ ? budget_->maxCheckedPairs() / std::max<double>(1.0, static_cast<double>(cloud_.size())) : 0.0,
+        cloud_.size() ? static_cast<double>(lists_.directPairs) / static_cast<double>(cloud_.size())
+                      : 0.0,
+        cloud_.size()
+            ? static_cast<double>(lists_.directMixedPairs) / static_cast<double>(cloud_.size())
+            : 0.0,
+        cloud_.size() ? static_cast<double>(zeroChunks_.pairs) / static_cast<double>(cloud_.size())
+                      : 0.0,
+        options_.mixedTolerance, 100 * share(lists_.mixedZeroPairs),
+        100 * share(lists_.mixedFarPairs), mixed.screenedNodePairs, mixed.boundAdmittedNodePairs,
+        mixed.checkedNodePairs,
+        cloud_.size() ? static_cast<double>(mixed.checkedPairs) / static_cast<double>(cloud_.size())
+                      : 0.0,
+        budget_
+            ? budget_->maxCheckedPairs() / std::max<double>(1.0, static_cast<double>(cloud_.size()))
+            : 0.0,
         mixed.cappedNodePairs);
     return j;
   }
@@ -542,6 +564,17 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       directSources_ = compileList(split.moment, patchRows_);
       directPointSources_ = compileList(split.point, patchRows_);
       directPointEntries_ = split.point.entries();
+    }
+    zeroChunks_ = {};
+    if (options_.zeroChunks) {
+      Timer timer;
+      for (auto* compiled : {&directSources_, &directPointSources_}) {
+        if (compiled->empty()) continue;
+        const ZeroChunkCounts c = dropZeroChunks(cloud_, patchRows_, t.leaves, *compiled);
+        zeroChunks_.chunks += c.chunks;
+        zeroChunks_.pairs += c.pairs;
+      }
+      zeroChunksSeconds_ = timer.seconds();
     }
     const auto targetsOf = [&](const std::vector<Ranges>& compiled) {
       std::vector<int> leaves;
@@ -944,6 +977,8 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   std::vector<Ranges> directPointSources_;
   std::vector<int> directPointTargets_;
   Index directPointEntries_ = 0;
+  ZeroChunkCounts zeroChunks_;  // what dropZeroChunks took from the P2P lists
+  double zeroChunksSeconds_ = 0.0;
   std::vector<int> directTargets_, farTargets_, p2lTargets_, m2pTargets_, p2mLeaves_, l2pLeaves_;
   std::vector<std::vector<int>> m2mLevels_, l2lLevels_;  // inner nodes with multipoles; nodes taking their parent's local
   std::vector<int> mSlot_, lSlot_, octant_;

@@ -118,6 +118,11 @@ struct MlfmmOptions {
   // row instead of p^3. Exact to the shared coordinate's tolerance; needs
   // planarNodes; tests turn it off to compare.
   bool flatLeaves = true;
+  // Each P2P target leaf's source ranges without the chunks of kZeroChunk
+  // sources that no row of the leaf faces (methods/zero_chunks.hpp): their
+  // pairs are exactly zero, so the sums change by their order only; tests
+  // turn it off to compare.
+  bool zeroChunks = true;
   // The sources are their triangles' centroids with second moments: every
   // pair takes the moment rule (FarRule::Moment; methods/form_factor_rule.hpp),
   // P2P by pair and the far field by P2M (the interpolation weights'
