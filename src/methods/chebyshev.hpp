@@ -11,10 +11,12 @@
 // and in the cube the product of the three axes' weights (P = p^3 points,
 // point a = (ax p + ay) p + az).
 
+#include <Eigen/Core>
+#include <algorithm>
 #include <array>
 #include <vector>
 
-#include <Eigen/Core>
+#include "core/types.hpp"
 
 namespace radfmm {
 
@@ -64,6 +66,58 @@ class ChebyshevBasis {
       tPrev = t, t = next;
       dPrev = dt, dt = dNext;
       ddPrev = ddt, ddt = ddNext;
+    }
+  }
+
+  // weights (and, where d and dd are not null, weightsAndDerivatives) of
+  // n points x[r] at once, vectorised over the points: w[m * stride + r]
+  // for m < p, r < n (stride >= n), d and dd likewise. The same products
+  // and sums as one point's, point by point.
+  template <typename Real>
+  void weightsOfPoints(const Real* x, Index n, Index stride, Real* w, Real* d, Real* dd) const {
+    constexpr Index kBlock = 64;  // the recurrence's values of a block of points, on the stack
+    const bool derivatives = d != nullptr;
+    for (Index b0 = 0; b0 < n; b0 += kBlock) {
+      const Index nb = std::min(kBlock, n - b0);
+      Real t[kBlock], tPrev[kBlock], dt[kBlock], dPrev[kBlock], ddt[kBlock], ddPrev[kBlock];
+      for (Index r = 0; r < nb; ++r) {
+        t[r] = x[b0 + r], tPrev[r] = 1, dt[r] = 1, dPrev[r] = 0, ddt[r] = 0, ddPrev[r] = 0;
+      }
+      for (int m = 0; m < p_; ++m) {
+        Real* wm = w + m * stride + b0;
+        for (Index r = 0; r < nb; ++r) wm[r] = Real(1) / Real(p_);
+        if (derivatives) {
+          std::fill_n(d + m * stride + b0, nb, Real(0));
+          std::fill_n(dd + m * stride + b0, nb, Real(0));
+        }
+      }
+      for (int k = 1; k < p_; ++k) {
+        for (int m = 0; m < p_; ++m) {
+          const Real c =
+              Real(2) / Real(p_) * static_cast<Real>(tAtNode_[static_cast<size_t>(m * p_ + k)]);
+          Real* __restrict wm = w + m * stride + b0;
+#pragma omp simd
+          for (Index r = 0; r < nb; ++r) wm[r] += c * t[r];
+          if (derivatives) {
+            Real* __restrict dm = d + m * stride + b0;
+            Real* __restrict ddm = dd + m * stride + b0;
+#pragma omp simd
+            for (Index r = 0; r < nb; ++r) {
+              dm[r] += c * dt[r];
+              ddm[r] += c * ddt[r];
+            }
+          }
+        }
+#pragma omp simd
+        for (Index r = 0; r < nb; ++r) {
+          const Real xr = x[b0 + r];
+          const Real next = 2 * xr * t[r] - tPrev[r], dNext = 2 * t[r] + 2 * xr * dt[r] - dPrev[r],
+                     ddNext = 4 * dt[r] + 2 * xr * ddt[r] - ddPrev[r];
+          tPrev[r] = t[r], t[r] = next;
+          dPrev[r] = dt[r], dt[r] = dNext;
+          ddPrev[r] = ddt[r], ddt[r] = ddNext;
+        }
+      }
     }
   }
 

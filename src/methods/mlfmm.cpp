@@ -18,6 +18,7 @@
 #include "methods/far_field_occlusion.hpp"
 #include "methods/flat_leaves.hpp"
 #include "methods/fmm_passes.hpp"
+#include "methods/leaf_weights.hpp"
 #include "methods/m2l_kernel.hpp"
 #include "methods/m2l_offsets.hpp"
 #include "methods/m2l_per_offset.hpp"
@@ -693,7 +694,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   // body(leaf, first row, rows, the rows' weights, a scratch #rows by 9)
   // for every leaf of `leaves`, in parallel, each thread with its own
   // weights and scratch.
-  using RowWeights = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  using RowWeights = LeafWeightMatrix<Real>;
   using Values = Eigen::Matrix<Real, Eigen::Dynamic, 9>;
   template <class Body>
   void overLeaves(const std::vector<int>& leaves, bool moments, Body body) {
@@ -703,11 +704,13 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     {
       RowWeights w;
       Values scratch;
+      LeafRows<Real> rows;
+      std::vector<Real> axes;
 #pragma omp for schedule(dynamic, 4)
       for (Index k = 0; k < count; ++k) {
         const int leaf = leaves[static_cast<size_t>(k)];
         const Index r0 = t.patchBegin[at(leaf)];
-        leafWeights(leaf, moments, w);
+        leafWeights(leaf, moments, rows, axes, w);
         body(leaf, r0, t.patchEnd[at(leaf)] - r0, w, scratch);
       }
     }
@@ -717,33 +720,33 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   // with moments (P2M under the moment rule) S_a(c_r) + 1/2 M_r : Hess S_a(c_r),
   // the moment rule applied to the interpolated kernel (M in the kernel
   // frame, so the cell's 1/h^2). A flat leaf's are its factored weights
-  // (methods/flat_leaves.hpp): #rows by p^2, or 3 p^2 with moments.
-  void leafWeights(int leaf, bool moments, RowWeights& out) const {
+  // (methods/flat_leaves.hpp): #rows by p^2, or 3 p^2 with moments. All
+  // rows at once (methods/leaf_weights.hpp); rows and axes are scratch.
+  void leafWeights(int leaf, bool moments, LeafRows<Real>& rows, std::vector<Real>& axes,
+                   RowWeights& out) const {
     const BoxTree& t = split_.tree;
     const auto u = at(leaf);
-    const Index r0 = t.patchBegin[u], rows = t.patchEnd[u] - r0;
-    const bool flat = flat_.flat(leaf);
-    const int q = basis_.order() * basis_.order();
-    out.resize(rows, flat ? (moments ? 3 * q : q) : points_);
+    const Index r0 = t.patchBegin[u], n = t.patchEnd[u] - r0;
     const double inv = 1.0 / t.halfWidth[u];
-    // M / h^2, halved: the Hessian's factor in the cell's units
-    const Real h2 = static_cast<Real>(0.5 * inv * inv);
-    for (Index r = 0; r < rows; ++r) {
-      const auto i = static_cast<size_t>(r0 + r);
-      const Real xyz[3] = {cloud_.x[i], cloud_.y[i], cloud_.z[i]};
-      Real xi[3], m[6];
-      for (int k = 0; k < 3; ++k) {
-        xi[k] = std::clamp(static_cast<Real>((static_cast<double>(xyz[k]) - t.centre[u][k]) * inv), Real(-1), Real(1));
-      }
-      if (moments) {
-        for (size_t e = 0; e < 6; ++e) m[e] = h2 * cloud_.moment[e][i];
-      }
-      if (flat) {
-        flatRowWeights(basis_, flat_.axis[u], xi, moments ? m : nullptr, out.row(r).data());
-      } else {
-        basis_.cubeWeights(xi, moments ? m : nullptr, out.row(r).data());
+    const Real* xyz[3] = {cloud_.x.data(), cloud_.y.data(), cloud_.z.data()};
+    for (int k = 0; k < 3; ++k) {
+      std::vector<Real>& xi = rows.xi[at(k)];
+      xi.resize(static_cast<size_t>(n));
+      const double c = t.centre[u][k];
+      for (Index r = 0; r < n; ++r) {
+        xi[static_cast<size_t>(r)] = std::clamp(
+            static_cast<Real>((static_cast<double>(xyz[k][static_cast<size_t>(r0 + r)]) - c) * inv),
+            Real(-1), Real(1));
       }
     }
+    // M / h^2, halved: the Hessian's factor in the cell's units
+    const Real h2 = static_cast<Real>(0.5 * inv * inv);
+    for (size_t e = 0; e < 6; ++e) {
+      rows.m[e].resize(moments ? static_cast<size_t>(n) : 0);
+      for (Index r = 0; moments && r < n; ++r)
+        rows.m[e][static_cast<size_t>(r)] = h2 * cloud_.moment[e][static_cast<size_t>(r0 + r)];
+    }
+    leafRowWeights(basis_, rows, flat_.flat(leaf) ? flat_.axis[u] : -1, axes, out);
   }
 
   // M2M, finest inner level first: a parent's multipole from its children's.
