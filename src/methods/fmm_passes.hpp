@@ -26,6 +26,7 @@
 
 #include "boxes/interaction_lists.hpp"
 #include "kernel/p2p.hpp"
+#include "kernel/p2p_flat.hpp"
 
 namespace radfmm {
 
@@ -76,9 +77,12 @@ static_assert(kGatherTile % kGatherRows == 0, "tiles of whole groups of four row
 // rows of the tile (up to kGatherTile rows) while it is in cache (L1 or L2:
 // a point cloud's nine arrays of a block are 36 KB in float, 64 KB with
 // moments).
+// Sources in one coordinate plane (`plane`, with moments) take the
+// in-plane kernel for the groups of four rows (kernel/p2p_flat.hpp).
 template <typename Real, typename Out>
 void gatherRun(const PointCloud<Real>& targets, Index r0, Index r1, const PointCloud<Real>& sources,
-               const SourceWeights<Real>& w, Index first, Index last, Out&& out) {
+               const SourceWeights<Real>& w, Index first, Index last, Out&& out,
+               SourcePlane plane = {}) {
   for (Index t0 = r0; t0 < r1; t0 += kGatherTile) {
     const Index t1 = std::min(r1, t0 + kGatherTile);
     double acc[kGatherTile][3];
@@ -91,7 +95,7 @@ void gatherRun(const PointCloud<Real>& targets, Index r0, Index r1, const PointC
       for (; r + kGatherRows <= t1; r += kGatherRows) {
         const Index rows[kGatherRows] = {r, r + 1, r + 2, r + 3};
         Real part[kGatherRows][3];
-        p2pGather4(targets, rows, sources, w, j0, j1, part);
+        p2pGather4Of(plane, targets, rows, sources, w, j0, j1, part);
         for (int k = 0; k < kGatherRows; ++k) {
           double* a = acc[r - t0 + k];
           a[0] += part[k][0];
@@ -188,15 +192,16 @@ constexpr Index kPackRows = 2 * kGatherRows;
 template <typename Real, typename Out>
 void gatherRanges(const PointCloud<Real>& targets, Index r0, Index r1,
                   const PointCloud<Real>& sources, const SourceWeights<Real>& w,
-                  const Ranges& ranges, Out&& out) {
+                  const Ranges& ranges, Out&& out, SourcePlane plane = {}) {
   if (ranges.empty()) return;
   if (ranges.size() == 1 || r1 - r0 < kPackRows) {
-    for (const auto& [first, last] : ranges) gatherRun(targets, r0, r1, sources, w, first, last, out);
+    for (const auto& [first, last] : ranges)
+      gatherRun(targets, r0, r1, sources, w, first, last, out, plane);
     return;
   }
   PackedSources<Real>& packed = threadPackedSources<Real>();
   packRanges(sources, w, ranges, packed);
-  gatherRun(targets, r0, r1, packed.cloud, packed.w, 0, packed.cloud.size(), out);
+  gatherRun(targets, r0, r1, packed.cloud, packed.w, 0, packed.cloud.size(), out, plane);
 }
 
 // Rows per parallel task of gatherList: a node's rows are split into tiles
@@ -217,8 +222,8 @@ constexpr Index kTargetTile = kGatherTile;
 template <typename Real>
 void gatherList(const PointCloud<Real>& targets, const NodeRows& targetRows,
                 std::span<const int> targetNodes, const PointCloud<Real>& sources,
-                const SourceWeights<Real>& w, const std::vector<Ranges>& compiled,
-                RgbField& out) {
+                const SourceWeights<Real>& w, const std::vector<Ranges>& compiled, RgbField& out,
+                SourcePlane plane = {}) {
   struct Tile {
     size_t node;
     Index r0, r1;
@@ -234,7 +239,7 @@ void gatherList(const PointCloud<Real>& targets, const NodeRows& targetRows,
 #pragma omp parallel for schedule(dynamic, 1)
   for (Index k = 0; k < count; ++k) {
     const Tile& tile = tiles[static_cast<size_t>(k)];
-    gatherRanges(targets, tile.r0, tile.r1, sources, w, compiled[tile.node], out);
+    gatherRanges(targets, tile.r0, tile.r1, sources, w, compiled[tile.node], out, plane);
   }
 }
 

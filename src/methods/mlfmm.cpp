@@ -18,6 +18,7 @@
 #include "methods/far_field_occlusion.hpp"
 #include "methods/flat_leaves.hpp"
 #include "methods/fmm_passes.hpp"
+#include "methods/in_plane_lists.hpp"
 #include "methods/leaf_weights.hpp"
 #include "methods/m2l_kernel.hpp"
 #include "methods/m2l_offsets.hpp"
@@ -200,6 +201,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     RgbField ys = RgbField::Zero(n, 3);
 
     gatherList(cloud_, patchRows_, directTargets_, cloud_, weights_, directSources_, ys);
+    for (const InPlaneRun& run : inPlane_) {
+      gatherList(cloud_, patchRows_, run.targets, cloud_, weights_, run.sources, ys, run.plane);
+    }
     if (!directPointTargets_.empty()) {
       gatherList(cloud_, patchRows_, directPointTargets_, pointCloud_, weights_, directPointSources_, ys);
     }
@@ -240,7 +244,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
                         sizeof(Real) * (multipoles_.size() + locals_.size());
     bytes += sizeof(int) * static_cast<std::size_t>(lists_.far.entries() + lists_.m2p.entries() +
                                                     lists_.p2l.entries() + lists_.direct.entries());
-    for (const auto* list : {&directSources_, &directPointSources_}) {
+    std::vector<const std::vector<Ranges>*> compiled = {&directSources_, &directPointSources_};
+    for (const InPlaneRun& run : inPlane_) compiled.push_back(&run.sources);
+    for (const auto* list : compiled) {
       for (const Ranges& r : *list) bytes += sizeof(Ranges::value_type) * r.size();
     }
     if (perOffset_) bytes += perOffset_->bytes();
@@ -276,6 +282,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
           {"far_p2l_entries", lists_.p2l.entries()},
           {"direct_p2p_entries", lists_.direct.entries()},
           {"direct_p2p_entries_point", directPointEntries_},
+          {"direct_p2p_entries_in_plane", inPlaneEntries()},
           {"node_pairs_visited", lists_.nodePairsVisited},
           {"multipole_nodes", multipoleNodes_},
           {"local_nodes", localNodes_}}},
@@ -558,18 +565,36 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     const BoxTree& t = split_.tree;
     directPointSources_.clear();
     directPointEntries_ = 0;
+    inPlane_.clear();
+    // With moments, the sources in a coordinate plane apart (their own kernel)
+    const auto compileMoment = [&](const InteractionList& list) {
+      if (!options_.inPlaneP2p || !cloud_.hasMoments() || flat_.empty()) {
+        directSources_ = compileList(list, patchRows_);
+        return;
+      }
+      const InPlaneLists split = splitByPlane(list, t.nodes(), flat_, planar_);
+      directSources_ = compileList(split.general, patchRows_);
+      for (size_t k = 0; k < split.planes.size(); ++k) {
+        inPlane_.push_back({split.planes[k],
+                            compileList(split.lists[k], patchRows_),
+                            {},
+                            split.lists[k].entries()});
+      }
+    };
     if (rowReach_.empty()) {
-      directSources_ = compileList(lists_.direct, patchRows_);
+      compileMoment(lists_.direct);
     } else {
       const SplitDirectList split = splitAtBandEdge(lists_.direct, t, rowReach_);
-      directSources_ = compileList(split.moment, patchRows_);
+      compileMoment(split.moment);
       directPointSources_ = compileList(split.point, patchRows_);
       directPointEntries_ = split.point.entries();
     }
+    std::vector<std::vector<Ranges>*> compiledLists = {&directSources_, &directPointSources_};
+    for (InPlaneRun& run : inPlane_) compiledLists.push_back(&run.sources);
     zeroChunks_ = {};
     if (options_.zeroChunks) {
       Timer timer;
-      for (auto* compiled : {&directSources_, &directPointSources_}) {
+      for (auto* compiled : compiledLists) {
         if (compiled->empty()) continue;
         const ZeroChunkCounts c = dropZeroChunks(cloud_, patchRows_, t.leaves, *compiled);
         zeroChunks_.chunks += c.chunks;
@@ -586,6 +611,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     };
     directTargets_ = targetsOf(directSources_);
     directPointTargets_ = targetsOf(directPointSources_);
+    for (InPlaneRun& run : inPlane_) run.targets = targetsOf(run.sources);
   }
 
   // Which nodes carry multipoles (the far sources and everything below
@@ -691,6 +717,20 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
 
   bool isPlanar(int node) const { return !planar_.empty() && planar_.planar[at(node)]; }
 
+  // n . B per channel (P by 3) for a planar node's normal n and a block B of
+  // 9 columns (channel x component)
+  template <typename B>
+  Eigen::Matrix<Real, Eigen::Dynamic, 3> normalDot(int node, const B& block) const {
+    const Vec3& n = planar_.normal[at(node)];
+    Eigen::Matrix<Real, Eigen::Dynamic, 3> out(points_, 3);
+    for (int ch = 0; ch < 3; ++ch) {
+      out.col(ch) = static_cast<Real>(n[0]) * block.col(3 * ch) +
+                    static_cast<Real>(n[1]) * block.col(3 * ch + 1) +
+                    static_cast<Real>(n[2]) * block.col(3 * ch + 2);
+    }
+    return out;
+  }
+
   // body(leaf, first row, rows, the rows' weights, a scratch #rows by 9)
   // for every leaf of `leaves`, in parallel, each thread with its own
   // weights and scratch.
@@ -760,8 +800,24 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
         const int node = nodes[static_cast<size_t>(k)];
         Block parent(multipole(node), points_, 9);
         parent.setZero();
-        for (int c = t.childBegin[at(node)]; c < t.childEnd[at(node)]; ++c) {
-          parent.noalias() += m2m_[at(octant_[at(c)])] * Block(multipole(c), points_, 9);
+        const int c0 = t.childBegin[at(node)], c1 = t.childEnd[at(node)];
+        bool planar = isPlanar(node);
+        for (int c = c0; planar && c < c1; ++c) planar = isPlanar(c);
+        if (!planar) {
+          for (int c = c0; c < c1; ++c)
+            parent.noalias() += m2m_[at(octant_[at(c)])] * Block(multipole(c), points_, 9);
+          continue;
+        }
+        // A planar node's multipole is n (x) m (as P2M makes it), its
+        // children's too: M2M on the children's m = n_c . M_c, a third of
+        // the product (exact to the normals' tolerance)
+        Eigen::Matrix<Real, Eigen::Dynamic, 3> m =
+            Eigen::Matrix<Real, Eigen::Dynamic, 3>::Zero(points_, 3);
+        for (int c = c0; c < c1; ++c)
+          m.noalias() += m2m_[at(octant_[at(c)])] * normalDot(c, Block(multipole(c), points_, 9));
+        const Vec3& n = planar_.normal[at(node)];
+        for (int ch = 0; ch < 3; ++ch) {
+          for (int d = 0; d < 3; ++d) parent.col(3 * ch + d) = static_cast<Real>(n[d]) * m.col(ch);
         }
       }
     }
@@ -901,8 +957,21 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
 #pragma omp parallel for schedule(dynamic, 4)
       for (Index k = 0; k < count; ++k) {
         const int node = nodes[static_cast<size_t>(k)];
-        Block(local(node), points_, 9).noalias() +=
-            m2m_[at(octant_[at(node)])].transpose() * Block(local(t.parent[at(node)]), points_, 9);
+        const Block parent(local(t.parent[at(node)]), points_, 9);
+        Block to(local(node), points_, 9);
+        if (!isPlanar(node)) {
+          to.noalias() += m2m_[at(octant_[at(node)])].transpose() * parent;
+          continue;
+        }
+        // Of a planar node's local (and its descendants', planar with the
+        // same normal) only n . L is read (L2P; L2L commutes with n .), so
+        // it takes n (x) (L2L of n . L): a third of the product
+        const Eigen::Matrix<Real, Eigen::Dynamic, 3> l =
+            m2m_[at(octant_[at(node)])].transpose() * normalDot(node, parent);
+        const Vec3& n = planar_.normal[at(node)];
+        for (int ch = 0; ch < 3; ++ch) {
+          for (int d = 0; d < 3; ++d) to.col(3 * ch + d) += static_cast<Real>(n[d]) * l.col(ch);
+        }
       }
     }
   }
@@ -980,6 +1049,20 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   std::vector<Ranges> directPointSources_;
   std::vector<int> directPointTargets_;
   Index directPointEntries_ = 0;
+  // The moment P2P list's sources in coordinate planes, one list per plane
+  // (methods/in_plane_lists.hpp; empty without moments or flat leaves)
+  struct InPlaneRun {
+    SourcePlane plane;
+    std::vector<Ranges> sources;
+    std::vector<int> targets;
+    Index entries = 0;
+  };
+  std::vector<InPlaneRun> inPlane_;
+  Index inPlaneEntries() const {
+    Index n = 0;
+    for (const InPlaneRun& run : inPlane_) n += run.entries;
+    return n;
+  }
   ZeroChunkCounts zeroChunks_;  // what dropZeroChunks took from the P2P lists
   double zeroChunksSeconds_ = 0.0;
   std::vector<int> directTargets_, farTargets_, p2lTargets_, m2pTargets_, p2mLeaves_, l2pLeaves_;

@@ -123,6 +123,10 @@ struct MlfmmOptions {
   // pairs are exactly zero, so the sums change by their order only; tests
   // turn it off to compare.
   bool zeroChunks = true;
+  // With sourceMoments and flatLeaves: P2P from flat leaves by the in-plane
+  // kernel (kernel/p2p_flat.hpp), exact to the flat walls' rounding noise;
+  // tests turn it off to compare.
+  bool inPlaneP2p = true;
   // The sources are their triangles' centroids with second moments: every
   // pair takes the moment rule (FarRule::Moment; methods/form_factor_rule.hpp),
   // P2P by pair and the far field by P2M (the interpolation weights'
