@@ -30,6 +30,7 @@ void checkLeafWeights(int order, double bound, const char* property) {
   double worst = 0.0;
   for (const bool moments : {false, true}) {
     LeafRows<Real> rows;
+    rows.moments = moments;
     for (auto& xi : rows.xi) {
       xi.resize(kRows);
       for (Real& v : xi) v = static_cast<Real>(unit(rng));

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "kernel/form_factor.hpp"
+#include "kernel/p2p.hpp"
 #include "kernel/point_cloud.hpp"
 #include "methods/mlfmm.hpp"
 #include "methods/zero_chunks.hpp"
@@ -89,6 +90,45 @@ void checkDroppedPairsAreZero() {
     }
   }
   EXPECT_EQ(dropped, counts.pairs);
+  // Through the vectorised four-row gather too, with and without the
+  // moment term (whose zeros are the point kernel's): every group of four
+  // rows of a node sums exactly 0 over each dropped run of sources
+  PointCloud<Real> withMoments = c;
+  setSecondMoments(withMoments, p, frame);
+  SourceWeights<Real> w;
+  w.r.assign(static_cast<size_t>(n), Real(1)), w.g = w.r, w.b = w.r;
+  Index groups = 0;
+  for (size_t k = 0; k < compiled.size(); ++k) {
+    const Index r0 = nodes.begin[k], r1 = nodes.end[k];
+    std::vector<char> kept(static_cast<size_t>(n), 0);
+    for (const auto& [first, last] : compiled[k])
+      std::fill(kept.begin() + first, kept.begin() + last, 1);
+    for (const auto& [first, last] : before[k]) {
+      for (Index j0 = first; j0 < last;) {
+        if (kept[static_cast<size_t>(j0)]) {
+          ++j0;
+          continue;
+        }
+        Index j1 = j0;
+        while (j1 < last && !kept[static_cast<size_t>(j1)]) ++j1;
+        for (Index r = r0; r + kGatherRows <= r1; r += kGatherRows) {
+          const Index rows[kGatherRows] = {r, r + 1, r + 2, r + 3};
+          for (const PointCloud<Real>* s :
+               {&c, static_cast<const PointCloud<Real>*>(&withMoments)}) {
+            Real out[kGatherRows][3];
+            p2pGather4(c, rows, *s, w, j0, j1, out);
+            for (int q = 0; q < kGatherRows; ++q) {
+              for (int ch = 0; ch < 3; ++ch)
+                ASSERT_EQ(out[q][ch], Real(0)) << "rows from " << r << ", run " << j0;
+            }
+            ++groups;
+          }
+        }
+        j0 = j1;
+      }
+    }
+  }
+  EXPECT_GT(groups, 0);
   EXPECT_GT(counts.chunks, 0);
   // What the margin keeps of the chunks that are zero in double: chunks
   // with a pair within 1e-5 |d|_1 of a horizon. Measured 0.99889 in float

@@ -126,7 +126,8 @@ class ChebyshevBasis {
   // a = (ax p + ay) p + az. With m (6 numbers, packed xx, xy, xz, yy, yz,
   // zz: half a second moment in the cube's units, M / (2 h^2)) each weight
   // gains m : Hess S_a, the moment rule applied to the interpolant; null
-  // for point sources.
+  // for point sources. One point: mlfmm makes a leaf's rows at once
+  // (methods/leaf_weights.hpp), checked against this.
   template <typename Real>
   void cubeWeights(const Real xi[3], const Real* m, Real* out) const {
     const int p = p_;

@@ -3,19 +3,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "kernel/cube_axes.hpp"
+
 namespace radfmm {
 
 namespace {
 
-// The axes other than k, in increasing order
-constexpr int kOther[3][2] = {{1, 2}, {0, 2}, {0, 1}};
-// Packed half moment's index of (i, j): xx, xy, xz, yy, yz, zz
-constexpr int kMoment[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
-
 // Point a of (a_u, a_v, a_k): a = (a_x p + a_y) p + a_z
 int pointOf(int k, int p, int au, int av, int ak) {
   int c[3];
-  c[kOther[k][0]] = au, c[kOther[k][1]] = av, c[k] = ak;
+  c[otherAxis(k, 0)] = au, c[otherAxis(k, 1)] = av, c[k] = ak;
   return (c[0] * p + c[1]) * p + c[2];
 }
 
@@ -56,7 +53,7 @@ FlatLeaves flatLeaves(const BoxTree& tree, const PlanarNodes& planar, const Real
 
 template <typename Real>
 void flatRowWeights(const ChebyshevBasis& basis, int k, const Real xi[3], const Real* m, Real* out) {
-  const int p = basis.order(), u = kOther[k][0], v = kOther[k][1];
+  const int p = basis.order(), u = otherAxis(k, 0), v = otherAxis(k, 1);
   Real w[2][kMaxChebyshevOrder], d[2][kMaxChebyshevOrder], dd[2][kMaxChebyshevOrder];
   if (!m) {
     basis.weights(xi[u], w[0]);
@@ -68,8 +65,10 @@ void flatRowWeights(const ChebyshevBasis& basis, int k, const Real xi[3], const 
   }
   basis.weightsAndDerivatives(xi[u], w[0], d[0], dd[0]);
   basis.weightsAndDerivatives(xi[v], w[1], d[1], dd[1]);
-  const Real muu = m[kMoment[u][u]], mvv = m[kMoment[v][v]], muv = m[kMoment[u][v]];
-  const Real mkk = m[kMoment[k][k]], muk = m[kMoment[u][k]], mvk = m[kMoment[v][k]];
+  const Real muu = m[packedMomentIndex(u, u)], mvv = m[packedMomentIndex(v, v)],
+             muv = m[packedMomentIndex(u, v)];
+  const Real mkk = m[packedMomentIndex(k, k)], muk = m[packedMomentIndex(u, k)],
+             mvk = m[packedMomentIndex(v, k)];
   const int q = p * p;
   for (int au = 0; au < p; ++au) {
     for (int av = 0; av < p; ++av) {

@@ -60,7 +60,8 @@ FlatLeaves flatLeaves(const BoxTree& tree, const PlanarNodes& planar, const Real
 
 // A row's weights in a flat leaf of axis k: out[p^2] = S(x_au, xi_u) S(x_av, xi_v)
 // at a_u p + a_v, or with m (6 numbers, as cubeWeights) out[3 p^2] = [A | B | C].
-// xi[k] is not read.
+// xi[k] is not read. Row by row: mlfmm makes a leaf's rows at once
+// (methods/leaf_weights.hpp), checked against this.
 template <typename Real>
 void flatRowWeights(const ChebyshevBasis& basis, int k, const Real xi[3], const Real* m, Real* out);
 

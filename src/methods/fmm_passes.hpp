@@ -26,7 +26,7 @@
 
 #include "boxes/interaction_lists.hpp"
 #include "kernel/p2p.hpp"
-#include "kernel/p2p_flat.hpp"
+#include "kernel/p2p_in_plane.hpp"
 
 namespace radfmm {
 
@@ -78,7 +78,7 @@ static_assert(kGatherTile % kGatherRows == 0, "tiles of whole groups of four row
 // a point cloud's nine arrays of a block are 36 KB in float, 64 KB with
 // moments).
 // Sources in one coordinate plane (`plane`, with moments) take the
-// in-plane kernel for the groups of four rows (kernel/p2p_flat.hpp).
+// in-plane kernel for the groups of four rows (kernel/p2p_in_plane.hpp).
 template <typename Real, typename Out>
 void gatherRun(const PointCloud<Real>& targets, Index r0, Index r1, const PointCloud<Real>& sources,
                const SourceWeights<Real>& w, Index first, Index last, Out&& out,

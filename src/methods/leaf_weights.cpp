@@ -1,13 +1,10 @@
 #include "methods/leaf_weights.hpp"
 
+#include "kernel/cube_axes.hpp"
+
 namespace radfmm {
 
 namespace {
-
-// The axes other than k, in increasing order (as flat_leaves.cpp)
-constexpr int kOther[3][2] = {{1, 2}, {0, 2}, {0, 1}};
-// Packed half moment's index of (i, j): xx, xy, xz, yy, yz, zz
-constexpr int kMoment[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
 
 // One axis' 1-D weights and derivatives of every row: w(m)[r]
 template <typename Real>
@@ -26,7 +23,7 @@ void leafRowWeights(const ChebyshevBasis& basis, const LeafRows<Real>& rows, int
                     std::vector<Real>& scratch, LeafWeightMatrix<Real>& out) {
   const int p = basis.order(), q = p * p;
   const Index n = rows.rows();
-  const bool moments = rows.moments();
+  const bool moments = rows.moments;
   const auto block = static_cast<size_t>(p * n);
   scratch.resize(9 * block + (moments ? 3 * static_cast<size_t>(n) : 0));
   AxisWeights<Real> ax[3];
@@ -38,9 +35,11 @@ void leafRowWeights(const ChebyshevBasis& basis, const LeafRows<Real>& rows, int
     basis.weightsOfPoints(rows.xi[static_cast<size_t>(k)].data(), n, n, ax[k].w,
                           moments ? ax[k].d : nullptr, moments ? ax[k].dd : nullptr);
   }
-  const auto m = [&](int i, int j) { return rows.m[static_cast<size_t>(kMoment[i][j])].data(); };
+  const auto m = [&](int i, int j) {
+    return rows.m[static_cast<size_t>(packedMomentIndex(i, j))].data();
+  };
   if (flatAxis >= 0) {
-    const int k = flatAxis, u = kOther[k][0], v = kOther[k][1];
+    const int k = flatAxis, u = otherAxis(k, 0), v = otherAxis(k, 1);
     out.resize(n, moments ? 3 * q : q);
     for (int au = 0; au < p; ++au) {
       for (int av = 0; av < p; ++av) {

@@ -22,13 +22,13 @@ using LeafWeightMatrix = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>;
 
 // The rows' coordinates in the cube's units and, with moments, their half
 // second moments in them (as cubeWeights' m), one array per component:
-// xi[k][r], m[e][r] (m empty without moments).
+// xi[k][r], m[e][r] (m read only with moments).
 template <typename Real>
 struct LeafRows {
   std::array<std::vector<Real>, 3> xi;
   std::array<std::vector<Real>, 6> m;
+  bool moments = false;
   Index rows() const { return static_cast<Index>(xi[0].size()); }
-  bool moments() const { return !m[0].empty(); }
 };
 
 // out = the rows' weights: cubeWeights' for flatAxis < 0, else

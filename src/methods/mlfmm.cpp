@@ -572,13 +572,10 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
         directSources_ = compileList(list, patchRows_);
         return;
       }
-      const InPlaneLists split = splitByPlane(list, t.nodes(), flat_, planar_);
+      const InPlaneLists split = splitByPlane(list, flat_, planar_);
       directSources_ = compileList(split.general, patchRows_);
-      for (size_t k = 0; k < split.planes.size(); ++k) {
-        inPlane_.push_back({split.planes[k],
-                            compileList(split.lists[k], patchRows_),
-                            {},
-                            split.lists[k].entries()});
+      for (const InPlaneList& p : split.planes) {
+        inPlane_.push_back({p.plane, compileList(p.list, patchRows_), {}, p.list.entries()});
       }
     };
     if (rowReach_.empty()) {
@@ -781,6 +778,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     }
     // M / h^2, halved: the Hessian's factor in the cell's units
     const Real h2 = static_cast<Real>(0.5 * inv * inv);
+    rows.moments = moments;
     for (size_t e = 0; e < 6; ++e) {
       rows.m[e].resize(moments ? static_cast<size_t>(n) : 0);
       for (Index r = 0; moments && r < n; ++r)
@@ -985,12 +983,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       const Block local(this->local(leaf), points_, 9);
       if (isPlanar(leaf)) {
         // n . (W L) = W (n . L): a third of the product
-        const Vec3& n = planar_.normal[at(leaf)];
-        Eigen::Matrix<Real, Eigen::Dynamic, 3> ln(points_, 3);
-        for (int ch = 0; ch < 3; ++ch) {
-          ln.col(ch) = static_cast<Real>(n[0]) * local.col(3 * ch) + static_cast<Real>(n[1]) * local.col(3 * ch + 1) +
-                       static_cast<Real>(n[2]) * local.col(3 * ch + 2);
-        }
+        const Eigen::Matrix<Real, Eigen::Dynamic, 3> ln = normalDot(leaf, local);
         v.resize(rows, 9);
         if (flat_.flat(leaf)) {
           // Contracted along the flat axis once, then p^2 weights a row

@@ -124,8 +124,8 @@ struct MlfmmOptions {
   // turn it off to compare.
   bool zeroChunks = true;
   // With sourceMoments and flatLeaves: P2P from flat leaves by the in-plane
-  // kernel (kernel/p2p_flat.hpp), exact to the flat walls' rounding noise;
-  // tests turn it off to compare.
+  // kernel (kernel/p2p_in_plane.hpp), exact to the planar normals'
+  // tolerance; tests turn it off to compare.
   bool inPlaneP2p = true;
   // The sources are their triangles' centroids with second moments: every
   // pair takes the moment rule (FarRule::Moment; methods/form_factor_rule.hpp),

@@ -13,9 +13,10 @@
 // the apply then differs from the unpruned one by the order of its float
 // sums only.
 //
-// A leaf is the whole of a P2P tile (methods/fmm_passes.hpp: a list is
-// packed once per tile of kGatherTile rows, mlfmm's leaves hold at most
-// 256), so the pruned ranges cost the pair loop nothing but shorter runs.
+// A leaf is what a P2P tile packs (methods/fmm_passes.hpp: a list is
+// packed once per tile of kGatherTile = 256 rows, the whole of a leaf of
+// mlfmm's default size), so the pruned ranges cost the pair loop nothing
+// but shorter runs.
 // Finer row groups would drop more (scene A at N = 2e5, chunks of 16
 // sources: 16% of the P2P pairs for the whole leaf, 30% for groups of 16
 // rows, 36% for groups of 4; 51% of the pairs are zero), but the pair
@@ -34,8 +35,8 @@ constexpr Index kZeroChunk = 16;
 // In units of |d|_1 = |dx| + |dy| + |dz|. Float's a (and b) of one pair,
 // computed twice with different contractions from the same float
 // coordinates, differ by at most about 8 u |d|_1 (u = 6e-8: the rounded
-// differences d, then the three products and two sums); 1e-5 is ten times
-// that. Exactly zero pairs within the margin are kept, not lost.
+// differences d, then the three products and two sums); 1e-5 is about
+// twenty times that. Exactly zero pairs within the margin are kept, not lost.
 constexpr double kZeroChunkMargin = 1e-5;
 
 // What dropZeroChunks removed: chunks and the patch pairs in them (rows of

@@ -1,4 +1,4 @@
-// The in-plane P2P kernel (kernel/p2p_flat.hpp) against the general
+// The in-plane P2P kernel (kernel/p2p_in_plane.hpp) against the general
 // moment-rule kernel (p2pGather4Rule<true>) on sources in each coordinate
 // plane with either normal, and mlfmm with and without it on scene B.
 
@@ -11,8 +11,10 @@
 #include <string>
 
 #include "kernel/p2p.hpp"
-#include "kernel/p2p_flat.hpp"
+#include "kernel/p2p_in_plane.hpp"
 #include "kernel/triangle_quadrature.hpp"
+#include "methods/in_plane_lists.hpp"
+#include "methods/make_operator.hpp"
 #include "methods/mlfmm.hpp"
 #include "scene_fields.hpp"
 #include "small_tree_options.hpp"
@@ -129,6 +131,82 @@ TEST(InPlaneP2p, MlfmmWithAndWithoutOnSceneB) {
     const double rel = (y - y0).cwiseAbs().maxCoeff() / y0.cwiseAbs().maxCoeff();
     RecordProperty(isDouble ? "rel_double" : "rel_float", fmt::format("{:.3g}", rel));
     EXPECT_LT(rel, isDouble ? 1e-12 : 2e-6);
+  }
+}
+
+TEST(InPlaneP2p, SplitByPlaneRoutesOnlyAxisNormalFlatLeavesAndKeepsEveryEntryOnce) {
+  // Five nodes: flat on z with +z, flat on x with -x, flat on y by its
+  // coordinates but tilted 1e-3 (a leaf of one tilted patch), not flat,
+  // flat on z with -z; each of three targets lists some of them.
+  FlatLeaves flat;
+  flat.axis = {2, 0, 1, -1, 2};
+  flat.xi = {0.1, -0.2, 0.3, 0.0, 0.4};
+  PlanarNodes planar;
+  planar.planar = {1, 1, 1, 0, 1};
+  planar.normal = {Vec3(0, 0, 1), Vec3(-1, 0, 0), Vec3(1e-3, std::sqrt(1.0 - 1e-6), 0),
+                   Vec3(0, 0, 0), Vec3(0, 0, -1)};
+  InteractionList list;
+  list.source = {4, 0, 2, 1, 3, 0, 4, 3, 2, 1};
+  list.begin = {0, 5, 5, 10};  // targets 0 and 2 list five each, target 1 none
+  const InPlaneLists split = splitByPlane(list, flat, planar);
+  ASSERT_EQ(split.planes.size(), 3u);
+  // Kinds in order: (x, -), (z, +), (z, -)
+  EXPECT_EQ(split.planes[0].plane.axis, 0);
+  EXPECT_EQ(split.planes[0].plane.sign, -1.0);
+  EXPECT_EQ(split.planes[1].plane.axis, 2);
+  EXPECT_EQ(split.planes[1].plane.sign, 1.0);
+  EXPECT_EQ(split.planes[2].plane.axis, 2);
+  EXPECT_EQ(split.planes[2].plane.sign, -1.0);
+  EXPECT_EQ(std::vector<int>(split.general.of(0).begin(), split.general.of(0).end()),
+            (std::vector<int>{2, 3}));
+  EXPECT_EQ(std::vector<int>(split.general.of(2).begin(), split.general.of(2).end()),
+            (std::vector<int>{3, 2}));
+  for (int t = 0; t < 3; ++t) {
+    std::vector<int> all(split.general.of(t).begin(), split.general.of(t).end());
+    for (const InPlaneList& l : split.planes)
+      all.insert(all.end(), l.list.of(t).begin(), l.list.of(t).end());
+    std::vector<int> original(list.of(t).begin(), list.of(t).end());
+    std::sort(all.begin(), all.end());
+    std::sort(original.begin(), original.end());
+    EXPECT_EQ(all, original) << "target " << t;
+  }
+  EXPECT_EQ(std::vector<int>(split.planes[2].list.of(2).begin(), split.planes[2].list.of(2).end()),
+            (std::vector<int>{4}));
+}
+
+TEST(InPlaneP2p, AndZeroChunksOnTheBandCarriedPath) {
+  // mlfmm as makeOperator makes it under the default rule (the band
+  // carried: moment P2P inside every source's band edge, Eq. (2) beyond),
+  // with and without the in-plane kernel on B and the zero chunks on A, at
+  // 3000 with leaves of 64. The sums' order and the normals' tolerance
+  // only: measured at most 2.6e-15 (double) and 2.2e-7 (float) relative
+  // apart; bounds 1e-12 and 2e-6.
+  for (const char* file : {"b.json", "a.json"}) {
+    const bool b = std::string(file) == "b.json";
+    const Patches& p = cachedScene(file, 3000).patches;
+    const RgbField x = testField(p.size());
+    for (const Precision precision : {Precision::Double, Precision::Float}) {
+      const bool isDouble = precision == Precision::Double;
+      SCOPED_TRACE(std::string(file) + (isDouble ? ", double" : ", float"));
+      MethodOptions o;
+      o.method = "mlfmm";
+      o.precision = precision;
+      o.mlfmm = testing::smallTree(64);
+      auto with = makeOperator(o, p);
+      (b ? o.mlfmm.inPlaneP2p : o.mlfmm.zeroChunks) = false;
+      auto without = makeOperator(o, p);
+      const auto pw = with->parameters();
+      ASSERT_TRUE(pw["band_carried"].get<bool>());
+      EXPECT_GT(pw["lists"]["direct_p2p_entries_point"].get<Index>(), 0);
+      EXPECT_GT(b ? pw["lists"]["direct_p2p_entries_in_plane"].get<Index>()
+                  : pw["zero_chunks"]["patch_pairs"].get<Index>(),
+                0);
+      const RgbField y = applyOnce(*with, x), y0 = applyOnce(*without, x);
+      const double rel = (y - y0).cwiseAbs().maxCoeff() / y0.cwiseAbs().maxCoeff();
+      RecordProperty(std::string(b ? "b" : "a") + (isDouble ? "_rel_double" : "_rel_float"),
+                     fmt::format("{:.3g}", rel));
+      EXPECT_LT(rel, isDouble ? 1e-12 : 2e-6);
+    }
   }
 }
 

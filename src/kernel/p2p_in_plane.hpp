@@ -1,35 +1,21 @@
 #pragma once
 // P2P under the moment rule from sources in one coordinate plane x_K = c
-// (mlfmm's flat leaves, methods/flat_leaves.hpp: each of scene B's walls
-// but the bilinear one, and the light). Such a source's normal is
-// sign e_K and its second moment lies in the plane (M n_j = 0,
-// kernel/triangle_quadrature.hpp), so of the moment term's
-// v = -n_j . d, M d, d . M d and n_i . M d only the in-plane components
-// u < v remain: b = -sign d_K, three moment components a source instead of
-// six, and about a fifth fewer products a pair than p2pGather4Rule's.
-// The same terms as p2pGather4Rule<true> where the normal is exactly
-// sign e_K and M's out-of-plane components are exactly 0; a flat wall's
-// rounding noise (its normal's other components and M's, about 1e-16 of
-// the coordinates on scene B) moves a pair by about as much, far below
-// float's rounding.
+// with normal sign e_K (mlfmm's flat leaves whose normal is the axis',
+// methods/in_plane_lists.hpp: each of scene B's walls but the bilinear one,
+// and the light). A source's second moment lies in its plane (M n_j = 0,
+// kernel/triangle_quadrature.hpp), so of the moment term's v = -n_j . d,
+// M d, d . M d and n_i . M d only the in-plane components u < v remain:
+// b = -sign d_K, three moment components a source instead of six, and
+// about a fifth fewer products a pair than p2pGather4Rule's. The same
+// terms as p2pGather4Rule<true> where the normal is exactly sign e_K and
+// M's out-of-plane components exactly 0; a source whose normal is within
+// the planar tolerance (2e-9 a component) of sign e_K moves its pairs by
+// about that much relatively, far below float's rounding.
 
+#include "kernel/cube_axes.hpp"
 #include "kernel/p2p.hpp"
 
 namespace radfmm {
-
-// The in-plane axes of the plane x_K = c, in increasing order
-template <int K>
-struct InPlaneAxes {
-  static_assert(K >= 0 && K < 3);
-  static constexpr int u = K == 0 ? 1 : 0;
-  static constexpr int v = K == 2 ? 1 : 2;
-};
-
-// Index of (i, j) in a packed half moment (xx, xy, xz, yy, yz, zz)
-constexpr int packedMomentIndex(int i, int j) {
-  constexpr int index[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
-  return index[i][j];
-}
 
 // p2pGather4Rule<true>'s sums for sources in the plane x_K = c with normal
 // sign e_K: out[k][c] for receiver rows i[k] of t.
@@ -37,7 +23,8 @@ template <int K, typename Real>
 inline void p2pGather4InPlane(const PointCloud<Real>& t, const Index i[kGatherRows],
                               const PointCloud<Real>& s, const SourceWeights<Real>& w, Index j0,
                               Index j1, Real sign, Real out[kGatherRows][3]) {
-  constexpr int U = InPlaneAxes<K>::u, V = InPlaneAxes<K>::v;
+  static_assert(K >= 0 && K < 3);
+  constexpr int U = otherAxis(K, 0), V = otherAxis(K, 1);
   const Real* __restrict sx = s.x.data();
   const Real* __restrict sy = s.y.data();
   const Real* __restrict sz = s.z.data();
@@ -58,12 +45,12 @@ inline void p2pGather4InPlane(const PointCloud<Real>& t, const Index i[kGatherRo
   // and momentTerm compute them
   const auto pair = [&](int k, Index j) {
     const Real d[3] = {sx[j] - p[k][0], sy[j] - p[k][1], sz[j] - p[k][2]};
-    const Real r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    const Real rr = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     const Real a = q[k][0] * d[0] + q[k][1] * d[1] + q[k][2] * d[2];
     const Real b = -(sign * d[K]);
     const Real ca = a > Real(0) ? a : Real(0);
     const Real cb = b > Real(0) ? b : Real(0);
-    const Real inv = r2 > kCoincidentSquaredDistance<Real> ? Real(1) / r2 : Real(0);
+    const Real inv = rr > kCoincidentSquaredDistance<Real> ? Real(1) / rr : Real(0);
     const Real mu = muu[j] * d[U] + muv[j] * d[V];
     const Real mv = muv[j] * d[U] + mvv[j] * d[V];
     const Real dmd = d[U] * mu + d[V] * mv;
@@ -71,7 +58,7 @@ inline void p2pGather4InPlane(const PointCloud<Real>& t, const Index i[kGatherRo
     const Real trace = muu[j] + mvv[j];
     const Real g =
         (b * inv) * (inv * inv) * (a * (Real(12) * dmd * inv - Real(2) * trace) - Real(4) * nmd);
-    const Real ramp = momentRamp(r2 * invSize2[j]);
+    const Real ramp = momentRamp(rr * invSize2[j]);
     return (ca * inv) * (cb * inv) + ramp * ((a > Real(0) && b > Real(0)) ? g : Real(0));
   };
   // The reduction as p2pGather4Rule's, written out again: passed to a shared
