@@ -370,15 +370,13 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     j["setup_stages"] = setup;
     j["summary"] = fmt::format(
         "mlfmm tree: {} normal classes, {} levels, {} nodes, {} leaves (leaf size {}, largest {}); "
-        "lists: {} M2L, {} M2P, {} P2L, {} P2P entries; patch pairs: {:.2f}% zero ({:.2f}% by "
-        "shape, "
-        "{} node pairs, {} of them mixed by their bounds), {:.2f}% facing far field "
-        "(order {}), {:.3f}% direct ({:.1f} per patch, {:.1f} of them mixed, {:.1f} in zero "
-        "chunks); mixed pairs admitted "
-        "(--mixed-tol {:g}): {:.3f}% dropped, {:.3f}% far field; {} mixed node pairs screened, {} "
-        "admitted "
-        "on their bounds, {} checked exactly ({:.1f} pairs per patch of a cap of {:.0f}), {} "
-        "refused by the cap",
+        "lists: {} M2L, {} M2P, {} P2L, {} P2P entries; patch pairs: {:.2f}% zero "
+        "({:.2f}% by shape, {} node pairs, {} of them mixed by their bounds), "
+        "{:.2f}% facing far field (order {}), {:.3f}% direct ({:.1f} per patch, "
+        "{:.1f} of them mixed, {:.1f} in zero chunks); mixed pairs admitted (--mixed-tol {:g}): "
+        "{:.3f}% dropped, {:.3f}% far field; {} mixed node pairs screened, {} admitted on their "
+        "bounds, {} checked exactly ({:.1f} pairs per patch of a cap of {:.0f}), {} refused by "
+        "the cap",
         split_.roots.size(), split_.depth + 1, t.nodes(), t.leaves.size(), options_.leafSize,
         largestLeaf, lists_.far.entries(), lists_.m2p.entries(), lists_.p2l.entries(),
         lists_.direct.entries(), 100 * share(lists_.zeroPairs), 100 * share(lists_.shapeZeroPairs),
@@ -781,8 +779,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
     rows.moments = moments;
     for (size_t e = 0; e < 6; ++e) {
       rows.m[e].resize(moments ? static_cast<size_t>(n) : 0);
-      for (Index r = 0; moments && r < n; ++r)
+      for (Index r = 0; moments && r < n; ++r) {
         rows.m[e][static_cast<size_t>(r)] = h2 * cloud_.moment[e][static_cast<size_t>(r0 + r)];
+      }
     }
     leafRowWeights(basis_, rows, flat_.flat(leaf) ? flat_.axis[u] : -1, axes, out);
   }
@@ -802,8 +801,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
         bool planar = isPlanar(node);
         for (int c = c0; planar && c < c1; ++c) planar = isPlanar(c);
         if (!planar) {
-          for (int c = c0; c < c1; ++c)
+          for (int c = c0; c < c1; ++c) {
             parent.noalias() += m2m_[at(octant_[at(c)])] * Block(multipole(c), points_, 9);
+          }
           continue;
         }
         // A planar node's multipole is n (x) m (as P2M makes it), its
@@ -811,8 +811,9 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
         // the product (exact to the normals' tolerance)
         Eigen::Matrix<Real, Eigen::Dynamic, 3> m =
             Eigen::Matrix<Real, Eigen::Dynamic, 3>::Zero(points_, 3);
-        for (int c = c0; c < c1; ++c)
+        for (int c = c0; c < c1; ++c) {
           m.noalias() += m2m_[at(octant_[at(c)])] * normalDot(c, Block(multipole(c), points_, 9));
+        }
         const Vec3& n = planar_.normal[at(node)];
         for (int ch = 0; ch < 3; ++ch) {
           for (int d = 0; d < 3; ++d) parent.col(3 * ch + d) = static_cast<Real>(n[d]) * m.col(ch);
