@@ -195,8 +195,9 @@ void gatherRanges(const PointCloud<Real>& targets, Index r0, Index r1,
                   const Ranges& ranges, Out&& out, SourcePlane plane = {}) {
   if (ranges.empty()) return;
   if (ranges.size() == 1 || r1 - r0 < kPackRows) {
-    for (const auto& [first, last] : ranges)
+    for (const auto& [first, last] : ranges) {
       gatherRun(targets, r0, r1, sources, w, first, last, out, plane);
+    }
     return;
   }
   PackedSources<Real>& packed = threadPackedSources<Real>();

@@ -30,8 +30,8 @@ void leafRowWeights(const ChebyshevBasis& basis, const LeafRows<Real>& rows, int
   for (int k = 0; k < 3; ++k) {
     Real* base = scratch.data() + 3 * static_cast<size_t>(k) * block;
     ax[k] = {base, base + block, base + 2 * block, n};
-    if (k == flatAxis)
-      continue;  // the shared coordinate's weights are expandFlat's and contractFlat's
+    // The shared coordinate's weights are expandFlat's and contractFlat's
+    if (k == flatAxis) continue;
     basis.weightsOfPoints(rows.xi[static_cast<size_t>(k)].data(), n, n, ax[k].w,
                           moments ? ax[k].d : nullptr, moments ? ax[k].dd : nullptr);
   }
@@ -40,6 +40,8 @@ void leafRowWeights(const ChebyshevBasis& basis, const LeafRows<Real>& rows, int
   };
   if (flatAxis >= 0) {
     const int k = flatAxis, u = otherAxis(k, 0), v = otherAxis(k, 1);
+    const Real* __restrict muu = m(u, u), * __restrict mvv = m(v, v), * __restrict muv = m(u, v);
+    const Real* __restrict mkk = m(k, k), * __restrict muk = m(u, k), * __restrict mvk = m(v, k);
     out.resize(n, moments ? 3 * q : q);
     for (int au = 0; au < p; ++au) {
       for (int av = 0; av < p; ++av) {
@@ -56,8 +58,6 @@ void leafRowWeights(const ChebyshevBasis& basis, const LeafRows<Real>& rows, int
         const Real* __restrict ddu = ax[u].ddAt(au);
         const Real* __restrict dv = ax[v].dAt(av);
         const Real* __restrict ddv = ax[v].ddAt(av);
-        const Real* __restrict muu = m(u, u), * __restrict mvv = m(v, v), * __restrict muv = m(u, v);
-        const Real* __restrict mkk = m(k, k), * __restrict muk = m(u, k), * __restrict mvk = m(v, k);
         Real* __restrict b = out.col(q + e).data();
         Real* __restrict c = out.col(2 * q + e).data();
 #pragma omp simd
@@ -72,6 +72,12 @@ void leafRowWeights(const ChebyshevBasis& basis, const LeafRows<Real>& rows, int
     return;
   }
   out.resize(n, basis.points());
+  const Real* __restrict m0 = m(0, 0), * __restrict m1 = m(0, 1), * __restrict m2 = m(0, 2);
+  const Real* __restrict m3 = m(1, 1), * __restrict m4 = m(1, 2), * __restrict m5 = m(2, 2);
+  // With moments: cubeWeights' (ax, ay) factors a, b, c, per row
+  Real* __restrict fa = moments ? scratch.data() + 9 * block : nullptr;
+  Real* __restrict fb = moments ? fa + n : nullptr;
+  Real* __restrict fc = moments ? fb + n : nullptr;
   for (int i = 0; i < p; ++i) {
     for (int j = 0; j < p; ++j) {
       const Real* __restrict wx = ax[0].wAt(i);
@@ -89,12 +95,6 @@ void leafRowWeights(const ChebyshevBasis& basis, const LeafRows<Real>& rows, int
       const Real* __restrict ddx = ax[0].ddAt(i);
       const Real* __restrict dy = ax[1].dAt(j);
       const Real* __restrict ddy = ax[1].ddAt(j);
-      const Real *__restrict m0 = rows.m[0].data(), *__restrict m1 = rows.m[1].data(), *__restrict m2 = rows.m[2].data();
-      const Real *__restrict m3 = rows.m[3].data(), *__restrict m4 = rows.m[4].data(), *__restrict m5 = rows.m[5].data();
-      Real* __restrict fa =
-          scratch.data() + 9 * block;  // cubeWeights' (ax, ay) factors a, b, c, per row
-      Real* __restrict fb = fa + n;
-      Real* __restrict fc = fb + n;
 #pragma omp simd
       for (Index r = 0; r < n; ++r) {
         fa[r] = wx[r] * wy[r] + m0[r] * ddx[r] * wy[r] + m3[r] * wx[r] * ddy[r] +

@@ -692,10 +692,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
         } else {
           m.noalias() = w.transpose() * q.leftCols(3);
         }
-        const Vec3& n = planar_.normal[at(leaf)];
-        for (int ch = 0; ch < 3; ++ch) {
-          for (int d = 0; d < 3; ++d) to.col(3 * ch + d) = static_cast<Real>(n[d]) * m.col(ch);
-        }
+        to = normalOuter(leaf, m);
         return;
       }
       for (Index r = 0; r < rows; ++r) {
@@ -722,6 +719,18 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
       out.col(ch) = static_cast<Real>(n[0]) * block.col(3 * ch) +
                     static_cast<Real>(n[1]) * block.col(3 * ch + 1) +
                     static_cast<Real>(n[2]) * block.col(3 * ch + 2);
+    }
+    return out;
+  }
+
+  // n (x) m: the 9 columns (channel x component) n_d m_ch of a planar
+  // node's normal n and values m (P by 3), normalDot's other way
+  Eigen::Matrix<Real, Eigen::Dynamic, 9> normalOuter(
+      int node, const Eigen::Matrix<Real, Eigen::Dynamic, 3>& m) const {
+    const Vec3& n = planar_.normal[at(node)];
+    Eigen::Matrix<Real, Eigen::Dynamic, 9> out(points_, 9);
+    for (int ch = 0; ch < 3; ++ch) {
+      for (int d = 0; d < 3; ++d) out.col(3 * ch + d) = static_cast<Real>(n[d]) * m.col(ch);
     }
     return out;
   }
@@ -814,10 +823,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
         for (int c = c0; c < c1; ++c) {
           m.noalias() += m2m_[at(octant_[at(c)])] * normalDot(c, Block(multipole(c), points_, 9));
         }
-        const Vec3& n = planar_.normal[at(node)];
-        for (int ch = 0; ch < 3; ++ch) {
-          for (int d = 0; d < 3; ++d) parent.col(3 * ch + d) = static_cast<Real>(n[d]) * m.col(ch);
-        }
+        parent = normalOuter(node, m);
       }
     }
   }
@@ -967,10 +973,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
         // it takes n (x) (L2L of n . L): a third of the product
         const Eigen::Matrix<Real, Eigen::Dynamic, 3> l =
             m2m_[at(octant_[at(node)])].transpose() * normalDot(node, parent);
-        const Vec3& n = planar_.normal[at(node)];
-        for (int ch = 0; ch < 3; ++ch) {
-          for (int d = 0; d < 3; ++d) to.col(3 * ch + d) += static_cast<Real>(n[d]) * l.col(ch);
-        }
+        to += normalOuter(node, l);
       }
     }
   }
