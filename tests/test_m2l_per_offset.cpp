@@ -82,6 +82,52 @@ MlfmmOptions perOffset(int taskEntries) {
   return o;
 }
 
+TEST(M2lLowRank, GramTruncationMeetsTheBoundAtTheDefaultTolerance) {
+  // At tol >= 1e-6 the sketch is truncated from the eigenpairs of B B^T and
+  // its residual taken from |K|_F^2 - |B|_F^2 (m2l_low_rank.cpp). On tensor
+  // keys (375 x 375) and planar ones (125 rows or columns, first sketch 24
+  // as m2l_per_offset.cpp's), at 1e-5 (the default) and 1e-6: the bound
+  // |K - L R|_2 <= 1.5 tol s_0 (a guarantee, asserted as it stands; the
+  // squaring adds ~1.5e-8 s_0 at most, a hundredth of 1e-6 s_0), the
+  // columns of L orthonormal (Q U_r, both orthonormal: 1e-12 for rounding
+  // of a 375-row product), and the rank within one of the SVD's count (a
+  // singular value within eps / tol^2 of the cut may fall either way).
+  const ChebyshevBasis basis(5);
+  const UnitAxes<double> axes(basis);
+  const UnitGrid<double> grid = axes.view();
+  const Vec3 up(0, 0, 1), side(1, 0, 0);
+  struct Key {
+    Vec3 offset;
+    const Vec3* target;
+    const Vec3* source;
+    Eigen::Index first;
+  };
+  const Vec3 down(0, 0, -1);
+  for (const Key& key : {Key{{6, 2, 0}, nullptr, nullptr, 64}, Key{{5, 4, 3}, nullptr, nullptr, 64},
+                         Key{{9, -5, 7}, nullptr, nullptr, 64}, Key{{2, 1, 6}, &up, &down, 24},
+                         Key{{4, 2, 6}, &up, &down, 24}, Key{{6, 0, 3}, &side, &up, 24},
+                         Key{{0, 8, 5}, &side, nullptr, 24}, Key{{4, 2, 8}, nullptr, &up, 24}}) {
+    const Eigen::MatrixXd k = m2lMatrix(grid, key.offset, 1.0, 1.0, key.target, key.source);
+    const Eigen::VectorXd s = Eigen::BDCSVD<Eigen::MatrixXd>(k).singularValues();
+    for (const double tol : {1e-5, 1e-6}) {
+      SCOPED_TRACE(::testing::Message()
+                   << key.offset.transpose() << " planar " << (key.target != nullptr) << "/"
+                   << (key.source != nullptr) << " tol " << tol);
+      const LowRank f = lowRank(k, tol, 3, key.first);
+      ASSERT_EQ(f.left.cols(), f.right.rows());
+      EXPECT_LT(f.samples, std::min(k.rows(), k.cols())) << "the sketch, not the full SVD";
+      EXPECT_LE(spectral(k - f.left * f.right), 1.5 * tol * s[0]);
+      const Eigen::MatrixXd gram = f.left.transpose() * f.left;
+      EXPECT_LE((gram - Eigen::MatrixXd::Identity(gram.rows(), gram.cols())).cwiseAbs().maxCoeff(),
+                1e-12);
+      Eigen::Index exact = 0;
+      while (exact < s.size() && s[exact] > tol * s[0]) ++exact;
+      EXPECT_LE(f.left.cols(), exact + 1);
+      EXPECT_GE(f.left.cols(), exact - 1);
+    }
+  }
+}
+
 TEST(M2lLowRank, MeetsItsBoundWhereEigensDivideAndConquerSvdDoesNot) {
   // A planar key (methods/planar_nodes.hpp) found by a search over offsets
   // and axis normals at order 3: P x P = 27 x 27, whose BDCSVD (Eigen 3.4)

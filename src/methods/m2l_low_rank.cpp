@@ -1,8 +1,8 @@
 #include "methods/m2l_low_rank.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 #include <Eigen/SVD>
-
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -44,6 +44,46 @@ void truncate(const Eigen::MatrixXd& basis, const Svd& svd, double tolerance, Lo
   out.right = svd.matrixV().leftCols(rank).transpose();
 }
 
+// B = Q^T K (l x n, l small) truncated from the eigenpairs of its Gram
+// matrix, B B^T = U S^2 U^T (l x l): L = Q U_r, R = U_r^T B, the product
+// Q U_r S_r V_r^T that B's SVD gives, without the SVD (its
+// bidiagonalisation of the wide B was half of scene B's M2L setup at 1e6,
+// 1.3 of 2.6 thread-seconds). Squaring resolves s_i^2 to about eps s_0^2, so
+// a kept s_i > tol s_0 has s_i^2 to eps / tol^2 relative (2e-4 at tol =
+// kGramTolerance) and |B - U_r U_r^T B|_2 <= s_r+1 + ~sqrt(eps) s_0 (1.5e-8
+// s_0, a hundredth of tol s_0 or less). Returns sqrt of the largest eigenvalue, s_0.
+constexpr double kGramTolerance = 1e-6;
+
+double truncateByGram(const Eigen::MatrixXd& q, const Eigen::MatrixXd& b, double tolerance,
+                      LowRank& out) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(b * b.transpose());
+  const Eigen::VectorXd& lambda = eig.eigenvalues();  // ascending
+  const Eigen::Index l = lambda.size();
+  const double top = std::max(lambda[l - 1], 0.0), floor = tolerance * tolerance * top;
+  Eigen::Index rank = 0;
+  while (rank < l && lambda[l - 1 - rank] > floor) ++rank;
+  const Eigen::MatrixXd u = eig.eigenvectors().rightCols(rank).rowwise().reverse();  // s descending
+  out.left = q * u;
+  out.right = u.transpose() * b;
+  return std::sqrt(top);
+}
+
+// |K - Q B|_F for B = Q^T K and Q orthonormal: sqrt(|K|_F^2 - |B|_F^2),
+// which costs no product. The difference's rounding is below
+// kNormMargin |K|_F^2 (each squared norm sums its up to 375^2 terms in
+// eight lanes, 2e-12 relative at most); where it could change the test
+// against `threshold`, the product itself decides.
+constexpr double kNormMargin = 5e-12;
+
+double sketchResidual(const Eigen::MatrixXd& k, double kSquared, const Eigen::MatrixXd& q,
+                      const Eigen::MatrixXd& b, double threshold) {
+  const double difference = kSquared - b.squaredNorm(), margin = kNormMargin * kSquared;
+  const double t2 = threshold * threshold;
+  if (difference + margin < t2 || difference - margin > t2)
+    return std::sqrt(std::max(difference, 0.0));
+  return (k - q * b).norm();
+}
+
 // A lower bound on s_0(B): the Rayleigh quotient of B B^T (l x l) after a
 // few power steps (any vector's quotient is below the largest eigenvalue),
 // so that the residual check is never looser than with the exact s_0.
@@ -69,6 +109,7 @@ LowRank lowRank(const Eigen::MatrixXd& k, double tolerance, std::uint64_t seed, 
   std::mt19937_64 random(seed);
   Eigen::MatrixXd signs(n, 0);
   LowRank out;
+  const double kSquared = k.squaredNorm();
   // Samples doubled while below half of full: beyond, the full SVD costs
   // about as much as the sketch and its checks
   for (Eigen::Index l = std::min(std::max<Eigen::Index>(firstSamples, 1), full); 2 * l <= full; l *= 2) {
@@ -81,13 +122,19 @@ LowRank lowRank(const Eigen::MatrixXd& k, double tolerance, std::uint64_t seed, 
     const Eigen::HouseholderQR<Eigen::MatrixXd> qr(k * signs);
     const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(m, l);
     const Eigen::MatrixXd b = q.transpose() * k;
-    const double s0 = largestSingularValueBelow(b);
-    const double residual = (k - q * b).norm();  // Frobenius: bounds the spectral norm
-    if (!(residual <= 0.5 * tolerance * s0)) continue;
+    const double threshold = 0.5 * tolerance * largestSingularValueBelow(b);
+    const double residual =
+        sketchResidual(k, kSquared, q, b, threshold);  // Frobenius: bounds the spectral norm
+    if (!(residual <= threshold)) continue;
+    out.samples = l;
+    if (tolerance >= kGramTolerance) {
+      const double s0 = truncateByGram(q, b, tolerance, out);
+      out.residual = s0 > 0.0 ? residual / s0 : 0.0;
+      return out;
+    }
     const Svd svd(b, tolerance);
     out.jacobi = svd.fellBack;
     truncate(q, svd, tolerance, out);
-    out.samples = l;
     out.residual = residual / svd.singularValues()[0];
     return out;
   }

@@ -11,7 +11,10 @@
 //
 // so |K - L R|_2 <= |E|_F + s_r+1(B) <= 1.5 tol s_0 (s_0 of B, which
 // approximates K's largest singular value from below; the check uses a
-// lower bound on it). Most of scene B's M2L keys at order 5 (K 375 x 375)
+// lower bound on it). For tol >= 1e-6, U and S come from the eigenpairs of
+// B B^T instead, L = Q U_r, R = U_r^T B (the same product, at a tenth of the
+// SVD's cost), and |E|_F from |K|_F^2 - |B|_F^2 where its rounding cannot
+// change the test (m2l_low_rank.cpp). Most of scene B's M2L keys at order 5 (K 375 x 375)
 // have rank ~41-45 at 1e-7: l = 64 samples cost ~7 ms against a full SVD's
 // 55 ms (1 thread); the nearest keys (rank 120-150) reach the full SVD
 // (when 2 l would exceed min(m, n): the same bound, exactly).
