@@ -21,6 +21,7 @@
 #include "methods/mlfmm.hpp"
 #include "methods/near_band.hpp"
 #include "methods/near_field_correction.hpp"
+#include "methods/zero_by_shape.hpp"
 #include "scene_fields.hpp"
 #include "small_tree_options.hpp"
 #include "visibility/shape_facing.hpp"
@@ -130,6 +131,66 @@ struct MlfmmCase {
   const char* file;
   double maxRel;  // against direct: test_mlfmm.cpp's measured bound at order 5
 };
+
+TEST(ZeroByShape, NodesOfSeveralShapesAreZeroWhenNoShapeOfOneMayFaceOneOfTheOther) {
+  // Hand-built nodes over B's rows sorted by shape (zeroByShape reads only
+  // the rows' ranges and order): the ceiling and the light together, as
+  // they share mlfmm's nodes (the light is 0.8 mm below the ceiling), each
+  // alone, the floor with the ceiling, the red wall alone, with the light
+  // and with the ceiling. A pair is zero
+  // exactly when every shape pair across it cannot face (the definition,
+  // brute force over every patch pair), and the ceiling-and-light node is
+  // one the one-shape rule could not prove.
+  const GeneratedScene& b = cachedScene("b.json", 3000);
+  const Patches& p = b.patches;
+  const int ceiling = shapeIndex(b, "ceiling"), light = shapeIndex(b, "light");
+  const int floor = shapeIndex(b, "floor"), red = shapeIndex(b, "left (red)");
+  BoxTree t;
+  const auto add = [&](std::initializer_list<int> shapes) {
+    t.patchBegin.push_back(static_cast<Index>(t.order.size()));
+    for (int shape : shapes) {
+      for (Index i = 0; i < p.size(); ++i) {
+        if (p.shape[static_cast<size_t>(i)] == shape) t.order.push_back(i);
+      }
+    }
+    t.patchEnd.push_back(static_cast<Index>(t.order.size()));
+    t.centre.emplace_back(Vec3::Zero());
+  };
+  add({ceiling, light});
+  add({ceiling});
+  add({light});
+  add({floor, ceiling});
+  add({red});
+  add({light, red});
+  add({ceiling, red});  // its first shape cannot face the light, its second can
+  const ShapeFacing facing = shapeFacing(p);
+  const ZeroByShape z = zeroByShape(t, p, facing);
+  ASSERT_FALSE(z.nodeShapes.empty()) << "6 shapes: masks";
+  EXPECT_EQ(z.nodeShape[0], kSeveralShapes);
+  EXPECT_TRUE(z.zero(0, 0)) << "ceiling and light with themselves";
+  EXPECT_FALSE(facing.cannotFace(z.nodeShape[0], z.nodeShape[0]))
+      << "what the one-shape rule alone says";
+  EXPECT_FALSE(z.zero(3, 3)) << "the floor faces the ceiling";
+  EXPECT_FALSE(z.zero(4, 4)) << "the red wall is not planar";
+  EXPECT_FALSE(z.zero(6, 2)) << "the red wall faces the light";
+  int proved = 0;
+  for (int u = 0; u < t.nodes(); ++u) {
+    for (int v = 0; v < t.nodes(); ++v) {
+      bool never = true;
+      for (Index r = t.patchBegin[static_cast<size_t>(u)];
+           r < t.patchEnd[static_cast<size_t>(u)] && never; ++r) {
+        for (Index q = t.patchBegin[static_cast<size_t>(v)];
+             q < t.patchEnd[static_cast<size_t>(v)] && never; ++q) {
+          never = facing.cannotFace(p.shape[static_cast<size_t>(t.order[static_cast<size_t>(r)])],
+                                    p.shape[static_cast<size_t>(t.order[static_cast<size_t>(q)])]);
+        }
+      }
+      EXPECT_EQ(z.zero(u, v), never) << u << " <- " << v;
+      proved += never;
+    }
+  }
+  EXPECT_EQ(proved, 9) << "the ceiling and light nodes (0-2) with each other";
+}
 
 TEST(ZeroByShape, MlfmmDropsThemAndStillMatchesDirect) {
   // mlfmm with and without the rule, in double, mixed pairs refined
