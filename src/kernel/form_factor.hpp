@@ -25,8 +25,8 @@ constexpr Real kCoincidentSquaredDistance = Real(1e-30);
 // in float for any pair of distinct centres in the kernel frame; branch-free
 // so that it vectorises inside `#pragma omp simd` loops.
 template <typename Real>
-inline Real pointKernel(Real dx, Real dy, Real dz, Real nix, Real niy, Real niz, Real njx, Real njy,
-                        Real njz) {
+[[gnu::always_inline]] inline Real pointKernel(Real dx, Real dy, Real dz, Real nix, Real niy,
+                                               Real niz, Real njx, Real njy, Real njz) {
   const Real r2 = dx * dx + dy * dy + dz * dz;
   const Real a = nix * dx + niy * dy + niz * dz;     // receiver faces the source: a > 0
   const Real b = -(njx * dx + njy * dy + njz * dz);  // source faces the receiver: b > 0

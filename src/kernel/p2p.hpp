@@ -58,10 +58,13 @@ struct MomentArrays {
 
 // The moment rule's term of source j (1/2 H : M, kernel/triangle_quadrature's
 // momentCorrection) times its ramp (momentRamp), for pair loops whose
-// sources have moments.
+// sources have moments. Always inlined: a pair loop that calls it does not
+// vectorise (GCC's inliner left it out of line once mlfmm's passes moved
+// to their own file, and B's P2P at 1e6 went from 0.20 to 1.96 s).
 template <typename Real>
-inline Real momentTerm(Real dx, Real dy, Real dz, Real nix, Real niy, Real niz, Real njx, Real njy, Real njz,
-                       const MomentArrays<Real>& m, Index j) {
+[[gnu::always_inline]] inline Real momentTerm(Real dx, Real dy, Real dz, Real nix, Real niy,
+                                              Real niz, Real njx, Real njy, Real njz,
+                                              const MomentArrays<Real>& m, Index j) {
   const Real ramp = momentRamp((dx * dx + dy * dy + dz * dz) * m.invSize2[j]);
   return ramp * momentCorrection(dx, dy, dz, nix, niy, niz, njx, njy, njz, m.xx[j], m.xy[j], m.xz[j], m.yy[j],
                                  m.yz[j], m.zz[j], m.xx[j] + m.yy[j] + m.zz[j]);

@@ -43,7 +43,7 @@ inline void p2pGather4InPlane(const PointCloud<Real>& t, const Index i[kGatherRo
   }
   // One pair: Eq. (2)'s kernel plus the ramped moment term, as pointKernel
   // and momentTerm compute them
-  const auto pair = [&](int k, Index j) {
+  const auto pair = [&](int k, Index j) __attribute__((always_inline)) {
     const Real d[3] = {sx[j] - p[k][0], sy[j] - p[k][1], sz[j] - p[k][2]};
     const Real rr = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
     const Real a = q[k][0] * d[0] + q[k][1] * d[1] + q[k][2] * d[2];

@@ -101,9 +101,10 @@ inline void secondMoment(const double v[9], double m[6], double& trace) {
 // <= 0 at the centroid, or coincident centres); branch-free so that it
 // vectorises inside `#pragma omp simd` loops.
 template <typename Real>
-inline Real momentCorrection(Real dx, Real dy, Real dz, Real nix, Real niy, Real niz, Real njx,
-                             Real njy, Real njz, Real mxx, Real mxy, Real mxz, Real myy, Real myz,
-                             Real mzz, Real trace) {
+[[gnu::always_inline]] inline Real momentCorrection(Real dx, Real dy, Real dz, Real nix, Real niy,
+                                                    Real niz, Real njx, Real njy, Real njz,
+                                                    Real mxx, Real mxy, Real mxz, Real myy,
+                                                    Real myz, Real mzz, Real trace) {
   const Real r2 = dx * dx + dy * dy + dz * dz;
   const Real u = nix * dx + niy * dy + niz * dz;
   const Real v = -(njx * dx + njy * dy + njz * dz);
@@ -130,7 +131,7 @@ inline Real momentCorrection(Real dx, Real dy, Real dz, Real nix, Real niy, Real
 constexpr double kMomentRampInner = 0.5;
 constexpr double kMomentRampOuter = 1.0;
 template <typename Real>
-inline Real momentRamp(Real q) {
+[[gnu::always_inline]] inline Real momentRamp(Real q) {
   constexpr double inner2 = kMomentRampInner * kMomentRampInner, outer2 = kMomentRampOuter * kMomentRampOuter;
   constexpr Real a = static_cast<Real>(1.0 / (outer2 - inner2)), b = static_cast<Real>(inner2 / (outer2 - inner2));
   const Real w = q * a - b;
