@@ -83,15 +83,16 @@ MlfmmOptions perOffset(int taskEntries) {
 }
 
 TEST(M2lLowRank, GramTruncationMeetsTheBoundAtTheDefaultTolerance) {
-  // At tol >= 1e-6 the sketch is truncated from the eigenpairs of B B^T and
+  // At tol >= 1e-5 the sketch is truncated from the eigenpairs of B B^T and
   // its residual taken from |K|_F^2 - |B|_F^2 (m2l_low_rank.cpp). On tensor
   // keys (375 x 375) and planar ones (125 rows or columns, first sketch 24
-  // as m2l_per_offset.cpp's), at 1e-5 (the default) and 1e-6: the bound
-  // |K - L R|_2 <= 1.5 tol s_0 (a guarantee, asserted as it stands; the
-  // squaring adds ~1.5e-8 s_0 at most, a hundredth of 1e-6 s_0), the
+  // as m2l_per_offset.cpp's), at 1e-5 (the default) and 1e-4: the bound
+  // |K - L R|_2 <= 1.5 tol s_0 (a guarantee, the cut lowered by the Gram
+  // matrix's rounding; asserted as it stands), the
   // columns of L orthonormal (Q U_r, both orthonormal: 1e-12 for rounding
-  // of a 375-row product), and the rank within one of the SVD's count (a
-  // singular value within eps / tol^2 of the cut may fall either way).
+  // of a 375-row product), and the rank within one of the SVD's count (the
+  // sketch's s_i approximate K's from below, and a singular value within the
+  // Gram matrix's rounding of the cut may fall either way).
   const ChebyshevBasis basis(5);
   const UnitAxes<double> axes(basis);
   const UnitGrid<double> grid = axes.view();
@@ -109,7 +110,7 @@ TEST(M2lLowRank, GramTruncationMeetsTheBoundAtTheDefaultTolerance) {
                          Key{{0, 8, 5}, &side, nullptr, 24}, Key{{4, 2, 8}, nullptr, &up, 24}}) {
     const Eigen::MatrixXd k = m2lMatrix(grid, key.offset, 1.0, 1.0, key.target, key.source);
     const Eigen::VectorXd s = Eigen::BDCSVD<Eigen::MatrixXd>(k).singularValues();
-    for (const double tol : {1e-5, 1e-6}) {
+    for (const double tol : {1e-5, 1e-4}) {
       SCOPED_TRACE(::testing::Message()
                    << key.offset.transpose() << " planar " << (key.target != nullptr) << "/"
                    << (key.source != nullptr) << " tol " << tol);

@@ -190,6 +190,12 @@ TEST(ZeroByShape, NodesOfSeveralShapesAreZeroWhenNoShapeOfOneMayFaceOneOfTheOthe
     }
   }
   EXPECT_EQ(proved, 9) << "the ceiling and light nodes (0-2) with each other";
+  // A shape the proof does not know (from other patches' ShapeFacing) proves nothing
+  Patches q = p;
+  q.shape[static_cast<size_t>(t.order[static_cast<size_t>(t.patchBegin[1])])] = facing.shapes;
+  const ZeroByShape unknown = zeroByShape(t, q, facing);
+  EXPECT_FALSE(unknown.zero(1, 1)) << "a ceiling node holding an unknown shape";
+  EXPECT_TRUE(unknown.zero(2, 2)) << "the light node, untouched";
 }
 
 TEST(ZeroByShape, MlfmmDropsThemAndStillMatchesDirect) {

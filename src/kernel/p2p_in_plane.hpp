@@ -42,7 +42,9 @@ inline void p2pGather4InPlane(const PointCloud<Real>& t, const Index i[kGatherRo
     q[k][0] = t.nx[r], q[k][1] = t.ny[r], q[k][2] = t.nz[r];
   }
   // One pair: Eq. (2)'s kernel plus the ramped moment term, as pointKernel
-  // and momentTerm compute them
+  // and momentTerm compute them. Always inlined, as they are (kernel/p2p.hpp;
+  // GNU's attribute: a [[...]] one after the parameters would apply to the
+  // lambda's type, and GCC ignores it there)
   const auto pair = [&](int k, Index j) __attribute__((always_inline)) {
     const Real d[3] = {sx[j] - p[k][0], sy[j] - p[k][1], sz[j] - p[k][2]};
     const Real rr = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];

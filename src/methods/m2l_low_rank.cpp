@@ -5,6 +5,7 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 
 namespace radfmm {
@@ -48,18 +49,26 @@ void truncate(const Eigen::MatrixXd& basis, const Svd& svd, double tolerance, Lo
 // matrix, B B^T = U S^2 U^T (l x l): L = Q U_r, R = U_r^T B, the product
 // Q U_r S_r V_r^T that B's SVD gives, without the SVD (its
 // bidiagonalisation of the wide B was half of scene B's M2L setup at 1e6,
-// 1.3 of 2.6 thread-seconds). Squaring resolves s_i^2 to about eps s_0^2, so
-// a kept s_i > tol s_0 has s_i^2 to eps / tol^2 relative (2e-4 at tol =
-// kGramTolerance) and |B - U_r U_r^T B|_2 <= s_r+1 + ~sqrt(eps) s_0 (1.5e-8
-// s_0, a hundredth of tol s_0 or less). Returns sqrt of the largest eigenvalue, s_0.
-constexpr double kGramTolerance = 1e-6;
+// 1.3 of 2.6 thread-seconds). The computed Gram matrix and its eigenvalues
+// are off by at most about (n + l) eps |B|_F^2 (the products' rounding and
+// the solver's backward error), so the cut is lowered by
+// kGramRounding (n + l) |B|_F^2, twice that: every discarded eigenvalue of
+// the exact B B^T is then below tol^2 s_0^2, and |B - U_r U_r^T B|_2 <= tol
+// s_0 as with the SVD's cut. Squaring resolves s_i^2 to that rounding only,
+// so a kept s_i > tol s_0 is known to (n + l) eps |B|_F^2 / (tol s_0)^2
+// relative, and the cut is lowered by about that: 1e-3 at tol =
+// kGramTolerance (the default) and |B|_F^2 ~ 1.5 s_0^2, 7% at 1e-6 (a rank
+// or two more). Below it, the SVD. Returns sqrt of the largest eigenvalue, s_0.
+constexpr double kGramTolerance = 1e-5;
+constexpr double kGramRounding = 2.0 * std::numeric_limits<double>::epsilon();
 
 double truncateByGram(const Eigen::MatrixXd& q, const Eigen::MatrixXd& b, double tolerance,
                       LowRank& out) {
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(b * b.transpose());
   const Eigen::VectorXd& lambda = eig.eigenvalues();  // ascending
   const Eigen::Index l = lambda.size();
-  const double top = std::max(lambda[l - 1], 0.0), floor = tolerance * tolerance * top;
+  const double rounding = kGramRounding * static_cast<double>(b.cols() + l) * b.squaredNorm();
+  const double top = std::max(lambda[l - 1], 0.0), floor = tolerance * tolerance * top - rounding;
   Eigen::Index rank = 0;
   while (rank < l && lambda[l - 1 - rank] > floor) ++rank;
   const Eigen::MatrixXd u = eig.eigenvectors().rightCols(rank).rowwise().reverse();  // s descending
@@ -70,14 +79,18 @@ double truncateByGram(const Eigen::MatrixXd& q, const Eigen::MatrixXd& b, double
 
 // |K - Q B|_F for B = Q^T K and Q orthonormal: sqrt(|K|_F^2 - |B|_F^2),
 // which costs no product. The difference's rounding is below
-// kNormMargin |K|_F^2 (each squared norm sums its up to 375^2 terms in
-// eight lanes, 2e-12 relative at most); where it could change the test
-// against `threshold`, the product itself decides.
-constexpr double kNormMargin = 5e-12;
+// kNormMargin |K|_F^2: each squared norm sums up to 375^2 terms in four
+// lanes or more (2 packets of SSE2 doubles; 4e-12 relative at most), and
+// B's own rounding and Q's departure from orthonormality add about m eps
+// (1e-13). Where that margin could change the test against `threshold`,
+// the product itself decides; at the default tolerance it does for most
+// accepted sketches (the margin is then a fifth of threshold^2 / |K|_F^2),
+// so the saving is mostly in the rejected ones.
+constexpr double kNormMargin = 1e-11;
 
-double sketchResidual(const Eigen::MatrixXd& k, double kSquared, const Eigen::MatrixXd& q,
+double sketchResidual(const Eigen::MatrixXd& k, double normK2, const Eigen::MatrixXd& q,
                       const Eigen::MatrixXd& b, double threshold) {
-  const double difference = kSquared - b.squaredNorm(), margin = kNormMargin * kSquared;
+  const double difference = normK2 - b.squaredNorm(), margin = kNormMargin * normK2;
   const double t2 = threshold * threshold;
   if (difference + margin < t2 || difference - margin > t2)
     return std::sqrt(std::max(difference, 0.0));
@@ -109,7 +122,7 @@ LowRank lowRank(const Eigen::MatrixXd& k, double tolerance, std::uint64_t seed, 
   std::mt19937_64 random(seed);
   Eigen::MatrixXd signs(n, 0);
   LowRank out;
-  const double kSquared = k.squaredNorm();
+  const double normK2 = k.squaredNorm();
   // Samples doubled while below half of full: beyond, the full SVD costs
   // about as much as the sketch and its checks
   for (Eigen::Index l = std::min(std::max<Eigen::Index>(firstSamples, 1), full); 2 * l <= full; l *= 2) {
@@ -124,7 +137,7 @@ LowRank lowRank(const Eigen::MatrixXd& k, double tolerance, std::uint64_t seed, 
     const Eigen::MatrixXd b = q.transpose() * k;
     const double threshold = 0.5 * tolerance * largestSingularValueBelow(b);
     const double residual =
-        sketchResidual(k, kSquared, q, b, threshold);  // Frobenius: bounds the spectral norm
+        sketchResidual(k, normK2, q, b, threshold);  // Frobenius: bounds the spectral norm
     if (!(residual <= threshold)) continue;
     out.samples = l;
     if (tolerance >= kGramTolerance) {

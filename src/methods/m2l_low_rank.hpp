@@ -11,9 +11,10 @@
 //
 // so |K - L R|_2 <= |E|_F + s_r+1(B) <= 1.5 tol s_0 (s_0 of B, which
 // approximates K's largest singular value from below; the check uses a
-// lower bound on it). For tol >= 1e-6, U and S come from the eigenpairs of
+// lower bound on it). For tol >= 1e-5 (the default), U and S come from the eigenpairs of
 // B B^T instead, L = Q U_r, R = U_r^T B (the same product, at a tenth of the
-// SVD's cost), and |E|_F from |K|_F^2 - |B|_F^2 where its rounding cannot
+// SVD's cost; its cut lowered by the Gram matrix's rounding, so that the
+// bound stands), and |E|_F from |K|_F^2 - |B|_F^2 where its rounding cannot
 // change the test (m2l_low_rank.cpp). Most of scene B's M2L keys at order 5 (K 375 x 375)
 // have rank ~41-45 at 1e-7: l = 64 samples cost ~7 ms against a full SVD's
 // 55 ms (1 thread); the nearest keys (rank 120-150) reach the full SVD
@@ -26,10 +27,12 @@
 namespace radfmm {
 
 struct LowRank {
-  Eigen::MatrixXd left;   // m x r: Q U_r S_r
-  Eigen::MatrixXd right;  // r x n: V_r^T
+  Eigen::MatrixXd left;   // m x r: Q U_r S_r (the SVD's), or Q U_r (the Gram path's, orthonormal)
+  Eigen::MatrixXd right;  // r x n: V_r^T, or U_r^T B = S_r V_r^T
   Eigen::Index samples = 0;  // columns of the final sketch (min(m, n): the full SVD)
-  double residual = 0.0;     // |K - Q Q^T K|_F / s_0 of the accepted sketch (0 for the full SVD)
+  // |K - Q Q^T K|_F / s_0 of the accepted sketch (0 for the full SVD); from
+  // the squared norms' difference, only to about 3e-6 |K|_F / s_0
+  double residual = 0.0;
   bool jacobi = false;       // the SVD fell back to Jacobi's (m2l_low_rank.cpp)
 };
 

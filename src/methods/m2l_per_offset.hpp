@@ -110,8 +110,8 @@ class M2lPerOffset {
     std::vector<int> pointBack;
   };
   struct Operator {
-    Matrix left;   // K (3P x 3P), or U S (3P x r); P rows for a planar target
-    Matrix right;  // V^T (r x 3P) when truncated; P columns for a planar source
+    Matrix left;   // K (3P x 3P), or LowRank's left (3P x r); P rows for a planar target
+    Matrix right;  // LowRank's right (r x 3P) when truncated; P columns for a planar source
     bool truncated = false;
     bool planarTarget = false, planarSource = false;
   };

@@ -3,8 +3,9 @@
 // its setup (mlfmm_setup.cpp: the tree, the traversal's lists and the plans
 // of the passes), its passes (mlfmm_passes.cpp: P2P, P2M, M2M, M2L, P2L,
 // L2L, L2P and M2P over those lists, one apply) and its metrics
-// (mlfmm_metrics.cpp). Each file instantiates its members for float and
-// double.
+// (mlfmm_metrics.cpp). Each file explicitly instantiates, for float and
+// double, its members that other files reach (the constructor, the
+// virtual functions); the rest are used only where they are defined.
 
 #include <array>
 #include <memory>

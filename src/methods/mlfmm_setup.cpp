@@ -7,7 +7,6 @@
 
 #include "core/error.hpp"
 #include "methods/mlfmm_operator.hpp"
-#include "methods/near_field_correction.hpp"
 
 namespace radfmm {
 

@@ -38,11 +38,14 @@ ZeroByShape zeroByShape(const BoxTree& tree, const Patches& patches, ShapeFacing
       const int shape =
           patches.shape[static_cast<std::size_t>(tree.order[static_cast<std::size_t>(r)])];
       one = one && shape == first;
-      shapeless = shapeless || shape < 0;
-      if (masks && shape >= 0) held |= std::uint64_t{1} << shape;
+      // A shape the proof does not know (negative, or from other patches'
+      // ShapeFacing) proves nothing
+      const bool known = shape >= 0 && shape < shapes;
+      shapeless = shapeless || !known;
+      if (masks && known) held |= std::uint64_t{1} << shape;
     }
     if (one) z.nodeShape[u] = first;
-    // A patch without a shape may face anything: the node proves nothing (mask 0)
+    // A patch without a known shape may face anything: the node proves nothing (mask 0)
     if (masks) z.nodeShapes[u] = shapeless ? 0 : held;
   }
   z.seconds = timer.seconds();

@@ -11,7 +11,8 @@
 // plane. A node may hold several shapes: scene B's light, 0.8 mm below
 // the ceiling, shares the ceiling's nodes, whose pairs with each other the
 // bounds call mixed (the light's offset widens the boxes' cosines) and the
-// budget checked exactly, 13% of the checks' patch pairs at N = 1e6.
+// budget checked exactly: proving them cut the checks' patch pairs at
+// N = 1e6 from 3.17e9 to 2.69e9.
 
 #include <bit>
 #include <cstdint>
