@@ -88,22 +88,21 @@ TEST(M2lLowRank, GramTruncationMeetsTheBoundAtTheDefaultTolerance) {
   // keys (375 x 375) and planar ones (125 rows or columns, first sketch 24
   // as m2l_per_offset.cpp's), at 1e-5 (the default) and 1e-4: the bound
   // |K - L R|_2 <= 1.5 tol s_0 (a guarantee, the cut lowered by the Gram
-  // matrix's rounding; asserted as it stands), the
-  // columns of L orthonormal (Q U_r, both orthonormal: 1e-12 for rounding
-  // of a 375-row product), and the rank within one of the SVD's count (the
+  // matrix's rounding; asserted as it stands), the columns of L
+  // orthonormal (Q U_r, both orthonormal: 1e-12 for rounding of a 375-row
+  // product), and the rank within one of the SVD's count (the
   // sketch's s_i approximate K's from below, and a singular value within the
   // Gram matrix's rounding of the cut may fall either way).
   const ChebyshevBasis basis(5);
   const UnitAxes<double> axes(basis);
   const UnitGrid<double> grid = axes.view();
-  const Vec3 up(0, 0, 1), side(1, 0, 0);
+  const Vec3 up(0, 0, 1), down(0, 0, -1), side(1, 0, 0);
   struct Key {
     Vec3 offset;
     const Vec3* target;
     const Vec3* source;
-    Eigen::Index first;
+    Eigen::Index first;  // the first sketch's samples, as m2l_per_offset.cpp gives them
   };
-  const Vec3 down(0, 0, -1);
   for (const Key& key : {Key{{6, 2, 0}, nullptr, nullptr, 64}, Key{{5, 4, 3}, nullptr, nullptr, 64},
                          Key{{9, -5, 7}, nullptr, nullptr, 64}, Key{{2, 1, 6}, &up, &down, 24},
                          Key{{4, 2, 6}, &up, &down, 24}, Key{{6, 0, 3}, &side, &up, 24},

@@ -59,8 +59,9 @@ struct MomentArrays {
 // The moment rule's term of source j (1/2 H : M, kernel/triangle_quadrature's
 // momentCorrection) times its ramp (momentRamp), for pair loops whose
 // sources have moments. Always inlined: a pair loop that calls it out of
-// line does not vectorise (GCC's inliner left it out of line once mlfmm's passes moved
-// to their own file, and B's P2P at 1e6 went from 0.20 to 1.96 s).
+// line does not vectorise (GCC's inliner left it out of line once mlfmm's
+// passes moved to their own file, and B's P2P at 1e6 went from 0.20 to
+// 1.96 s).
 template <typename Real>
 [[gnu::always_inline]] inline Real momentTerm(Real dx, Real dy, Real dz, Real nix, Real niy,
                                               Real niz, Real njx, Real njy, Real njz,

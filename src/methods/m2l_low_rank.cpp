@@ -50,15 +50,14 @@ void truncate(const Eigen::MatrixXd& basis, const Svd& svd, double tolerance, Lo
 // Q U_r S_r V_r^T that B's SVD gives, without the SVD (its
 // bidiagonalisation of the wide B was half of scene B's M2L setup at 1e6,
 // 1.3 of 2.6 thread-seconds). The computed Gram matrix and its eigenvalues
-// are off by at most about (n + l) eps |B|_F^2 (the products' rounding and
-// the solver's backward error), so the cut is lowered by
-// kGramRounding (n + l) |B|_F^2, twice that: every discarded eigenvalue of
-// the exact B B^T is then below tol^2 s_0^2, and |B - U_r U_r^T B|_2 <= tol
-// s_0 as with the SVD's cut. Squaring resolves s_i^2 to that rounding only,
-// so a kept s_i > tol s_0 is known to (n + l) eps |B|_F^2 / (tol s_0)^2
-// relative, and the cut is lowered by about that: 1e-3 at tol =
-// kGramTolerance (the default) and |B|_F^2 ~ 1.5 s_0^2, 7% at 1e-6 (a rank
-// or two more). Below it, the SVD. Returns sqrt of the largest eigenvalue, s_0.
+// are off from the exact ones by at most about (n + l) eps |B|_F^2 (the
+// products' rounding and the solver's backward error), so the cut on them
+// is lowered by twice that, kGramRounding (n + l) |B|_F^2: every discarded
+// eigenvalue of the exact B B^T is then below tol^2 s_0^2, and
+// |B - U_r U_r^T B|_2 <= tol s_0 as with the SVD's cut. The lowering is
+// 1e-3 of the cut at tol = kGramTolerance (the default) and |B|_F^2 ~
+// 1.5 s_0^2, but 7% at 1e-6 (a rank or two more): below kGramTolerance, the
+// SVD. Returns sqrt of the largest eigenvalue, s_0.
 constexpr double kGramTolerance = 1e-5;
 constexpr double kGramRounding = 2.0 * std::numeric_limits<double>::epsilon();
 
@@ -83,17 +82,18 @@ double truncateByGram(const Eigen::MatrixXd& q, const Eigen::MatrixXd& b, double
 // lanes or more (2 packets of SSE2 doubles; 4e-12 relative at most), and
 // B's own rounding and Q's departure from orthonormality add about m eps
 // (1e-13). Where that margin could change the test against `threshold`,
-// the product itself decides; at the default tolerance it does for most
-// accepted sketches (the margin is then a fifth of threshold^2 / |K|_F^2),
-// so the saving is mostly in the rejected ones.
+// the product itself decides. At the default tolerance the margin is
+// 0.4 |K|_F^2 / s_0^2 of threshold^2, so the product still decides many
+// accepted sketches: the saving is mostly in the rejected ones.
 constexpr double kNormMargin = 1e-11;
 
 double sketchResidual(const Eigen::MatrixXd& k, double normK2, const Eigen::MatrixXd& q,
                       const Eigen::MatrixXd& b, double threshold) {
   const double difference = normK2 - b.squaredNorm(), margin = kNormMargin * normK2;
   const double t2 = threshold * threshold;
-  if (difference + margin < t2 || difference - margin > t2)
+  if (difference + margin < t2 || difference - margin > t2) {
     return std::sqrt(std::max(difference, 0.0));
+  }
   return (k - q * b).norm();
 }
 
@@ -136,8 +136,8 @@ LowRank lowRank(const Eigen::MatrixXd& k, double tolerance, std::uint64_t seed, 
     const Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(m, l);
     const Eigen::MatrixXd b = q.transpose() * k;
     const double threshold = 0.5 * tolerance * largestSingularValueBelow(b);
-    const double residual =
-        sketchResidual(k, normK2, q, b, threshold);  // Frobenius: bounds the spectral norm
+    // Frobenius: bounds the spectral norm
+    const double residual = sketchResidual(k, normK2, q, b, threshold);
     if (!(residual <= threshold)) continue;
     out.samples = l;
     if (tolerance >= kGramTolerance) {

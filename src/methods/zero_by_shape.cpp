@@ -20,8 +20,9 @@ ZeroByShape zeroByShape(const BoxTree& tree, const Patches& patches, ShapeFacing
     z.mayFace.assign(static_cast<std::size_t>(shapes), 0);
     for (int s = 0; s < shapes; ++s) {
       for (int t = 0; t < shapes; ++t) {
-        if (!z.facing.cannotFace(s, t))
+        if (!z.facing.cannotFace(s, t)) {
           z.mayFace[static_cast<std::size_t>(s)] |= std::uint64_t{1} << t;
+        }
       }
     }
   }
