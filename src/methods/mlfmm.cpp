@@ -10,15 +10,17 @@
 namespace radfmm {
 
 void validate(const MlfmmOptions& o) {
-  if (o.leafSize < 1)
+  if (o.leafSize < 1) {
     throw InputError(fmt::format("--leaf-size {}: must be an integer >= 1", o.leafSize));
+  }
   if (o.order < 1 || o.order > kMaxChebyshevOrder) {
     throw InputError(
         fmt::format("--order {}: must be an integer in [1, {}]", o.order, kMaxChebyshevOrder));
   }
   if (!(o.tensorCost > 0.0)) throw InputError("mlfmm tensor cost must be > 0");
-  if (!(o.m2lCostShare > 0.0 && o.m2lCostShare <= 1.0))
+  if (!(o.m2lCostShare > 0.0 && o.m2lCostShare <= 1.0)) {
     throw InputError("mlfmm M2L cost share must be in (0, 1]");
+  }
   if (!(o.theta > 0.0 && o.theta < 1.0)) {
     throw InputError(fmt::format("--theta {}: must be in (0, 1)", o.theta));
   }
@@ -27,8 +29,9 @@ void validate(const MlfmmOptions& o) {
   }
   if (!(o.radiosityBound >= 0.0)) throw InputError("mlfmm radiosity bound must be >= 0");
   if (o.m2lTaskEntries < 1) throw InputError("mlfmm per-offset M2L: task entries must be >= 1");
-  if (o.m2lPerOffsetMinEntries < 0)
+  if (o.m2lPerOffsetMinEntries < 0) {
     throw InputError("mlfmm per-offset M2L: minimum entries must be >= 0");
+  }
   // Over each class's own cube, entries share a key only when their offsets
   // agree to the key's rounding, not exactly: the per-offset operators are
   // exact on the shared cube's lattice alone
@@ -45,8 +48,9 @@ void setM2lMode(MlfmmOptions& o, const std::string& name, double tolerance) {
   if (name != "on-the-fly" && name != "per-offset") {
     throw InputError("--m2l: '" + name + "' is not one of on-the-fly, per-offset");
   }
-  if (!(tolerance > 0.0 && tolerance < 1.0))
+  if (!(tolerance > 0.0 && tolerance < 1.0)) {
     throw InputError(fmt::format("--m2l-tol {}: must be in (0, 1)", tolerance));
+  }
   const MlfmmOptions plain;
   const bool perOffset = name == "per-offset";
   o.sharedCube = perOffset || plain.sharedCube;
@@ -68,8 +72,9 @@ MlfmmOptions defaultMlfmmOptions() {
 
 std::unique_ptr<GatherOperator> makeMlfmm(const Patches& patches, const MlfmmOptions& options,
                                           Precision precision, const ShapeFacing* facing) {
-  if (precision == Precision::Float)
+  if (precision == Precision::Float) {
     return std::make_unique<MlfmmOperator<float>>(patches, options, facing);
+  }
   return std::make_unique<MlfmmOperator<double>>(patches, options, facing);
 }
 

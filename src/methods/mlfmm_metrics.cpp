@@ -177,8 +177,9 @@ nlohmann::json MlfmmOperator<Real>::parameters() const {
 
 template <typename Real>
 const nlohmann::json& MlfmmOperator<Real>::partition() const {
-  if (!partition_)
+  if (!partition_) {
     partition_ = partitionJson(split_.tree, lists_, points_, farCosts(), sizeof(Real));
+  }
   return *partition_;
 }
 

@@ -5,7 +5,6 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "core/error.hpp"
 #include "methods/mlfmm_operator.hpp"
 
 namespace radfmm {
@@ -19,8 +18,9 @@ MlfmmOperator<Real>::MlfmmOperator(const Patches& patches, const MlfmmOptions& o
   const KernelFrame frame = kernelFrame(patches);
   const Index n = patches.size();
   Vec3Field centres(n, 3);
-  for (Index i = 0; i < n; ++i)
+  for (Index i = 0; i < n; ++i) {
     centres.row(i) = frame.fromWorld(patches.centre.row(i).transpose()).transpose();
+  }
   split_ = normalSplitTree(centres, patches.normal, options_.leafSize, options_.sharedCube);
   setupLap("tree", stage);
   const BoxTree& t = split_.tree;
@@ -45,8 +45,9 @@ MlfmmOperator<Real>::MlfmmOperator(const Patches& patches, const MlfmmOptions& o
   if (options_.sourceMoments) {
     const Eigen::VectorXd size = triangleSizes(patches) / frame.scale;
     rowSize_.resize(static_cast<size_t>(n));
-    for (Index r = 0; r < n; ++r)
+    for (Index r = 0; r < n; ++r) {
       rowSize_[static_cast<size_t>(r)] = size(t.order[static_cast<size_t>(r)]);
+    }
     minFarGap_ = nodeMaxima(t, rowSize_);
     for (double& g : minFarGap_) g *= kMomentRampOuter;
   }
@@ -72,8 +73,9 @@ MlfmmOperator<Real>::MlfmmOperator(const Patches& patches, const MlfmmOptions& o
     setMomentRamp(cloud_, rowSize_);
   }
   if (options_.sourceMoments && options_.pointBeyondBand.band > 0.0) carryBand();
-  if (options_.planarNodes)
+  if (options_.planarNodes) {
     planar_ = planarNodes(t, cloud_.nx.data(), cloud_.ny.data(), cloud_.nz.data());
+  }
   if (options_.planarNodes && options_.flatLeaves) {
     flat_ = flatLeaves(t, planar_, cloud_.x.data(), cloud_.y.data(), cloud_.z.data());
   }
@@ -93,8 +95,9 @@ PatchGroups MlfmmOperator<Real>::groupsForVisibility() const {
   PatchGroups g;
   g.begin.push_back(0);
   for (int node = 0; node < t.nodes(); ++node) {
-    for (Index r = t.patchBegin[at(node)]; r < t.patchEnd[at(node)]; ++r)
+    for (Index r = t.patchBegin[at(node)]; r < t.patchEnd[at(node)]; ++r) {
       g.ids.push_back(t.order[static_cast<size_t>(r)]);
+    }
     g.begin.push_back(static_cast<Index>(g.ids.size()));
   }
   return g;
@@ -117,8 +120,9 @@ RowPatches MlfmmOperator<Real>::rowPatches(const Patches& patches, const KernelF
   const BoxTree& t = split_.tree;
   const auto n = static_cast<size_t>(patches.size());
   RowPatches rows;
-  for (auto* v : {&rows.x, &rows.y, &rows.z, &rows.nx, &rows.ny, &rows.nz, &rows.areaOverPi})
+  for (auto* v : {&rows.x, &rows.y, &rows.z, &rows.nx, &rows.ny, &rows.nz, &rows.areaOverPi}) {
     v->resize(n);
+  }
   for (size_t r = 0; r < n; ++r) {
     const Index id = t.order[r];
     rows.x[r] = centres(id, 0);
@@ -158,8 +162,9 @@ FarFieldOcclusionResult MlfmmOperator<Real>::occlude(const FarFieldClassifier& c
                                                      bool blocks) {
   // The visibility correction removes the rule's F pair by pair, which the
   // carried band's far field does not hold beyond the edges (band_model.hpp)
-  if (!rowReach_.empty())
+  if (!rowReach_.empty()) {
     throw std::logic_error("mlfmm: visibility with the band carried (use BandModel::Sum)");
+  }
   Timer timer;
   const long long cap = static_cast<long long>(options_.leafSize) * options_.leafSize;
   const NodePairProof prove = [&](int a, int b) {
@@ -327,8 +332,9 @@ void MlfmmOperator<Real>::planFarField() {
     const auto u = at(node);
     const int p = t.parent[u];
     if (p >= 0) {
-      for (int d = 0; d < 3; ++d)
+      for (int d = 0; d < 3; ++d) {
         octant_[u] |= (t.centre[u][d] > t.centre[at(p)][d] ? 1 : 0) << (2 - d);
+      }
     }
     if (needM[u]) {
       mSlot_[u] = multipoleNodes_++;
