@@ -4,7 +4,9 @@
 #include <fmt/ranges.h>
 
 #include "core/error.hpp"
+#include "methods/bilinear_self.hpp"
 #include "methods/method_descriptor.hpp"
+#include "methods/mixed_pairs.hpp"
 #include "methods/mlfmm.hpp"
 #include "methods/near_field_correction.hpp"
 #include "visibility/shape_facing.hpp"
@@ -97,11 +99,20 @@ std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const
                              : shapes ? shapeFacing(*shapes)
                                       : shapeFacing(patches);
   checkFarRule(options.formFactor);  // a moment base needs the tolerance rule's band
-  auto op = makePointRuleOperator(options, patches, facing);
+  // mlfmm's budget may drop a bilinear grid's pair with itself, in its own
+  // traversal and in its near field (bilinear_self.hpp)
+  const bool drops =
+      options.method == "mlfmm" && options.mlfmm.zeroByShape && options.mlfmm.mixedTolerance > 0.0;
+  const ShapeFacing modelled =
+      drops ? dropBilinearSelfPairs(facing, patches,
+                                    mixedPairWeights(patches, options.mlfmm.radiosityBound),
+                                    options.mlfmm.mixedTolerance)
+            : facing;
+  auto op = makePointRuleOperator(options, patches, modelled);
   if (options.formFactor.rule == FormFactorRule::Point) return op;
   // The near field for the same receivers as the method (one rank's share under MPI)
-  return withNearField(std::move(op), patches, options.formFactor, options.precision,
-                       options.rows, &facing, carriesBand(options));
+  return withNearField(std::move(op), patches, options.formFactor, options.precision, options.rows,
+                       &modelled, carriesBand(options));
 }
 
 }  // namespace radfmm

@@ -25,6 +25,11 @@ std::vector<double> radiosityBounds(const Patches& patches) {
   return w;
 }
 
+std::vector<double> mixedPairWeights(const Patches& patches, double bound) {
+  return bound > 0.0 ? std::vector<double>(static_cast<size_t>(patches.size()), bound)
+                     : radiosityBounds(patches);
+}
+
 MixedPairBudget::MixedPairBudget(const BoxTree& tree, const NodeBoxes& boxes, RowPatches rows,
                                  std::vector<double> weights, double tolerance, double maxCheckPairs,
                                  double maxCheckedPairs)
@@ -373,6 +378,11 @@ MixedPairBudget::Treatment MixedPairBudget::admit(int target, int source, const 
   return Treatment::Refine;
 }
 
+void MixedPairBudget::spendDropped(std::vector<Index> rows, double spend) {
+  for (Index r : rows) spent_[static_cast<size_t>(r)] += spend;
+  droppedRows_.push_back(std::move(rows));
+}
+
 double MixedPairBudget::largestSpent() const {
   if (largestSpent_ >= 0.0) return largestSpent_;
   return spent_.empty() ? 0.0 : *std::max_element(spent_.begin(), spent_.end());
@@ -388,7 +398,12 @@ void MixedPairBudget::release() {
 }
 
 double MixedPairBudget::realisedBound(const RgbField& xRows) const {
-  if (admitted_.empty()) return 0.0;
+  if (admitted_.empty() && droppedRows_.empty()) return 0.0;
+  // max |x_jc| / w_j of one row
+  const auto rowRatio = [&](Index r) {
+    const double x = xRows.row(r).cwiseAbs().maxCoeff(), w = weights_[static_cast<size_t>(r)];
+    return w > 0.0 ? x / w : (x > 0.0 ? INFINITY : 0.0);
+  };
   const auto nodes = static_cast<size_t>(tree_.nodes());
   // max |x_j| / w_j per node, bottom-up (children follow their parent)
   std::vector<double> ratio(nodes, 0.0);
@@ -396,8 +411,7 @@ double MixedPairBudget::realisedBound(const RgbField& xRows) const {
     const auto u = static_cast<size_t>(node);
     if (tree_.isLeaf(node)) {
       for (Index r = tree_.patchBegin[u]; r < tree_.patchEnd[u]; ++r) {
-        const double x = xRows.row(r).cwiseAbs().maxCoeff(), w = weights_[static_cast<size_t>(r)];
-        ratio[u] = std::max(ratio[u], w > 0.0 ? x / w : (x > 0.0 ? INFINITY : 0.0));
+        ratio[u] = std::max(ratio[u], rowRatio(r));
       }
     }
     const int p = tree_.parent[u];
@@ -408,15 +422,26 @@ double MixedPairBudget::realisedBound(const RgbField& xRows) const {
   for (const auto& a : admitted_) {
     target[static_cast<size_t>(a.target)] = std::max(target[static_cast<size_t>(a.target)], ratio[static_cast<size_t>(a.source)]);
   }
+  // The dropped pairs' rows: each list's largest ratio, on each of its rows
+  std::vector<double> dropped(droppedRows_.empty() ? 0 : spent_.size(), 0.0);
+  for (const auto& rows : droppedRows_) {
+    double largest = 0.0;
+    for (Index r : rows) largest = std::max(largest, rowRatio(r));
+    for (Index r : rows) {
+      dropped[static_cast<size_t>(r)] = std::max(dropped[static_cast<size_t>(r)], largest);
+    }
+  }
   double largest = 0.0;
   for (int node = 0; node < tree_.nodes(); ++node) {
     const auto u = static_cast<size_t>(node);
     const int p = tree_.parent[u];
     if (p >= 0) target[u] = std::max(target[u], target[static_cast<size_t>(p)]);
-    if (!tree_.isLeaf(node) || target[u] == 0.0) continue;
+    if (!tree_.isLeaf(node) || (target[u] == 0.0 && dropped.empty())) continue;
     for (Index r = tree_.patchBegin[u]; r < tree_.patchEnd[u]; ++r) {
       const double spent = spent_[static_cast<size_t>(r)];
-      if (spent > 0.0) largest = std::max(largest, spent * target[u]);
+      const double ratio =
+          dropped.empty() ? target[u] : std::max(target[u], dropped[static_cast<size_t>(r)]);
+      if (spent > 0.0 && ratio > 0.0) largest = std::max(largest, spent * ratio);
     }
   }
   return largest;

@@ -104,6 +104,9 @@ struct RowPatches {
 // solution, any x may be applied), w_j = 1: the tolerance is then per unit
 // radiosity. #N, in patch id order.
 std::vector<double> radiosityBounds(const Patches& patches);
+// The weights mlfmm's budget uses: `bound` for every patch when positive
+// (MlfmmOptions::radiosityBound), else radiosityBounds. #N, patch id order.
+std::vector<double> mixedPairWeights(const Patches& patches, double bound);
 
 class MixedPairBudget {
  public:
@@ -188,6 +191,13 @@ class MixedPairBudget {
   Treatment admit(int target, int source, const Screen& screen, const Errors* exact, bool smoothAllowed,
                   double priority = 0.0);
 
+  // Spends `spend` on every row of `rows` (tree rows) before the
+  // traversal, for a pair of shapes dropped whole (a bilinear grid with
+  // itself, bilinear_self.hpp; spend: its bound times the largest w_j of
+  // the shape, so that x <= w keeps the error within it). realisedBound
+  // reads the rows as the receivers and sources of one admitted pair.
+  void spendDropped(std::vector<Index> rows, double spend);
+
   const std::vector<Admitted>& admitted() const { return admitted_; }
   // W_S = sum_{j in S} w_j A_j / pi, until release()
   double sourceWeight(int source) const {
@@ -238,6 +248,7 @@ class MixedPairBudget {
   std::vector<double> spent_;  // per row
   std::vector<double> traceMax_;  // per node: the largest tr(M_j) of its rows (empty: point sources)
   std::vector<Admitted> admitted_;
+  std::vector<std::vector<Index>> droppedRows_;  // spendDropped's rows, one list per pair
   Counts counts_;
   double reservedPairs_ = 0.0;
   double largestSpent_ = -1.0;  // set by release()

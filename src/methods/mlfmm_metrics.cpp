@@ -32,6 +32,15 @@ nlohmann::json MlfmmOperator<Real>::parameters() const {
   };
   Index largestLeaf = 0;
   for (int leaf : t.leaves) largestLeaf = std::max(largestLeaf, t.patchesIn(leaf));
+  // Shape pairs the budget dropped whole (methods/bilinear_self.hpp); their
+  // patch pairs count as zero by shape
+  nlohmann::json dropped = nlohmann::json::array();
+  for (const DroppedSelfPair& d : droppedSelf_) {
+    dropped.push_back({{"shape", d.shape},
+                       {"triangles", d.triangles},
+                       {"unit_bound", d.unitBound},
+                       {"spent", d.spend}});
+  }
   const MixedPairBudget::Counts mixed = budget_ ? budget_->counts() : MixedPairBudget::Counts{};
   nlohmann::json j = {
       {"precision", sizeof(Real) == 4 ? "float" : "double"},
@@ -96,6 +105,7 @@ nlohmann::json MlfmmOperator<Real>::parameters() const {
         {"candidates", lists_.mixedCandidates},
         {"survey_node_pairs_visited", lists_.surveyNodePairsVisited},
         {"largest_budget_spent", budget_ ? budget_->largestSpent() : 0.0},
+        {"dropped_self_pairs", dropped},
         {"last_apply_error_bound", lastMixedBound_}}},
       {"zero_by_shape",
        {{"enabled", byShape_ != nullptr},

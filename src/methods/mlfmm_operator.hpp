@@ -244,6 +244,7 @@ class MlfmmOperator final : public GatherOperator, public FarFieldOcclusion {
   double setupSeconds_ = 0.0;
   std::unique_ptr<MixedPairBudget> budget_;           // null with --mixed-tol 0
   std::unique_ptr<ZeroByShape> byShape_;              // null when options_.zeroByShape is off
+  std::vector<DroppedSelfPair> droppedSelf_;  // the shape pairs dropped before the traversal
   mutable std::optional<M2lOffsetCount> m2lOffsets_;  // m2lOffsets(), of lists_.far
   std::unique_ptr<M2lPerOffset<Real>>
       perOffset_;  // null unless options_.m2lPerOffsetMinEntries > 0

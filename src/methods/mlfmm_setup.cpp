@@ -33,6 +33,22 @@ MlfmmOperator<Real>::MlfmmOperator(const Patches& patches, const MlfmmOptions& o
         t, boxes, rowPatches(patches, frame, centres), rowBounds(patches), options_.mixedTolerance,
         kMixedCheckLeafPairs * leaf * leaf,
         options_.mixedCheckLeavesPerPatch * leaf * static_cast<double>(n));
+    // The shape pairs dropped whole before the traversal (bilinear_self.hpp)
+    if (facing && !facing->droppedSelf.empty()) {
+      for (const DroppedSelfPair& d : facing->droppedSelf) {
+        std::vector<Index> rows;
+        for (Index r = 0; r < n; ++r) {
+          if (patches.shape[static_cast<size_t>(t.order[static_cast<size_t>(r)])] == d.shape) {
+            rows.push_back(r);
+          }
+        }
+        budget_->spendDropped(std::move(rows), d.spend);
+      }
+      droppedSelf_ = facing->droppedSelf;
+    }
+  }
+  if (facing && !facing->droppedSelf.empty() && !budget_) {
+    throw std::logic_error("mlfmm: shape pairs dropped by a budget (--mixed-tol) it does not have");
   }
   setupLap("mixed-budget", stage);
   if (options_.zeroByShape) {
@@ -148,10 +164,7 @@ RowPatches MlfmmOperator<Real>::rowPatches(const Patches& patches, const KernelF
 template <typename Real>
 std::vector<double> MlfmmOperator<Real>::rowBounds(const Patches& patches) const {
   const BoxTree& t = split_.tree;
-  const std::vector<double> byId =
-      options_.radiosityBound > 0.0
-          ? std::vector<double>(static_cast<size_t>(patches.size()), options_.radiosityBound)
-          : radiosityBounds(patches);
+  const std::vector<double> byId = mixedPairWeights(patches, options_.radiosityBound);
   std::vector<double> rows(byId.size());
   for (size_t r = 0; r < rows.size(); ++r) rows[r] = byId[static_cast<size_t>(t.order[r])];
   return rows;

@@ -21,12 +21,25 @@ namespace radfmm {
 constexpr int kSeveralShapes = -1;
 static_assert(kSeveralShapes < 0, "ShapeFacing::cannotFace never proves a negative shape");
 
+// A shape's pair with itself that mlfmm's budget models as zero though it
+// is not exactly zero (methods/bilinear_self.hpp): every receiver of the
+// shape spends `spend` (y's units, the radiosity bounds w) of its budget.
+struct DroppedSelfPair {
+  int shape = -1;
+  Index triangles = 0;
+  double unitBound = 0.0;  // sum_j |F_ij| <= this, per receiver
+  double spend = 0.0;      // unitBound x the largest w_j of the shape
+};
+
 struct ShapeFacing {
   int shapes = 0;
-  // #shapes x #shapes, symmetric: 1 where the two shapes cannot face each other
+  // #shapes x #shapes, symmetric: 1 where the two shapes cannot face each
+  // other, or (only in the copy mlfmm and its near field get) where the
+  // pair is one of droppedSelf
   std::vector<std::uint8_t> never;
   Index pairsNever = 0;  // shape pairs (s <= t) that cannot face
   double seconds = 0.0;
+  std::vector<DroppedSelfPair> droppedSelf;
 
   // s and t: shapes, or kSeveralShapes for a group of patches of several
   // (never proved: it is negative)
