@@ -15,8 +15,10 @@
 #include "kernel/form_factor.hpp"
 #include "kernel/polygon_form_factor.hpp"
 #include "kernel/triangle_quadrature.hpp"
+#include "methods/band_model.hpp"
 #include "methods/bilinear_self.hpp"
 #include "methods/make_operator.hpp"
+#include "methods/mixed_pairs.hpp"
 #include "scene/bilinear_grid.hpp"
 #include "scene_fields.hpp"
 
@@ -32,8 +34,9 @@ const std::array<Vec3, 4> kLeftWall = {Vec3(552.8, 0.0, 0.0), Vec3(549.6, 0.0, 5
                                        Vec3(556.0, 548.8, 559.2), Vec3(556.0, 548.8, 0.0)};
 
 // The quad's u x v grid as scene/grid.cpp's makeQuadGrid lays it out,
-// built here from its definition (bilinear_grid.hpp), one shape
-Patches quadGridPatches(const std::array<Vec3, 4>& c, int u, int v) {
+// built here from its definition (bilinear_grid.hpp): #2uv by 9 vertices
+Eigen::Matrix<double, Eigen::Dynamic, 9> quadGridTriangles(const std::array<Vec3, 4>& c, int u,
+                                                           int v) {
   BilinearGrid g;
   g.corners = c;
   const auto at = [&](int i, int j) {
@@ -53,8 +56,27 @@ Patches quadGridPatches(const std::array<Vec3, 4>& c, int u, int v) {
       }
     }
   }
-  const RgbField rho = RgbField::Constant(k, 3, 0.5), emission = RgbField::Zero(k, 3);
-  return makePatches(tri, rho, emission, std::vector<int>(static_cast<size_t>(k), 0), {"quad"});
+  return tri;
+}
+
+// Grids as shapes 0, 1, ... in order
+Patches quadGridsPatches(const std::vector<Eigen::Matrix<double, Eigen::Dynamic, 9>>& grids) {
+  Index n = 0;
+  for (const auto& g : grids) n += g.rows();
+  Eigen::Matrix<double, Eigen::Dynamic, 9> tri(n, 9);
+  std::vector<int> shape;
+  std::vector<std::string> names;
+  for (const auto& g : grids) {
+    tri.middleRows(static_cast<Index>(shape.size()), g.rows()) = g;
+    shape.insert(shape.end(), static_cast<size_t>(g.rows()), static_cast<int>(names.size()));
+    names.push_back("quad " + std::to_string(names.size()));
+  }
+  const RgbField rho = RgbField::Constant(n, 3, 0.5), emission = RgbField::Constant(n, 3, 1.0);
+  return makePatches(tri, rho, emission, shape, names);
+}
+
+Patches quadGridPatches(const std::array<Vec3, 4>& c, int u, int v) {
+  return quadGridsPatches({quadGridTriangles(c, u, v)});
 }
 
 // max over receivers of sum_j max over the rules |F_ij|, j over the other patches
@@ -153,6 +175,15 @@ TEST(BilinearSelf, BoundsEveryRulesSumOverTheGridForEveryReceiver) {
       EXPECT_NEAR(bilinearSelfBound(g[0], q) / bound, 1.0, 1e-12) << scale;
     }
   }
+  // Far from the origin (the rounding terms follow the position): still a bound
+  {
+    std::array<Vec3, 4> c = kLeftWall;
+    for (Vec3& corner : c) corner += Vec3(1e5, -2e5, 3e5);
+    const Patches p = quadGridPatches(c, 11, 9);
+    const std::vector<BilinearGrid> g = bilinearGrids(p);
+    ASSERT_EQ(g.size(), 1u);
+    EXPECT_GE(bilinearSelfBound(g[0], p), largestRuleSum(p));
+  }
   // A twist the distance bound cannot take: infinity, never a drop
   std::array<Vec3, 4> folded = kLeftWall;
   folded[2].x() += 2000.0;
@@ -197,6 +228,25 @@ TEST(BilinearSelf, DropsOnlyTwistedGridsWhoseSpendFitsTheTolerance) {
   EXPECT_FALSE(kept.cannotFace(4, 4));
   EXPECT_EQ(dropBilinearSelfPairs(facing, p, w, d.spend / kDroppedSelfShare).droppedSelf.size(),
             1u);
+}
+
+TEST(BilinearSelf, KeepsAGridThatSharesItsNormalClass) {
+  // The wall alone, then beside a planar panel facing the same way (its
+  // own shape, in the wall's normal class, so mlfmm's trees may put both
+  // in one node, whose pairs ZeroByShape keeps): dropped alone, kept beside it
+  const auto wall = quadGridTriangles(kLeftWall, 40, 40);
+  const std::array<Vec3, 4> panel = {Vec3(400.0, 0.0, 0.0), Vec3(400.0, 0.0, 100.0),
+                                     Vec3(400.0, 100.0, 100.0), Vec3(400.0, 100.0, 0.0)};
+  for (const bool beside : {false, true}) {
+    SCOPED_TRACE(beside);
+    const Patches p = beside ? quadGridsPatches({wall, quadGridTriangles(panel, 4, 4)})
+                             : quadGridsPatches({wall});
+    ASSERT_EQ(bilinearGrids(p).size(), beside ? 2u : 1u);
+    const ShapeFacing facing = shapeFacing(p);
+    EXPECT_FALSE(facing.cannotFace(0, 0)) << "twisted";
+    const ShapeFacing dropped = dropBilinearSelfPairs(facing, p, mixedPairWeights(p, 1.0), 1.0);
+    EXPECT_EQ(dropped.droppedSelf.size(), beside ? 0u : 1u);
+  }
 }
 
 TEST(BilinearSelf, MlfmmDroppingTheWallStaysWithinItsReportedBoundAndBudget) {
@@ -250,6 +300,10 @@ TEST(BilinearSelf, MlfmmDroppingTheWallStaysWithinItsReportedBoundAndBudget) {
   EXPECT_GT(wall, rounding) << "the wall's own pairs are gone";
   RecordProperty("largest_wall_difference", std::to_string(wall));
   RecordProperty("reported_bound", std::to_string(bound));
+  // With the middle band summed (--band sum) the near field would keep the
+  // wall's pairs in its blocks of several shapes: nothing is dropped
+  o.mlfmm.band = BandModel::Sum;
+  EXPECT_TRUE(makeOperator(o, p)->parameters()["mixed_criterion"]["dropped_self_pairs"].empty());
 }
 
 }  // namespace

@@ -1,9 +1,11 @@
 #include "methods/bilinear_self.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
+#include "boxes/normal_split.hpp"
 #include "kernel/triangle_quadrature.hpp"
 
 namespace radfmm {
@@ -45,7 +47,8 @@ double bilinearSelfBound(const BilinearGrid& grid, const Patches& patches) {
   if (!(sigma > 0.0) || !(mMin > 0.0)) return std::numeric_limits<double>::infinity();
   // Over the grid's triangles: the largest area and second-moment trace,
   // the least size (longest edge)
-  double areaMax = 0.0, traceMax = 0.0, sizeMin = std::numeric_limits<double>::infinity();
+  double areaMax = 0.0, traceMax = 0.0, sizeMin = std::numeric_limits<double>::infinity(),
+         legMin = sizeMin;
   for (Index k = grid.first; k < grid.first + grid.triangles(); ++k) {
     areaMax = std::max(areaMax, patches.area(k));
     double v[9], m[6], trace;
@@ -53,19 +56,27 @@ double bilinearSelfBound(const BilinearGrid& grid, const Patches& patches) {
     secondMoment(v, m, trace);
     traceMax = std::max(traceMax, trace);
     const Vec3 p0(v[0], v[1], v[2]), p1(v[3], v[4], v[5]), p2(v[6], v[7], v[8]);
-    sizeMin = std::min(sizeMin, std::max({(p1 - p0).norm(), (p2 - p1).norm(), (p0 - p2).norm()}));
+    const double e0 = (p1 - p0).norm(), e1n = (p2 - p1).norm(), e2 = (p0 - p2).norm();
+    sizeMin = std::min(sizeMin, std::max({e0, e1n, e2}));
+    legMin = std::min({legMin, e0, e1n, e2});
   }
   // The moment term is 0 closer than kMomentRampInner source sizes (the
   // ramp of the moment base; the rules' own moment radius is farther, past
   // the exact radius)
   const double momentReach = kMomentRampInner * sizeMin;
-  // Rounding (bilinear_self.hpp): the vertices' error and 1e-12 of the diameter
+  // Rounding (bilinear_self.hpp): the vertices' error, and 1e-12 of the
+  // grid's diameter or of its distance from the origin, whichever is larger
+  // (the centres' and the kernel frame's rounding scale with position)
   Vec3 lo = c[0], hi = c[0];
+  double farthest = 0.0;
   for (const Vec3& corner : c) {
     lo = lo.cwiseMin(corner);
     hi = hi.cwiseMax(corner);
+    farthest = std::max(farthest, corner.norm());
   }
-  const double rounding = 1e-12 * (hi - lo).norm(), vertex = grid.vertexError;
+  const double rounding = 1e-12 * std::max((hi - lo).norm(), farthest), vertex = grid.vertexError;
+  // A vertex off by e turns a triangle's normal by at most 2 e / its shortest edge
+  const double normalSlack = 4.0 * vertex / legMin + 1e-12;
   // One sign of n_i.tw over the grid: then a source cell at least 3
   // cells away along both axes on the side where the sign of p q is not
   // that sign is behind every receiver point's plane (a < 0 at every point
@@ -100,7 +111,7 @@ double bilinearSelfBound(const BilinearGrid& grid, const Patches& patches) {
       const double a = cellTwist * P * Q + slack;  // |a_ij| and |b_ij| at the centroids
       const double aPoint = cellTwist * (P * Q + 1.0) + slack;  // |a| at any point of j
       const double dn =
-          std::min(2.0, 2.0 * (P * du * mU.norm() + Q * dv * mV.norm()) / mMin + 1e-12);
+          std::min(2.0, 2.0 * (P * du * mU.norm() + Q * dv * mV.norm()) / mMin + normalSlack);
       const double r2 = r * r, rm = std::max(r, momentReach), rm2 = rm * rm;
       const double pair =
           kRuleWeightBound * aPoint * a / (r2 * r2) +
@@ -122,6 +133,10 @@ double bilinearSelfBound(const BilinearGrid& grid, const Patches& patches) {
           at(i, j + 1) + at(i + 1, j) - at(i, j);
     }
   }
+  // Inclusion-exclusion of prefix sums errs by at most a few (cells) eps
+  // of the table's total (the recursion adds three terms a cell)
+  const double prefixRounding = 16.0 * static_cast<double>(su) * static_cast<double>(sv) *
+                                std::numeric_limits<double>::epsilon() * at(su, sv);
   double sum = 0.0;
   for (int i0 = 0; i0 < grid.u; ++i0) {
     for (int j0 = 0; j0 < grid.v; ++j0) {
@@ -131,9 +146,7 @@ double bilinearSelfBound(const BilinearGrid& grid, const Patches& patches) {
       sum = std::max(sum, at(r1, c1) - at(r0, c1) - at(r1, c0) + at(r0, c0));
     }
   }
-  // The prefix sums' rounding: at most (cells) eps of the table's total,
-  // which the largest receiver's sum is a quarter of or more
-  return (1.0 + 1e-9) * areaMax * std::numbers::inv_pi * sum;
+  return (1.0 + 1e-12) * areaMax * std::numbers::inv_pi * (sum + prefixRounding);
 }
 
 ShapeFacing dropBilinearSelfPairs(ShapeFacing facing, const Patches& patches,
@@ -142,13 +155,26 @@ ShapeFacing dropBilinearSelfPairs(ShapeFacing facing, const Patches& patches,
   for (const BilinearGrid& g : bilinearGrids(patches)) {
     // A planar grid with itself is zero by its shape already
     if (g.shape >= facing.shapes || facing.cannotFace(g.shape, g.shape)) continue;
+    // Alone in its normal classes, so that mlfmm's trees put it in nodes of
+    // its own, whose pairs with each other ZeroByShape drops whole
+    std::array<bool, kNormalClasses> own{};
+    for (Index k = g.first; k < g.first + g.triangles(); ++k) {
+      own[static_cast<size_t>(normalClass(patches.normal.row(k).transpose()))] = true;
+    }
+    bool alone = true;
+    for (Index k = 0; k < patches.size() && alone; ++k) {
+      if (k >= g.first && k < g.first + g.triangles()) continue;
+      alone = !own[static_cast<size_t>(normalClass(patches.normal.row(k).transpose()))];
+    }
+    if (!alone) continue;
     const double unit = bilinearSelfBound(g, patches);
     double w = 0.0;
     for (Index k = g.first; k < g.first + g.triangles(); ++k) {
       w = std::max(w, weightsById[static_cast<size_t>(k)]);
     }
     const double spend = unit * w;
-    if (!(spend <= kDroppedSelfShare * tolerance)) continue;
+    // w = 0 (black, not emitting) would spend nothing and hide any x applied there
+    if (!(w > 0.0) || !(spend <= kDroppedSelfShare * tolerance)) continue;
     facing.never[static_cast<size_t>(g.shape * facing.shapes + g.shape)] = 1;
     facing.droppedSelf.push_back({g.shape, g.triangles(), unit, spend});
   }

@@ -48,10 +48,21 @@
 //
 // 2.125 the 4-point rule's sum of |weights| (the others' are 1), and the
 // sum over every offset in the grid (each twice: both halves of a cell)
-// bounds every receiver's. Rounding: the vertices' error (BilinearGrid::
-// vertexError) twice and 1e-12 of the diameter (the stored normals' and
-// centres' rounding, 1e-16 relative) are added to |a|, |b| and taken from
-// r.
+// bounds every receiver's (each receiver's own range of offsets, by 2-D
+// prefix sums). Rounding: the vertices' error e (BilinearGrid::
+// vertexError; 2 e (2 + |p| + |q| + 2) through the affine maps) and 1e-12
+// of the grid's diameter or distance from the origin (the stored normals'
+// and centres' rounding, 1e-16 relative) are added to |a|, |b| and taken
+// from r; 4 e over the shortest edge is added to |n_i - n_j|.
+//
+// Dropped whole, the pair must be missing from every part of the operator
+// that computes it, or a part left would add its share of the rule (the
+// band's quadrature - point, say) to a pair the others no longer carry.
+// mlfmm's traversal drops node pairs of the grid's rows only
+// (ZeroByShape), so the grid must be alone in its normal classes (the
+// trees' first split); the exact near-field correction skips it pair by
+// pair; the middle band (methods/near_band.hpp) only by blocks of one
+// shape, so make_operator drops nothing when it builds one (--band sum).
 
 #include <limits>
 #include <vector>
@@ -74,17 +85,19 @@ double bilinearSelfBound(const BilinearGrid& grid, const Patches& patches);
 
 // A grid's self pair is dropped only if it spends at most this share of
 // each receiver's budget, leaving the rest to its other mixed pairs: on
-// scene B the bound is 1e-4 at N = 1e4, where dropping would leave the
-// left wall's receivers nothing for their pairs with the other walls
-// (refined then, exactly but in P2P); 2.2e-5 at 5e4 and 1.6e-5 at 1e6.
+// scene B the spend (bound x w) is 9.9e-5 at N = 1e4, where dropping
+// would leave the left wall's receivers nothing for their pairs with the
+// other walls (refined then, exactly but in P2P); 2.2e-5 at 5e4 and
+// 1.6e-5 at 1e6.
 constexpr double kDroppedSelfShare = 0.25;
 
 // The facing with the self pair of every twisted bilinear grid (one not
-// already zero by its shape) whose bound, times the largest weight w_j of
-// its patches (weightsById: #N, mixed_pairs.hpp's radiosity bounds), is at
-// most kDroppedSelfShare x `tolerance`: marked never facing, and recorded
-// in droppedSelf with what each receiver of the grid spends. Only for
-// mlfmm's budget.
+// already zero by its shape) that is alone in its normal classes and
+// whose bound, times the largest weight w_j of its patches (weightsById:
+// #N, mixed_pairs.hpp's radiosity bounds; > 0), is at most
+// kDroppedSelfShare x `tolerance`: marked never facing, and recorded in
+// droppedSelf with what each receiver of the grid spends. Only for
+// mlfmm's budget, and a near field without the middle band.
 ShapeFacing dropBilinearSelfPairs(ShapeFacing facing, const Patches& patches,
                                   const std::vector<double>& weightsById, double tolerance);
 

@@ -100,9 +100,12 @@ std::unique_ptr<GatherOperator> makeOperator(const MethodOptions& options, const
                                       : shapeFacing(patches);
   checkFarRule(options.formFactor);  // a moment base needs the tolerance rule's band
   // mlfmm's budget may drop a bilinear grid's pair with itself, in its own
-  // traversal and in its near field (bilinear_self.hpp)
-  const bool drops =
-      options.method == "mlfmm" && options.mlfmm.zeroByShape && options.mlfmm.mixedTolerance > 0.0;
+  // traversal and in its near field, unless that has the middle band
+  // (bilinear_self.hpp)
+  const bool middleBand = options.formFactor.rule == FormFactorRule::Polygon &&
+                          hasBandEdge(options.formFactor) && !carriesBand(options);
+  const bool drops = options.method == "mlfmm" && options.mlfmm.zeroByShape &&
+                     options.mlfmm.mixedTolerance > 0.0 && !middleBand;
   const ShapeFacing modelled =
       drops ? dropBilinearSelfPairs(facing, patches,
                                     mixedPairWeights(patches, options.mlfmm.radiosityBound),

@@ -47,8 +47,10 @@ MlfmmOperator<Real>::MlfmmOperator(const Patches& patches, const MlfmmOptions& o
       droppedSelf_ = facing->droppedSelf;
     }
   }
-  if (facing && !facing->droppedSelf.empty() && !budget_) {
-    throw std::logic_error("mlfmm: shape pairs dropped by a budget (--mixed-tol) it does not have");
+  if (facing && !facing->droppedSelf.empty() && (!budget_ || !options_.zeroByShape)) {
+    throw std::logic_error(
+        "mlfmm: shape pairs dropped by a budget (--mixed-tol) or a rule (zero by shape) it does "
+        "not have");
   }
   setupLap("mixed-budget", stage);
   if (options_.zeroByShape) {

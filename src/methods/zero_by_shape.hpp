@@ -12,7 +12,9 @@
 // the ceiling, shares the ceiling's nodes, whose pairs with each other the
 // bounds call mixed (the light's offset widens the boxes' cosines) and the
 // budget checked exactly: proving them cut the checks' patch pairs at
-// N = 1e6 from 3.17e9 to 2.69e9.
+// N = 1e6 from 3.17e9 to 2.69e9. With a facing whose droppedSelf is not
+// empty (methods/bilinear_self.hpp) "zero" also means dropped by the
+// budget: a bilinear grid with itself, within its bound.
 
 #include <bit>
 #include <cstdint>

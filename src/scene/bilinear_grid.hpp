@@ -6,8 +6,10 @@
 //
 //   P(s, t) = c0 + s (c1 - c0) + t (c3 - c0) + s t tw,   tw = c0 - c1 + c2 - c3
 //
-// (tw the twist: 0 for a planar quad, (3.2, 0, 0) mm for scene B's left
-// wall), cells by rows of t, each row by s, each cell cut into the
+// (tw the twist: 0 for a parallelogram, in the plane of any other planar
+// quad, (3.2, 0, 0) mm out of scene B's left wall's; its floor, a planar
+// trapezoid, has the same tw in its plane), cells by rows of t, each row
+// by s, each cell cut into the
 // triangles (i, j) (i+1, j) (i+1, j+1) and (i, j) (i+1, j+1) (i, j+1).
 // Each triangle is a right triangle of parameter space, legs along the
 // axes, with its right-angle corner at (i+1, j) or (i, j+1): what the

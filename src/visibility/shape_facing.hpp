@@ -5,8 +5,10 @@
 // two such shapes has F_ij = 0 in Eq. (2) (its two cosines are never both
 // positive), whatever the boxes around the patches bound: mlfmm drops the
 // node pairs made of them before its bounds (methods/zero_by_shape.hpp).
-// The same proof the visibility audit makes first, without its occluder
-// search over shape triples.
+// The copy mlfmm and its near field get may also mark pairs its budget
+// drops though they are not exactly zero (droppedSelf below): every user
+// of `never` then drops them too. The same proof the visibility audit makes first, without its
+// occluder search over shape triples.
 
 #include <cstdint>
 #include <vector>
@@ -37,7 +39,7 @@ struct ShapeFacing {
   // other, or (only in the copy mlfmm and its near field get) where the
   // pair is one of droppedSelf
   std::vector<std::uint8_t> never;
-  Index pairsNever = 0;  // shape pairs (s <= t) that cannot face
+  Index pairsNever = 0;  // shape pairs (s <= t) that cannot face (droppedSelf not counted)
   double seconds = 0.0;
   std::vector<DroppedSelfPair> droppedSelf;
 
