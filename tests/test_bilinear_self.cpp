@@ -142,7 +142,7 @@ TEST(BilinearSelf, BoundsEveryRulesSumOverTheGridForEveryReceiver) {
   // twist, 2,160 and 353 at 20 times. The neighbouring cells make most of
   // it (the whole cell's largest |a| over its least distance, 1/3 of a
   // cell); their share falls as the cells' area, so at N = 1e6 on scene B
-  // the bound is 2e-5 against a sum the far cells dominate. Asserted under
+  // the bound is 4.6e-6, mostly the far cells. Asserted under
   // 1.25 times the measured ratio, so that a bound gone slacker fails. In
   // any unit: the grid scaled by 1e-8 and 1e8 gives the same bound to
   // 1e-12 (F is dimensionless; the rounding terms scale with the grid).

@@ -87,8 +87,8 @@ double bilinearSelfBound(const BilinearGrid& grid, const Patches& patches);
 // each receiver's budget, leaving the rest to its other mixed pairs: on
 // scene B the spend (bound x w) is 9.9e-5 at N = 1e4, where dropping
 // would leave the left wall's receivers nothing for their pairs with the
-// other walls (refined then, exactly but in P2P); 2.2e-5 at 5e4 and
-// 1.6e-5 at 1e6.
+// other walls (refined then, exactly but in P2P); 2.2e-5 at 5e4, 7.6e-6
+// at 2e5 and 3.7e-6 at 1e6.
 constexpr double kDroppedSelfShare = 0.25;
 
 // The facing with the self pair of every twisted bilinear grid (one not
