@@ -101,8 +101,9 @@ double bilinearSelfBound(const BilinearGrid& grid, const Patches& patches) {
       const double slack = 2.0 * vertex * (2.0 + P + Q) + rounding;
       // Behind: |a| >= |n_i.tw| / (u v) ((|p| - 1)(|q| - 1) - 1) >= 3 of them
       if (sign != 0 && std::abs(p) >= 3 && std::abs(q) >= 3 && sign * p * q < 0 &&
-          3.0 * ntLeast * du * dv > slack)
+          3.0 * ntLeast * du * dv > slack) {
         continue;
+      }
       const double rho = own ? otherHalf
                              : std::hypot(std::max(0.0, std::abs(p) - 2.0 / 3.0),
                                           std::max(0.0, std::abs(q) - 2.0 / 3.0));
