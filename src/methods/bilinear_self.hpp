@@ -9,7 +9,7 @@
 // planar) against itself is the case: the box bounds call its node pairs
 // mixed at every level, and at N = 1e6 they were 48% of the exact checks'
 // patch pairs (1.29e9) and most of the near field's, for a sum the bound
-// puts near 1e-5 of the source's radiosity.
+// puts at 4.6e-6 of the sources' largest radiosity.
 //
 // The closed form. With the grid of scene/bilinear_grid.hpp, triangle i
 // has its right-angle corner (U_i, V_i) in parameter space and L_i, the

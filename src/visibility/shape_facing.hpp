@@ -7,8 +7,8 @@
 // node pairs made of them before its bounds (methods/zero_by_shape.hpp).
 // The copy mlfmm and its near field get may also mark pairs its budget
 // drops though they are not exactly zero (droppedSelf below): every user
-// of `never` then drops them too. The same proof the visibility audit makes first, without its
-// occluder search over shape triples.
+// of `never` then drops them too. The same proof the visibility audit
+// makes first, without its occluder search over shape triples.
 
 #include <cstdint>
 #include <vector>
