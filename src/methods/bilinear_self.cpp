@@ -46,9 +46,9 @@ double bilinearSelfBound(const BilinearGrid& grid, const Patches& patches) {
   mMin -= 0.5 * (mU.norm() + mV.norm());
   if (!(sigma > 0.0) || !(mMin > 0.0)) return std::numeric_limits<double>::infinity();
   // Over the grid's triangles: the largest area and second-moment trace,
-  // the least size (longest edge)
+  // the least size (longest edge) and edge, and the range of n_i.tw
   double areaMax = 0.0, traceMax = 0.0, sizeMin = std::numeric_limits<double>::infinity(),
-         legMin = sizeMin;
+         legMin = sizeMin, ntLo = sizeMin, ntHi = -sizeMin;
   for (Index k = grid.first; k < grid.first + grid.triangles(); ++k) {
     areaMax = std::max(areaMax, patches.area(k));
     double v[9], m[6], trace;
@@ -59,6 +59,9 @@ double bilinearSelfBound(const BilinearGrid& grid, const Patches& patches) {
     const double e0 = (p1 - p0).norm(), e1n = (p2 - p1).norm(), e2 = (p0 - p2).norm();
     sizeMin = std::min(sizeMin, std::max({e0, e1n, e2}));
     legMin = std::min({legMin, e0, e1n, e2});
+    const double nt = patches.normal.row(k).dot(tw);
+    ntLo = std::min(ntLo, nt);
+    ntHi = std::max(ntHi, nt);
   }
   // The moment term is 0 closer than kMomentRampInner source sizes (the
   // ramp of the moment base; the rules' own moment radius is farther, past
@@ -67,26 +70,15 @@ double bilinearSelfBound(const BilinearGrid& grid, const Patches& patches) {
   // Rounding (bilinear_self.hpp): the vertices' error, and 1e-12 of the
   // grid's diameter or of its distance from the origin, whichever is larger
   // (the centres' and the kernel frame's rounding scale with position)
-  Vec3 lo = c[0], hi = c[0];
   double farthest = 0.0;
-  for (const Vec3& corner : c) {
-    lo = lo.cwiseMin(corner);
-    hi = hi.cwiseMax(corner);
-    farthest = std::max(farthest, corner.norm());
-  }
-  const double rounding = 1e-12 * std::max((hi - lo).norm(), farthest), vertex = grid.vertexError;
+  for (const Vec3& corner : c) farthest = std::max(farthest, corner.norm());
+  const double rounding = 1e-12 * std::max(grid.diameter(), farthest), vertex = grid.vertexError;
   // A vertex off by e turns a triangle's normal by at most 2 e / its shortest edge
   const double normalSlack = 4.0 * vertex / legMin + 1e-12;
   // One sign of n_i.tw over the grid: then a source cell at least 3
   // cells away along both axes on the side where the sign of p q is not
   // that sign is behind every receiver point's plane (a < 0 at every point
   // of it, bilinear_self.hpp), so every rule gives 0 there
-  double ntLo = std::numeric_limits<double>::infinity(), ntHi = -ntLo;
-  for (Index k = grid.first; k < grid.first + grid.triangles(); ++k) {
-    const double nt = patches.normal.row(k).dot(tw);
-    ntLo = std::min(ntLo, nt);
-    ntHi = std::max(ntHi, nt);
-  }
   const double ntLeast = ntLo > 0.0 ? ntLo : (ntHi < 0.0 ? -ntHi : 0.0);
   const int sign = ntLo > 0.0 ? 1 : (ntHi < 0.0 ? -1 : 0);
   // The bound per source cell at offset (p, q) from the receiver's, both
@@ -156,11 +148,14 @@ ShapeFacing dropBilinearSelfPairs(ShapeFacing facing, const Patches& patches,
   for (const BilinearGrid& g : bilinearGrids(patches)) {
     // A planar grid with itself is zero by its shape already
     if (g.shape >= facing.shapes || facing.cannotFace(g.shape, g.shape)) continue;
-    // Alone in its normal classes, so that mlfmm's trees put it in nodes of
-    // its own, whose pairs with each other ZeroByShape drops whole
+    // Its normal classes and its largest w; alone in those classes, so that
+    // mlfmm's trees put it in nodes of its own, whose pairs with each other
+    // ZeroByShape drops whole
     std::array<bool, kNormalClasses> own{};
+    double w = 0.0;
     for (Index k = g.first; k < g.first + g.triangles(); ++k) {
       own[static_cast<size_t>(normalClass(patches.normal.row(k).transpose()))] = true;
+      w = std::max(w, weightsById[static_cast<size_t>(k)]);
     }
     bool alone = true;
     for (Index k = 0; k < patches.size() && alone; ++k) {
@@ -169,10 +164,6 @@ ShapeFacing dropBilinearSelfPairs(ShapeFacing facing, const Patches& patches,
     }
     if (!alone) continue;
     const double unit = bilinearSelfBound(g, patches);
-    double w = 0.0;
-    for (Index k = g.first; k < g.first + g.triangles(); ++k) {
-      w = std::max(w, weightsById[static_cast<size_t>(k)]);
-    }
     const double spend = unit * w;
     // w = 0 (black, not emitting) would spend nothing and hide any x applied there
     if (!(w > 0.0) || !(spend <= kDroppedSelfShare * tolerance)) continue;

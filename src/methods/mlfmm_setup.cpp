@@ -33,24 +33,25 @@ MlfmmOperator<Real>::MlfmmOperator(const Patches& patches, const MlfmmOptions& o
         t, boxes, rowPatches(patches, frame, centres), rowBounds(patches), options_.mixedTolerance,
         kMixedCheckLeafPairs * leaf * leaf,
         options_.mixedCheckLeavesPerPatch * leaf * static_cast<double>(n));
-    // The shape pairs dropped whole before the traversal (bilinear_self.hpp)
-    if (facing && !facing->droppedSelf.empty()) {
-      for (const DroppedSelfPair& d : facing->droppedSelf) {
-        std::vector<Index> rows;
-        for (Index r = 0; r < n; ++r) {
-          if (patches.shape[static_cast<size_t>(t.order[static_cast<size_t>(r)])] == d.shape) {
-            rows.push_back(r);
-          }
-        }
-        budget_->spendDropped(std::move(rows), d.spend);
-      }
-      droppedSelf_ = facing->droppedSelf;
-    }
   }
-  if (facing && !facing->droppedSelf.empty() && (!budget_ || !options_.zeroByShape)) {
-    throw std::logic_error(
-        "mlfmm: shape pairs dropped by a budget (--mixed-tol) or a rule (zero by shape) it does "
-        "not have");
+  // The shape pairs dropped whole before the traversal (bilinear_self.hpp):
+  // each receiver of the shape spends the pair's bound
+  if (facing && !facing->droppedSelf.empty()) {
+    if (!budget_ || !options_.zeroByShape) {
+      throw std::logic_error(
+          "mlfmm: shape pairs dropped by a budget (--mixed-tol) or a rule (zero by shape) it "
+          "does not have");
+    }
+    for (const DroppedSelfPair& d : facing->droppedSelf) {
+      std::vector<Index> rows;
+      for (Index r = 0; r < n; ++r) {
+        if (patches.shape[static_cast<size_t>(t.order[static_cast<size_t>(r)])] == d.shape) {
+          rows.push_back(r);
+        }
+      }
+      budget_->spendDropped(std::move(rows), d.spend);
+    }
+    droppedSelf_ = facing->droppedSelf;
   }
   setupLap("mixed-budget", stage);
   if (options_.zeroByShape) {

@@ -35,12 +35,7 @@ BilinearGrid recognise(const Patches& patches, int shape, Index first, Index cou
   g.corners[1] = vertexOf(patches, first + 2 * (g.u - 1), 1);
   g.corners[2] = vertexOf(patches, first + count - 1, 1);
   g.corners[3] = vertexOf(patches, first + 2 * static_cast<Index>(g.u) * (g.v - 1) + 1, 2);
-  Vec3 lo = g.corners[0], hi = g.corners[0];
-  for (const Vec3& c : g.corners) {
-    lo = lo.cwiseMin(c);
-    hi = hi.cwiseMax(c);
-  }
-  const double diameter = (hi - lo).norm();
+  const double diameter = g.diameter();
   if (!(diameter > 0.0)) return g;
   // Every vertex against its lattice point
   const auto lattice = [&](int i, int j) {

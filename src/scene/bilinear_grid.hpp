@@ -30,6 +30,15 @@ struct BilinearGrid {
   double vertexError = 0.0;  // the largest |vertex - P(lattice point)|, world units
 
   Index triangles() const { return 2 * static_cast<Index>(u) * v; }
+  // The diagonal of the corners' bounding box
+  double diameter() const {
+    Vec3 lo = corners[0], hi = corners[0];
+    for (const Vec3& c : corners) {
+      lo = lo.cwiseMin(c);
+      hi = hi.cwiseMax(c);
+    }
+    return (hi - lo).norm();
+  }
   Vec3 twist() const { return corners[0] - corners[1] + corners[2] - corners[3]; }
   // P at parameters (s, t) in [0, 1]^2, as makeQuadGrid computes it
   Vec3 at(double s, double t) const {
